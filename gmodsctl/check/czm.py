@@ -1,0 +1,82 @@
+"""CzM constraints on uses/moderates/utilizes (4.6, 4.7, 4.9, 4.10) and organization
+coverage warnings."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import networkx as nx
+
+from gmodsctl.check.rules import diag
+from gmodsctl.model import Model
+from gmodsctl.report.diagnostics import Diagnostic
+
+
+def check_czm(m: Model) -> Iterator[Diagnostic]:
+    pmfs = m.pmf_index
+    graph = nx.DiGraph()
+    for p in m.pmfs:
+        graph.add_node(p.name)
+        for u in p.utilizes:
+            if u in pmfs:
+                graph.add_edge(p.name, u)
+    cyclic: set[str] = set()
+    for comp in nx.strongly_connected_components(graph):
+        if len(comp) > 1 or any(graph.has_edge(n, n) for n in comp):
+            cyclic |= comp
+            first = min(comp, key=lambda n: pmfs[n].span)
+            yield diag("C4.9", f"pmfs {', '.join(sorted(comp))} utilize each other in a cycle",
+                       pmfs[first].span)
+    for r in m.roles:
+        needs = set(r.needs)
+        moderated: dict[str, str] = {}
+        for u in r.uses:
+            if u not in pmfs:
+                continue
+            f = pmfs[u]
+            if f.moderates not in needs:
+                yield diag("C4.6", f"role '{r.name}' uses pmf '{u}', which moderates "
+                           f"'{f.moderates}', but does not need '{f.moderates}'", r.span)
+            if f.moderates in moderated:
+                yield diag("C4.7", f"role '{r.name}' uses pmfs '{moderated[f.moderates]}' and "
+                           f"'{u}', which both moderate '{f.moderates}'", r.span)
+            moderated.setdefault(f.moderates, u)
+            for dep in m.pmf_closure(u):
+                a = pmfs[dep].moderates
+                if a not in needs and dep != u:
+                    yield diag("C4.10", f"role '{r.name}' uses pmf '{u}', which utilizes "
+                               f"'{dep}' (moderating '{a}'), but does not need '{a}'", r.span)
+        for g in r.achieves:
+            if g in m.goal_index and not m.is_leaf(g):
+                yield diag("achieves-nonleaf", f"role '{r.name}' achieves '{g}', which has "
+                           "subgoals; only leaf goals are assigned", r.span)
+
+
+def check_coverage(m: Model) -> Iterator[Diagnostic]:
+    achieved = {g for r in m.roles for g in r.achieves}
+    if m.roles:
+        for g in m.goals:
+            if not g.children and g.name not in achieved:
+                yield diag("no-role", f"no role achieves leaf goal '{g.name}'", g.span)
+    agents = [(a, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
+    if agents:
+        for r in m.roles:
+            playable = any(all(pos.get(c, 0.0) > 0 for c in r.requires) and
+                           all(x in has for x in r.needs) for _, pos, has in agents)
+            if not playable:
+                yield diag("unplayable-role", f"no agent can play role '{r.name}': none "
+                           "possesses every required capability and has every needed "
+                           "attribute", r.span)
+    attrs = m.attribute_index
+    holders = [(f"agent type '{t.name}'", t.possesses, t.has, t.span) for t in m.agent_types]
+    holders += [(f"agent '{a.name}'", a.possesses, a.has, a.span) for a in m.agents]
+    for where, pos, has, span in holders:
+        for c, v in pos:
+            if not 0.0 <= v <= 1.0:
+                yield diag("range", f"{where} possesses {c} = {v:g}, outside [0, 1]", span)
+        for x, v in has:
+            attr = attrs.get(x)
+            if attr is not None and not attr.in_range(v):
+                rng = "[0, 1]" if attr.kind == "quality" else "[0, inf)"
+                yield diag("range", f"{where} has {x} = {v:g}, outside {rng} for a "
+                           f"{attr.kind} attribute", span)

@@ -1,0 +1,199 @@
+"""Linting files: bytes -> text -> model -> diagnostics, with suppressions.
+
+Never raises on bad input: every failure becomes exactly one file-level diagnostic.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+
+from gmodsctl.check import check_model
+from gmodsctl.check.rules import diag
+from gmodsctl.model import Model
+from gmodsctl.model import expr as E
+from gmodsctl.parse import ParseFailure, parse_model
+from gmodsctl.parse.gmods import MAX_EXPR_DEPTH, MAX_GOAL_DEPTH
+from gmodsctl.report.diagnostics import Diagnostic, Severity
+from gmodsctl.model.span import Span
+
+_IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
+
+
+@dataclass
+class LintResult:
+    path: str
+    diagnostics: list[Diagnostic]
+    model: Model | None = None
+    text: str = ""
+    suppressed: int = 0
+
+    @property
+    def errors(self) -> int:
+        return sum(d.severity is Severity.ERROR for d in self.diagnostics)
+
+    @property
+    def warnings(self) -> int:
+        return sum(d.severity is Severity.WARNING for d in self.diagnostics)
+
+
+@dataclass(frozen=True)
+class Config:
+    disable: frozenset[str] = field(default_factory=frozenset)
+
+
+def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
+    """UTF-8 (with or without BOM) or one ``encoding`` diagnostic."""
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        return None, diag("encoding", "the file is UTF-16 (it starts with a UTF-16 byte order "
+                          "mark); models must be UTF-8", Span(1, 1, 1, 2))
+    if b"\x00" in data:
+        return None, diag("encoding", "the file is binary (it contains NUL bytes), not a "
+                          "model", Span(1, 1, 1, 2))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        before = data[: err.start]
+        line = before.count(b"\n") + 1
+        col = err.start - (before.rfind(b"\n") + 1) + 1
+        return None, diag("encoding", f"the file is not valid UTF-8: byte 0x{data[err.start]:02x}"
+                          f" at offset {err.start} cannot be decoded", Span(line, col, line, col + 1))
+    return text.removeprefix("\ufeff"), None
+
+
+def parse_text(text: str) -> tuple[Model | None, Diagnostic | None]:
+    """Text -> model, or the one diagnostic that says why not."""
+    if not _has_content(text):
+        return None, diag("empty", "the file is empty: it holds no model", Span(1, 1, 1, 2),
+                          "start the file with `model NAME`")
+    try:
+        m = parse_model(text)
+    except ParseFailure as f:
+        return None, diag("syntax", f.message, f.span, f.hint or _syntax_hint(f.message))
+    except RecursionError:
+        return None, diag("nesting", "the input is nested too deeply to parse", Span(1, 1, 1, 2))
+    deep = nesting_problem(m)
+    if deep is not None:
+        return None, deep
+    return m, None
+
+
+def _has_content(text: str) -> bool:
+    stripped = re.sub(r"//[^\n]*|/\*.*?\*/", "", text, flags=re.S) if "/" in text else text
+    return bool(stripped.strip())
+
+
+def _syntax_hint(message: str) -> str:
+    if "expected 'model'" in message:
+        return "every model file starts with `model NAME`"
+    return "see docs/language.md for the grammar"
+
+
+def nesting_problem(m: Model) -> Diagnostic | None:
+    depth: dict[str, int] = {}
+    for g in m.goals:  # pre-order: parents come first
+        d = depth.get(g.parent, 0) + 1 if g.parent is not None else 1
+        depth.setdefault(g.name, d)
+        if d > MAX_GOAL_DEPTH:
+            return diag("nesting", f"goals are nested more than {MAX_GOAL_DEPTH} deep "
+                        f"(at '{g.name}')", g.span)
+    for e in _expressions(m):
+        stack = [(e, 1)]
+        while stack:
+            node, d = stack.pop()
+            if d > MAX_EXPR_DEPTH:
+                return diag("nesting", f"an expression is nested more than {MAX_EXPR_DEPTH} "
+                            "deep", node.span)
+            stack.extend((ch, d + 1) for ch in E.children(node))
+    return None
+
+
+def _expressions(m: Model) -> Iterable[E.Expr]:
+    for p in m.pmfs:
+        yield p.body
+    for r in m.roles:
+        if r.goodness is not None:
+            yield r.goodness
+        for g in r.gains:
+            if g.when is not None:
+                yield g.when
+
+
+def suppressions(text: str) -> dict[int, set[str]]:
+    """Line -> codes from ``// gmods: ignore[CODE, ...]``. A comment alone on its line
+    also covers the next line."""
+    out: dict[int, set[str]] = {}
+    if "gmods:" not in text:
+        return out
+    for n, line in enumerate(text.splitlines(), start=1):
+        m = _IGNORE.search(line)
+        if not m:
+            continue
+        codes = {c.strip() for c in m.group(1).split(",") if c.strip()}
+        out.setdefault(n, set()).update(codes)
+        if line[: m.start()].strip() == "":
+            out.setdefault(n + 1, set()).update(codes)
+    return out
+
+
+@cache
+def config_for(folder: Path) -> Config:
+    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``."""
+    for d in (folder, *folder.parents):
+        py = d / "pyproject.toml"
+        if py.is_file():
+            try:
+                data = tomllib.loads(py.read_text(encoding="utf-8"))
+            except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
+                return Config()
+            tool = data.get("tool", {}).get("gmodsctl")
+            if isinstance(tool, dict):
+                disable = tool.get("disable", [])
+                if isinstance(disable, list):
+                    return Config(frozenset(str(c) for c in disable))
+                return Config()
+    return Config()
+
+
+def lint_text(text: str, path: str = "<input>", config: Config | None = None) -> LintResult:
+    m, problem = parse_text(text)
+    if problem is not None:
+        return LintResult(path, [problem.at(path)], None, text)
+    assert m is not None
+    found = check_model(m)
+    return _filter(LintResult(path, [d.at(path) for d in found], m, text), config)
+
+
+def lint_bytes(data: bytes, path: str, config: Config | None = None) -> LintResult:
+    text, problem = decode(data)
+    if problem is not None:
+        return LintResult(path, [problem.at(path)])
+    assert text is not None
+    return lint_text(text, path, config)
+
+
+def lint_file(path: Path, config: Config | None = None) -> LintResult:
+    """Raises OSError when the file cannot be read (a usage error for the CLI)."""
+    data = path.read_bytes()
+    if config is None:
+        config = config_for(path.resolve().parent)
+    return lint_bytes(data, str(path), config)
+
+
+def _filter(result: LintResult, config: Config | None) -> LintResult:
+    ignores = suppressions(result.text)
+    disabled = config.disable if config else frozenset()
+    kept: list[Diagnostic] = []
+    for d in result.diagnostics:
+        codes = ignores.get(d.span.line, set())
+        if d.code in disabled or d.code in codes or "all" in codes:
+            result.suppressed += 1
+            continue
+        kept.append(d)
+    kept.sort(key=lambda d: d.sort_key)
+    result.diagnostics = kept
+    return result

@@ -1,0 +1,135 @@
+"""Rules on the GMoDS specification model: C5.1, triggers, precedes, reachability."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import networkx as nx
+
+from gmodsctl.check.rules import diag
+from gmodsctl.model import Model
+from gmodsctl.report.diagnostics import Diagnostic
+
+
+def check_params(m: Model) -> Iterator[Diagnostic]:
+    """Constraint 5.1, sound reading: for every positive trigger t to g,
+    params(g) = params(parent(g)) ∪ params(t); untriggered goals take only parent keys;
+    a negative trigger's keys are keys of its target."""
+    goals = m.goal_index
+    for t in m.triggers:
+        if t.target not in goals:
+            continue
+        target = goals[t.target]
+        if not t.positive:
+            for k in t.keys:
+                if k not in target.keys:
+                    yield diag("C5.1", f"negative trigger '{t.event}' matches on key '{k}', "
+                               f"which goal '{t.target}' does not have", t.span,
+                               f"remove '{k}' from the trigger or add it to '{t.target}'")
+            continue
+        parent_keys = set(goals[target.parent].keys) if target.parent in goals else set()
+        have = set(target.keys)
+        supplied = parent_keys | set(t.keys)
+        for k in target.keys:
+            if k not in supplied:
+                yield diag("C5.1", f"key '{k}' of goal '{t.target}' comes neither from its "
+                           f"parent nor from trigger '{t.event}'", t.span,
+                           f"add '{k}' to the keys of trigger '{t.event}'")
+        for k in t.keys:
+            if k not in have:
+                yield diag("C5.1", f"trigger '{t.event}' carries key '{k}', which goal "
+                           f"'{t.target}' does not have", t.span,
+                           f"add '{k}' to goal '{t.target}' or drop it from the trigger")
+        for k in sorted(parent_keys - have - set(t.keys)):
+            yield diag("C5.1", f"key '{k}' of parent '{target.parent}' is missing from goal "
+                       f"'{t.target}' (params(g) must equal params(parent) ∪ params(t))",
+                       target.span, f"add '{k}' to goal '{t.target}'")
+    for g in m.goals:
+        if g.parent is None or g.parent not in goals or m.is_triggered(g.name):
+            continue
+        parent_keys = set(goals[g.parent].keys)
+        for p in g.params:
+            if p.name not in parent_keys:
+                yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: the goal "
+                           f"has no positive trigger and parent '{g.parent}' lacks the key",
+                           p.span, f"add '{p.name}' to '{g.parent}' or trigger '{g.name}' "
+                           f"with an event carrying '{p.name}'")
+
+
+def check_triggers(m: Model) -> Iterator[Diagnostic]:
+    goals = m.goal_index
+    seen: set[tuple[str, str, str, bool]] = set()
+    signature: dict[tuple[str, str], tuple[str, ...]] = {}
+    for t in m.triggers:
+        key = (t.event, t.source, t.target, t.positive)
+        if key in seen:
+            yield diag("trigger-duplicate", f"trigger '{t.event}' {t.source} {t.arrow} "
+                       f"{t.target} is declared twice", t.span)
+        seen.add(key)
+        sig = signature.setdefault((t.event, t.source), t.keys)
+        if set(sig) != set(t.keys):
+            yield diag("event-keys", f"event '{t.event}' from '{t.source}' is declared with "
+                       f"keys ({', '.join(sig)}) and ({', '.join(t.keys)})", t.span)
+        if t.source not in goals or t.target not in goals:
+            continue
+        target = goals[t.target]
+        if target.parent is None:
+            yield diag("trigger-root", f"trigger '{t.event}' targets the root goal "
+                       f"'{t.target}'", t.target_span)
+            continue
+        if t.positive and target.parent != t.source and \
+                target.parent not in set(m.ancestors(t.source)):
+            yield diag("trigger-scope", f"the parent of '{t.target}' ('{target.parent}') is "
+                       f"not '{t.source}' or an ancestor of it, so an instance created by "
+                       f"'{t.event}' has no determined parent", t.span)
+
+
+def check_precedes(m: Model) -> Iterator[Diagnostic]:
+    goals = m.goal_index
+    graph = nx.DiGraph()
+    for p in m.precedes:
+        if p.before not in goals or p.after not in goals:
+            continue
+        if p.before == p.after or p.before in set(m.ancestors(p.after)) or \
+                p.after in set(m.ancestors(p.before)):
+            yield diag("precedes-ancestor", f"'{p.before}' precedes '{p.after}', but one is "
+                       f"the other or its ancestor", p.span)
+            continue
+        graph.add_edge(p.before, p.after, span=p.span)
+    reported: set[frozenset[str]] = set()
+    for comp in nx.strongly_connected_components(graph):
+        if len(comp) < 2 or frozenset(comp) in reported:
+            continue
+        reported.add(frozenset(comp))
+        cycle = nx.find_cycle(graph.subgraph(comp))
+        names = " -> ".join([cycle[0][0], *(v for _, v in cycle)])
+        yield diag("precedes-cycle", f"precedes cycle: {names}",
+                   graph.edges[cycle[0]]["span"])
+
+
+def check_reachability(m: Model) -> Iterator[Diagnostic]:
+    """A goal exists if its parent exists and it is untriggered, or some positive
+    trigger's source exists (least fixpoint)."""
+    goals = m.goal_index
+    root = m.root
+    if root is None:
+        return
+    exists = {root.name}
+    changed = True
+    while changed:
+        changed = False
+        for g in m.goals:
+            if g.name in exists or g.parent not in exists:
+                continue
+            trig = m.triggers_to.get(g.name, ())
+            if not trig or any(t.source in exists for t in trig):
+                exists.add(g.name)
+                changed = True
+    for g in m.goals:
+        if g.name not in exists and g.parent is not None and g.name in goals:
+            parent_ok = g.parent in exists
+            why = ("every trigger that creates it comes from a goal that can never exist"
+                   if parent_ok else f"its parent '{g.parent}' can never exist")
+            if parent_ok:
+                yield diag("unreachable", f"goal '{g.name}' can never be instantiated: {why}",
+                           g.span)

@@ -1,0 +1,52 @@
+"""``gmodsctl check``: lint models like a compiler."""
+
+from __future__ import annotations
+
+import click
+
+from gmodsctl.check.lint import LintResult, lint_file
+from gmodsctl.cli.common import UsageFailure, collect_models, use_colour
+from gmodsctl.report.formats import render_github, render_json, render_sarif
+from gmodsctl.report.text import render_diagnostic, summary_line
+
+
+@click.command()
+@click.argument("paths", nargs=-1, type=click.Path())
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "sarif", "github"]),
+              default="text", show_default=True, help="Output format.")
+@click.option("--strict", is_flag=True, help="Warnings fail the check too (exit 1).")
+@click.option("--color/--no-color", "colour", default=None, help="Colour (default: on a tty).")
+def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None) -> None:
+    """Lint .gmods files (directories are searched for *.gmods).
+
+    Exit 0: no errors; 1: errors (or warnings with --strict); 2: usage errors.
+    """
+    files = collect_models(paths)
+    results: list[LintResult] = []
+    for f in files:
+        try:
+            results.append(lint_file(f))
+        except OSError as err:
+            raise UsageFailure(f"cannot open {f}: {err.strerror or err}") from None
+    diags = [d for r in results for d in r.diagnostics]
+    names = [r.path for r in results]
+    if fmt == "json":
+        click.echo(render_json(names, diags))
+    elif fmt == "sarif":
+        click.echo(render_sarif(names, diags))
+    elif fmt == "github":
+        text = render_github(diags)
+        if text:
+            click.echo(text)
+    else:
+        on = use_colour(colour)
+        for r in results:
+            lines = r.text.splitlines() if r.text else None
+            for d in r.diagnostics:
+                click.echo(render_diagnostic(d, lines, on))
+        errors = sum(r.errors for r in results)
+        warnings = sum(r.warnings for r in results)
+        click.echo(summary_line(len(results), errors, warnings,
+                                sum(r.suppressed for r in results)))
+    failed = any(r.errors for r in results) or (strict and any(r.warnings for r in results))
+    raise SystemExit(1 if failed else 0)

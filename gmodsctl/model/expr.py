@@ -1,0 +1,153 @@
+"""The one expression language (goodness and PMF bodies, Defs. 4.1 and 4.12).
+
+One AST, several evaluators (scalar, numpy, z3). Expressions are pure and total:
+nothing here can run Python code from a model file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from gmodsctl.model.span import Span, span_field
+
+
+@dataclass(frozen=True)
+class Num:
+    value: float
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Str:
+    value: str
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A dotted name: ``agent.fatigue``, ``goal.type``, ``a.goal.type``, ``role.c``,
+    a let-bound name, or the name of a PMF the role uses."""
+
+    path: tuple[str, ...]
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Index:
+    """Table lookup ``t[e]``."""
+
+    table: str
+    key: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Default:
+    """``e ? d``: ``d`` when ``e`` reads a key that its goal or its table lacks."""
+
+    expr: Expr
+    default: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Neg:
+    operand: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: Expr
+    span: Span = span_field()
+
+
+BINARY_OPS = ("or", "and", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*", "/")
+
+
+@dataclass(frozen=True)
+class Binary:
+    op: str
+    left: Expr
+    right: Expr
+    span: Span = span_field()
+
+
+FUNCTIONS = {"min": (1, None), "max": (1, None), "abs": (1, 1), "sqrt": (1, 1),
+             "pow": (2, 2), "num": (1, 1)}
+"""Built-in functions and their (min, max) arity; ``None`` means variadic."""
+
+
+@dataclass(frozen=True)
+class Call:
+    fn: str
+    args: tuple[Expr, ...]
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class If:
+    cond: Expr
+    then: Expr
+    orelse: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Let:
+    bindings: tuple[tuple[str, Expr], ...]
+    body: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Sum:
+    """``sum(a in assignments: e)`` over the agent's relevant assignments (Def. 4.1)."""
+
+    var: str
+    collection: str
+    body: Expr
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Count:
+    collection: str
+    span: Span = span_field()
+
+
+Expr = Num | Str | Ref | Index | Default | Neg | Not | Binary | Call | If | Let | Sum | Count
+
+
+def children(e: Expr) -> tuple[Expr, ...]:
+    """Direct sub-expressions, for generic walks."""
+    match e:
+        case Index(key=k):
+            return (k,)
+        case Default(expr=x, default=d):
+            return (x, d)
+        case Neg(operand=o) | Not(operand=o):
+            return (o,)
+        case Binary(left=left, right=right):
+            return (left, right)
+        case Call(args=args):
+            return args
+        case If(cond=c, then=t, orelse=o):
+            return (c, t, o)
+        case Let(bindings=bs, body=b):
+            return (*(v for _, v in bs), b)
+        case Sum(body=b):
+            return (b,)
+    return ()
+
+
+def walk(e: Expr) -> list[Expr]:
+    """Every node, pre-order, without recursion (expressions may be deep)."""
+    out: list[Expr] = []
+    stack = [e]
+    while stack:
+        node = stack.pop()
+        out.append(node)
+        stack.extend(reversed(children(node)))
+    return out
+

@@ -1,0 +1,154 @@
+"""The canonical ``.gmods`` text of a model. ``parse(print(m)) == m`` (property-tested)."""
+
+from __future__ import annotations
+
+import json
+
+from gmodsctl.model import expr as E
+from gmodsctl.model.spec import Model, SpecGoal
+
+_LEVEL = {"or": 1, "and": 2, "==": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4,
+          "+": 5, "-": 5, "*": 6, "/": 6}
+
+
+def fmt_number(v: float) -> str:
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    return repr(v)
+
+
+def fmt_string(s: str) -> str:
+    return json.dumps(s, ensure_ascii=False)
+
+
+def fmt_literal(v: str | float) -> str:
+    return fmt_string(v) if isinstance(v, str) else fmt_signed(v)
+
+
+def fmt_signed(v: float) -> str:
+    return fmt_number(v) if v >= 0 else "-" + fmt_number(-v)
+
+
+def expr_text(e: E.Expr, need: int = 0) -> str:
+    """Minimal parentheses by precedence: if/let 0, or 1, and 2, not 3, comparisons 4,
+    + - 5, * / 6, unary minus 7, ``?`` 8, atoms 9."""
+    text, level = _expr(e)
+    return f"({text})" if level < need else text
+
+
+def _expr(e: E.Expr) -> tuple[str, int]:
+    match e:
+        case E.Num(value=v):
+            return fmt_number(v) if v >= 0 else f"({fmt_signed(v)})", 9
+        case E.Str(value=s):
+            return fmt_string(s), 9
+        case E.Ref(path=p):
+            return ".".join(p), 9
+        case E.Index(table=t, key=k):
+            return f"{t}[{expr_text(k)}]", 9
+        case E.Call(fn=fn, args=args):
+            return f"{fn}({', '.join(expr_text(a) for a in args)})", 9
+        case E.Sum(var=v, collection=c, body=b):
+            return f"sum({v} in {c}: {expr_text(b)})", 9
+        case E.Count(collection=c):
+            return f"count({c})", 9
+        case E.Default(expr=x, default=d):
+            return f"{expr_text(x, 8)} ? {expr_text(d, 9)}", 8
+        case E.Neg(operand=o):
+            return f"-{expr_text(o, 7)}", 7
+        case E.Not(operand=o):
+            return f"not {expr_text(o, 3)}", 3
+        case E.Binary(op=op, left=left, right=right):
+            lv = _LEVEL[op]
+            if lv == 4:
+                return f"{expr_text(left, 5)} {op} {expr_text(right, 5)}", 4
+            return f"{expr_text(left, lv)} {op} {expr_text(right, lv + 1)}", lv
+        case E.If(cond=c, then=t, orelse=o):
+            return f"if {expr_text(c)} then {expr_text(t)} else {expr_text(o)}", 0
+        case E.Let(bindings=bs, body=b):
+            binds = ", ".join(f"{n} = {expr_text(v)}" for n, v in bs)
+            return f"let {binds} in {expr_text(b)}", 0
+    raise TypeError(f"not an expression: {e!r}")
+
+
+def _values(pairs: tuple[tuple[str, float], ...]) -> str:
+    return ", ".join(f"{k} = {fmt_signed(v)}" for k, v in pairs)
+
+
+def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
+    params = ""
+    if g.params:
+        parts = []
+        for p in g.params:
+            if p.domain is None:
+                parts.append(p.name)
+            else:
+                parts.append(f"{p.name} in {{{', '.join(fmt_string(v) for v in p.domain)}}}")
+        params = f"({', '.join(parts)})"
+    head = f"{indent}goal {g.name}{params}"
+    if g.decomposition:
+        head += f" {g.decomposition}"
+    kids = [m.goal_index[c] for c in g.children]
+    if kids:
+        out.append(head + " {")
+        for k in kids:
+            _goal_lines(m, k, indent + "    ", out)
+        out.append(indent + "}")
+    else:
+        out.append(head)
+
+
+def model_text(m: Model) -> str:
+    out = [f"model {m.name}"]
+    if m.title is not None:
+        out.append(f"title {fmt_string(m.title)}")
+    for c in m.capabilities:
+        out.append(f"capability {c.name}")
+    for a in m.attributes:
+        out.append(f"attribute {a.name} : {a.kind} {a.better}")
+    for ch in m.characteristics:
+        out.append(f"characteristic {ch.name}")
+    for t in m.tables:
+        entries = ", ".join(f"{fmt_literal(k)}: {fmt_literal(v)}" for k, v in t.entries)
+        out.append(f"table {t.name} = {{ {entries} }}")
+    roots = [g for g in m.goals if g.parent is None]
+    for r in roots:
+        _goal_lines(m, r, "", out)
+    for t in m.triggers:
+        keys = f"({', '.join(t.keys)})" if t.keys else ""
+        out.append(f"trigger {t.event}{keys} : {t.source} {t.arrow} {t.target}")
+    for p in m.precedes:
+        out.append(f"{p.before} precedes {p.after}")
+    for f in m.pmfs:
+        uses = f" utilizes {', '.join(f.utilizes)}" if f.utilizes else ""
+        out.append(f"pmf {f.name} moderates {f.moderates}{uses} = {expr_text(f.body)}")
+    for r in m.roles:
+        out.append(f"role {r.name} {{")
+        for kw, names in (("achieves", r.achieves), ("requires", r.requires),
+                          ("needs", r.needs), ("uses", r.uses)):
+            if names:
+                out.append(f"    {kw} {', '.join(names)}")
+        if r.contains:
+            out.append(f"    contains {_values(r.contains)}")
+        for g in r.gains:
+            when = f" when {expr_text(g.when)}" if g.when is not None else ""
+            out.append(f"    gains {g.name} = {fmt_signed(g.value)}{when}")
+        if r.goodness is not None:
+            out.append(f"    goodness = {expr_text(r.goodness)}")
+        out.append("}")
+    for t in m.agent_types:
+        out.append(f"agenttype {t.name} {{{_agent_body(t.possesses, t.has)} }}")
+    for a in m.agents:
+        typ = f" : {a.type}" if a.type else ""
+        body = _agent_body(a.possesses, a.has)
+        out.append(f"agent {a.name}{typ}" + (f" {{{body} }}" if body else ""))
+    return "\n".join(out) + "\n"
+
+
+def _agent_body(pos: tuple[tuple[str, float], ...], has: tuple[tuple[str, float], ...]) -> str:
+    body = ""
+    if pos:
+        body += f" possesses {_values(pos)}"
+    if has:
+        body += f" has {_values(has)}"
+    return body

@@ -1,0 +1,29 @@
+"""Source spans. Kept on every node but excluded from equality, so that
+``print -> parse`` round trips compare meaning, not layout."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True, order=True)
+class Span:
+    """1-based line/column; ``end_col`` is exclusive (lark convention)."""
+
+    line: int
+    col: int
+    end_line: int
+    end_col: int
+
+    def to(self, other: Span) -> Span:
+        """The span from the start of ``self`` to the end of ``other``."""
+        return Span(self.line, self.col, other.end_line, other.end_col)
+
+
+NO_SPAN = Span(0, 0, 0, 0)
+
+
+def span_field() -> Any:
+    """A dataclass field for a span that does not take part in ==, hash or repr."""
+    return field(default=NO_SPAN, compare=False, hash=False, repr=False)

@@ -1,0 +1,264 @@
+"""The GMoDS specification model (§3.2.1, §5.3.2.1) and the whole parsed model.
+
+Functions 3.1-3.4 (parent, ancestor, children, descendant) and 5.1-5.3 (params,
+triggers) are methods here, so every phase uses the same definitions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING, Literal
+
+from gmodsctl.model.span import Span, span_field
+
+if TYPE_CHECKING:
+    import networkx as nx
+
+    from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
+
+Decomposition = Literal["and", "or"]
+
+
+@dataclass(frozen=True)
+class Param:
+    """A specification parameter (Def. 5.4), optionally with a finite domain."""
+
+    name: str
+    domain: tuple[str, ...] | None = None
+    span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class SpecGoal:
+    """A specification goal (Def. 3.1). ``children`` are names, in source order."""
+
+    name: str
+    params: tuple[Param, ...] = ()
+    decomposition: Decomposition | None = None
+    parent: str | None = None
+    children: tuple[str, ...] = ()
+    span: Span = span_field()
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.params)
+
+    def param(self, key: str) -> Param | None:
+        for p in self.params:
+            if p.name == key:
+                return p
+        return None
+
+
+@dataclass(frozen=True)
+class Trigger:
+    """A specification trigger <e, g1, g2> with its parameter group (Defs. 3.2, 5.5).
+
+    ``positive`` triggers create a target instance; negative ones remove matching ones.
+    """
+
+    event: str
+    keys: tuple[str, ...]
+    source: str
+    target: str
+    positive: bool = True
+    span: Span = span_field()
+    source_span: Span = span_field()
+    target_span: Span = span_field()
+
+    @property
+    def arrow(self) -> str:
+        return "->" if self.positive else "-x"
+
+
+@dataclass(frozen=True)
+class Precedes:
+    before: str
+    after: str
+    span: Span = span_field()
+    after_span: Span = span_field()
+
+
+@dataclass(frozen=True)
+class Model:
+    """A whole ``.gmods`` file: spec model plus organization (OMACS/CzM) model.
+
+    Declarations are kept in source order, duplicates included, so the checker can
+    report them; the lookup helpers use the first declaration of each name.
+    """
+
+    name: str
+    title: str | None = None
+    goals: tuple[SpecGoal, ...] = ()
+    triggers: tuple[Trigger, ...] = ()
+    precedes: tuple[Precedes, ...] = ()
+    capabilities: tuple[Named, ...] = ()
+    attributes: tuple[Attribute, ...] = ()
+    characteristics: tuple[Named, ...] = ()
+    tables: tuple[Table, ...] = ()
+    pmfs: tuple[Pmf, ...] = ()
+    roles: tuple[Role, ...] = ()
+    agent_types: tuple[AgentType, ...] = ()
+    agents: tuple[Agent, ...] = ()
+    span: Span = span_field()
+
+    # ---- lookups -------------------------------------------------------------------
+    @cached_property
+    def goal_index(self) -> dict[str, SpecGoal]:
+        out: dict[str, SpecGoal] = {}
+        for g in self.goals:
+            out.setdefault(g.name, g)
+        return out
+
+    def goal(self, name: str) -> SpecGoal:
+        return self.goal_index[name]
+
+    @property
+    def root(self) -> SpecGoal | None:
+        return self.goals[0] if self.goals else None
+
+    # ---- Functions 3.1-3.4 -----------------------------------------------------------
+    def parent(self, name: str) -> str | None:
+        return self.goal_index[name].parent
+
+    def ancestors(self, name: str) -> Iterator[str]:
+        """Proper ancestors, nearest first (Function 3.2)."""
+        p = self.goal_index[name].parent
+        while p is not None:
+            yield p
+            p = self.goal_index[p].parent
+
+    def children(self, name: str) -> tuple[str, ...]:
+        return self.goal_index[name].children
+
+    def descendants(self, name: str) -> list[str]:
+        """Proper descendants, pre-order (Function 3.4)."""
+        out: list[str] = []
+        stack = list(reversed(self.goal_index[name].children))
+        while stack:
+            g = stack.pop()
+            out.append(g)
+            stack.extend(reversed(self.goal_index[g].children))
+        return out
+
+    def is_leaf(self, name: str) -> bool:
+        return not self.goal_index[name].children
+
+    # ---- Functions 5.1-5.3 -----------------------------------------------------------
+    def params(self, name: str) -> tuple[str, ...]:
+        return self.goal_index[name].keys
+
+    @cached_property
+    def triggers_to(self) -> dict[str, tuple[Trigger, ...]]:
+        """Positive triggers by target (Function 5.3's set of triggers to a goal)."""
+        out: dict[str, list[Trigger]] = {}
+        for t in self.triggers:
+            if t.positive:
+                out.setdefault(t.target, []).append(t)
+        return {k: tuple(v) for k, v in out.items()}
+
+    @cached_property
+    def triggers_from(self) -> dict[str, tuple[Trigger, ...]]:
+        out: dict[str, list[Trigger]] = {}
+        for t in self.triggers:
+            out.setdefault(t.source, []).append(t)
+        return {k: tuple(v) for k, v in out.items()}
+
+    def is_triggered(self, name: str) -> bool:
+        """A goal with a positive trigger is created by events, not with its parent."""
+        return name in self.triggers_to
+
+    def common_ancestor(self, a: str, b: str) -> str | None:
+        """The closest common ancestor-or-self of two spec goals."""
+        up = {a, *self.ancestors(a)}
+        for g in (b, *self.ancestors(b)):
+            if g in up:
+                return g
+        return None
+
+    @cached_property
+    def tree(self) -> nx.DiGraph:
+        """The goal tree as a networkx graph (edges parent -> child)."""
+        import networkx as nx
+
+        graph = nx.DiGraph()
+        for g in self.goals:
+            graph.add_node(g.name)
+            if g.parent is not None:
+                graph.add_edge(g.parent, g.name)
+        return graph
+
+    # ---- organization lookups ------------------------------------------------------
+    @cached_property
+    def role_index(self) -> dict[str, Role]:
+        out: dict[str, Role] = {}
+        for r in self.roles:
+            out.setdefault(r.name, r)
+        return out
+
+    @cached_property
+    def pmf_index(self) -> dict[str, Pmf]:
+        out: dict[str, Pmf] = {}
+        for p in self.pmfs:
+            out.setdefault(p.name, p)
+        return out
+
+    @cached_property
+    def table_index(self) -> dict[str, Table]:
+        out: dict[str, Table] = {}
+        for t in self.tables:
+            out.setdefault(t.name, t)
+        return out
+
+    @cached_property
+    def attribute_index(self) -> dict[str, Attribute]:
+        out: dict[str, Attribute] = {}
+        for a in self.attributes:
+            out.setdefault(a.name, a)
+        return out
+
+    @cached_property
+    def agent_type_index(self) -> dict[str, AgentType]:
+        out: dict[str, AgentType] = {}
+        for t in self.agent_types:
+            out.setdefault(t.name, t)
+        return out
+
+    @cached_property
+    def capability_names(self) -> frozenset[str]:
+        return frozenset(c.name for c in self.capabilities)
+
+    @cached_property
+    def characteristic_names(self) -> frozenset[str]:
+        return frozenset(c.name for c in self.characteristics)
+
+    def roles_achieving(self, goal: str) -> list[Role]:
+        return [r for r in self.roles if goal in r.achieves]
+
+    def agent_possesses(self, agent: Agent) -> dict[str, float]:
+        """possesses(a, c): the agent's own scores over its type's."""
+        base = self.agent_type_index.get(agent.type or "")
+        out = dict(base.possesses) if base else {}
+        out.update(agent.possesses)
+        return out
+
+    def agent_has(self, agent: Agent) -> dict[str, float]:
+        """has(a, x) (Def. 4.2): the agent's own values over its type's."""
+        base = self.agent_type_index.get(agent.type or "")
+        out = dict(base.has) if base else {}
+        out.update(agent.has)
+        return out
+
+    def pmf_closure(self, pmf: str) -> list[str]:
+        """utilizes+ of a PMF (Def. 4.8), without the PMF itself; cycle-safe."""
+        seen: list[str] = []
+        stack = list(self.pmf_index[pmf].utilizes) if pmf in self.pmf_index else []
+        while stack:
+            p = stack.pop()
+            if p in seen or p not in self.pmf_index:
+                continue
+            seen.append(p)
+            stack.extend(self.pmf_index[p].utilizes)
+        return seen

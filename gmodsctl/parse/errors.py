@@ -1,0 +1,96 @@
+"""Turning lark's exceptions into one diagnostic in words, not token names."""
+
+from __future__ import annotations
+
+from lark import Lark
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from gmodsctl.model.span import Span
+
+_WORDS = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "INT": "an integer",
+    "STRING": 'a string in double quotes',
+    "ESCAPED_STRING": "a string in double quotes",
+    "ARROW": "'->' or '-x'",
+    "ATTR_KIND": "'quality', 'quantity' or 'unbounded'",
+    "ATTR_BETTER": "'higher' or 'lower'",
+    "$END": "end of file",
+    "VALUE": "a value (string or number)",
+    "OP": "an operation",
+    "_NL": "end of line",
+    "NL": "end of line",
+    "INSTANCE": "an instance like Goal[1]",
+}
+
+
+class ParseFailure(Exception):
+    """A syntax error with a span and a message in words."""
+
+    def __init__(self, message: str, span: Span, hint: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.span = span
+        self.hint = hint
+
+
+def describe_terminal(parser: Lark, name: str) -> str:
+    if name in _WORDS:
+        return _WORDS[name]
+    try:
+        term = parser.get_terminal(name)
+    except KeyError:
+        return name.lower()
+    pattern = term.pattern
+    if pattern.type == "str":
+        return f"'{pattern.value}'"
+    return name.lower()
+
+
+def _expected_words(parser: Lark, names: set[str] | frozenset[str]) -> str:
+    words = sorted({describe_terminal(parser, n) for n in names if not n.startswith("__IGNORE")})
+    # Keywords and punctuation first, names and literals last, to read naturally.
+    words.sort(key=lambda w: (not w.startswith("'"), w))
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    if not words:
+        return "nothing more"
+    if len(words) == 1:
+        return words[0]
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFailure:
+    line = getattr(err, "line", 1) or 1
+    col = getattr(err, "column", 1) or 1
+    if isinstance(err, UnexpectedToken):
+        tok = err.token
+        if tok.type == "$END":
+            line, col = _end_position(text)
+            found = "end of file"
+            span = Span(line, col, line, col + 1)
+        else:
+            found = f"'{tok.value}'"
+            span = Span(tok.line or line, tok.column or col,
+                        tok.end_line or line, tok.end_column or col + 1)
+        expected = _expected_words(parser, err.accepts or err.expected)
+        return ParseFailure(f"unexpected {found}; expected {expected}", span)
+    if isinstance(err, UnexpectedCharacters):
+        ch = text[err.pos_in_stream] if 0 <= err.pos_in_stream < len(text) else "?"
+        expected = _expected_words(parser, err.allowed or set())
+        what = "unterminated string" if ch == '"' else f"unexpected character {ch!r}"
+        return ParseFailure(f"{what}; expected {expected}", Span(line, col, line, col + 1))
+    if isinstance(err, UnexpectedEOF):
+        line, col = _end_position(text)
+        expected = _expected_words(parser, set(err.expected))
+        return ParseFailure(f"unexpected end of file; expected {expected}",
+                            Span(line, col, line, col + 1))
+    return ParseFailure(str(err), Span(line, col, line, col + 1))
+
+
+def _end_position(text: str) -> tuple[int, int]:
+    stripped = text.rstrip()
+    line = stripped.count("\n") + 1
+    col = len(stripped) - (stripped.rfind("\n") + 1) + 1
+    return line, col

@@ -1,0 +1,403 @@
+"""Parsing ``.gmods`` text into a :class:`Model`.
+
+The transformer is embedded in the LALR parser, so no lark tree is ever built and
+nothing downstream touches one. Spans come from tokens (lark gives no ``meta`` to
+embedded transformers).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedInput, VisitError
+
+from gmodsctl.model import expr as E
+from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
+from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
+from gmodsctl.parse.errors import ParseFailure, failure_from_lark
+from gmodsctl.parse.grammars import grammar_text
+
+MAX_GOAL_DEPTH = 256
+MAX_EXPR_DEPTH = 256
+"""Nesting limits: deeper input gets a ``nesting`` diagnostic instead of a crash in a
+recursive phase downstream (printer, evaluators)."""
+
+
+def tok_span(t: Token) -> Span:
+    return Span(t.line or 0, t.column or 0, t.end_line or 0, t.end_column or 0)
+
+
+def span_of(*items: Any) -> Span:
+    """The span from the first to the last item that has a position."""
+    spans = [s for s in (_item_span(i) for i in items) if s is not None and s != NO_SPAN]
+    if not spans:
+        return NO_SPAN
+    return spans[0].to(spans[-1])
+
+
+def _item_span(item: Any) -> Span | None:
+    if isinstance(item, Token):
+        return tok_span(item)
+    if isinstance(item, list | tuple):
+        return span_of(*item) if item else None
+    return getattr(item, "span", None)
+
+
+def unquote(tok: str) -> str:
+    """A string literal's value; escapes as in JSON."""
+    try:
+        value = json.loads(tok)
+    except json.JSONDecodeError:
+        value = tok[1:-1]
+    return str(value)
+
+
+def number(tok: str) -> float:
+    return float(tok)
+
+
+@dataclass
+class _GoalNode:
+    """A goal as written, before the tree is flattened (mutable scratch only)."""
+
+    name: str
+    params: tuple[Param, ...]
+    decomposition: str | None
+    body: list[_GoalNode]
+    span: Span
+    body_span: Span = NO_SPAN
+
+
+@dataclass
+class _Clause:
+    kind: str
+    items: list[Any] = field(default_factory=list)
+    span: Span = NO_SPAN
+
+
+class _Build(Transformer[Token, Any]):
+    """Callbacks named after grammar rules; each returns a model object."""
+
+    # ---- statements ---------------------------------------------------------------
+    def start(self, c: list[Any]) -> list[Any]:
+        return c
+
+    def model_decl(self, c: list[Token]) -> tuple[str, str, Span]:
+        return ("model", str(c[1]), span_of(c[0], c[1]))
+
+    def title(self, c: list[Token]) -> tuple[str, str, Span]:
+        return ("title", unquote(c[1]), span_of(*c))
+
+    def goal(self, c: list[Any]) -> _GoalNode:
+        kw, name, rest = c[0], c[1], c[2:]
+        params: tuple[Param, ...] = ()
+        decomp: str | None = None
+        body: list[_GoalNode] = []
+        body_span = NO_SPAN
+        for item in rest:
+            if isinstance(item, tuple) and item and isinstance(item[0], Param):
+                params = item
+            elif isinstance(item, str) and not isinstance(item, Token):
+                decomp = item
+            elif isinstance(item, _Clause):
+                body = item.items
+                body_span = item.span
+        return _GoalNode(str(name), params, decomp, body, span_of(kw, name), body_span)
+
+    def decomp(self, c: list[Token]) -> str:
+        return str(c[0])
+
+    def params(self, c: list[Param]) -> tuple[Param, ...]:
+        return tuple(c)
+
+    def param(self, c: list[Token]) -> Param:
+        return Param(str(c[0]), None, tok_span(c[0]))
+
+    def param_domain(self, c: list[Token]) -> Param:
+        return Param(str(c[0]), tuple(unquote(t) for t in c[1:]), span_of(*c))
+
+    def goal_body(self, c: list[Any]) -> _Clause:
+        return _Clause("body", [g for g in c if isinstance(g, _GoalNode)], span_of(c[0], c[-1]))
+
+    def trigger(self, c: list[Any]) -> Trigger:
+        kw, event = c[0], c[1]
+        if len(c) == 6:
+            keys = c[2]
+            source, arrow, target = c[3], c[4], c[5]
+        else:
+            keys = ()
+            source, arrow, target = c[2], c[3], c[4]
+        return Trigger(str(event), keys, str(source), str(target), str(arrow) == "->",
+                       span_of(kw, target), tok_span(source), tok_span(target))
+
+    def trigger_keys(self, c: list[Token | None]) -> tuple[str, ...]:
+        return tuple(str(t) for t in c if t is not None)
+
+    def precedes(self, c: list[Token]) -> list[Precedes]:
+        before = c[0]
+        return [Precedes(str(before), str(a), span_of(before, a), tok_span(a)) for a in c[1:]]
+
+    # ---- organization ---------------------------------------------------------------
+    def capability_decl(self, c: list[Token]) -> list[Named]:
+        return [Named(str(t), tok_span(t)) for t in c[1:]]
+
+    def characteristic_decl(self, c: list[Token]) -> list[_Clause]:
+        return [_Clause("characteristic", [Named(str(t), tok_span(t)) for t in c[1:]])]
+
+    def attr_kind(self, c: list[Token]) -> tuple[str, str]:
+        return ("kind", str(c[0]))
+
+    def attr_better(self, c: list[Token]) -> tuple[str, str]:
+        return ("better", str(c[0]))
+
+    def attribute_decl(self, c: list[Any]) -> list[Attribute]:
+        names = [t for t in c[1:] if isinstance(t, Token)]
+        kind = next(t[1] for t in c if isinstance(t, tuple) and t[0] == "kind")
+        better = next((t[1] for t in c if isinstance(t, tuple) and t[0] == "better"), "higher")
+        return [Attribute(str(n), kind, better, tok_span(n)) for n in names]  # type: ignore[arg-type]
+
+    def table_decl(self, c: list[Any]) -> Table:
+        entries = tuple(e for e in c[2:] if e is not None)
+        return Table(str(c[1]), entries, span_of(c[0], c[1]))
+
+    def table_entry(self, c: list[Any]) -> tuple[Any, Any]:
+        return (self._literal(c[0]), self._literal(c[1]))
+
+    def _literal(self, x: Any) -> str | float:
+        if isinstance(x, Token) and x.type == "STRING":
+            return unquote(x)
+        return float(x)
+
+    def signed_number(self, c: list[Token]) -> float:
+        return number(c[0])
+
+    def neg_number(self, c: list[Token]) -> float:
+        return -number(c[0])
+
+    def pmf_decl(self, c: list[Any]) -> Pmf:
+        kw, name, attr = c[0], c[1], c[2]
+        utilizes: tuple[str, ...] = ()
+        if len(c) == 5:
+            utilizes = c[3]
+        return Pmf(str(name), str(attr), utilizes, c[-1], span_of(kw, name))
+
+    def utilizes(self, c: list[Token]) -> tuple[str, ...]:
+        return tuple(str(t) for t in c)
+
+    def role_decl(self, c: list[Any]) -> Role:
+        kw, name, clauses = c[0], c[1], c[2:]
+        fields: dict[str, Any] = {"achieves": (), "requires": (), "needs": (), "uses": (),
+                                  "contains": (), "gains": ()}
+        goodness = None
+        spans: dict[str, Span] = {}
+        for cl in clauses:
+            if cl.kind == "goodness":
+                goodness = cl.items[0]
+            else:
+                fields[cl.kind] = fields[cl.kind] + tuple(cl.items)
+            spans.setdefault(cl.kind, cl.span)
+        return Role(str(name), goodness=goodness, span=span_of(kw, name), **fields)
+
+    def _names(self, kind: str, c: list[Token]) -> _Clause:
+        return _Clause(kind, [str(t) for t in c], span_of(*c))
+
+    def achieves(self, c: list[Token]) -> _Clause:
+        return self._names("achieves", c)
+
+    def requires(self, c: list[Token]) -> _Clause:
+        return self._names("requires", c)
+
+    def needs(self, c: list[Token]) -> _Clause:
+        return self._names("needs", c)
+
+    def uses(self, c: list[Token]) -> _Clause:
+        return self._names("uses", c)
+
+    def contains(self, c: list[Any]) -> _Clause:
+        return _Clause("contains", c)
+
+    def goodness(self, c: list[Any]) -> _Clause:
+        return _Clause("goodness", c, span_of(*c))
+
+    def gains(self, c: list[Gain]) -> _Clause:
+        return _Clause("gains", c)
+
+    def gain(self, c: list[Any]) -> Gain:
+        when = c[2] if len(c) > 2 else None
+        return Gain(str(c[0]), c[1], when, tok_span(c[0]))
+
+    def assignment(self, c: list[Any]) -> tuple[str, float]:
+        return (str(c[0]), c[1])
+
+    def possesses(self, c: list[Any]) -> _Clause:
+        return _Clause("possesses", c)
+
+    def has(self, c: list[Any]) -> _Clause:
+        return _Clause("has", c)
+
+    def _values(self, clauses: list[_Clause]) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+        pos: list[Any] = []
+        has: list[Any] = []
+        for cl in clauses:
+            (pos if cl.kind == "possesses" else has).extend(cl.items)
+        return tuple(pos), tuple(has)
+
+    def agenttype_decl(self, c: list[Any]) -> AgentType:
+        pos, has = self._values(c[2:])
+        return AgentType(str(c[1]), pos, has, span_of(c[0], c[1]))
+
+    def agent_body(self, c: list[_Clause]) -> _Clause:
+        return _Clause("agent_body", c)
+
+    def agent_type(self, c: list[Token]) -> tuple[str, Token]:
+        return ("type", c[0])
+
+    def agent_decl(self, c: list[Any]) -> list[Agent]:
+        body: list[_Clause] = []
+        if isinstance(c[-1], _Clause):
+            body = c[-1].items
+            c = c[:-1]
+        type_tok: Token | None = None
+        if isinstance(c[-1], tuple):
+            type_tok = c[-1][1]
+            c = c[:-1]
+        pos, has = self._values(body)
+        return [Agent(str(n), str(type_tok) if type_tok is not None else None, pos, has,
+                      tok_span(n), tok_span(type_tok) if type_tok is not None else NO_SPAN)
+                for n in c[1:]]
+
+    def agents_decl(self, c: list[Any]) -> list[Agent]:
+        body: list[_Clause] = []
+        if isinstance(c[-1], _Clause):
+            body = c[-1].items
+            c = c[:-1]
+        _, base, lo, hi, type_tok = c
+        pos, has = self._values(body)
+        return [Agent(f"{base}{i}", str(type_tok), pos, has, span_of(base, type_tok),
+                      tok_span(type_tok))
+                for i in range(int(lo), int(hi) + 1)]
+
+    # ---- expressions -------------------------------------------------------------------
+    def num(self, c: list[Token]) -> E.Num:
+        return E.Num(number(c[0]), tok_span(c[0]))
+
+    def string(self, c: list[Token]) -> E.Str:
+        return E.Str(unquote(c[0]), tok_span(c[0]))
+
+    def ref(self, c: list[Token]) -> E.Ref:
+        return E.Ref(tuple(str(t) for t in c), span_of(c[0], c[-1]))
+
+    def index(self, c: list[Any]) -> E.Index:
+        return E.Index(str(c[0]), c[1], span_of(c[0], c[1]))
+
+    def call(self, c: list[Any]) -> E.Call:
+        args = tuple(a for a in c[1:] if a is not None)
+        return E.Call(str(c[0]), args, span_of(c[0], *args))
+
+    def sum_(self, c: list[Any]) -> E.Sum:
+        return E.Sum(str(c[0]), str(c[1]), c[2], span_of(c[0], c[2]))
+
+    def count(self, c: list[Token]) -> E.Count:
+        return E.Count(str(c[0]), tok_span(c[0]))
+
+    def default(self, c: list[Any]) -> E.Default:
+        return E.Default(c[0], c[1], span_of(c[0], c[1]))
+
+    def neg(self, c: list[Any]) -> E.Neg:
+        return E.Neg(c[0], c[0].span)
+
+    def not_(self, c: list[Any]) -> E.Not:
+        return E.Not(c[0], c[0].span)
+
+    def if_expr(self, c: list[Any]) -> E.If:
+        return E.If(c[0], c[1], c[2], span_of(c[0], c[2]))
+
+    def let_expr(self, c: list[Any]) -> E.Let:
+        return E.Let(tuple(c[:-1]), c[-1], span_of(c[0][1], c[-1]))
+
+    def binding(self, c: list[Any]) -> tuple[str, Any]:
+        return (str(c[0]), c[1])
+
+
+def _binary(op: str) -> Any:
+    def build(self: _Build, c: list[Any]) -> E.Binary:
+        return E.Binary(op, c[0], c[1], span_of(c[0], c[1]))
+
+    return build
+
+
+for _name, _op in [("or_", "or"), ("and_", "and"), ("eq", "=="), ("ne", "!="), ("lt", "<"),
+                   ("le", "<="), ("gt", ">"), ("ge", ">="), ("add", "+"), ("sub", "-"),
+                   ("mul", "*"), ("div", "/")]:
+    setattr(_Build, _name, _binary(_op))
+
+
+@cache
+def _parser() -> Lark:
+    return Lark(grammar_text("gmods.lark"), parser="lalr", transformer=_Build(),
+                maybe_placeholders=True, cache=False)
+
+
+@cache
+def bare_parser() -> Lark:
+    """The baseline for benchmarks: the same grammar, tree-building, with positions."""
+    return Lark(grammar_text("gmods.lark"), parser="lalr", propagate_positions=True)
+
+
+def parse_model(text: str) -> Model:
+    """Parse ``.gmods`` text; raise :class:`ParseFailure` with a span on bad input."""
+    parser = _parser()
+    try:
+        statements = parser.parse(text)
+    except UnexpectedInput as err:
+        raise failure_from_lark(parser, err, text) from None
+    except VisitError as err:  # a callback failed: still the input's fault
+        raise ParseFailure(f"malformed input: {err.orig_exc}", Span(1, 1, 1, 2)) from None
+    return _assemble(statements)
+
+
+def parse_model_file(path: str | Path) -> Model:
+    return parse_model(Path(path).read_text(encoding="utf-8"))
+
+
+def _assemble(statements: list[Any]) -> Model:
+    """Statements in source order -> the model; flattens the goal tree iteratively."""
+    name, name_span = statements[0][1], statements[0][2]
+    title: str | None = None
+    goals: list[SpecGoal] = []
+    buckets: dict[str, list[Any]] = {k: [] for k in (
+        "triggers", "precedes", "capabilities", "attributes", "characteristics", "tables",
+        "pmfs", "roles", "agent_types", "agents")}
+    kinds = {Trigger: "triggers", Precedes: "precedes", Named: "capabilities",
+             Attribute: "attributes", Table: "tables", Pmf: "pmfs", Role: "roles",
+             AgentType: "agent_types", Agent: "agents"}
+    for st in statements[1:]:
+        items = st if isinstance(st, list) else [st]
+        for item in items:
+            if isinstance(item, tuple) and item[0] == "title":
+                title = item[1]
+            elif isinstance(item, _GoalNode):
+                goals.extend(_flatten(item))
+            elif isinstance(item, _Clause):
+                buckets["characteristics"].extend(item.items)
+            else:
+                buckets[kinds[type(item)]].append(item)
+    return Model(name=name, title=title, goals=tuple(goals), span=name_span,
+                 **{k: tuple(v) for k, v in buckets.items()})
+
+
+def _flatten(root: _GoalNode) -> list[SpecGoal]:
+    out: list[SpecGoal] = []
+    stack: list[tuple[_GoalNode, str | None]] = [(root, None)]
+    while stack:
+        node, parent = stack.pop()
+        out.append(SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
+                            parent, tuple(ch.name for ch in node.body), node.span))
+        stack.extend((ch, node.name) for ch in reversed(node.body))
+    return out

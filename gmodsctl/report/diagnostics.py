@@ -1,0 +1,32 @@
+"""Diagnostics are data: code, severity, span, message, hint. Renderers never decide
+anything; they only format a list of these."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from enum import Enum
+
+from gmodsctl.model.span import NO_SPAN, Span
+
+
+class Severity(str, Enum):
+    ERROR = "error"      # the model is wrong; exit 1
+    WARNING = "warning"  # probably wrong; exit 1 only with --strict
+    NOTE = "note"        # informational
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    code: str
+    severity: Severity
+    message: str
+    span: Span = NO_SPAN
+    hint: str | None = None
+    file: str = ""
+
+    def at(self, file: str) -> Diagnostic:
+        return replace(self, file=file)
+
+    @property
+    def sort_key(self) -> tuple[str, int, int, str]:
+        return (self.file, self.span.line, self.span.col, self.code)

@@ -1,0 +1,91 @@
+"""Machine formats of the same diagnostic list: JSON, SARIF 2.1.0, GitHub annotations.
+
+JSON schema (documented in docs/cli.md): ``{"version": 1, "tool": "gmodsctl",
+"files": [path...], "summary": {...}, "diagnostics": [{code, severity, file, line,
+column, end_line, end_column, message, hint}]}``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from typing import Any
+
+from gmodsctl import __version__
+from gmodsctl.check.rules import RULES
+from gmodsctl.report.diagnostics import Diagnostic, Severity
+
+SARIF_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
+
+
+def diagnostic_json(d: Diagnostic) -> dict[str, Any]:
+    return {"code": d.code, "severity": d.severity.value, "file": d.file,
+            "line": d.span.line, "column": d.span.col, "end_line": d.span.end_line,
+            "end_column": d.span.end_col, "message": d.message, "hint": d.hint}
+
+
+def render_json(files: Sequence[str], diags: Sequence[Diagnostic]) -> str:
+    errors = sum(d.severity is Severity.ERROR for d in diags)
+    warnings = sum(d.severity is Severity.WARNING for d in diags)
+    doc = {"version": 1, "tool": "gmodsctl", "files": list(files),
+           "summary": {"files": len(files), "errors": errors, "warnings": warnings},
+           "diagnostics": [diagnostic_json(d) for d in diags]}
+    return json.dumps(doc, indent=2, ensure_ascii=False)
+
+
+_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.NOTE: "note"}
+
+
+def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic]) -> str:
+    used = sorted({d.code for d in diags})
+    rules = [{"id": code,
+              "shortDescription": {"text": RULES[code].summary if code in RULES else code},
+              "help": {"text": RULES[code].fix if code in RULES else ""},
+              "defaultConfiguration": {"level": _LEVEL[RULES[code].severity]
+                                       if code in RULES else "error"}}
+             for code in used]
+    index = {code: i for i, code in enumerate(used)}
+    results = []
+    for d in diags:
+        region: dict[str, int] = {}
+        if d.span.line:
+            region = {"startLine": d.span.line, "startColumn": max(d.span.col, 1),
+                      "endLine": max(d.span.end_line, d.span.line),
+                      "endColumn": max(d.span.end_col, 1)}
+        loc: dict[str, Any] = {"artifactLocation": {"uri": d.file.replace("\\", "/")}}
+        if region:
+            loc["region"] = region
+        msg = d.message + (f" (hint: {d.hint})" if d.hint else "")
+        results.append({"ruleId": d.code, "ruleIndex": index[d.code],
+                        "level": _LEVEL[d.severity], "message": {"text": msg},
+                        "locations": [{"physicalLocation": loc}]})
+    doc = {"$schema": SARIF_SCHEMA, "version": "2.1.0",
+           "runs": [{"tool": {"driver": {"name": "gmodsctl", "version": __version__,
+                                         "informationUri": "https://example.invalid/gmodsctl",
+                                         "rules": rules}},
+                     "artifacts": [{"location": {"uri": f.replace("\\", "/")}} for f in files],
+                     "results": results}]}
+    return json.dumps(doc, indent=2, ensure_ascii=False)
+
+
+def _escape_data(s: str) -> str:
+    return s.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+
+
+def _escape_prop(s: str) -> str:
+    return _escape_data(s).replace(":", "%3A").replace(",", "%2C")
+
+
+def render_github(diags: Sequence[Diagnostic]) -> str:
+    lines = []
+    for d in diags:
+        kind = {Severity.ERROR: "error", Severity.WARNING: "warning",
+                Severity.NOTE: "notice"}[d.severity]
+        props = [f"file={_escape_prop(d.file)}"]
+        if d.span.line:
+            props += [f"line={d.span.line}", f"col={d.span.col}",
+                      f"endLine={d.span.end_line}", f"endColumn={d.span.end_col}"]
+        props.append(f"title={_escape_prop('gmodsctl ' + d.code)}")
+        text = d.message + (f" (hint: {d.hint})" if d.hint else "")
+        lines.append(f"::{kind} {','.join(props)}::{_escape_data(text)}")
+    return "\n".join(lines)
