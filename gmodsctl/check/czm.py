@@ -8,7 +8,7 @@ from collections.abc import Iterator
 import networkx as nx
 
 from gmodsctl.check.rules import diag
-from gmodsctl.model import Model
+from gmodsctl.model import Model, Role
 from gmodsctl.report.diagnostics import Diagnostic
 
 
@@ -52,17 +52,41 @@ def check_czm(m: Model) -> Iterator[Diagnostic]:
                            "subgoals; only leaf goals are assigned", r.span)
 
 
+def can_play(r: Role, pos: dict[str, float], has: dict[str, float]) -> bool:
+    """The 0-cases of Eq. 4.13: every required capability scores > 0, every needed
+    attribute is present."""
+    return all(pos.get(c, 0.0) > 0 for c in r.requires) and all(x in has for x in r.needs)
+
+
+def obtainable(m: Model, pos: dict[str, float], has: dict[str, float]
+               ) -> tuple[dict[str, float], dict[str, float]]:
+    """What an agent has, plus what it can gain by playing roles it can play (Table 2.2
+    *Gains*), to a fixpoint."""
+    pos, has = dict(pos), dict(has)
+    changed = True
+    while changed:
+        changed = False
+        for r in m.roles:
+            if not can_play(r, pos, has):
+                continue
+            for g in r.gains:
+                target = pos if g.name in m.capability_names else has
+                if target.get(g.name, 0.0) < g.value or g.name not in target:
+                    target[g.name] = g.value
+                    changed = True
+    return pos, has
+
+
 def check_coverage(m: Model) -> Iterator[Diagnostic]:
     achieved = {g for r in m.roles for g in r.achieves}
     if m.roles:
         for g in m.goals:
             if not g.children and g.name not in achieved:
                 yield diag("no-role", f"no role achieves leaf goal '{g.name}'", g.span)
-    agents = [(a, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
+    agents = [(a, *obtainable(m, m.agent_possesses(a), m.agent_has(a))) for a in m.agents]
     if agents:
         for r in m.roles:
-            playable = any(all(pos.get(c, 0.0) > 0 for c in r.requires) and
-                           all(x in has for x in r.needs) for _, pos, has in agents)
+            playable = any(can_play(r, pos, has) for _, pos, has in agents)
             if not playable:
                 yield diag("unplayable-role", f"no agent can play role '{r.name}': none "
                            "possesses every required capability and has every needed "

@@ -180,6 +180,8 @@ class ExprChecker:
             return ANY
         if head == "agent" and len(path) == 2:
             return self.agent_read(e, path[1], s)
+        if path == ("goal", "spec"):
+            return STR
         if head == "goal" and len(path) == 2:
             self.key_read(e, path[1], s.goals, s, guarded, "goal")
             return STR
@@ -254,6 +256,19 @@ class ExprChecker:
             return
         goals: list[SpecGoal] | None = None
         key = ""
+        spec_of = None
+        if isinstance(k, E.Ref) and k.path == ("goal", "spec"):
+            spec_of = s.goals
+        elif isinstance(k, E.Ref) and len(k.path) == 3 and k.path[0] in s.sum_vars \
+                and k.path[1:] == ("goal", "spec"):
+            spec_of = s.assignment_goals
+        if spec_of is not None:
+            missing_specs = [g.name for g in spec_of if g.name not in keys]
+            if missing_specs:
+                self.err("expr-table-domain", f"{s.where}: table '{name}' lacks "
+                         f"{', '.join(repr(v) for v in missing_specs)}, spec goals the "
+                         "lookup can see", e, f"add the entries or write '{name}[...] ? d'")
+            return
         if isinstance(k, E.Ref) and len(k.path) == 2 and k.path[0] == "goal":
             goals, key = s.goals, k.path[1]
         elif isinstance(k, E.Ref) and len(k.path) == 3 and k.path[0] in s.sum_vars \

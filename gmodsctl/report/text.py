@@ -20,13 +20,21 @@ def render_diagnostic(d: Diagnostic, source_lines: Sequence[str] | None, colour:
     out = [head]
     if source_lines is not None and 0 < d.span.line <= len(source_lines):
         src = source_lines[d.span.line - 1].rstrip("\n").expandtabs(4)
-        if len(src) > 200:
-            src = src[:200] + " ..."
         gutter = str(d.span.line)
         pad = " " * len(gutter)
         start = max(d.span.col, 1)
-        end = d.span.end_col if d.span.end_line == d.span.line and d.span.end_col > start \
-            else len(src) + 1 if d.span.end_line > d.span.line else start + 1
+        if d.span.end_line == d.span.line and d.span.end_col > start:
+            end = d.span.end_col
+        elif d.span.end_line > d.span.line:
+            end = len(src) + 1
+        else:
+            end = start + 1
+        if len(src) > 120:  # show a window around the span of a long line
+            lo = max(start - 40, 0)
+            shown = src[lo: lo + 100]
+            prefix = "..." if lo else ""
+            src = prefix + shown + ("..." if lo + 100 < len(src) else "")
+            start, end = start - lo + len(prefix), min(end, lo + 101) - lo + len(prefix)
         end = min(max(end, start + 1), max(len(src) + 1, start + 1))
         marks = " " * (start - 1) + "^" + "~" * (end - start - 1)
         if colour:
