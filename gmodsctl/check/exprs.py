@@ -246,7 +246,7 @@ class ExprChecker:
         kinds = {NUM if isinstance(v, float) else STR for _, v in table.entries}
         return kinds.pop() if len(kinds) == 1 else ANY
 
-    def table_domain(self, e: E.Index, name: str, keys: set[object], key_t: str,
+    def table_domain(self, e: E.Index, name: str, keys: set[str | float], key_t: str,
                      s: Scope) -> None:
         k = e.key
         if isinstance(k, E.Str | E.Num):

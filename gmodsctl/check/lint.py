@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import re
 import tomllib
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -15,11 +14,9 @@ from pathlib import Path
 from gmodsctl.check import check_model
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model
-from gmodsctl.model import expr as E
-from gmodsctl.parse import ParseFailure, parse_model
-from gmodsctl.parse.gmods import MAX_EXPR_DEPTH, MAX_GOAL_DEPTH
-from gmodsctl.report.diagnostics import Diagnostic, Severity
 from gmodsctl.model.span import Span
+from gmodsctl.parse import ParseFailure, TooDeep, parse_model
+from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 _IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
 
@@ -60,8 +57,9 @@ def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
         before = data[: err.start]
         line = before.count(b"\n") + 1
         col = err.start - (before.rfind(b"\n") + 1) + 1
-        return None, diag("encoding", f"the file is not valid UTF-8: byte 0x{data[err.start]:02x}"
-                          f" at offset {err.start} cannot be decoded", Span(line, col, line, col + 1))
+        return None, diag("encoding", f"the file is not valid UTF-8: byte "
+                          f"0x{data[err.start]:02x} at offset {err.start} cannot be decoded",
+                          Span(line, col, line, col + 1))
     return text.removeprefix("\ufeff"), None
 
 
@@ -72,13 +70,12 @@ def parse_text(text: str) -> tuple[Model | None, Diagnostic | None]:
                           "start the file with `model NAME`")
     try:
         m = parse_model(text)
+    except TooDeep as f:
+        return None, diag("nesting", f.message, f.span, f.hint)
     except ParseFailure as f:
         return None, diag("syntax", f.message, f.span, f.hint or _syntax_hint(f.message))
     except RecursionError:
         return None, diag("nesting", "the input is nested too deeply to parse", Span(1, 1, 1, 2))
-    deep = nesting_problem(m)
-    if deep is not None:
-        return None, deep
     return m, None
 
 
@@ -91,36 +88,6 @@ def _syntax_hint(message: str) -> str:
     if "expected 'model'" in message:
         return "every model file starts with `model NAME`"
     return "see docs/language.md for the grammar"
-
-
-def nesting_problem(m: Model) -> Diagnostic | None:
-    depth: dict[str, int] = {}
-    for g in m.goals:  # pre-order: parents come first
-        d = depth.get(g.parent, 0) + 1 if g.parent is not None else 1
-        depth.setdefault(g.name, d)
-        if d > MAX_GOAL_DEPTH:
-            return diag("nesting", f"goals are nested more than {MAX_GOAL_DEPTH} deep "
-                        f"(at '{g.name}')", g.span)
-    for e in _expressions(m):
-        stack = [(e, 1)]
-        while stack:
-            node, d = stack.pop()
-            if d > MAX_EXPR_DEPTH:
-                return diag("nesting", f"an expression is nested more than {MAX_EXPR_DEPTH} "
-                            "deep", node.span)
-            stack.extend((ch, d + 1) for ch in E.children(node))
-    return None
-
-
-def _expressions(m: Model) -> Iterable[E.Expr]:
-    for p in m.pmfs:
-        yield p.body
-    for r in m.roles:
-        if r.goodness is not None:
-            yield r.goodness
-        for g in r.gains:
-            if g.when is not None:
-                yield g.when
 
 
 def suppressions(text: str) -> dict[int, set[str]]:

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gmodsctl.report.diagnostics import Diagnostic, Severity
 from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 E, W = Severity.ERROR, Severity.WARNING
 

@@ -20,8 +20,8 @@ from gmodsctl.model.expr import (
     Sum,
 )
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Pmf, Role, Table
-from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 
 __all__ = [
     "NO_SPAN",

@@ -11,19 +11,19 @@ from dataclasses import dataclass
 from gmodsctl.model.span import Span, span_field
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Num:
     value: float
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Str:
     value: str
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Ref:
     """A dotted name: ``agent.fatigue``, ``goal.type``, ``a.goal.type``, ``role.c``,
     a let-bound name, or the name of a PMF the role uses."""
@@ -32,7 +32,7 @@ class Ref:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Index:
     """Table lookup ``t[e]``."""
 
@@ -41,7 +41,7 @@ class Index:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Default:
     """``e ? d``: ``d`` when ``e`` reads a key that its goal or its table lacks."""
 
@@ -50,13 +50,13 @@ class Default:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Neg:
     operand: Expr
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Not:
     operand: Expr
     span: Span = span_field()
@@ -65,7 +65,7 @@ class Not:
 BINARY_OPS = ("or", "and", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*", "/")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Binary:
     op: str
     left: Expr
@@ -78,14 +78,14 @@ FUNCTIONS = {"min": (1, None), "max": (1, None), "abs": (1, 1), "sqrt": (1, 1),
 """Built-in functions and their (min, max) arity; ``None`` means variadic."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Call:
     fn: str
     args: tuple[Expr, ...]
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class If:
     cond: Expr
     then: Expr
@@ -93,14 +93,14 @@ class If:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Let:
     bindings: tuple[tuple[str, Expr], ...]
     body: Expr
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Sum:
     """``sum(a in assignments: e)`` over the agent's relevant assignments (Def. 4.1)."""
 
@@ -110,7 +110,7 @@ class Sum:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Count:
     collection: str
     span: Span = span_field()

@@ -12,7 +12,7 @@ AttributeKind = Literal["quality", "quantity", "unbounded"]
 Better = Literal["higher", "lower"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Named:
     """A capability or characteristic declaration: just a name."""
 
@@ -20,7 +20,7 @@ class Named:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Attribute:
     """An attribute (§4.2): quality [0,1], quantity [0,inf) or unbounded; positive or
     negative scale (``higher``/``lower`` is better)."""
@@ -42,7 +42,7 @@ TableKey = str | float
 TableValue = str | float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Table:
     name: str
     entries: tuple[tuple[TableKey, TableValue], ...]
@@ -55,7 +55,7 @@ class Table:
         return None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pmf:
     """A performance moderator function (Def. 4.1) that ``moderates`` one attribute
     (Def. 4.3) and ``utilizes`` other PMFs (Def. 4.8)."""
@@ -67,7 +67,7 @@ class Pmf:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Gain:
     """What an agent has after achieving a goal in this role (Table 2.2 *Gains*):
     ``gains sham = 1 when goal.area == "A3"``."""
@@ -78,7 +78,7 @@ class Gain:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Role:
     """A role: achieves (Def. 4.14), requires, needs (Def. 4.4), uses (Def. 4.5),
     contains (Def. 4.11) and an optional goodness expression (Def. 4.12)."""
@@ -94,7 +94,7 @@ class Role:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AgentType:
     name: str
     possesses: tuple[tuple[str, float], ...] = ()
@@ -102,7 +102,7 @@ class AgentType:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Agent:
     """An agent; ``possesses``/``has`` are its own values, layered over its type's."""
 

@@ -104,19 +104,18 @@ def model_text(m: Model) -> str:
         out.append(f"title {fmt_string(m.title)}")
     for c in m.capabilities:
         out.append(f"capability {c.name}")
-    for a in m.attributes:
-        out.append(f"attribute {a.name} : {a.kind} {a.better}")
+    for attr in m.attributes:
+        out.append(f"attribute {attr.name} : {attr.kind} {attr.better}")
     for ch in m.characteristics:
         out.append(f"characteristic {ch.name}")
-    for t in m.tables:
-        entries = ", ".join(f"{fmt_literal(k)}: {fmt_literal(v)}" for k, v in t.entries)
-        out.append(f"table {t.name} = {{ {entries} }}")
-    roots = [g for g in m.goals if g.parent is None]
-    for r in roots:
-        _goal_lines(m, r, "", out)
-    for t in m.triggers:
-        keys = f"({', '.join(t.keys)})" if t.keys else ""
-        out.append(f"trigger {t.event}{keys} : {t.source} {t.arrow} {t.target}")
+    for tb in m.tables:
+        entries = ", ".join(f"{fmt_literal(k)}: {fmt_literal(v)}" for k, v in tb.entries)
+        out.append(f"table {tb.name} = {{ {entries} }}")
+    for root in (g for g in m.goals if g.parent is None):
+        _goal_lines(m, root, "", out)
+    for tr in m.triggers:
+        keys = f"({', '.join(tr.keys)})" if tr.keys else ""
+        out.append(f"trigger {tr.event}{keys} : {tr.source} {tr.arrow} {tr.target}")
     for p in m.precedes:
         out.append(f"{p.before} precedes {p.after}")
     for f in m.pmfs:
@@ -130,18 +129,18 @@ def model_text(m: Model) -> str:
                 out.append(f"    {kw} {', '.join(names)}")
         if r.contains:
             out.append(f"    contains {_values(r.contains)}")
-        for g in r.gains:
-            when = f" when {expr_text(g.when)}" if g.when is not None else ""
-            out.append(f"    gains {g.name} = {fmt_signed(g.value)}{when}")
+        for gain in r.gains:
+            when = f" when {expr_text(gain.when)}" if gain.when is not None else ""
+            out.append(f"    gains {gain.name} = {fmt_signed(gain.value)}{when}")
         if r.goodness is not None:
             out.append(f"    goodness = {expr_text(r.goodness)}")
         out.append("}")
-    for t in m.agent_types:
-        out.append(f"agenttype {t.name} {{{_agent_body(t.possesses, t.has)} }}")
-    for a in m.agents:
-        typ = f" : {a.type}" if a.type else ""
-        body = _agent_body(a.possesses, a.has)
-        out.append(f"agent {a.name}{typ}" + (f" {{{body} }}" if body else ""))
+    for at in m.agent_types:
+        out.append(f"agenttype {at.name} {{{_agent_body(at.possesses, at.has)} }}")
+    for ag in m.agents:
+        typ = f" : {ag.type}" if ag.type else ""
+        body = _agent_body(ag.possesses, ag.has)
+        out.append(f"agent {ag.name}{typ}" + (f" {{{body} }}" if body else ""))
     return "\n".join(out) + "\n"
 
 

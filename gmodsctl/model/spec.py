@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 Decomposition = Literal["and", "or"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Param:
     """A specification parameter (Def. 5.4), optionally with a finite domain."""
 
@@ -30,7 +30,7 @@ class Param:
     span: Span = span_field()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SpecGoal:
     """A specification goal (Def. 3.1). ``children`` are names, in source order."""
 
@@ -52,7 +52,7 @@ class SpecGoal:
         return None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Trigger:
     """A specification trigger <e, g1, g2> with its parameter group (Defs. 3.2, 5.5).
 
@@ -73,7 +73,7 @@ class Trigger:
         return "->" if self.positive else "-x"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Precedes:
     before: str
     after: str

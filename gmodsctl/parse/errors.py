@@ -35,6 +35,10 @@ class ParseFailure(Exception):
         self.hint = hint
 
 
+class TooDeep(ParseFailure):
+    """Input nested deeper than the limits: reported as ``nesting``, not ``syntax``."""
+
+
 def describe_terminal(parser: Lark, name: str) -> str:
     if name in _WORDS:
         return _WORDS[name]
@@ -77,7 +81,8 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFai
         expected = _expected_words(parser, err.accepts or err.expected)
         return ParseFailure(f"unexpected {found}; expected {expected}", span)
     if isinstance(err, UnexpectedCharacters):
-        ch = text[err.pos_in_stream] if 0 <= err.pos_in_stream < len(text) else "?"
+        pos = err.pos_in_stream if err.pos_in_stream is not None else -1
+        ch = text[pos] if 0 <= pos < len(text) else "?"
         expected = _expected_words(parser, err.allowed or set())
         what = "unterminated string" if ch == '"' else f"unexpected character {ch!r}"
         return ParseFailure(f"{what}; expected {expected}", Span(line, col, line, col + 1))

@@ -7,6 +7,7 @@ embedded transformers).
 
 from __future__ import annotations
 
+import gc
 import json
 from dataclasses import dataclass, field
 from functools import cache
@@ -20,7 +21,7 @@ from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
-from gmodsctl.parse.errors import ParseFailure, failure_from_lark
+from gmodsctl.parse.errors import ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text
 
 MAX_GOAL_DEPTH = 256
@@ -277,10 +278,14 @@ class _Build(Transformer[Token, Any]):
         if isinstance(c[-1], _Clause):
             body = c[-1].items
             c = c[:-1]
-        _, base, lo, hi, type_tok = c
+        type_tok: Token | None = None
+        if isinstance(c[-1], tuple):
+            type_tok = c[-1][1]
+            c = c[:-1]
+        _, base, lo, hi = c
         pos, has = self._values(body)
-        return [Agent(f"{base}{i}", str(type_tok), pos, has, span_of(base, type_tok),
-                      tok_span(type_tok))
+        return [Agent(f"{base}{i}", str(type_tok) if type_tok is not None else None, pos, has,
+                      span_of(base, hi), tok_span(type_tok) if type_tok is not None else NO_SPAN)
                 for i in range(int(lo), int(hi) + 1)]
 
     # ---- expressions -------------------------------------------------------------------
@@ -353,13 +358,36 @@ def bare_parser() -> Lark:
 def parse_model(text: str) -> Model:
     """Parse ``.gmods`` text; raise :class:`ParseFailure` with a span on bad input."""
     parser = _parser()
+    was_enabled = gc.isenabled()
+    gc.disable()  # the parse allocates only acyclic objects; collections would be wasted work
     try:
-        statements = parser.parse(text)
+        statements: list[Any] = parser.parse(text)  # type: ignore[assignment]
     except UnexpectedInput as err:
         raise failure_from_lark(parser, err, text) from None
     except VisitError as err:  # a callback failed: still the input's fault
         raise ParseFailure(f"malformed input: {err.orig_exc}", Span(1, 1, 1, 2)) from None
-    return _assemble(statements)
+    finally:
+        if was_enabled:
+            gc.enable()
+    model = _assemble(statements)
+    _check_expression_depth(model)
+    return model
+
+
+def _check_expression_depth(m: Model) -> None:
+    exprs: list[E.Expr] = [p.body for p in m.pmfs]
+    for r in m.roles:
+        if r.goodness is not None:
+            exprs.append(r.goodness)
+        exprs.extend(g.when for g in r.gains if g.when is not None)
+    for e in exprs:
+        stack = [(e, 1)]
+        while stack:
+            node, d = stack.pop()
+            if d > MAX_EXPR_DEPTH:
+                raise TooDeep(f"an expression is nested more than {MAX_EXPR_DEPTH} deep",
+                              node.span, "split the expression with `let`")
+            stack.extend((ch, d + 1) for ch in E.children(node))
 
 
 def parse_model_file(path: str | Path) -> Model:
@@ -394,10 +422,13 @@ def _assemble(statements: list[Any]) -> Model:
 
 def _flatten(root: _GoalNode) -> list[SpecGoal]:
     out: list[SpecGoal] = []
-    stack: list[tuple[_GoalNode, str | None]] = [(root, None)]
+    stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
     while stack:
-        node, parent = stack.pop()
+        node, parent, depth = stack.pop()
+        if depth > MAX_GOAL_DEPTH:
+            raise TooDeep(f"goals are nested more than {MAX_GOAL_DEPTH} deep (at "
+                          f"'{node.name}')", node.span, "flatten the goal tree")
         out.append(SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
                             parent, tuple(ch.name for ch in node.body), node.span))
-        stack.extend((ch, node.name) for ch in reversed(node.body))
+        stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))
     return out

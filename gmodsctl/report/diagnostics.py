@@ -4,18 +4,18 @@ anything; they only format a list of these."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from enum import Enum
+from enum import StrEnum
 
 from gmodsctl.model.span import NO_SPAN, Span
 
 
-class Severity(str, Enum):
+class Severity(StrEnum):
     ERROR = "error"      # the model is wrong; exit 1
     WARNING = "warning"  # probably wrong; exit 1 only with --strict
     NOTE = "note"        # informational
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Diagnostic:
     code: str
     severity: Severity

@@ -15,7 +15,7 @@ def _goal_label(m: Model, name: str) -> str:
     if g.params:
         params = "(" + ", ".join(p.name + (" in {" + ", ".join(p.domain) + "}" if p.domain
                                             else "") for p in g.params) + ")"
-    tags = [g.decomposition] if g.decomposition else []
+    tags: list[str] = [g.decomposition] if g.decomposition else []
     if m.is_triggered(name):
         tags.append("triggered by " + ", ".join(sorted({t.event for t in m.triggers_to[name]})))
     return f"{name}{params}" + (f"  [{'; '.join(tags)}]" if tags else "")
@@ -26,8 +26,8 @@ def model_tree(m: Model) -> str:
     roots = [g.name for g in m.goals if g.parent is None]
     if roots:
         out.append("goals")
-    for r in roots:
-        stack: list[tuple[str, str, bool]] = [(r, "", True)]
+    for root in roots:
+        stack: list[tuple[str, str, bool]] = [(root, "", True)]
         while stack:
             name, prefix, last = stack.pop()
             out.append(f"{prefix}{'`-- ' if last else '|-- '}{_goal_label(m, name)}")
@@ -37,20 +37,20 @@ def model_tree(m: Model) -> str:
                 stack.append((kids[i], child_prefix, i == len(kids) - 1))
     if m.triggers:
         out.append("triggers")
-        for t in m.triggers:
-            keys = f"({', '.join(t.keys)})" if t.keys else ""
-            out.append(f"    {t.event}{keys}: {t.source} {t.arrow} {t.target}")
+        for tr in m.triggers:
+            keys = f"({', '.join(tr.keys)})" if tr.keys else ""
+            out.append(f"    {tr.event}{keys}: {tr.source} {tr.arrow} {tr.target}")
     if m.precedes:
         out.append("precedes")
         out.extend(f"    {p.before} precedes {p.after}" for p in m.precedes)
     if m.capabilities:
         out.append("capabilities  " + ", ".join(c.name for c in m.capabilities))
-    for a in m.attributes:
-        out.append(f"attribute     {a.name}: {a.kind}, {a.better} is better")
+    for attr in m.attributes:
+        out.append(f"attribute     {attr.name}: {attr.kind}, {attr.better} is better")
     if m.characteristics:
         out.append("characteristics  " + ", ".join(c.name for c in m.characteristics))
-    for t in m.tables:
-        out.append(f"table {t.name}: " + ", ".join(f"{k!r}: {v!r}" for k, v in t.entries))
+    for tb in m.tables:
+        out.append(f"table {tb.name}: " + ", ".join(f"{k!r}: {v!r}" for k, v in tb.entries))
     for p in m.pmfs:
         uses = f" utilizes {', '.join(p.utilizes)}" if p.utilizes else ""
         out.append(f"pmf {p.name} moderates {p.moderates}{uses}")
@@ -69,10 +69,10 @@ def model_tree(m: Model) -> str:
                        (f" when {expr_text(g.when)}" if g.when is not None else ""))
         out.append("    goodness  " + (expr_text(r.goodness) if r.goodness is not None
                                        else "rcf (Eq. 3.1)"))
-    for a in m.agents:
-        pos = ", ".join(f"{k}={fmt_number(v)}" for k, v in m.agent_possesses(a).items())
-        has = ", ".join(f"{k}={fmt_number(v)}" for k, v in m.agent_has(a).items())
-        line = f"agent {a.name}" + (f" : {a.type}" if a.type else "")
+    for ag in m.agents:
+        pos = ", ".join(f"{k}={fmt_number(v)}" for k, v in m.agent_possesses(ag).items())
+        has = ", ".join(f"{k}={fmt_number(v)}" for k, v in m.agent_has(ag).items())
+        line = f"agent {ag.name}" + (f" : {ag.type}" if ag.type else "")
         if pos:
             line += f"  possesses {pos}"
         if has:

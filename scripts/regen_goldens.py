@@ -1,0 +1,48 @@
+"""Regenerate golden outputs from the CLI. Review the diff; never edit goldens by hand.
+
+Each golden's first line is the command that produced it (relative to the repo root).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from click.testing import CliRunner
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from gmodsctl.cli import cli  # noqa: E402
+
+
+def golden_cases() -> list[tuple[str, list[str]]]:
+    """(golden path, argv) for every spec and invalid model, text and JSON."""
+    cases = []
+    models = sorted((ROOT / "specs").glob("*.gmods")) + \
+        sorted((ROOT / "tests/models/invalid").glob("*.gmods"))
+    for m in models:
+        rel = m.relative_to(ROOT).as_posix()
+        stem = f"{m.parent.name}--{m.stem}"
+        cases.append((f"tests/golden/check/{stem}.txt", ["check", "--strict", rel]))
+        cases.append((f"tests/golden/check/{stem}.json", ["check", "--format", "json", rel]))
+    return cases
+
+
+def run(argv: list[str]) -> str:
+    result = CliRunner().invoke(cli, argv, catch_exceptions=False)
+    return f"# gmodsctl {' '.join(argv)}  (exit {result.exit_code})\n{result.output}"
+
+
+def main() -> None:
+    os.chdir(ROOT)
+    for golden, argv in golden_cases():
+        path = ROOT / golden
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(run(argv), encoding="utf-8")
+    print(f"wrote {len(golden_cases())} goldens")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,45 @@
+"""Each invalid model fails with exactly the code its first line names; every rule code
+has at least one such model; every spec passes --strict."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gmodsctl.check.lint import lint_file
+from gmodsctl.check.rules import RULES
+from tests.conftest import ROOT
+
+INVALID = sorted((ROOT / "tests/models/invalid").glob("*.gmods"))
+SPECS = sorted((ROOT / "specs").glob("*.gmods"))
+
+
+def expected_code(path: Path) -> str:
+    first = path.read_bytes().split(b"\n", 1)[0].decode("ascii")
+    assert first.startswith("// expect: "), path
+    return first.removeprefix("// expect: ").strip()
+
+
+@pytest.mark.parametrize("path", INVALID, ids=[p.stem for p in INVALID])
+def test_invalid_model_has_exactly_its_code(path: Path) -> None:
+    result = lint_file(path)
+    codes = {d.code for d in result.diagnostics}
+    assert codes == {expected_code(path)}, [d.message for d in result.diagnostics]
+
+
+def test_every_rule_has_an_invalid_example() -> None:
+    covered = {expected_code(p) for p in INVALID}
+    assert covered == set(RULES), set(RULES) ^ covered
+
+
+def test_specs_are_shipped() -> None:
+    names = {p.stem for p in SPECS}
+    assert {"emergency", "cms", "retrieval", "ied", "search", "recon"} <= names
+
+
+@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
+def test_spec_passes_strict(path: Path) -> None:
+    result = lint_file(path)
+    assert result.diagnostics == []
+    assert result.model is not None

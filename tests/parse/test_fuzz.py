@@ -1,0 +1,43 @@
+"""The linter never raises on any input: random text, random bytes, mutated specs."""
+
+from __future__ import annotations
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from gmodsctl.check.lint import lint_bytes, lint_text
+from tests.conftest import ROOT
+
+SPEC_TEXTS = [p.read_text(encoding="utf-8") for p in sorted((ROOT / "specs").glob("*.gmods"))]
+TOKENS = ["goal", "and", "or", "{", "}", "(", ")", "trigger", ":", "->", "-x", "model", "x",
+          "precedes", "role", "=", "if", "then", "else", "let", "in", ",", '"s"', "1", "?",
+          "[", "]", "agent", "agents", "..", "sum", "count", ".", "*", "/", "not"]
+
+
+@given(st.text(max_size=300))
+def test_random_text(text: str) -> None:
+    result = lint_text(text)
+    assert isinstance(result.diagnostics, list)
+
+
+@given(st.binary(max_size=300))
+def test_random_bytes(data: bytes) -> None:
+    lint_bytes(data, "fuzz.gmods")
+
+
+@given(st.lists(st.sampled_from(TOKENS), max_size=60))
+def test_token_soup(tokens: list[str]) -> None:
+    lint_text("model m\n" + " ".join(tokens))
+
+
+@given(st.sampled_from(SPEC_TEXTS), st.lists(st.tuples(st.integers(0, 10**6),
+                                                        st.integers(0, 5),
+                                                        st.sampled_from(TOKENS + ["", "\n"])),
+                                              max_size=6))
+def test_mutated_specs(text: str, edits: list[tuple[int, int, str]]) -> None:
+    for pos, cut, insert in edits:
+        pos %= max(len(text), 1)
+        text = text[:pos] + insert + text[pos + cut:]
+    result = lint_text(text, "mutant.gmods")
+    for d in result.diagnostics:
+        assert d.code and d.message and d.file == "mutant.gmods"
