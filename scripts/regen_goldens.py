@@ -27,6 +27,11 @@ def golden_cases() -> list[tuple[str, list[str]]]:
         stem = f"{m.parent.name}--{m.stem}"
         cases.append((f"tests/golden/check/{stem}.txt", ["check", "--strict", rel]))
         cases.append((f"tests/golden/check/{stem}.json", ["check", "--format", "json", rel]))
+    for t in sorted((ROOT / "examples").rglob("*.trace")):
+        rel = t.relative_to(ROOT).as_posix()
+        stem = rel.removeprefix("examples/").removesuffix(".trace").replace("/", "--")
+        cases.append((f"tests/golden/run/{stem}.txt", ["run", "--state", rel]))
+        cases.append((f"tests/golden/run/{stem}.jsonl", ["run", "--log", "jsonl", rel]))
     return cases
 
 

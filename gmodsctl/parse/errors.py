@@ -75,7 +75,8 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFai
             found = "end of file"
             span = Span(line, col, line, col + 1)
         else:
-            found = f"'{tok.value}'"
+            found = _WORDS.get(tok.type, f"'{tok.value}'") if tok.type in ("_NL", "NL") \
+                else f"'{tok.value}'"
             span = Span(tok.line or line, tok.column or col,
                         tok.end_line or line, tok.end_column or col + 1)
         expected = _expected_words(parser, err.accepts or err.expected)

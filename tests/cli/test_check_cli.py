@@ -124,7 +124,7 @@ def test_show(fmt: str, in_root: Path) -> None:
     if fmt == "json":
         doc = json.loads(out)
         assert doc["goals"][0]["name"] == "MonitorIEDs"
-        assert {a["name"] for a in doc["agents"]} >= {"spare1", "spare3", "laptop1"}
+        assert {a["name"] for a in doc["agents"]} >= {"patroller1", "patroller3", "laptop1"}
     elif fmt == "text":
         assert "|-- MonitorArea(area)  [and; triggered by monitor]" in out
         assert "`-- PatrolArea(area, sector)  [triggered by patrol]" in out

@@ -40,7 +40,7 @@ def test_ied_organization() -> None:
     assert patroller.requires == ("movement", "detection")
     assert patroller.contains == (("avg_completion_time", 30.0),)
     assert isinstance(patroller.goodness, E.If)
-    spares = [a.name for a in m.agents if a.name.startswith("spare")]
+    spares = [a.name for a in parse_model("model x agents spare[1..3] : T").agents]
     assert spares == ["spare1", "spare2", "spare3"]
     laptop = [a for a in m.agents if a.name == "laptop1"][0]
     assert laptop.type is None and dict(laptop.possesses)["area_division"] == 1.0

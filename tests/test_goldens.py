@@ -21,7 +21,9 @@ def test_every_model_has_goldens() -> None:
     models = list((ROOT / "specs").glob("*.gmods")) + \
         list((ROOT / "tests/models/invalid").glob("*.gmods"))
     assert len(models) >= 6 + 30
-    assert len(CASES) == 2 * len(models)
+    traces = list((ROOT / "examples").rglob("*.trace"))
+    assert len(traces) >= 9
+    assert len(CASES) == 2 * (len(models) + len(traces))
 
 
 @pytest.mark.parametrize("golden,argv", CASES, ids=[c[0].split("/")[-1] for c in CASES])

@@ -1,0 +1,113 @@
+"""``gmodsctl run``: run a trace on the interpreter."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from gmodsctl.check.lint import decode, parse_text
+from gmodsctl.check.rules import diag
+from gmodsctl.cli.common import UsageFailure
+from gmodsctl.model import Model
+from gmodsctl.parse import ParseFailure
+from gmodsctl.report.runlog import render_jsonl, render_log, state_json, state_tree
+from gmodsctl.report.text import render_diagnostic
+from gmodsctl.semantics.readings import ALL, semantics
+from gmodsctl.trace.ops import Trace
+from gmodsctl.trace.parse import parse_trace
+from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
+
+
+def read_trace(path: str) -> Trace:
+    try:
+        data = Path(path).read_bytes()
+    except OSError as err:
+        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
+    text, problem = decode(data)
+    if problem is not None or text is None:
+        assert problem is not None
+        click.echo(render_diagnostic(problem.at(path), None, False), err=True)
+        raise SystemExit(1)
+    try:
+        return parse_trace(text, path)
+    except ParseFailure as f:
+        d = diag("syntax", f.message, f.span, "see docs/traces.md").at(path)
+        click.echo(render_diagnostic(d, text.splitlines(), False), err=True)
+        raise SystemExit(1) from None
+
+
+def load_model(path: Path) -> Model:
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise UsageFailure(f"cannot open model {path}: {err.strerror or err}") from None
+    text, problem = decode(data)
+    model = None
+    if text is not None:
+        model, problem = parse_text(text)
+    if problem is not None or model is None:
+        assert problem is not None
+        click.echo(render_diagnostic(problem.at(str(path)), text.splitlines() if text else None,
+                                     False), err=True)
+        raise SystemExit(1)
+    return model
+
+
+@click.command()
+@click.argument("trace_file", metavar="TRACE", type=click.Path())
+@click.option("--model", "model_path", type=click.Path(), default=None,
+              help="Use this model instead of the trace's `model` line.")
+@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default=None,
+              help="Reading of the semantics (default: the trace's, else corrected).")
+@click.option("--keep-going", is_flag=True, help="Go on after a refused operation or failed "
+              "expect.")
+@click.option("--until", type=int, default=None, help="Stop after step N.")
+@click.option("--log", "log_fmt", type=click.Choice(["text", "jsonl", "none"]), default="text",
+              show_default=True, help="The step log on stdout.")
+@click.option("--state", "show_state", is_flag=True, help="Print the final instance tree.")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True, help="Format of --state.")
+@click.option("--check-constraints/--no-check-constraints", default=True, show_default=True,
+              help="Check Constraints 5.2-5.5 after every step.")
+@click.option("--lenient", is_flag=True, help="Ignore keys a goal lacks (Fig. 5.24) instead of "
+              "refusing (Def. 5.8).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed for allocation.")
+def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_going: bool,
+        until: int | None, log_fmt: str, show_state: bool, fmt: str, check_constraints: bool,
+        lenient: bool, seed: int) -> None:
+    """Run TRACE on the instance-model interpreter.
+
+    Exit 0 when every operation succeeded and every expect held, 1 otherwise, 2 on usage
+    errors.
+    """
+    trace = read_trace(trace_file)
+    try:
+        mpath = resolve_model_path(trace, model_path)
+        sem = semantics(sem_name or trace.semantics or "corrected")
+    except (TraceError, ValueError) as err:
+        raise UsageFailure(str(err)) from None
+    model = load_model(mpath)
+    report = run_trace(trace, model, sem, keep_going=keep_going, until=until,
+                       check_constraints=check_constraints, lenient=lenient, seed=seed)
+    if log_fmt == "text":
+        click.echo(render_log(report))
+    elif log_fmt == "jsonl":
+        out = render_jsonl(report)
+        if out:
+            click.echo(out)
+    if show_state:
+        if fmt == "json":
+            click.echo(json.dumps(state_json(report.engine), indent=2, ensure_ascii=False))
+        else:
+            click.echo(state_tree(report.engine))
+    failures = report.failures
+    if log_fmt == "text":
+        if failures:
+            f = failures[0]
+            click.echo(f"{trace_file}:{f.line}: step {f.step} failed: {f.error}")
+        ok = len(report.steps) - len(failures)
+        click.echo(f"{len(report.steps)} steps: {ok} passed, {len(failures)} failed "
+                   f"(semantics {sem.name})")
+    raise SystemExit(1 if failures else 0)

@@ -1,0 +1,87 @@
+"""goodness(role, agent, goal, assignments) (Def. 4.12) with Constraint 4.13's 0-cases,
+PMFs (Def. 4.1) in `utilizes` order, and OMACS rcf (Eq. 3.1) for roles without one."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
+from gmodsctl.model import Role
+from gmodsctl.model.spec import Model
+
+
+@dataclass(frozen=True)
+class Score:
+    value: float
+    reason: str  # why it is what it is, for `--explain` and refusals
+
+
+def rcf(role: Role, possesses: Mapping[str, float]) -> float:
+    """Eq. 3.1: the geometric mean of the agent's scores over the required capabilities."""
+    if not role.requires:
+        return 1.0
+    product = 1.0
+    for c in role.requires:
+        product *= possesses.get(c, 0.0)
+    if product <= 0:
+        return 0.0
+    return float(product ** (1.0 / len(role.requires)))
+
+
+def zero_case(m: Model, role: Role, spec: str, possesses: Mapping[str, float],
+              has: Mapping[str, float]) -> str | None:
+    """Constraint 4.13: why goodness is 0 by construction, or None."""
+    if spec not in role.achieves:
+        return f"role {role.name} does not achieve {spec}"
+    for c in role.requires:
+        if possesses.get(c, 0.0) <= 0:
+            return f"lacks required capability {c}"
+    for x in role.needs:
+        if x not in has:
+            return f"lacks needed attribute {x}"
+    return None
+
+
+def pmf_value(m: Model, name: str, role: Role, possesses: Mapping[str, float],
+              has: Mapping[str, float], goal: GoalView,
+              assignments: Sequence[AssignmentView], memo: dict[str, float]) -> float:
+    """pmf(role, agent, goal, assignments) (Def. 4.1), PMFs it utilizes first (C4.9)."""
+    if name in memo:
+        return memo[name]
+    pmf = m.pmf_index[name]
+    agent = {**possesses, **has}
+    env = Env(m, agent, goal, dict(role.contains), assignments,
+              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo),
+              pmf_names=frozenset(pmf.utilizes))
+    value = evaluate(pmf.body, env)
+    if isinstance(value, bool) or not isinstance(value, float | int):
+        raise EvalError(f"pmf {name} gave {value!r}, not a number")
+    memo[name] = float(value)
+    return float(value)
+
+
+def goodness(m: Model, role: Role, possesses: Mapping[str, float], has: Mapping[str, float],
+             goal: GoalView, assignments: Sequence[AssignmentView]) -> Score:
+    """Def. 4.12. ``assignments`` are the agent's relevant current assignments (not
+    including the one being scored)."""
+    why = zero_case(m, role, goal.spec, possesses, has)
+    if why is not None:
+        return Score(0.0, why)
+    if role.goodness is None:
+        value = rcf(role, possesses)
+        return Score(value, f"rcf = {value:.4g} (Eq. 3.1)")
+    memo: dict[str, float] = {}
+    agent: dict[str, float] = {**possesses, **has}
+    for u in role.uses:
+        if u in m.pmf_index:
+            agent[m.pmf_index[u].moderates] = pmf_value(m, u, role, possesses, has, goal,
+                                                        assignments, memo)
+    env = Env(m, agent, goal, dict(role.contains), assignments,
+              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo),
+              pmf_names=frozenset(role.uses))
+    value = evaluate(role.goodness, env)
+    if isinstance(value, bool) or not isinstance(value, float | int) or math.isnan(value):
+        raise EvalError(f"goodness of {role.name} gave {value!r}, not a number")
+    return Score(float(value), f"goodness = {float(value):.4g}")

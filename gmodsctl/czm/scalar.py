@@ -1,0 +1,224 @@
+"""The scalar evaluator of the expression language (one of several over the same AST).
+
+Pure interpretation: nothing from a model can run code. Errors are values of
+:class:`EvalError` naming what went wrong; a missing goal or table key raises
+:class:`Missing`, which ``e ? d`` turns into ``d``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from gmodsctl.model import expr as E
+from gmodsctl.model.spec import Model
+
+Scalar = float | str | bool
+
+
+class EvalError(Exception):
+    """The expression is undefined here (division by zero, bad number, ...)."""
+
+
+class Missing(EvalError):
+    """A goal key, characteristic or table key that is not there (caught by ``?``)."""
+
+
+@dataclass(frozen=True)
+class GoalView:
+    spec: str
+    values: Mapping[str, str]
+
+
+@dataclass(frozen=True)
+class AssignmentView:
+    role: str
+    goal: GoalView
+
+
+@dataclass
+class Env:
+    """What an expression can see (docs/language.md, 'Names')."""
+
+    model: Model
+    agent: Mapping[str, float]          # agent.X: capability scores and attribute values
+    goal: GoalView
+    role_contains: Mapping[str, float]
+    assignments: Sequence[AssignmentView]
+    pmfs: Callable[[str], float] | None = None   # value of a PMF in scope
+    pmf_names: frozenset[str] = frozenset()
+    locals: dict[str, Scalar] = field(default_factory=dict)
+    bound: dict[str, AssignmentView] = field(default_factory=dict)
+
+
+def evaluate(e: E.Expr, env: Env) -> Scalar:
+    match e:
+        case E.Num(value=v):
+            return v
+        case E.Str(value=s):
+            return s
+        case E.Ref(path=path):
+            return _ref(path, env)
+        case E.Index(table=t, key=k):
+            table = env.model.table_index.get(t)
+            if table is None:
+                raise EvalError(f"unknown table '{t}'")
+            key = evaluate(k, env)
+            if isinstance(key, bool):
+                raise EvalError(f"table '{t}' looked up with a boolean")
+            found = table.lookup(key)
+            if found is None:
+                raise Missing(f"table '{t}' has no key {key!r}")
+            return found
+        case E.Default(expr=x, default=d):
+            try:
+                return evaluate(x, env)
+            except Missing:
+                return evaluate(d, env)
+        case E.Neg(operand=o):
+            return -_num(evaluate(o, env), "-")
+        case E.Not(operand=o):
+            return not _bool(evaluate(o, env), "not")
+        case E.Binary(op=op, left=left, right=right):
+            return _binary(op, left, right, env)
+        case E.Call(fn=fn, args=args):
+            return _call(fn, [evaluate(a, env) for a in args])
+        case E.If(cond=c, then=t, orelse=o):
+            return evaluate(t, env) if _bool(evaluate(c, env), "if") else evaluate(o, env)
+        case E.Let(bindings=bs, body=b):
+            saved = dict(env.locals)
+            try:
+                for name, value in bs:
+                    env.locals[name] = evaluate(value, env)
+                return evaluate(b, env)
+            finally:
+                env.locals = saved
+        case E.Sum(var=v, body=b):
+            total = 0.0
+            saved_b = env.bound.get(v)
+            try:
+                for a in env.assignments:
+                    env.bound[v] = a
+                    total += _num(evaluate(b, env), "sum")
+            finally:
+                if saved_b is None:
+                    env.bound.pop(v, None)
+                else:
+                    env.bound[v] = saved_b
+            return total
+        case E.Count():
+            return float(len(env.assignments))
+    raise EvalError(f"cannot evaluate {e!r}")
+
+
+def _ref(path: tuple[str, ...], env: Env) -> Scalar:
+    head = path[0]
+    if len(path) == 1:
+        if head in env.locals:
+            return env.locals[head]
+        if head in env.pmf_names and env.pmfs is not None:
+            return env.pmfs(head)
+        raise EvalError(f"unknown name '{head}'")
+    if head == "agent" and len(path) == 2:
+        if path[1] in env.agent:
+            return env.agent[path[1]]
+        if path[1] in env.model.capability_names:
+            return 0.0  # possesses nothing: score 0 (OMACS)
+        raise EvalError(f"the agent has no value for attribute '{path[1]}'")
+    if head == "goal" and len(path) == 2:
+        return _goal_key(env.goal, path[1])
+    if head == "role" and len(path) == 2:
+        if path[1] in env.role_contains:
+            return env.role_contains[path[1]]
+        raise Missing(f"the role does not contain '{path[1]}'")
+    if head in env.bound:
+        a = env.bound[head]
+        rest = path[1:]
+        if rest == ("role",):
+            return a.role
+        if len(rest) == 2 and rest[0] == "goal":
+            return _goal_key(a.goal, rest[1])
+    raise EvalError(f"unknown name '{'.'.join(path)}'")
+
+
+def _goal_key(goal: GoalView, key: str) -> Scalar:
+    if key == "spec":
+        return goal.spec
+    if key in goal.values:
+        return goal.values[key]
+    raise Missing(f"goal {goal.spec} has no key '{key}'")
+
+
+def _num(x: Scalar, where: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, float | int):
+        raise EvalError(f"'{where}' needs a number, got {x!r}")
+    return float(x)
+
+
+def _bool(x: Scalar, where: str) -> bool:
+    if not isinstance(x, bool):
+        raise EvalError(f"'{where}' needs a boolean, got {x!r}")
+    return x
+
+
+def _binary(op: str, left: E.Expr, right: E.Expr, env: Env) -> Scalar:
+    if op == "and":
+        return _bool(evaluate(left, env), op) and _bool(evaluate(right, env), op)
+    if op == "or":
+        return _bool(evaluate(left, env), op) or _bool(evaluate(right, env), op)
+    a, b = evaluate(left, env), evaluate(right, env)
+    if op == "==":
+        return a == b
+    if op == "!=":
+        return a != b
+    x, y = _num(a, op), _num(b, op)
+    if op == "+":
+        return x + y
+    if op == "-":
+        return x - y
+    if op == "*":
+        return x * y
+    if op == "/":
+        if y == 0:
+            raise EvalError("division by zero")
+        return x / y
+    if op == "<":
+        return x < y
+    if op == "<=":
+        return x <= y
+    if op == ">":
+        return x > y
+    return x >= y
+
+
+def _call(fn: str, args: list[Scalar]) -> Scalar:
+    if fn == "num":
+        s = args[0]
+        if isinstance(s, float | int) and not isinstance(s, bool):
+            return float(s)
+        try:
+            value = float(str(s))
+        except ValueError:
+            raise EvalError(f"num({s!r}): not a number") from None
+        if not math.isfinite(value):
+            raise EvalError(f"num({s!r}): not a finite number")
+        return value
+    xs = [_num(a, fn) for a in args]
+    if fn == "min":
+        return min(xs)
+    if fn == "max":
+        return max(xs)
+    if fn == "abs":
+        return abs(xs[0])
+    if fn == "sqrt":
+        if xs[0] < 0:
+            raise EvalError("sqrt of a negative number")
+        return math.sqrt(xs[0])
+    if fn == "pow":
+        try:
+            result = math.pow(xs[0], xs[1])
+        except (OverflowError, ValueError) as err:
+            raise EvalError(f"pow: {err}") from None
+        return result
+    raise EvalError(f"unknown function '{fn}'")

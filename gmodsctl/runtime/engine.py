@@ -1,0 +1,450 @@
+"""The instance-model interpreter: goal operations (§3.2.2, §5.1, §5.3.2).
+
+Every operation validates completely before it changes anything, so a refused operation
+leaves the state exactly as it was (:class:`Refused` carries the reason). Parameter values
+are computed by :mod:`gmodsctl.semantics.rules`, the definition the verifier also uses.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from gmodsctl.model import Model
+from gmodsctl.runtime.instance import Instance, State
+from gmodsctl.runtime.organization import Org, OrgMixin
+from gmodsctl.runtime.static import SpecFacts
+from gmodsctl.semantics import rules
+from gmodsctl.semantics.algebra import PY
+from gmodsctl.semantics.readings import CORRECTED, Semantics
+
+
+class Refused(Exception):
+    """An operation that cannot be carried out; the state is unchanged."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass
+class StepResult:
+    """What one operation did: the material of the run log (appendix E's spirit)."""
+
+    created: list[str] = field(default_factory=list)
+    states: dict[str, State] = field(default_factory=dict)
+    changed: dict[str, dict[str, str]] = field(default_factory=dict)  # instance -> key -> value
+    inherited: set[tuple[str, str]] = field(default_factory=set)   # (instance, key) marked *
+    affected: list[str] = field(default_factory=list)
+    notified: list[tuple[str, str]] = field(default_factory=list)  # (agent, instance)
+    messages: list[str] = field(default_factory=list)
+
+    def touched(self) -> set[str]:
+        return set(self.created) | set(self.states) | set(self.changed)
+
+
+class GoalEngine:
+    """Goal-side state and operations. :class:`Engine` adds the organization."""
+
+    def __init__(self, model: Model, semantics: Semantics = CORRECTED,
+                 lenient: bool = False) -> None:
+        if model.root is None:
+            raise Refused("the model has no goals")
+        self.model = model
+        self.sem = semantics
+        self.lenient = lenient
+        self.facts = SpecFacts(model)
+        self.instances: dict[str, Instance] = {}
+        self.by_spec: dict[str, list[Instance]] = {}
+        self.counters: dict[str, int] = {}
+        self.root: Instance | None = None
+        self.live_count: dict[tuple[int, str], int] = {}
+        self.triggered: dict[str, Instance] = {}
+        self.fresh_counter = 0
+        self._result = StepResult()
+
+    # ---- helpers ------------------------------------------------------------------------
+    def get(self, ref: str) -> Instance:
+        inst = self.instances.get(ref)
+        if inst is None:
+            raise Refused(f"no instance {ref}")
+        return inst
+
+    def _fresh(self) -> str:
+        self.fresh_counter += 1
+        return f"?fresh{self.fresh_counter}"
+
+    def _check_domains(self, spec: str, values: Mapping[str, str]) -> None:
+        g = self.model.goal(spec)
+        for k, v in values.items():
+            p = g.param(k)
+            if p is not None and p.domain is not None and v not in p.domain:
+                raise Refused(f"value {v!r} for {spec}.{k} is outside its domain "
+                              f"{{{', '.join(repr(x) for x in p.domain)}}}")
+
+    def _count(self, inst: Instance, delta: int) -> None:
+        if inst.spec not in self.facts.counted_specs:
+            return
+        node: Instance | None = inst
+        while node is not None:
+            key = (id(node), inst.spec)
+            self.live_count[key] = self.live_count.get(key, 0) + delta
+            node = node.parent
+
+    # ---- instantiation ----------------------------------------------------------------------
+    def _new(self, spec: str, parent: Instance | None, trig: dict[str, str],
+             trigger: str) -> Instance:
+        """Create an instance and, recursively, its untriggered children (§3.2.2)."""
+        g = self.model.goal(spec)
+        values: dict[str, str] = {}
+        for k in g.keys:
+            parent_value = parent.values.get(k) if parent is not None else None
+            v = rules.created_value(PY, self.sem, trig_has=k in trig, trig=trig.get(k),
+                                    parent_has=parent_value is not None, parent=parent_value,
+                                    fresh=None)
+            values[k] = v if v is not None else self._fresh()
+        n = self.counters.get(spec, 0) + 1
+        self.counters[spec] = n
+        if parent is not None and not parent.live:
+            state = State.OBVIATED
+        elif parent is not None and parent.state is State.TRIGGERED:
+            state = State.TRIGGERED
+        else:
+            state = State.ACTIVE
+        inst = Instance(f"{spec}[{n}]", spec, parent, state, values, dict(values), dict(trig),
+                        trigger)
+        self.instances[inst.id] = inst
+        self.by_spec.setdefault(spec, []).append(inst)
+        if parent is not None:
+            parent.children.append(inst)
+        else:
+            self.root = inst
+        if inst.live:
+            self._count(inst, +1)
+            if state is State.ACTIVE and self._blocked(inst):
+                inst.state = State.TRIGGERED
+            if inst.state is State.TRIGGERED:
+                self.triggered[inst.id] = inst
+        self._result.created.append(inst.id)
+        self._result.states[inst.id] = inst.state
+        for child in self.facts.untriggered_children[spec]:
+            self._new(child, inst, {}, "parent")
+        return inst
+
+    def _blocked(self, inst: Instance) -> bool:
+        """Waiting on a waiting parent, or on `precedes` (§3.2: A precedes B)."""
+        if inst.parent is not None and inst.parent.state is State.TRIGGERED:
+            return True
+        for _, cca, specs in self.facts.blockers.get(inst.spec, ()):
+            scope = next((a for a in inst.ancestors_or_self() if a.spec == cca), None)
+            if scope is None:
+                continue
+            if any(self.live_count.get((id(scope), s), 0) > 0 for s in specs):
+                return True
+        return False
+
+    def _activate(self) -> None:
+        """Re-evaluate waiting instances after a state change, to a fixpoint."""
+        changed = True
+        while changed and self.triggered:
+            changed = False
+            for inst in list(self.triggered.values()):
+                if inst.state is State.TRIGGERED and not self._blocked(inst):
+                    inst.state = State.ACTIVE
+                    del self.triggered[inst.id]
+                    self._result.states[inst.id] = State.ACTIVE
+                    changed = True
+
+    # ---- completion -------------------------------------------------------------------------
+    def _finish(self, inst: Instance, state: State) -> None:
+        """Make ``inst`` final; its live subtree becomes obviated (removed, for a removal);
+        then evaluate its parent (AND/OR) upwards."""
+        below = State.REMOVED if state is State.REMOVED else State.OBVIATED
+        for node in inst.subtree():
+            if not node.live:
+                continue
+            node.state = state if node is inst else below
+            self._result.states[node.id] = node.state
+            self.triggered.pop(node.id, None)
+            self._count(node, -1)
+            self._on_final(node)
+        parent = inst.parent
+        if parent is not None and parent.live:
+            verdict = self._verdict(parent)
+            if verdict is not None:
+                self._finish(parent, verdict)
+
+    def _on_final(self, inst: Instance) -> None:
+        """Hook for the organization: assignments of a final goal end."""
+
+    def _verdict(self, g: Instance) -> State | None:
+        """AND: achieved when no child is live and none failed; failed as soon as one fails.
+        OR: achieved as soon as one child is achieved; failed when none is live or
+        achieved. (Live descendants that could still trigger children are live children's
+        subtrees: the trigger-scope rule keeps sources inside the parent.)"""
+        decomposition = self.model.goal(g.spec).decomposition or "and"
+        kids = g.children
+        if decomposition == "and":
+            if any(c.state is State.FAILED for c in kids):
+                return State.FAILED
+            if all(not c.live for c in kids):
+                return State.ACHIEVED
+            return None
+        if any(c.state is State.ACHIEVED for c in kids):
+            return State.ACHIEVED
+        if all(not c.live for c in kids):
+            return State.FAILED
+        return None
+
+    def _begin(self) -> StepResult:
+        self._result = StepResult()
+        return self._result
+
+    # ---- operations -------------------------------------------------------------------------
+    def start(self, values: Mapping[str, str]) -> StepResult:
+        """Instantiate the root with values for its parameters."""
+        if self.root is not None:
+            raise Refused("the model is already started")
+        root = self.model.root
+        assert root is not None
+        values = dict(values)
+        extra = [k for k in values if k not in root.keys]
+        if extra and not self.lenient:
+            raise Refused(f"{root.name} has no key {extra[0]!r} (its keys: "
+                          f"{', '.join(root.keys) or 'none'})")
+        missing = [k for k in root.keys if k not in values]
+        if missing:
+            raise Refused(f"start needs a value for {root.name}.{missing[0]}")
+        values = {k: v for k, v in values.items() if k in root.keys}
+        self._check_domains(root.name, values)
+        res = self._begin()
+        self._new(root.name, None, values, "start")
+        if extra:
+            res.messages.append(f"ignored keys not in {root.name}: {', '.join(extra)}")
+        return res
+
+    def _started(self) -> Instance:
+        if self.root is None:
+            raise Refused("the model is not started (use `start`)")
+        return self.root
+
+    def event(self, name: str, values: Mapping[str, str], by: str) -> StepResult:
+        """An event raised by an active instance fires every trigger of that name whose
+        source is spec(by) (Def. 3.2)."""
+        self._started()
+        src = self.get(by)
+        if src.state is not State.ACTIVE:
+            raise Refused(f"{by} is {src.state}, not active: only active goals raise events")
+        triggers = self.facts.triggers_for(name, src.spec)
+        if not triggers:
+            declared = sorted({t.event for t in self.model.triggers_from.get(src.spec, ())})
+            raise Refused(f"no trigger of event '{name}' from {src.spec} (its events: "
+                          f"{', '.join(declared) or 'none'})")
+        values = dict(values)
+        for t in triggers:
+            extra = [k for k in values if k not in t.keys]
+            missing = [k for k in t.keys if k not in values]
+            if missing:
+                raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
+                              f"(keys: {', '.join(t.keys)})")
+            if extra and not self.lenient:
+                raise Refused(f"event '{name}' has no key '{extra[0]}' "
+                              f"(keys: {', '.join(t.keys) or 'none'})")
+            if t.positive:
+                self._check_domains(t.target, {k: values[k] for k in t.keys})
+        plans: list[tuple[str, Instance, dict[str, str]]] = []
+        removals: list[Instance] = []
+        for t in triggers:
+            tvals = {k: values[k] for k in t.keys}
+            if t.positive:
+                parent_spec = self.model.parent(t.target)
+                parent = next((a for a in src.ancestors_or_self() if a.spec == parent_spec),
+                              None)
+                if parent is None:
+                    raise Refused(f"trigger '{name}': no ancestor of {by} is a {parent_spec} "
+                                  "(the model breaks the trigger-scope rule)")
+                plans.append((t.target, parent, tvals))
+            else:
+                cca = self.model.common_ancestor(t.source, t.target)
+                scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
+                if scope is None:
+                    continue
+                for inst in self.by_spec.get(t.target, ()):
+                    if inst.live and inst.is_under(scope) and \
+                            all(inst.values.get(k) == v for k, v in tvals.items()):
+                        removals.append(inst)
+        res = self._begin()
+        for target, parent, tvals in plans:
+            self._new(target, parent, tvals, name)
+        for inst in removals:
+            if inst.live:
+                self._finish(inst, State.REMOVED)
+        if not plans and not removals:
+            res.messages.append(f"event '{name}' removed nothing")
+        self._activate()
+        return res
+
+    def achieve(self, ref: str) -> StepResult:
+        return self._settle(ref, State.ACHIEVED)
+
+    def fail(self, ref: str) -> StepResult:
+        return self._settle(ref, State.FAILED)
+
+    def _settle(self, ref: str, state: State) -> StepResult:
+        inst = self.get(ref)
+        if inst.state is not State.ACTIVE:
+            raise Refused(f"{ref} is {inst.state}, not active")
+        self._before_settle(inst, state)
+        res = self._begin()
+        self._finish(inst, state)
+        self._activate()
+        return res
+
+    def _before_settle(self, inst: Instance, state: State) -> None:
+        """Hook for the organization (gains on achievement)."""
+
+    def create(self, spec: str, values: Mapping[str, str], under: str) -> StepResult:
+        """Supervisor `create` (§5.1): an instance of a child spec of spec(under). Its
+        explicit values play the creating trigger's part; other keys are inherited."""
+        self._started()
+        parent = self.get(under)
+        if spec not in self.model.goal_index:
+            raise Refused(f"no spec goal {spec}")
+        if self.model.parent(spec) != parent.spec:
+            raise Refused(f"{spec} is not a subgoal of {parent.spec} (its parent is "
+                          f"{self.model.parent(spec) or 'none'})")
+        if not parent.live:
+            raise Refused(f"{under} is {parent.state}")
+        g = self.model.goal(spec)
+        values = dict(values)
+        extra = [k for k in values if k not in g.keys]
+        if extra and not self.lenient:
+            raise Refused(f"{spec} has no key '{extra[0]}' (its keys: "
+                          f"{', '.join(g.keys) or 'none'})")
+        values = {k: v for k, v in values.items() if k in g.keys}
+        for k in g.keys:
+            if k not in values and k not in parent.values:
+                raise Refused(f"create {spec} needs a value for '{k}' ({under} has none to "
+                              "inherit)")
+        self._check_domains(spec, values)
+        res = self._begin()
+        self._new(spec, parent, values, "create")
+        self._activate()
+        return res
+
+    def remove(self, ref: str) -> StepResult:
+        inst = self.get(ref)
+        if not inst.live:
+            raise Refused(f"{ref} is already {inst.state}")
+        if inst.parent is None:
+            raise Refused(f"{ref} is the root; achieve or fail it instead")
+        res = self._begin()
+        self._finish(inst, State.REMOVED)
+        self._activate()
+        return res
+
+    def modify(self, ref: str, values: Mapping[str, str]) -> StepResult:
+        """Goal modification (Def. 5.8, Eqs. 5.6 and 5.7). Changes no state and causes no
+        reassignment; reports the changed instances and the affected active leaves."""
+        inst = self.get(ref)
+        if not inst.live:
+            raise Refused(f"{ref} is {inst.state}: a final goal cannot be modified")
+        values = dict(values)
+        unknown = [k for k in values if k not in inst.values]
+        if unknown and not (self.lenient or self.sem.modify_adds_keys):
+            raise Refused(f"{ref} has no key '{unknown[0]}' (its keys: "
+                          f"{', '.join(inst.values) or 'none'}; Def. 5.8)")
+        self._check_domains(inst.spec, {k: v for k, v in values.items() if k in inst.values})
+        res = self._begin()
+        if unknown and self.lenient and not self.sem.modify_adds_keys:
+            res.messages.append(f"ignored keys {ref} does not have: {', '.join(unknown)} "
+                                "(Fig. 5.24, --lenient)")
+        self._apply_modification(inst, values, res)
+        return res
+
+    def _apply_modification(self, g1: Instance, p: dict[str, str], res: StepResult) -> None:
+        alg, sem = PY, self.sem
+        grand = g1.parent
+        waves: dict[str, rules.Wave[str | None, bool]] = {}
+        changed_here: dict[str, str] = {}
+        for k in sorted(set(p) | set(g1.values)):
+            has = k in g1.values
+            applies = rules.modify_applies(alg, sem, has=has, in_p=k in p)
+            m = rules.modify_self(alg, sem, applies=applies, new=p.get(k), has=has,
+                                  value=g1.values.get(k), mod_has=k in g1.mod,
+                                  mod=g1.mod.get(k), init=g1.init.get(k))
+            if applies:
+                assert m.value is not None
+                g1.values[k] = m.value
+                if m.mod_has and m.mod is not None:
+                    g1.mod[k] = m.mod
+                if m.init is not None:
+                    g1.init[k] = m.init
+                changed_here[k] = m.value
+            grand_value = grand.values.get(k) if grand is not None else None
+            waves[k] = rules.origin_wave(alg, applies=applies, new=p.get(k), has=m.has,
+                                         value=g1.values.get(k),
+                                         grand_has=grand_value is not None,
+                                         grand_value=grand_value)
+        if changed_here:
+            res.changed[g1.id] = changed_here
+        prune = sem.propagation in ("recursive", "children") and sem.require_parent_key
+        stack = [(c, waves) for c in reversed(g1.children)]
+        while stack:
+            node, incoming = stack.pop()
+            out: dict[str, rules.Wave[str | None, bool]] = {}
+            keys_changed: dict[str, str] = {}
+            for k, wave in incoming.items():
+                has = k in node.values
+                changed, value, nxt = rules.propagate(alg, sem, wave, has=has,
+                                                      trig_has=k in node.trig,
+                                                      value=node.values.get(k))
+                if changed and value is not None:
+                    node.values[k] = value
+                    keys_changed[k] = value
+                    if k not in node.trig and k not in node.mod:
+                        res.inherited.add((node.id, k))
+                if not prune or changed:
+                    out[k] = nxt
+            if keys_changed:
+                res.changed[node.id] = keys_changed
+            if out:
+                stack.extend((c, out) for c in reversed(node.children))
+        for iid in res.changed:
+            inst = self.instances[iid]
+            if inst.state is State.ACTIVE and not inst.children:
+                res.affected.append(iid)
+
+
+class Engine(OrgMixin, GoalEngine):  # type: ignore[misc]
+    """The whole runtime: goals and organization. One instance per run or session."""
+
+    def __init__(self, model: Model, semantics: Semantics = CORRECTED, lenient: bool = False,
+                 reorganize: str | None = "greedy", seed: int = 0) -> None:
+        GoalEngine.__init__(self, model, semantics, lenient)
+        self.org = Org()
+        self.reorganize = reorganize
+        self.seed = seed
+        self.load_agents()
+
+    def modify(self, ref: str, values: Mapping[str, str]) -> StepResult:
+        """Eqs. 5.6/5.7, then the agents assigned to the affected leaves are notified
+        (Figs. 5.27, 5.30)."""
+        res = GoalEngine.modify(self, ref, values)
+        for leaf in res.affected:
+            for a in self.assigned_to(leaf):
+                res.notified.append((a.agent, leaf))
+        return res
+
+    def snapshot(self) -> tuple[object, ...]:
+        """A comparable picture of the whole state (tests: refused ops change nothing)."""
+        insts = tuple((i.id, i.spec, i.state.value, tuple(sorted(i.values.items())),
+                       tuple(sorted(i.init.items())), tuple(sorted(i.trig.items())),
+                       tuple(sorted(i.mod.items())), i.parent.id if i.parent else None,
+                       tuple(c.id for c in i.children)) for i in self.instances.values())
+        agents = tuple((a.name, a.type, tuple(sorted(a.possesses.items())),
+                        tuple(sorted(a.has.items()))) for a in self.org.agents.values())
+        return (insts, tuple(sorted(self.counters.items())), agents,
+                tuple(self.org.assignments), tuple(sorted(self.triggered)),
+                tuple(sorted((k[1], v) for k, v in self.live_count.items())),
+                self.reorganize, self.fresh_counter)

@@ -1,0 +1,66 @@
+"""Instance goals (Def. 3.3) and their states."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+
+class State(StrEnum):
+    TRIGGERED = "triggered"  # exists; waiting on `precedes` or on a waiting parent
+    ACTIVE = "active"        # may be pursued, raise events, be assigned
+    ACHIEVED = "achieved"    # final
+    FAILED = "failed"        # final
+    OBVIATED = "obviated"    # final: an ancestor finished first
+    REMOVED = "removed"      # final: a negative trigger or the supervisor removed it
+
+
+FINAL = frozenset({State.ACHIEVED, State.FAILED, State.OBVIATED, State.REMOVED})
+
+
+@dataclass(eq=False, slots=True)
+class Instance:
+    """An instance goal. ``trig`` is the parameter group of the trigger that created it
+    (Function 5.8; the start values for the root, the explicit values of a supervisor
+    ``create``); ``mod`` the latest modification per key (Function 5.10); ``init`` the
+    initial values (Function 5.11)."""
+
+    id: str
+    spec: str
+    parent: Instance | None
+    state: State
+    values: dict[str, str]
+    init: dict[str, str]
+    trig: dict[str, str]
+    trigger: str
+    mod: dict[str, str] = field(default_factory=dict)
+    children: list[Instance] = field(default_factory=list)
+
+    @property
+    def live(self) -> bool:
+        return self.state not in FINAL
+
+    def ancestors_or_self(self) -> list[Instance]:
+        out: list[Instance] = []
+        node: Instance | None = self
+        while node is not None:
+            out.append(node)
+            node = node.parent
+        return out
+
+    def subtree(self) -> list[Instance]:
+        out: list[Instance] = []
+        stack = [self]
+        while stack:
+            node = stack.pop()
+            out.append(node)
+            stack.extend(reversed(node.children))
+        return out
+
+    def is_under(self, other: Instance) -> bool:
+        node: Instance | None = self
+        while node is not None:
+            if node is other:
+                return True
+            node = node.parent
+        return False

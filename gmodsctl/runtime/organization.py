@@ -1,0 +1,299 @@
+"""The organization at run time: agents, assignments, validity (§5.3.1) and
+reorganization (§5.2.2), layered over the goal engine."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from gmodsctl.allocate import ALGORITHMS, Problem, allocate
+from gmodsctl.czm.goodness import Score, goodness
+from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
+from gmodsctl.model import Model, Role
+from gmodsctl.runtime.instance import Instance, State
+
+
+@dataclass
+class AgentState:
+    name: str
+    type: str | None
+    possesses: dict[str, float]
+    has: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """(agent, role, goal instance) (§3.1; CzM: agent x task)."""
+
+    agent: str
+    role: str
+    goal: str
+
+
+@dataclass
+class Org:
+    agents: dict[str, AgentState] = field(default_factory=dict)
+    assignments: list[Assignment] = field(default_factory=list)
+
+
+class OrgMixin:
+    """Agent and assignment operations; mixed into :class:`Engine`."""
+
+    model: Model
+    instances: dict[str, Instance]
+    org: Org
+    reorganize: str | None
+    seed: int
+
+    # ---- lookups ----------------------------------------------------------------------------
+    def agent(self, name: str) -> AgentState:
+        from gmodsctl.runtime.engine import Refused
+
+        a = self.org.agents.get(name)
+        if a is None:
+            raise Refused(f"no agent {name}")
+        return a
+
+    def assignments_of(self, agent: str) -> list[Assignment]:
+        return [a for a in self.org.assignments if a.agent == agent]
+
+    def assigned_to(self, goal: str) -> list[Assignment]:
+        return [a for a in self.org.assignments if a.goal == goal]
+
+    def view(self, inst: Instance) -> GoalView:
+        return GoalView(inst.spec, inst.values)
+
+    def score(self, agent: str, role: str, goal: str,
+              extra: Sequence[tuple[str, str]] = ()) -> Score:
+        """goodness of (agent, role, goal) given the agent's other current assignments."""
+        a = self.org.agents[agent]
+        inst = self.instances[goal]
+        others = [AssignmentView(x.role, self.view(self.instances[x.goal]))
+                  for x in self.assignments_of(agent) if x.goal != goal]
+        others += [AssignmentView(r, self.view(self.instances[g])) for r, g in extra]
+        return goodness(self.model, self.model.role_index[role], a.possesses, a.has,
+                        self.view(inst), others)
+
+    # ---- operations --------------------------------------------------------------------------
+    def add_agent(self, name: str, type_name: str | None, possesses: Mapping[str, float],
+                  has: Mapping[str, float]) -> object:
+        from gmodsctl.runtime.engine import Refused
+
+        if name in self.org.agents:
+            raise Refused(f"agent {name} already exists")
+        base = None
+        if type_name is not None:
+            base = self.model.agent_type_index.get(type_name)
+            if base is None:
+                raise Refused(f"no agent type {type_name}")
+        for c in possesses:
+            if c not in self.model.capability_names:
+                raise Refused(f"no capability {c}")
+        for x in has:
+            if x not in self.model.attribute_index:
+                raise Refused(f"no attribute {x}")
+        res = self._begin()  # type: ignore[attr-defined]
+        pos = dict(base.possesses) if base else {}
+        pos.update(possesses)
+        hs = dict(base.has) if base else {}
+        hs.update(has)
+        self.org.agents[name] = AgentState(name, type_name, pos, hs)
+        res.messages.append(f"agent {name} joined")
+        return res
+
+    def load_agents(self) -> None:
+        for ag in self.model.agents:
+            self.org.agents[ag.name] = AgentState(ag.name, ag.type,
+                                                  self.model.agent_possesses(ag),
+                                                  self.model.agent_has(ag))
+
+    def remove_agent(self, name: str) -> object:
+        self.agent(name)
+        res = self._begin()  # type: ignore[attr-defined]
+        orphans = [a.goal for a in self.assignments_of(name)]
+        self.org.assignments = [a for a in self.org.assignments if a.agent != name]
+        del self.org.agents[name]
+        res.messages.append(f"agent {name} left" + (f"; unassigned: {', '.join(orphans)}"
+                                                    if orphans else ""))
+        self._reorganize(orphans, res)
+        return res
+
+    def pick_role(self, agent: str, goal: str, role: str | None) -> tuple[str, Score]:
+        from gmodsctl.runtime.engine import Refused
+
+        inst = self.instances[goal]
+        roles = [r.name for r in self.model.roles_achieving(inst.spec)]
+        if role is not None:
+            if role not in self.model.role_index:
+                raise Refused(f"no role {role}")
+            if role not in roles:
+                raise Refused(f"role {role} does not achieve {inst.spec}")
+            roles = [role]
+        if not roles:
+            raise Refused(f"no role achieves {inst.spec}")
+        best: tuple[str, Score] | None = None
+        reasons = []
+        for r in roles:
+            try:
+                s = self.score(agent, r, goal)
+            except EvalError as err:
+                reasons.append(f"{r}: {err}")
+                continue
+            reasons.append(f"{r}: {s.reason}")
+            if s.value > 0 and (best is None or s.value > best[1].value):
+                best = (r, s)
+        if best is None:
+            raise Refused(f"invalid assignment of {agent} to {goal}: goodness is 0 "
+                          f"({'; '.join(reasons)})")
+        return best
+
+    def assign(self, agent: str, goal: str, role: str | None = None) -> object:
+        from gmodsctl.runtime.engine import Refused
+
+        self.agent(agent)
+        inst = self.get(goal)  # type: ignore[attr-defined]
+        if inst.state is not State.ACTIVE:
+            raise Refused(f"{goal} is {inst.state}, not active")
+        if inst.children:
+            raise Refused(f"{goal} is not a leaf goal; assign its leaves")
+        if any(a.agent == agent for a in self.assigned_to(goal)):
+            raise Refused(f"{agent} is already assigned to {goal}")
+        r, s = self.pick_role(agent, goal, role)
+        res = self._begin()  # type: ignore[attr-defined]
+        self.org.assignments.append(Assignment(agent, r, goal))
+        res.notified.append((agent, goal))
+        res.messages.append(f"{agent} assigned to {goal} as {r} (goodness {s.value:.4g})")
+        return res
+
+    def unassign(self, agent: str, goal: str) -> object:
+        from gmodsctl.runtime.engine import Refused
+
+        found = [a for a in self.assigned_to(goal) if a.agent == agent]
+        if not found:
+            raise Refused(f"{agent} is not assigned to {goal}")
+        res = self._begin()  # type: ignore[attr-defined]
+        self.org.assignments.remove(found[0])
+        res.notified.append((agent, goal))
+        left = self.assigned_to(goal)
+        res.messages.append(f"{agent} unassigned from {goal}" +
+                            ("" if left else f"; {goal} is now unassigned"))
+        return res
+
+    def set_value(self, agent: str, kind: str, key: str, value: float) -> object:
+        from gmodsctl.runtime.engine import Refused
+
+        a = self.agent(agent)
+        if kind == "possesses":
+            if key not in self.model.capability_names:
+                raise Refused(f"no capability {key}")
+            if not 0.0 <= value <= 1.0:
+                raise Refused(f"a possesses score must lie in [0, 1], not {value:g}")
+            target = a.possesses
+        else:
+            attr = self.model.attribute_index.get(key)
+            if attr is None:
+                raise Refused(f"no attribute {key}")
+            if not attr.in_range(value):
+                raise Refused(f"{value:g} is outside the range of {attr.kind} attribute {key}")
+            target = a.has
+        res = self._begin()  # type: ignore[attr-defined]
+        target[key] = value
+        res.messages.append(f"{agent} {kind} {key} = {value:g}")
+        invalid = []
+        for x in self.assignments_of(agent):
+            try:
+                ok = self.score(agent, x.role, x.goal).value > 0
+            except EvalError:
+                ok = False
+            if not ok:
+                invalid.append(x)
+        for x in invalid:
+            self.org.assignments.remove(x)
+            res.notified.append((agent, x.goal))
+            res.messages.append(f"{agent} can no longer play {x.role} for {x.goal} "
+                                "(goodness 0): unassigned")
+        self._reorganize([x.goal for x in invalid], res)
+        return res
+
+    def allocate(self, algorithm: str, seed: int | None = None,
+                 goals: list[str] | None = None) -> object:
+        from gmodsctl.runtime.engine import Refused
+
+        if algorithm not in ALGORITHMS:
+            raise Refused(f"unknown algorithm '{algorithm}' (choose from "
+                          f"{', '.join(ALGORITHMS)})")
+        res = self._begin()  # type: ignore[attr-defined]
+        self._allocate_into(algorithm, seed if seed is not None else self.seed, goals, res)
+        return res
+
+    def unassigned_leaves(self) -> list[str]:
+        assigned = {a.goal for a in self.org.assignments}
+        return [i.id for i in self.instances.values()
+                if i.state is State.ACTIVE and not i.children and i.id not in assigned
+                and self.model.roles_achieving(i.spec)]
+
+    def _allocate_into(self, algorithm: str, seed: int, goals: list[str] | None,
+                       res: object) -> None:
+        todo = [g for g in (goals if goals is not None else self.unassigned_leaves())
+                if g in self.instances and self.instances[g].state is State.ACTIVE]
+
+        def score(agent: str, role: str, goal: str, extra: Sequence[tuple[str, str]]) -> float:
+            try:
+                return self.score(agent, role, goal, extra).value
+            except EvalError:
+                return 0.0
+
+        problem = Problem(
+            goals=todo, views={g: self.view(self.instances[g]) for g in todo},
+            agents=list(self.org.agents),
+            roles_for=lambda g: [r.name for r in self.model.roles_achieving(
+                self.instances[g].spec)],
+            load={a: len(self.assignments_of(a)) for a in self.org.agents},
+            score=score)
+        for p in allocate(algorithm, problem, seed):
+            self.org.assignments.append(Assignment(p.agent, p.role, p.goal))
+            res.notified.append((p.agent, p.goal))  # type: ignore[attr-defined]
+            res.messages.append(  # type: ignore[attr-defined]
+                f"{p.agent} assigned to {p.goal} as {p.role} (goodness {p.goodness:.4g}, "
+                f"{algorithm})")
+        left = [g for g in todo if not self.assigned_to(g)]
+        if left:
+            res.messages.append(f"no valid assignment for: {', '.join(left)}")  # type: ignore[attr-defined]
+
+    def _reorganize(self, goals: list[str], res: object) -> None:
+        """§5.2.2: goals whose agent left or can no longer play its role are reassigned
+        by the configured algorithm (``reorganize with ALG``; off with ``reorganize off``)."""
+        goals = [g for g in goals if not self.assigned_to(g)]
+        if goals and self.reorganize:
+            self._allocate_into(self.reorganize, self.seed, goals, res)
+
+    # ---- hooks from the goal engine -------------------------------------------------------
+    def _on_final(self, inst: Instance) -> None:
+        ended = self.assigned_to(inst.id)
+        if not ended:
+            return
+        self.org.assignments = [a for a in self.org.assignments if a.goal != inst.id]
+        for a in ended:
+            self._result.notified.append((a.agent, inst.id))  # type: ignore[attr-defined]
+
+    def _before_settle(self, inst: Instance, state: State) -> None:
+        """Table 2.2 *Gains*: achieving a goal in a role with ``gains`` updates the agent."""
+        if state is not State.ACHIEVED:
+            return
+        for a in self.assigned_to(inst.id):
+            role: Role = self.model.role_index[a.role]
+            agent = self.org.agents.get(a.agent)
+            if agent is None:
+                continue
+            for gain in role.gains:
+                if gain.when is not None:
+                    env = Env(self.model, {**agent.possesses, **agent.has}, self.view(inst),
+                              dict(role.contains), [])
+                    try:
+                        if evaluate(gain.when, env) is not True:
+                            continue
+                    except EvalError:
+                        continue
+                target = agent.possesses if gain.name in self.model.capability_names \
+                    else agent.has
+                target[gain.name] = gain.value

@@ -1,0 +1,67 @@
+"""What the runtime derives once from the specification model."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from gmodsctl.model import Model, Trigger
+
+
+@dataclass
+class SpecFacts:
+    model: Model
+    _producers: dict[str, frozenset[str]] = field(default_factory=dict)
+
+    def producers(self, spec: str) -> frozenset[str]:
+        """Spec goals whose live instances could (transitively) cause a new ``spec``
+        instance: sources of its positive triggers and their producers; for an
+        untriggered goal, the producers of its parent."""
+        if spec in self._producers:
+            return self._producers[spec]
+        out: set[str] = set()
+        todo = [spec]
+        seen = set()
+        while todo:
+            g = todo.pop()
+            if g in seen or g not in self.model.goal_index:
+                continue
+            seen.add(g)
+            if self.model.is_triggered(g):
+                for t in self.model.triggers_to[g]:
+                    out.add(t.source)
+                    todo.append(t.source)
+            else:
+                parent = self.model.parent(g)
+                if parent is not None:
+                    todo.append(parent)
+        self._producers[spec] = frozenset(out)
+        return self._producers[spec]
+
+    @cached_property
+    def blockers(self) -> dict[str, list[tuple[str, str, frozenset[str]]]]:
+        """For each spec B: (A, cca(A, B), {A} ∪ producers(A)) for every A precedes B."""
+        out: dict[str, list[tuple[str, str, frozenset[str]]]] = {}
+        goals = self.model.goal_index
+        for p in self.model.precedes:
+            if p.before not in goals or p.after not in goals:
+                continue
+            cca = self.model.common_ancestor(p.before, p.after)
+            if cca is None:
+                continue
+            out.setdefault(p.after, []).append(
+                (p.before, cca, frozenset({p.before}) | self.producers(p.before)))
+        return out
+
+    @cached_property
+    def counted_specs(self) -> frozenset[str]:
+        """Specs whose live instances `precedes` needs counted per ancestor."""
+        return frozenset(s for lst in self.blockers.values() for _, _, ss in lst for s in ss)
+
+    @cached_property
+    def untriggered_children(self) -> dict[str, tuple[str, ...]]:
+        m = self.model
+        return {g.name: tuple(c for c in g.children if not m.is_triggered(c)) for g in m.goals}
+
+    def triggers_for(self, event: str, source: str) -> list[Trigger]:
+        return [t for t in self.model.triggers_from.get(source, ()) if t.event == event]

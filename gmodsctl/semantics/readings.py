@@ -1,0 +1,82 @@
+"""Readings of the semantics (``--semantics``) and the seeded bugs of the verifier's tests.
+
+Each is a :class:`Semantics`: a handful of switches the shared rules consult. The
+interpreter and the verifier take the same object, so a counterexample found under a
+reading replays under that reading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+Propagation = Literal["recursive", "none", "children", "flat"]
+
+
+@dataclass(frozen=True)
+class Semantics:
+    name: str
+    description: str
+    propagation: Propagation = "recursive"
+    value_from: Literal["parent", "modified-parent"] = "parent"
+    respect_trigger_keys: bool = True
+    require_parent_key: bool = True
+    record_mod: bool = True
+    modify_adds_keys: bool = False
+    fresh_on_create: bool = False
+    init_follows_modify: bool = False
+    c51: Literal["formula", "prose"] = "formula"
+    visible: bool = True
+    """False for a bug that Constraints 5.2-5.5 cannot see (documented, not caught)."""
+
+
+CORRECTED = Semantics(
+    "corrected",
+    "Eq. 5.7 with the typo fixed and applied recursively: a descendant takes its parent's "
+    "new value for a key it inherits (present in it and its parent, not supplied by its "
+    "creating trigger); C5.1 is the formula.")
+LITERAL = Semantics(
+    "literal",
+    "The formulas as printed: Eq. 5.7 gives every descendant with an inherited key shape "
+    "value(params(parent(g1)), k), and C5.1 is read from the prose of Fig. 5.21 (a key may "
+    "come from any trigger).",
+    propagation="flat", value_from="modified-parent", c51="prose")
+FLAT = Semantics(
+    "flat",
+    "Eq. 5.7 with the typo fixed but read as one step over all descendants: every "
+    "descendant with the key shape gets the modification's value, even below a goal whose "
+    "trigger supplied the key.",
+    propagation="flat")
+
+READINGS: dict[str, Semantics] = {s.name: s for s in (CORRECTED, LITERAL, FLAT)}
+
+MUTANTS: dict[str, Semantics] = {s.name: s for s in (
+    Semantics("no-propagation", "modify changes only the addressed goal (no Eq. 5.7)",
+              propagation="none"),
+    Semantics("children-only", "Eq. 5.7 applied to children only, not recursively",
+              propagation="children"),
+    Semantics("overwrite-trigger-keys", "propagation overwrites keys the child's trigger "
+              "supplied", respect_trigger_keys=False),
+    Semantics("propagate-without-parent-key", "the modification's value reaches a "
+              "descendant whose parent lacks the key", require_parent_key=False),
+    Semantics("no-mod-record", "modify does not record mod(g) (Function 5.10)",
+              record_mod=False),
+    Semantics("modify-adds-keys", "modify adds keys the goal does not have",
+              modify_adds_keys=True),
+    Semantics("fresh-on-create", "a new instance takes fresh values instead of its "
+              "trigger's and parent's", fresh_on_create=True),
+    Semantics("init-overwritten", "modify overwrites init(g) (Function 5.11); invisible "
+              "to C5.2-5.5: C5.5 becomes vacuous", init_follows_modify=True, visible=False),
+    LITERAL,
+    FLAT,
+)}
+
+ALL: dict[str, Semantics] = {**READINGS, **MUTANTS}
+
+
+def semantics(name: str) -> Semantics:
+    try:
+        return ALL[name]
+    except KeyError:
+        raise ValueError(f"unknown semantics '{name}' (choose from "
+                         f"{', '.join(ALL)})") from None

@@ -1,0 +1,201 @@
+"""Running a trace on the interpreter: operations, ``expect`` checks, the runtime
+constraint checker, and the numbered log."""
+
+from __future__ import annotations
+
+import operator
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gmodsctl.model import Model
+from gmodsctl.runtime.constraints import Violation, check_instances, neighbourhood
+from gmodsctl.runtime.engine import Engine, Refused, StepResult
+from gmodsctl.runtime.instance import State
+from gmodsctl.semantics.readings import CORRECTED, Semantics
+from gmodsctl.trace import ops as T
+
+_CMP: dict[str, Callable[[object, object], bool]] = {
+    "==": operator.eq, "!=": operator.ne, "<": operator.lt, "<=": operator.le,
+    ">": operator.gt, ">=": operator.ge}
+
+
+@dataclass
+class StepLog:
+    step: int
+    line: int
+    op: str
+    kind: str
+    ok: bool = True
+    error: str | None = None
+    result: StepResult | None = None
+    violations: list[Violation] = field(default_factory=list)
+
+
+@dataclass
+class RunReport:
+    trace: T.Trace
+    engine: Engine
+    steps: list[StepLog] = field(default_factory=list)
+
+    @property
+    def failures(self) -> list[StepLog]:
+        return [s for s in self.steps if not s.ok]
+
+    @property
+    def first_violation(self) -> tuple[StepLog, Violation] | None:
+        for s in self.steps:
+            if s.violations:
+                return s, s.violations[0]
+        return None
+
+
+class TraceError(Exception):
+    """The trace cannot be run at all (its model is missing or broken)."""
+
+
+def resolve_model_path(trace: T.Trace, override: str | None = None) -> Path:
+    raw = override or trace.model_path
+    if raw is None:
+        raise TraceError(f"{trace.path}: the trace names no model (add `model \"FILE\"` or "
+                         "pass --model)")
+    p = Path(raw)
+    if override is None and not p.is_absolute():
+        p = Path(trace.path).parent / p
+    return p
+
+
+def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
+              keep_going: bool = False, until: int | None = None,
+              check_constraints: bool = True, lenient: bool = False,
+              seed: int = 0) -> RunReport:
+    engine = Engine(model, semantics, lenient=lenient, seed=seed)
+    report = RunReport(trace, engine)
+    last: StepResult | None = None
+    step = 0
+    for op in trace.ops:
+        if isinstance(op, T.ModelRef | T.SemanticsOp):
+            continue
+        step += 1
+        if until is not None and step > until:
+            break
+        log = StepLog(step, op.line, op.text or type(op).__name__, _kind(op))
+        report.steps.append(log)
+        if isinstance(op, T.Expect):
+            err = check_expect(engine, op, last)
+            if err is not None:
+                log.ok, log.error = False, err
+        elif isinstance(op, T.ExpectRefused):
+            try:
+                apply(engine, op.op)
+                log.ok, log.error = False, "the operation was carried out, not refused"
+            except Refused as refused:
+                log.result = StepResult(messages=[f"refused as expected: {refused.reason}"])
+        else:
+            try:
+                log.result = apply(engine, op)
+                last = log.result
+            except Refused as refused:
+                log.ok, log.error = False, f"refused: {refused.reason}"
+                last = None
+            if log.ok and check_constraints and log.result is not None:
+                touched = log.result.touched() | {i for _, i in log.result.notified}
+                log.violations = check_instances(model, neighbourhood(engine.instances,
+                                                                      touched))
+                if log.violations:
+                    log.ok = False
+                    log.error = str(log.violations[0])
+        if not log.ok and not keep_going:
+            break
+    return report
+
+
+def _kind(op: T.Op) -> str:
+    return {T.Start: "start", T.Assign: "assign", T.Unassign: "unassign", T.Event: "event",
+            T.Achieve: "achieve", T.Fail: "fail", T.Modify: "modify", T.Create: "create",
+            T.Remove: "remove", T.AddAgent: "add-agent", T.RemoveAgent: "remove-agent",
+            T.SetValue: "set", T.Allocate: "allocate", T.Reorganize: "reorganize",
+            T.Expect: "expect", T.ExpectRefused: "expect"}.get(type(op), type(op).__name__.lower())
+
+
+def apply(engine: Engine, op: T.Op) -> StepResult:
+    """One trace operation on the engine (the library API the REPL also uses)."""
+    match op:
+        case T.Start(values=v):
+            return engine.start(dict(v))
+        case T.Assign(agent=a, goal=g, role=r):
+            return engine.assign(a, g, r)  # type: ignore[return-value]
+        case T.Unassign(agent=a, goal=g):
+            return engine.unassign(a, g)  # type: ignore[return-value]
+        case T.Event(name=n, values=v, by=b):
+            return engine.event(n, dict(v), b)
+        case T.Achieve(goal=g):
+            return engine.achieve(g)
+        case T.Fail(goal=g):
+            return engine.fail(g)
+        case T.Modify(goal=g, values=v):
+            return engine.modify(g, dict(v))
+        case T.Create(spec=s, values=v, under=u):
+            return engine.create(s, dict(v), u)
+        case T.Remove(goal=g):
+            return engine.remove(g)
+        case T.AddAgent(name=n, type=t, possesses=p, has=h):
+            return engine.add_agent(n, t, dict(p), dict(h))  # type: ignore[return-value]
+        case T.RemoveAgent(name=n):
+            return engine.remove_agent(n)  # type: ignore[return-value]
+        case T.SetValue(agent=a, kind=k, key=key, value=v):
+            return engine.set_value(a, k, key, v)  # type: ignore[return-value]
+        case T.Allocate(algorithm=alg, seed=s):
+            return engine.allocate(alg, s)  # type: ignore[return-value]
+        case T.Reorganize(algorithm=alg):
+            from gmodsctl.allocate import ALGORITHMS
+
+            if alg is not None and alg not in ALGORITHMS:
+                raise Refused(f"unknown algorithm '{alg}' (choose from "
+                              f"{', '.join(ALGORITHMS)})")
+            engine.reorganize = alg
+            res = StepResult()
+            res.messages.append(f"reorganization {'with ' + alg if alg else 'off'}")
+            return res
+    raise Refused(f"cannot apply {op!r}")
+
+
+def check_expect(engine: Engine, op: T.Expect, last: StepResult | None) -> str | None:
+    """None when the expectation holds, else what was actually found."""
+    if op.kind == "constraints":
+        found = check_instances(engine.model, engine.instances.values())
+        return None if not found else f"{len(found)} violation(s); first: {found[0]}"
+    if op.kind == "count":
+        if op.subject not in engine.model.goal_index:
+            return f"no spec goal {op.subject}"
+        n = sum(1 for i in engine.by_spec.get(op.subject, ()) if i.live)
+        return None if _CMP[op.cmp](n, int(op.value)) else \
+            f"count {op.subject} is {n}, expected {op.cmp} {op.value}"
+    if op.kind in ("notified", "not-notified"):
+        got = (op.subject, op.value) in (last.notified if last else [])
+        if got == (op.kind == "notified"):
+            return None
+        who = ", ".join(f"{a} of {g}" for a, g in (last.notified if last else [])) or "nobody"
+        return f"the last operation notified {who}"
+    inst = engine.instances.get(op.subject)
+    if inst is None:
+        return f"no instance {op.subject}"
+    if op.kind == "value":
+        if op.key not in inst.values:
+            return f"{op.subject} has no key '{op.key}'"
+        actual = inst.values[op.key]
+        return None if _CMP[op.cmp](actual, op.value) else \
+            f"{op.subject}.{op.key} is {actual!r}"
+    if op.kind == "state":
+        try:
+            want = State(op.value)
+        except ValueError:
+            return f"unknown state '{op.value}' (states: {', '.join(s.value for s in State)})"
+        return None if inst.state is want else f"{op.subject} is {inst.state}"
+    agents = [a.agent for a in engine.assigned_to(op.subject)]
+    if op.kind == "assigned":
+        return None if op.value in agents else \
+            f"{op.subject} is assigned to {', '.join(agents) or 'nobody'}"
+    if op.kind == "unassigned":
+        return None if not agents else f"{op.subject} is assigned to {', '.join(agents)}"
+    return f"unknown expectation {op.kind}"

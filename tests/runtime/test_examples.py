@@ -1,0 +1,63 @@
+"""Every example trace runs green; the recon example reproduces Figs. 5.27/5.28."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gmodsctl.parse import parse_model_file
+from gmodsctl.trace.parse import parse_trace
+from gmodsctl.trace.run import resolve_model_path, run_trace
+from tests.conftest import ROOT
+
+TRACES = sorted((ROOT / "examples").rglob("*.trace"))
+
+
+def run_file(path: Path):  # type: ignore[no-untyped-def]
+    trace = parse_trace(path.read_text(encoding="utf-8"), str(path))
+    model = parse_model_file(resolve_model_path(trace))
+    return run_trace(trace, model)
+
+
+def test_examples_present() -> None:
+    folders = {p.parent.name for p in TRACES}
+    assert {"recon", "ied", "emergency", "precedes", "or-goals"} <= folders
+    assert len(TRACES) >= 9
+
+
+@pytest.mark.parametrize("path", TRACES, ids=[p.stem for p in TRACES])
+def test_example_passes(path: Path) -> None:
+    report = run_file(path)
+    assert report.failures == [], [(s.line, s.error) for s in report.failures]
+    assert any(s.kind == "expect" for s in report.steps)
+
+
+def test_recon_level_change_is_fig_5_27() -> None:
+    report = run_file(ROOT / "examples/recon/level-change.trace")
+    modify = next(s for s in report.steps if s.kind == "modify")
+    assert modify.result is not None
+    assert modify.result.affected == ["LeadMove[1]", "AlphaMove[1]", "BetaMove[1]",
+                                      "GammaMove[1]"]
+    assert modify.result.notified == [("red", "LeadMove[1]"), ("blue", "AlphaMove[1]"),
+                                      ("green", "BetaMove[1]"), ("black", "GammaMove[1]")]
+    assert ("LeadMove[1]", "level") in modify.result.inherited
+    assert ("GoTo[1]", "level") not in modify.result.inherited
+
+
+def test_recon_reaction_table_is_fig_5_28() -> None:
+    """Followers keep `spacing[level]` from their reference robot; the leader does not
+    react. Computed from the run's notifications and the model's table."""
+    model = parse_model_file(ROOT / "specs/recon.gmods")
+    spacing = model.table_index["spacing"]
+    report = run_file(ROOT / "examples/recon/level-change.trace")
+    modify = next(s for s in report.steps if s.kind == "modify")
+    assert modify.result is not None
+    table = {}
+    for agent, goal in modify.result.notified:
+        inst = report.engine.instances[goal]
+        follower = inst.spec != "LeadMove"
+        before, after = spacing.lookup("MEDIUM"), spacing.lookup(inst.values["level"])
+        table[agent] = (before, after) if follower else None
+    assert table == {"red": None, "blue": (1100.0, 1000.0), "green": (1100.0, 1000.0),
+                     "black": (1100.0, 1000.0)}
