@@ -81,7 +81,7 @@ def goodness(m: Model, role: Role, possesses: Mapping[str, float], has: Mapping[
     env = Env(m, agent, goal, dict(role.contains), assignments,
               pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo),
               pmf_names=frozenset(role.uses))
-    value = evaluate(role.goodness, env)
-    if isinstance(value, bool) or not isinstance(value, float | int) or math.isnan(value):
-        raise EvalError(f"goodness of {role.name} gave {value!r}, not a number")
-    return Score(float(value), f"goodness = {float(value):.4g}")
+    result = evaluate(role.goodness, env)
+    if isinstance(result, bool) or not isinstance(result, float | int) or math.isnan(result):
+        raise EvalError(f"goodness of {role.name} gave {result!r}, not a number")
+    return Score(float(result), f"goodness = {float(result):.4g}")

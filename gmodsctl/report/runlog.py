@@ -35,7 +35,7 @@ def step_lines(engine: Engine, s: StepLog) -> list[str]:
             out.append(pad + "states   " + ", ".join(f"{i} {st}" for i, st in moved))
         if r.changed:
             out.append(pad + "changed  " + "; ".join(
-                f"{i} " + ", ".join(f"{k}={'*' if (i, k) in r.inherited else ''}{v}"
+                f"{i} " + ", ".join(f"{k}={'*' if r.inherited(i, k) else ''}{v}"
                                     for k, v in kv.items())
                 for i, kv in r.changed.items()))
         if r.affected:

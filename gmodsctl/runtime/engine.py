@@ -7,6 +7,7 @@ are computed by :mod:`gmodsctl.semantics.rules`, the definition the verifier als
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -34,7 +35,13 @@ class StepResult:
     created: list[str] = field(default_factory=list)
     states: dict[str, State] = field(default_factory=dict)
     changed: dict[str, dict[str, str]] = field(default_factory=dict)  # instance -> key -> value
-    inherited: set[tuple[str, str]] = field(default_factory=set)   # (instance, key) marked *
+    explicit: set[tuple[str, str]] = field(default_factory=set)
+    """Changed (instance, key) pairs that are *not* inherited: set on the instance itself
+    or supplied by its trigger. Every other changed value came from the parent (``*``)."""
+
+    def inherited(self, inst: str, key: str) -> bool:
+        return inst in self.changed and key in self.changed[inst] and \
+            (inst, key) not in self.explicit
     affected: list[str] = field(default_factory=list)
     notified: list[tuple[str, str]] = field(default_factory=list)  # (agent, instance)
     messages: list[str] = field(default_factory=list)
@@ -359,7 +366,13 @@ class GoalEngine:
         if unknown and self.lenient and not self.sem.modify_adds_keys:
             res.messages.append(f"ignored keys {ref} does not have: {', '.join(unknown)} "
                                 "(Fig. 5.24, --lenient)")
-        self._apply_modification(inst, values, res)
+        was_enabled = gc.isenabled()
+        gc.disable()  # propagation allocates only acyclic dicts; a collection would scan
+        try:          # the whole state and make a modify cost more than its subtree
+            self._apply_modification(inst, values, res)
+        finally:
+            if was_enabled:
+                gc.enable()
         return res
 
     def _apply_modification(self, g1: Instance, p: dict[str, str], res: StepResult) -> None:
@@ -388,6 +401,27 @@ class GoalEngine:
                                          grand_value=grand_value)
         if changed_here:
             res.changed[g1.id] = changed_here
+            res.explicit.update((g1.id, k) for k in changed_here)
+        if sem.propagation == "recursive" and sem.require_parent_key and \
+                sem.respect_trigger_keys and self.fast_path:
+            self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
+        else:
+            self._propagate_generic(g1, waves, res)
+        for iid in res.changed:
+            inst = self.instances[iid]
+            if inst.state is State.ACTIVE and not inst.children:
+                res.affected.append(iid)
+
+
+    fast_path = True
+    """Use the specialised corrected-reading propagation (bound to the generic rules by
+    tests/runtime/test_differential.py); False forces the generic rule functions."""
+
+    def _propagate_generic(self, g1: Instance,
+                           waves: dict[str, rules.Wave[str | None, bool]],
+                           res: StepResult) -> None:
+        """Eq. 5.7 through :func:`rules.propagate`, edge by edge (every reading)."""
+        alg, sem = PY, self.sem
         prune = sem.propagation in ("recursive", "children") and sem.require_parent_key
         stack = [(c, waves) for c in reversed(g1.children)]
         while stack:
@@ -402,21 +436,38 @@ class GoalEngine:
                 if changed and value is not None:
                     node.values[k] = value
                     keys_changed[k] = value
-                    if k not in node.trig and k not in node.mod:
-                        res.inherited.add((node.id, k))
+                    if k in node.trig or k in node.mod:
+                        res.explicit.add((node.id, k))
                 if not prune or changed:
                     out[k] = nxt
             if keys_changed:
                 res.changed[node.id] = keys_changed
             if out:
                 stack.extend((c, out) for c in reversed(node.children))
-        for iid in res.changed:
-            inst = self.instances[iid]
-            if inst.state is State.ACTIVE and not inst.children:
-                res.affected.append(iid)
+
+    def _propagate_corrected(self, g1: Instance, changed: dict[str, str],
+                             res: StepResult) -> None:
+        """Eq. 5.7, corrected reading, specialised for speed: a child takes the new value
+        of a key it has and its creating trigger did not supply, and the recursion goes on
+        only below children that changed. Equal to :func:`rules.propagate` under
+        ``corrected`` (differential property test)."""
+        if not changed:
+            return
+        stack = [(c, changed) for c in reversed(g1.children)]
+        while stack:
+            node, incoming = stack.pop()
+            values, trig = node.values, node.trig
+            out = {k: v for k, v in incoming.items() if k in values and k not in trig}
+            if not out:
+                continue
+            values.update(out)
+            res.changed[node.id] = out
+            if node.mod:
+                res.explicit.update((node.id, k) for k in out if k in node.mod)
+            stack.extend((c, out) for c in reversed(node.children))
 
 
-class Engine(OrgMixin, GoalEngine):  # type: ignore[misc]
+class Engine(OrgMixin, GoalEngine):
     """The whole runtime: goals and organization. One instance per run or session."""
 
     def __init__(self, model: Model, semantics: Semantics = CORRECTED, lenient: bool = False,
@@ -448,3 +499,4 @@ class Engine(OrgMixin, GoalEngine):  # type: ignore[misc]
                 tuple(self.org.assignments), tuple(sorted(self.triggered)),
                 tuple(sorted((k[1], v) for k, v in self.live_count.items())),
                 self.reorganize, self.fresh_counter)
+

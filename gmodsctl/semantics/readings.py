@@ -58,7 +58,9 @@ MUTANTS: dict[str, Semantics] = {s.name: s for s in (
     Semantics("overwrite-trigger-keys", "propagation overwrites keys the child's trigger "
               "supplied", respect_trigger_keys=False),
     Semantics("propagate-without-parent-key", "the modification's value reaches a "
-              "descendant whose parent lacks the key", require_parent_key=False),
+              "descendant whose parent lacks the key; invisible under C5.1: such a "
+              "descendant got the key from its creating trigger, which propagation still "
+              "respects", require_parent_key=False, visible=False),
     Semantics("no-mod-record", "modify does not record mod(g) (Function 5.10)",
               record_mod=False),
     Semantics("modify-adds-keys", "modify adds keys the goal does not have",

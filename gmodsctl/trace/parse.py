@@ -6,7 +6,7 @@ from dataclasses import replace
 from functools import cache
 from typing import Any
 
-from lark import Lark, Token, Transformer
+from lark import Lark, Token, Transformer, Tree
 from lark.exceptions import UnexpectedInput
 
 from gmodsctl.parse.errors import ParseFailure, failure_from_lark
@@ -121,7 +121,8 @@ class _Build(Transformer[Token, Any]):
         return T.Reorganize(None)
 
     def expect(self, c: list[Any]) -> T.Op:
-        return c[0]  # type: ignore[no-any-return]
+        op: T.Op = c[0]
+        return op
 
     def expect_refused(self, c: list[Any]) -> T.Op:
         return T.ExpectRefused(c[0])
@@ -169,6 +170,8 @@ def parse_trace(text: str, path: str = "<trace>") -> T.Trace:
     lines = text.splitlines()
     out: list[T.Op] = []
     for stmt in tree.children:
+        if not isinstance(stmt, Tree):
+            continue
         meta_line = stmt.meta.line if not stmt.meta.empty else 0
         op = _Build().transform(stmt)
         src = lines[meta_line - 1] if 0 < meta_line <= len(lines) else ""

@@ -7,6 +7,7 @@ import operator
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.runtime.constraints import Violation, check_instances, neighbourhood
@@ -15,7 +16,7 @@ from gmodsctl.runtime.instance import State
 from gmodsctl.semantics.readings import CORRECTED, Semantics
 from gmodsctl.trace import ops as T
 
-_CMP: dict[str, Callable[[object, object], bool]] = {
+_CMP: dict[str, Callable[[Any, Any], bool]] = {
     "==": operator.eq, "!=": operator.ne, "<": operator.lt, "<=": operator.le,
     ">": operator.gt, ">=": operator.ge}
 

@@ -41,8 +41,8 @@ def test_recon_level_change_is_fig_5_27() -> None:
                                       "GammaMove[1]"]
     assert modify.result.notified == [("red", "LeadMove[1]"), ("blue", "AlphaMove[1]"),
                                       ("green", "BetaMove[1]"), ("black", "GammaMove[1]")]
-    assert ("LeadMove[1]", "level") in modify.result.inherited
-    assert ("GoTo[1]", "level") not in modify.result.inherited
+    assert modify.result.inherited("LeadMove[1]", "level")
+    assert not modify.result.inherited("GoTo[1]", "level")
 
 
 def test_recon_reaction_table_is_fig_5_28() -> None:
