@@ -105,7 +105,9 @@ def test_broken_propagation_is_caught(ops: list[tuple[str, int, int, dict[str, s
         except Refused:
             pass
     root = e.instances["Root[1]"]
-    if not root.live or root.values["k1"] == new + "!":
+    inheritors = [c for c in root.children if "k1" in c.values and "k1" not in c.trig
+                  and "k1" not in c.mod and c.values["k1"] == root.values["k1"]]
+    if not root.live or not inheritors or root.values["k1"] == new + "!":
         return
     try:
         e.modify("Root[1]", {"k1": new + "!"})
