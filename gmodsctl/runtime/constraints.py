@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.runtime.instance import Instance
@@ -23,9 +24,10 @@ class Violation:
         return f"{self.constraint} violated at {self.instance}.{self.key}: {self.message}"
 
 
-def check_instance(m: Model, g: Instance) -> list[Violation]:
-    """C5.2-5.5 for every key of g, its spec, its creating trigger and mod(g)."""
-    out: list[Violation] = []
+def constraint_terms(m: Model, g: Instance, alg: Any) -> list[tuple[str, str, Any]]:
+    """(constraint, key, holds) for every key of g: Python booleans with the Python
+    algebra, z3 terms with the verifier's (bounded model checking)."""
+    out: list[tuple[str, str, Any]] = []
     spec_keys = m.goal(g.spec).keys
     parent = g.parent
     for k in sorted(set(g.values) | set(spec_keys) | set(g.trig)):
@@ -34,23 +36,41 @@ def check_instance(m: Model, g: Instance) -> list[Violation]:
         p_val = parent.values.get(k) if parent is not None else None
         t_has, t_val = k in g.trig, g.trig.get(k)
         m_has, m_val = k in g.mod, g.mod.get(k)
-        if not rules.c52(PY, has=has, in_spec=k in spec_keys):
-            what = "the instance has a key its spec goal lacks" if has else \
+        out.append(("C5.2", k, rules.c52(alg, has=has, in_spec=k in spec_keys)))
+        out.append(("C5.3", k, rules.c53(alg, has=has, value=value, parent_has=p_has,
+                                         parent=p_val, trig_has=t_has, trig=t_val,
+                                         mod_has=m_has, mod=m_val)))
+        out.append(("C5.4", k, rules.c54(alg, has=has, value=value, trig_has=t_has,
+                                         trig=t_val, mod_has=m_has)))
+        out.append(("C5.5", k, rules.c55(alg, has=has, value=value, init=g.init.get(k),
+                                         parent_has=p_has, parent=p_val, trig_has=t_has,
+                                         mod_has=m_has, mod=m_val)))
+    return out
+
+
+def check_instance(m: Model, g: Instance) -> list[Violation]:
+    """C5.2-5.5 for every key of g, its spec, its creating trigger and mod(g)."""
+    out: list[Violation] = []
+    parent = g.parent
+    for c, k, ok in constraint_terms(m, g, PY):
+        if ok:
+            continue
+        value, t_val, m_val = g.values.get(k), g.trig.get(k), g.mod.get(k)
+        p_val = parent.values.get(k) if parent is not None else None
+        if c == "C5.2":
+            what = "the instance has a key its spec goal lacks" if k in g.values else \
                 "the instance lacks a key of its spec goal"
-            out.append(Violation("C5.2", g.id, k, what))
-        if not rules.c53(PY, has=has, value=value, parent_has=p_has, parent=p_val,
-                         trig_has=t_has, trig=t_val, mod_has=m_has, mod=m_val):
-            out.append(Violation("C5.3", g.id, k, f"value {value!r} comes from neither the "
-                                 f"parent ({p_val!r}), the trigger ({t_val!r}) nor mod(g) "
-                                 f"({m_val!r})"))
-        if not rules.c54(PY, has=has, value=value, trig_has=t_has, trig=t_val, mod_has=m_has):
-            out.append(Violation("C5.4", g.id, k, f"the trigger carried {t_val!r} and no "
-                                 f"modification of {g.id} set it, but the value is {value!r}"))
-        if not rules.c55(PY, has=has, value=value, init=g.init.get(k), parent_has=p_has,
-                         parent=p_val, trig_has=t_has, mod_has=m_has, mod=m_val):
-            out.append(Violation("C5.5", g.id, k, f"value {value!r} changed since init "
-                                 f"({g.init.get(k)!r}) but not by mod(g) ({m_val!r})" +
-                                 ("" if t_has else f" nor from the parent ({p_val!r})")))
+        elif c == "C5.3":
+            what = (f"value {value!r} comes from neither the parent ({p_val!r}), the "
+                    f"trigger ({t_val!r}) nor mod(g) ({m_val!r})")
+        elif c == "C5.4":
+            what = (f"the trigger carried {t_val!r} and no modification of {g.id} set it, "
+                    f"but the value is {value!r}")
+        else:
+            what = (f"value {value!r} changed since init ({g.init.get(k)!r}) but not by "
+                    f"mod(g) ({m_val!r})" + ("" if k in g.trig else
+                                             f" nor from the parent ({p_val!r})"))
+        out.append(Violation(c, g.id, k, what))
     return out
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.runtime.instance import Instance, State
@@ -69,6 +70,10 @@ class GoalEngine:
         self.triggered: dict[str, Instance] = {}
         self.fresh_counter = 0
         self._result = StepResult()
+        self.alg: Any = PY
+        self.symbolic: Any = None
+        """Set by the verifier's bounded model checker: values become z3 terms (from
+        ``symbolic.value(name)``), flags stay concrete, and the same rules run on them."""
 
     # ---- helpers ------------------------------------------------------------------------
     def get(self, ref: str) -> Instance:
@@ -82,6 +87,8 @@ class GoalEngine:
         return f"?fresh{self.fresh_counter}"
 
     def _check_domains(self, spec: str, values: Mapping[str, str]) -> None:
+        if self.symbolic is not None:
+            return  # symbolic values range over all values; domains are not modelled
         g = self.model.goal(spec)
         for k, v in values.items():
             p = g.param(k)
@@ -106,9 +113,11 @@ class GoalEngine:
         values: dict[str, str] = {}
         for k in g.keys:
             parent_value = parent.values.get(k) if parent is not None else None
-            v = rules.created_value(PY, self.sem, trig_has=k in trig, trig=trig.get(k),
+            fresh = self.symbolic.value(f"fresh.{spec}.{k}") if self.symbolic is not None \
+                else None
+            v = rules.created_value(self.alg, self.sem, trig_has=k in trig, trig=trig.get(k),
                                     parent_has=parent_value is not None, parent=parent_value,
-                                    fresh=None)
+                                    fresh=fresh)
             values[k] = v if v is not None else self._fresh()
         n = self.counters.get(spec, 0) + 1
         self.counters[spec] = n
@@ -271,7 +280,7 @@ class GoalEngine:
                     raise Refused(f"trigger '{name}': no ancestor of {by} is a {parent_spec} "
                                   "(the model breaks the trigger-scope rule)")
                 plans.append((t.target, parent, tvals))
-            else:
+            elif self.symbolic is None:
                 cca = self.model.common_ancestor(t.source, t.target)
                 scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
                 if scope is None:
@@ -376,7 +385,7 @@ class GoalEngine:
         return res
 
     def _apply_modification(self, g1: Instance, p: dict[str, str], res: StepResult) -> None:
-        alg, sem = PY, self.sem
+        alg, sem = self.alg, self.sem
         grand = g1.parent
         waves: dict[str, rules.Wave[str | None, bool]] = {}
         changed_here: dict[str, str] = {}
@@ -403,7 +412,7 @@ class GoalEngine:
             res.changed[g1.id] = changed_here
             res.explicit.update((g1.id, k) for k in changed_here)
         if sem.propagation == "recursive" and sem.require_parent_key and \
-                sem.respect_trigger_keys and self.fast_path:
+                sem.respect_trigger_keys and self.fast_path and self.symbolic is None:
             self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
         else:
             self._propagate_generic(g1, waves, res)
@@ -421,7 +430,7 @@ class GoalEngine:
                            waves: dict[str, rules.Wave[str | None, bool]],
                            res: StepResult) -> None:
         """Eq. 5.7 through :func:`rules.propagate`, edge by edge (every reading)."""
-        alg, sem = PY, self.sem
+        alg, sem = self.alg, self.sem
         prune = sem.propagation in ("recursive", "children") and sem.require_parent_key
         stack = [(c, waves) for c in reversed(g1.children)]
         while stack:

@@ -1,0 +1,278 @@
+"""Bounded model checking: every trace of up to ``depth`` operations over at most
+``instances`` instances per spec goal, run by *the interpreter itself* with symbolic
+values (the engine evaluates the shared rules on z3 terms), searched for a state where
+z3 can choose values that violate C5.2-C5.5.
+
+Operation shapes are concrete (which operation, on which instance, which keys); values
+are symbolic, so one shape stands for every choice of values. Iterative deepening finds
+a counterexample with the fewest operations; within that depth, shapes that create fewer
+instances come first.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gmodsctl.model import Model
+from gmodsctl.runtime.constraints import constraint_terms, neighbourhood
+from gmodsctl.runtime.engine import Engine, Refused
+from gmodsctl.semantics.readings import Semantics
+from gmodsctl.trace import ops as T
+from gmodsctl.trace.run import apply
+from verifier.z3api import Prover, Verdict, Z3Algebra, value_names
+
+
+@dataclass
+class Step:
+    """One operation of a shape; ``values`` maps keys to symbolic inputs."""
+
+    kind: str
+    target: str = ""
+    spec: str = ""
+    event: str = ""
+    keys: tuple[str, ...] = ()
+    creates: int = 0
+
+
+@dataclass
+class Counterexample:
+    steps: list[Step]
+    inputs: list[tuple[int, str, Any]]        # (step index, key, symbolic input)
+    names: dict[int, str]                     # input position -> v1, v2, ...
+    constraint: str
+    instance: str
+    key: str
+    semantics: str
+
+    def ops(self) -> list[T.Op]:
+        vals: dict[tuple[int, str], str] = {}
+        for pos, (i, k, _) in enumerate(self.inputs):
+            vals[(i, k)] = self.names.get(pos, "v0")
+        out: list[T.Op] = []
+        for i, s in enumerate(self.steps):
+            kv = tuple((k, vals[(i, k)]) for k in s.keys)
+            out.append(_op(s, kv))
+        return out
+
+    def trace_text(self, model_path: str, depth: int) -> str:
+        lines = [f"// counterexample found by gmodsctl verify (bounded model checking, "
+                 f"{len(self.steps)} operations, depth bound {depth})",
+                 f"// violates {self.constraint} at {self.instance}.{self.key} under "
+                 f"semantics {self.semantics}",
+                 f'model "{model_path}"', f"semantics {self.semantics}"]
+        lines += [op_text(op) for op in self.ops()]
+        lines.append("expect constraints hold")
+        return "\n".join(lines) + "\n"
+
+
+def _op(s: Step, kv: tuple[tuple[str, str], ...]) -> T.Op:
+    if s.kind == "start":
+        return T.Start(kv)
+    if s.kind == "event":
+        return T.Event(s.event, kv, s.target)
+    if s.kind == "create":
+        return T.Create(s.spec, kv, s.target)
+    if s.kind == "modify":
+        return T.Modify(s.target, kv)
+    return T.Achieve(s.target)
+
+
+def op_text(op: T.Op) -> str:
+    def kvs(v: tuple[tuple[str, str], ...]) -> str:
+        return ", ".join(f'{k}="{x}"' for k, x in v)
+
+    match op:
+        case T.Start(values=v):
+            return f"start {kvs(v)}".rstrip()
+        case T.Event(name=n, values=v, by=b):
+            return f"event {n}({kvs(v)}) by {b}" if v else f"event {n} by {b}"
+        case T.Create(spec=sp, values=v, under=u):
+            return f"create {sp}({kvs(v)}) under {u}" if v else f"create {sp} under {u}"
+        case T.Modify(goal=g, values=v):
+            return f"modify {g} {kvs(v)}"
+        case T.Achieve(goal=g):
+            return f"achieve {g}"
+    raise ValueError(op)
+
+
+@dataclass
+class BmcReport:
+    counterexample: Counterexample | None
+    shapes: int
+    complete_depth: int
+    depth: int
+    seconds: float
+    timed_out: bool
+    unknown: int = 0
+    notes: list[str] = field(default_factory=list)
+
+
+class Bmc:
+    def __init__(self, model: Model, sem: Semantics, prover: Prover, depth: int = 6,
+                 instances: int = 2, budget_s: float = 30.0) -> None:
+        self.m = model
+        self.sem = sem
+        self.prover = prover
+        self.depth = depth
+        self.bound = instances
+        self.budget = budget_s
+        self.shapes = 0
+        self.unknown = 0
+        self.seen: dict[str, int] = {}
+        keys = {k for g in model.goals for k in g.keys}
+        self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
+                              if f"extra{i}" not in keys)
+
+    # ---- executing a shape ------------------------------------------------------------
+    def execute(self, steps: list[Step]) -> tuple[Engine, Z3Algebra,
+                                                  list[tuple[int, str, Any]], set[str]] | None:
+        alg = Z3Algebra()
+        e = Engine(self.m, self.sem, reorganize=None)
+        e.alg, e.symbolic = alg, alg
+        e.load_agents()
+        inputs: list[tuple[int, str, Any]] = []
+        touched: set[str] = set()
+        for i, s in enumerate(steps):
+            vals = {}
+            for k in s.keys:
+                v = alg.value(f"s{i}.{k}")
+                vals[k] = v
+                inputs.append((i, k, v))
+            op = _op(s, tuple(vals.items()))
+            try:
+                res = apply(e, op)
+            except Refused:
+                return None
+            touched = res.touched()
+        return e, alg, inputs, touched
+
+    def menu(self, e: Engine) -> Iterator[Step]:
+        m = self.m
+        if e.root is None:
+            root = m.root
+            assert root is not None
+            yield Step("start", keys=root.keys, creates=1)
+            return
+        live = [i for i in e.instances.values() if i.live]
+        for inst in live:
+            for k in inst.values:
+                yield Step("modify", inst.id, keys=(k,))
+        if self.sem.modify_adds_keys:
+            for inst in live:
+                yield Step("modify", inst.id, keys=(self.extra_key,))
+        for inst in live:
+            if inst.state.value != "active":
+                continue
+            for t in m.triggers_from.get(inst.spec, ()):
+                if t.positive and len(e.by_spec.get(t.target, ())) < self.bound:
+                    yield Step("event", inst.id, event=t.event, keys=t.keys, creates=2)
+        for inst in live:
+            for c in m.children(inst.spec):
+                if len(e.by_spec.get(c, ())) < self.bound:
+                    yield Step("create", inst.id, spec=c, keys=m.params(c), creates=2)
+                    missing = [k for k in m.params(c) if k not in inst.values]
+                    if not missing and m.params(c):
+                        yield Step("create", inst.id, spec=c, keys=(), creates=2)
+        for inst in live:
+            if inst.state.value == "active" and not inst.children:
+                yield Step("achieve", inst.id)
+
+    def violation(self, e: Engine, touched: set[str]) -> tuple[Any, str, str, str] | None:
+        """A z3 model in which some constraint fails at a touched instance."""
+        for g in neighbourhood(e.instances, touched):
+            for c, k, holds in constraint_terms(self.m, g, e.alg):
+                if holds is True:
+                    continue
+                if holds is False:
+                    return None, c, g.id, k
+                out = self.prover.satisfiable(e.alg.not_(holds))
+                if out.verdict is Verdict.VIOLATED:
+                    return out.model, c, g.id, k
+                if out.verdict is Verdict.UNKNOWN:
+                    self.unknown += 1
+        return None
+
+    # ---- the search ---------------------------------------------------------------------
+    def run(self) -> BmcReport:
+        t0 = time.perf_counter()
+        self.seen = {}
+        deadline = t0 + self.budget
+        complete = 0
+        timed_out = False
+        for d in range(1, self.depth + 1):
+            self.seen = {}
+            found, out_of_time = self._search([], d, deadline)
+            if found is not None:
+                return BmcReport(found, self.shapes, d - 1, self.depth,
+                                 time.perf_counter() - t0, False, self.unknown)
+            if out_of_time:
+                timed_out = True
+                break
+            complete = d
+        return BmcReport(None, self.shapes, complete, self.depth, time.perf_counter() - t0,
+                         timed_out, self.unknown)
+
+    def _search(self, prefix: list[Step], d: int, deadline: float
+                ) -> tuple[Counterexample | None, bool]:
+        if time.perf_counter() > deadline:
+            return None, True
+        state = self.execute(prefix)
+        if state is None:
+            return None, False
+        e, alg, inputs, touched = state
+        if len(prefix) == d:
+            self.shapes += 1
+            v = self.violation(e, touched) if prefix else None
+            if v is None:
+                return None, False
+            model, c, inst, k = v
+            terms = [t for _, _, t in inputs]
+            names = value_names(model, terms) if model is not None else \
+                {i: f"v{i + 1}" for i in range(len(terms))}
+            return Counterexample(list(prefix), inputs, names, c, inst, k,
+                                  self.sem.name), False
+        # (prefixes were leaves of the shallower searches and showed no violation)
+        sig = signature(e)
+        remaining = d - len(prefix)
+        if self.seen.get(sig, -1) >= remaining:
+            return None, False
+        self.seen[sig] = remaining
+        for step in sorted(self.menu(e), key=lambda s: s.creates):
+            found, out = self._search(prefix + [step], d, deadline)
+            if found is not None or out:
+                return found, out
+        return None, False
+
+
+_NAME = re.compile(r"[A-Za-z0-9_.·]+#\d+")
+
+
+def signature(e: Engine) -> str:
+    """The symbolic state up to renaming of its symbolic values: equal signatures have
+    the same futures, so the search visits each once per remaining depth."""
+    names: dict[str, str] = {}
+
+    def canon(m: re.Match[str]) -> str:
+        return names.setdefault(m.group(0), f"x{len(names)}")
+
+    parts = []
+    for i in e.instances.values():
+        vals = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.values.items()))
+        trig = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.trig.items()))
+        mod = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.mod.items()))
+        init = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.init.items()))
+        parts.append(f"{i.id}<{i.parent.id if i.parent else ''}|{i.state.value}|{vals}|"
+                     f"{trig}|{mod}|{init}")
+    return "\n".join(parts)
+
+
+def relative_model_path(model: Path, cx_file: Path) -> str:
+    """The `model` line of a counterexample trace, resolving from where it is written."""
+    import os
+
+    return Path(os.path.relpath(model.resolve(), cx_file.resolve().parent)).as_posix()

@@ -1,0 +1,198 @@
+"""Everything z3: the value algebra on z3 terms, real arithmetic for CzM expressions, and
+one :class:`Prover` that owns the solver state (one context per process, push/pop).
+
+The algebra partially evaluates: given Python booleans it returns Python booleans, so the
+shared rules (:mod:`gmodsctl.semantics.rules`) run unchanged on a mix of concrete flags
+and symbolic values (bounded model checking) or fully symbolic slots (induction).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import z3
+
+Term = Any  # a z3 expression (Value sort, Bool or Real)
+
+
+class Verdict(str, Enum):
+    PROVED = "proved"      # the negated obligation is unsatisfiable
+    VIOLATED = "violated"  # z3 found a model of the negated obligation
+    UNKNOWN = "unknown"    # timeout or incompleteness: never reported as proved
+    VACUOUS = "vacuous"    # the hypotheses are contradictory: a failure, not a proof
+
+
+class Z3Algebra:
+    """:class:`gmodsctl.semantics.algebra.Algebra` on z3 terms (values of one
+    uninterpreted sort: parameter values are compared only by equality)."""
+
+    def __init__(self) -> None:
+        self.Value = z3.DeclareSort("Value")
+        self._n = 0
+
+    # ---- fresh symbols -------------------------------------------------------------------
+    def value(self, name: str) -> Term:
+        self._n += 1
+        return z3.Const(f"{name}#{self._n}", self.Value)
+
+    def boolean(self, name: str) -> Term:
+        self._n += 1
+        return z3.Bool(f"{name}#{self._n}")
+
+    # ---- the algebra ---------------------------------------------------------------------
+    def lit(self, b: bool) -> bool:
+        return b
+
+    def and_(self, *xs: Any) -> Any:
+        if any(x is False for x in xs):
+            return False
+        rest = [x for x in xs if x is not True]
+        if not rest:
+            return True
+        return rest[0] if len(rest) == 1 else z3.And(*rest)
+
+    def or_(self, *xs: Any) -> Any:
+        if any(x is True for x in xs):
+            return True
+        rest = [x for x in xs if x is not False]
+        if not rest:
+            return False
+        return rest[0] if len(rest) == 1 else z3.Or(*rest)
+
+    def not_(self, x: Any) -> Any:
+        return (not x) if isinstance(x, bool) else z3.Not(x)
+
+    def implies(self, a: Any, b: Any) -> Any:
+        return self.or_(self.not_(a), b)
+
+    def iff(self, a: Any, b: Any) -> Any:
+        if isinstance(a, bool) and isinstance(b, bool):
+            return a == b
+        if isinstance(a, bool):
+            return b if a else self.not_(b)
+        if isinstance(b, bool):
+            return a if b else self.not_(a)
+        return a == b
+
+    def eq(self, a: Any, b: Any) -> Any:
+        if a is None or b is None:
+            return False
+        if a is b:
+            return True
+        return a == b
+
+    def ite(self, c: Any, a: Any, b: Any) -> Any:
+        if c is True:
+            return a
+        if c is False:
+            return b
+        if a is None or b is None:
+            raise ValueError("a symbolic choice between a value and no value")
+        return z3.If(c, a, b)
+
+    def ite_b(self, c: Any, a: Any, b: Any) -> Any:
+        if c is True:
+            return a
+        if c is False:
+            return b
+        if isinstance(a, bool) and isinstance(b, bool):
+            return c if a and not b else self.not_(c) if b and not a else a
+        return z3.If(c, a if not isinstance(a, bool) else z3.BoolVal(a),
+                     b if not isinstance(b, bool) else z3.BoolVal(b))
+
+
+def to_bool(x: Any) -> Term:
+    return z3.BoolVal(x) if isinstance(x, bool) else x
+
+
+@dataclass
+class Outcome:
+    verdict: Verdict
+    model: Any = None
+    seconds: float = 0.0
+    reason: str = ""
+
+
+class Prover:
+    """Owns the solver. ``check(hypotheses, goal)`` decides whether the hypotheses imply
+    the goal, after checking that the hypotheses are satisfiable (vacuity)."""
+
+    def __init__(self, timeout_ms: int = 10_000) -> None:
+        self.timeout_ms = timeout_ms
+        self.solver = z3.Solver()
+        self.solver.set("timeout", timeout_ms)
+        self.queries = 0
+
+    def _check(self, *fs: Term) -> tuple[Any, Any]:
+        self.queries += 1
+        self.solver.push()
+        try:
+            for f in fs:
+                self.solver.add(to_bool(f))
+            r = self.solver.check()
+            model = self.solver.model() if r == z3.sat else None
+            reason = self.solver.reason_unknown() if r == z3.unknown else ""
+        finally:
+            self.solver.pop()
+        return (r, model) if r != z3.unknown else (r, reason)
+
+    def satisfiable(self, *fs: Term) -> Outcome:
+        t0 = time.perf_counter()
+        r, extra = self._check(*fs)
+        dt = time.perf_counter() - t0
+        if r == z3.sat:
+            return Outcome(Verdict.VIOLATED, extra, dt)
+        if r == z3.unsat:
+            return Outcome(Verdict.PROVED, None, dt)
+        return Outcome(Verdict.UNKNOWN, None, dt, str(extra))
+
+    def prove(self, hypotheses: list[Term], goal: Term, check_vacuity: bool = True) -> Outcome:
+        t0 = time.perf_counter()
+        if check_vacuity:
+            r, extra = self._check(*hypotheses)
+            if r == z3.unsat:
+                return Outcome(Verdict.VACUOUS, None, time.perf_counter() - t0,
+                               "the hypotheses are contradictory")
+            if r == z3.unknown:
+                return Outcome(Verdict.UNKNOWN, None, time.perf_counter() - t0, str(extra))
+        if goal is True:
+            return Outcome(Verdict.PROVED, None, time.perf_counter() - t0)
+        r, extra = self._check(*hypotheses, z3.Not(to_bool(goal)))
+        dt = time.perf_counter() - t0
+        if r == z3.unsat:
+            return Outcome(Verdict.PROVED, None, dt)
+        if r == z3.sat:
+            return Outcome(Verdict.VIOLATED, extra, dt)
+        return Outcome(Verdict.UNKNOWN, None, dt, str(extra))
+
+
+def model_bool(model: Any, term: Any) -> bool:
+    if isinstance(term, bool):
+        return term
+    return bool(z3.is_true(model.eval(term, model_completion=True)))
+
+
+def value_names(model: Any, terms: list[Any]) -> dict[int, str]:
+    """Name the values z3 chose ``v1``, ``v2``, ... in order of first appearance; equal
+    values get equal names. Keys are positions in ``terms``."""
+    classes: list[Any] = []
+    out: dict[int, str] = {}
+    for i, t in enumerate(terms):
+        if t is None:
+            continue
+        v = model.eval(t, model_completion=True)
+        for n, c in enumerate(classes):
+            if z3.eq(c, v):
+                out[i] = f"v{n + 1}"
+                break
+        else:
+            classes.append(v)
+            out[i] = f"v{len(classes)}"
+    return out
+
+
+def version() -> str:
+    return str(z3.get_version_string())
