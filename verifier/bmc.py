@@ -124,6 +124,8 @@ class Bmc:
         self.shapes = 0
         self.unknown = 0
         self.seen: dict[str, int] = {}
+        self.facts: list[Any] = []
+        self.domain_consts: dict[str, Any] = {}
         keys = {k for g in model.goals for k in g.keys}
         self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
                               if f"extra{i}" not in keys)
@@ -137,12 +139,17 @@ class Bmc:
         e.load_agents()
         inputs: list[tuple[int, str, Any]] = []
         touched: set[str] = set()
+        self.facts = []
         for i, s in enumerate(steps):
             vals = {}
+            spec = self._spec_of(s, e)
             for k in s.keys:
                 v = alg.value(f"s{i}.{k}")
                 vals[k] = v
                 inputs.append((i, k, v))
+                dom = self._domain(spec, k)
+                if dom:
+                    self.facts.append(alg.or_(*[v == self.dom_const(alg, d) for d in dom]))
             op = _op(s, tuple(vals.items()))
             try:
                 res = apply(e, op)
@@ -150,6 +157,30 @@ class Bmc:
                 return None
             touched = res.touched()
         return e, alg, inputs, touched
+
+    def _spec_of(self, s: Step, e: Engine) -> str | None:
+        if s.kind == "start":
+            return self.m.root.name if self.m.root else None
+        if s.kind == "create":
+            return s.spec
+        if s.kind == "event":
+            ts = [t for t in self.m.triggers_from.get(e.instances[s.target].spec, ())
+                  if t.event == s.event and t.positive]
+            return ts[0].target if ts else None
+        inst = e.instances.get(s.target)
+        return inst.spec if inst else None
+
+    def _domain(self, spec: str | None, key: str) -> tuple[str, ...] | None:
+        if spec is None or spec not in self.m.goal_index:
+            return None
+        p = self.m.goal(spec).param(key)
+        return p.domain if p is not None else None
+
+    def dom_const(self, alg: Z3Algebra, d: str) -> Any:
+        """One distinct constant of the value sort per domain string."""
+        if d not in self.domain_consts:
+            self.domain_consts[d] = alg.const(f"dom:{d}")
+        return self.domain_consts[d]
 
     def menu(self, e: Engine) -> Iterator[Step]:
         m = self.m
@@ -182,6 +213,10 @@ class Bmc:
             if inst.state.value == "active" and not inst.children:
                 yield Step("achieve", inst.id)
 
+    def _distinct(self, alg: Z3Algebra) -> list[Any]:
+        consts = list(self.domain_consts.values())
+        return [alg.distinct(*consts)] if len(consts) > 1 else []
+
     def violation(self, e: Engine, touched: set[str]) -> tuple[Any, str, str, str] | None:
         """A z3 model in which some constraint fails at a touched instance."""
         for g in neighbourhood(e.instances, touched):
@@ -190,7 +225,8 @@ class Bmc:
                     continue
                 if holds is False:
                     return None, c, g.id, k
-                out = self.prover.satisfiable(e.alg.not_(holds))
+                out = self.prover.satisfiable(e.alg.not_(holds), *self.facts,
+                                              *self._distinct(e.alg))
                 if out.verdict is Verdict.VIOLATED:
                     return out.model, c, g.id, k
                 if out.verdict is Verdict.UNKNOWN:
@@ -232,7 +268,7 @@ class Bmc:
                 return None, False
             model, c, inst, k = v
             terms = [t for _, _, t in inputs]
-            names = value_names(model, terms) if model is not None else \
+            names = value_names(model, terms, self.domain_consts) if model is not None else \
                 {i: f"v{i + 1}" for i in range(len(terms))}
             return Counterexample(list(prefix), inputs, names, c, inst, k,
                                   self.sem.name), False

@@ -219,6 +219,15 @@ class Induction:
         self.prover = prover
         self.alg = Z3Algebra()
         self.memo: dict[tuple[Any, ...], KeyResult] = {}
+        self._above: dict[str, frozenset[str]] = {}
+
+    def above(self, spec: str) -> frozenset[str]:
+        """Keys of the proper ancestors of ``spec`` (memoised along the tree)."""
+        if spec not in self._above:
+            parent = self.m.parent(spec)
+            self._above[spec] = frozenset() if parent is None else \
+                self.above(parent) | frozenset(self.m.params(parent))
+        return self._above[spec]
 
     def edges(self) -> Iterator[tuple[str | None, str]]:
         for g in self.m.goals:
@@ -248,11 +257,11 @@ class Induction:
             ops += [("modify-parent", None)]
             if m.parent(parent) is not None:
                 ops += [("modify-ancestor", None)]
+        pp = m.parent(parent) if parent else None
+        pp_keys = set(m.params(pp)) if pp else set()
+        above = self.above(parent) if parent else frozenset()
         for op, creator in ops:
             label = op if creator is None else f"create by {creator.name}"
-            pp = m.parent(parent) if parent else None
-            pp_keys = set(m.params(pp)) if pp else set()
-            above = {x for a in (m.ancestors(parent) if parent else ()) for x in m.params(a)}
             results = [self.key(op, k, spec, parent, g_cs, p_cs, creator, g_keys, p_keys,
                                 k in pp_keys, k in above) for k in keys]
             for check in CHECKS:

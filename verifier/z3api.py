@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import z3
@@ -18,7 +18,7 @@ import z3
 Term = Any  # a z3 expression (Value sort, Bool or Real)
 
 
-class Verdict(str, Enum):
+class Verdict(StrEnum):
     PROVED = "proved"      # the negated obligation is unsatisfiable
     VIOLATED = "violated"  # z3 found a model of the negated obligation
     UNKNOWN = "unknown"    # timeout or incompleteness: never reported as proved
@@ -37,6 +37,13 @@ class Z3Algebra:
     def value(self, name: str) -> Term:
         self._n += 1
         return z3.Const(f"{name}#{self._n}", self.Value)
+
+    def const(self, name: str) -> Term:
+        """A named constant of the value sort (not renamed: one per name)."""
+        return z3.Const(name, self.Value)
+
+    def distinct(self, *xs: Term) -> Term:
+        return z3.Distinct(*xs)
 
     def boolean(self, name: str) -> Term:
         self._n += 1
@@ -175,15 +182,22 @@ def model_bool(model: Any, term: Any) -> bool:
     return bool(z3.is_true(model.eval(term, model_completion=True)))
 
 
-def value_names(model: Any, terms: list[Any]) -> dict[int, str]:
+def value_names(model: Any, terms: list[Any],
+                named: dict[str, Any] | None = None) -> dict[int, str]:
     """Name the values z3 chose ``v1``, ``v2``, ... in order of first appearance; equal
-    values get equal names. Keys are positions in ``terms``."""
+    values get equal names; a value equal to a named constant (a domain string) gets that
+    name. Keys are positions in ``terms``."""
     classes: list[Any] = []
     out: dict[int, str] = {}
+    fixed = [(n, model.eval(c, model_completion=True)) for n, c in (named or {}).items()]
     for i, t in enumerate(terms):
         if t is None:
             continue
         v = model.eval(t, model_completion=True)
+        hit = next((n for n, c in fixed if z3.eq(c, v)), None)
+        if hit is not None:
+            out[i] = hit
+            continue
         for n, c in enumerate(classes):
             if z3.eq(c, v):
                 out[i] = f"v{n + 1}"
@@ -192,6 +206,73 @@ def value_names(model: Any, terms: list[Any]) -> dict[int, str]:
             classes.append(v)
             out[i] = f"v{len(classes)}"
     return out
+
+
+class Arith:
+    """Real arithmetic, strings and booleans for the CzM expression evaluator."""
+
+    def __init__(self) -> None:
+        self._n = 0
+
+    def real(self, name: str) -> Term:
+        self._n += 1
+        return z3.Real(f"{name}#{self._n}")
+
+    def string(self, name: str) -> Term:
+        self._n += 1
+        return z3.String(f"{name}#{self._n}")
+
+    def num(self, v: float) -> Term:
+        return z3.RealVal(repr(float(v)))
+
+    def str_(self, s: str) -> Term:
+        return z3.StringVal(s)
+
+    def boolv(self, b: bool) -> Term:
+        return z3.BoolVal(b)
+
+    def and_(self, *xs: Term) -> Term:
+        return z3.And(*[to_bool(x) for x in xs]) if xs else z3.BoolVal(True)
+
+    def or_(self, *xs: Term) -> Term:
+        return z3.Or(*[to_bool(x) for x in xs]) if xs else z3.BoolVal(False)
+
+    def not_(self, x: Term) -> Term:
+        return z3.Not(to_bool(x))
+
+    def implies(self, a: Term, b: Term) -> Term:
+        return z3.Implies(to_bool(a), to_bool(b))
+
+    def ite(self, c: Term, a: Term, b: Term) -> Term:
+        return z3.If(to_bool(c), a, b)
+
+    def binop(self, op: str, a: Term, b: Term) -> Term:
+        return {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
+                "/": lambda: a / b, "==": lambda: a == b, "!=": lambda: a != b,
+                "<": lambda: a < b, "<=": lambda: a <= b, ">": lambda: a > b,
+                ">=": lambda: a >= b}[op]()
+
+    def sqrt(self, x: Term) -> Term:
+        r = self.real("sqrt")
+        return r, [r >= 0, r * r == x]
+
+    def is_string(self, x: Term) -> bool:
+        return bool(z3.is_string(x))
+
+    def is_bool(self, x: Term) -> bool:
+        return bool(z3.is_bool(x))
+
+
+def eval_real(model: Any, term: Term) -> str:
+    v = model.eval(term, model_completion=True)
+    if z3.is_rational_value(v):
+        f = float(v.numerator_as_long()) / float(v.denominator_as_long())
+        return f"{f:.6g}"
+    if z3.is_string_value(v):
+        return repr(v.as_string())
+    if z3.is_algebraic_value(v):
+        return v.approx(6).as_decimal(6)
+    return str(v)
 
 
 def version() -> str:

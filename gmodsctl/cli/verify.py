@@ -1,0 +1,118 @@
+"""``gmodsctl verify``: prove Constraints 5.1-5.5 (and the CzM checks) or print a
+replayable counterexample."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from gmodsctl.cli.common import UsageFailure, collect_models
+from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.semantics.readings import ALL, semantics
+from gmodsctl.trace.parse import parse_trace
+from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
+
+
+@click.command()
+@click.argument("paths", nargs=-1, type=click.Path())
+@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default="corrected",
+              show_default=True, help="The reading to verify.")
+@click.option("--depth", type=int, default=6, show_default=True,
+              help="Bounded model checking: operations per trace.")
+@click.option("--instances", type=int, default=2, show_default=True,
+              help="Bounded model checking: instances per spec goal.")
+@click.option("--timeout", type=float, default=10.0, show_default=True,
+              help="Seconds per solver query (a timeout is unknown, never proved).")
+@click.option("--bmc-budget", type=float, default=30.0, show_default=True,
+              help="Seconds for the bounded search per file.")
+@click.option("--counterexample", "cx_file", type=click.Path(), default=None,
+              help="Write the counterexample as a .trace that `gmodsctl run` replays.")
+@click.option("--trace", "trace_file", type=click.Path(), default=None,
+              help="Check C5.2-C5.5 after every step of a concrete trace instead.")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True)
+@click.option("--explain", is_flag=True, help="List every obligation and what it assumed.")
+@click.option("--no-czm", is_flag=True, help="Skip the CzM goodness/PMF checks.")
+def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
+           bmc_budget: float, cx_file: str | None, trace_file: str | None, fmt: str,
+           explain: bool, no_czm: bool) -> None:
+    """Verify .gmods models (directories are searched for *.gmods).
+
+    Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
+    but something unknown (a timeout or an invariant that is not inductive).
+    """
+    from gmodsctl.report.verify import render_json, render_text, report_json
+    from verifier.run import Options, verify_model
+
+    sem = semantics(sem_name)
+    if trace_file is not None:
+        raise SystemExit(_trace_mode(trace_file, sem_name if sem_name != "corrected" else None))
+    if depth < 1 or instances < 1 or timeout <= 0:
+        raise UsageFailure("--depth, --instances and --timeout must be positive")
+    files = collect_models(paths)
+    if cx_file is not None and len(files) > 1:
+        raise UsageFailure("--counterexample takes one model file")
+    opts = Options(depth, instances, timeout, bmc_budget, True, not no_czm)
+    docs = []
+    worst = 0
+    for f in files:
+        model = load_model(f)
+        rep = verify_model(model, str(f), sem, opts)
+        cx = rep.bmc.counterexample if rep.bmc else None
+        cx_text = replay = None
+        if cx is not None:
+            target = Path(cx_file) if cx_file else Path(f).parent / "counterexample.trace"
+            from verifier.bmc import relative_model_path
+
+            cx_text = cx.trace_text(relative_model_path(Path(f), target), depth)
+            replay = _replay(cx_text, str(target), model)
+            if cx_file is not None:
+                Path(cx_file).parent.mkdir(parents=True, exist_ok=True)
+                Path(cx_file).write_text(cx_text, encoding="utf-8")
+        if fmt == "json":
+            docs.append(report_json(rep, cx_text, replay))
+        else:
+            click.echo(render_text(rep, replay, explain))
+            if cx is not None and cx_file is not None:
+                click.echo(f"  counterexample written to {cx_file} "
+                           f"(replay: gmodsctl run {cx_file})")
+        code = 1 if rep.violated else 3 if rep.unknown else 0
+        worst = max(worst, code, key=lambda c: {0: 0, 3: 1, 1: 2}[c])
+    if fmt == "json":
+        click.echo(render_json(docs))
+    raise SystemExit(worst)
+
+
+def _replay(cx_text: str, where: str, model: object) -> str | None:
+    """Run the counterexample on the interpreter: the violation it shows."""
+    trace = parse_trace(cx_text, where)
+    report = run_trace(trace, model, semantics(trace.semantics or "corrected"))  # type: ignore[arg-type]
+    found = report.first_violation
+    if found is None:
+        failed = report.failures[0].error if report.failures else "no failure"
+        return f"(the interpreter did not reproduce it: {failed})"
+    step, v = found
+    return f"step {step.step}: {v}"
+
+
+def _trace_mode(trace_file: str, sem_name: str | None) -> int:
+    trace = read_trace(trace_file)
+    try:
+        mpath = resolve_model_path(trace)
+    except TraceError as err:
+        raise UsageFailure(str(err)) from None
+    model = load_model(mpath)
+    sem = semantics(sem_name or trace.semantics or "corrected")
+    report = run_trace(trace, model, sem, check_constraints=True, keep_going=True)
+    found = report.first_violation
+    steps = len(report.steps)
+    if found is None:
+        refused = [s for s in report.steps if s.error and s.error.startswith("refused")]
+        click.echo(f"{trace_file}: C5.2-C5.5 hold after all {steps} steps "
+                   f"(semantics {sem.name})" +
+                   (f"; {len(refused)} operations were refused" if refused else ""))
+        return 0
+    step, v = found
+    click.echo(f"{trace_file}:{step.line}: step {step.step} ({step.op}): {v}")
+    return 1

@@ -1,0 +1,105 @@
+"""Rendering verification reports: test-runner text, ``--explain``, JSON."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from verifier.bmc import op_text
+from verifier.run import FileReport
+from verifier.z3api import Verdict
+
+_TAG = {Verdict.PROVED: "PROVED", Verdict.VIOLATED: "VIOLATED", Verdict.UNKNOWN: "UNKNOWN",
+        Verdict.VACUOUS: "VACUOUS"}
+
+
+def counts(rep: FileReport) -> dict[str, int]:
+    verdicts = [o.verdict for o in rep.c51] + [o.verdict for o in rep.induction.obligations] + \
+        [o.verdict for o in rep.czm]
+    return {v.value: sum(x is v for x in verdicts) for v in Verdict}
+
+
+def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
+    out = [f"verify {rep.path} (semantics {rep.semantics.name})"]
+    for s in rep.summaries:
+        how = "spec" if s.constraint == "C5.1" else "induction"
+        line = f"  {_TAG[s.verdict]:<9} {s.constraint:<7} {s.obligations:>5} obligations ({how})"
+        if s.detail:
+            line += f" - {s.detail}"
+        out.append(line)
+    if rep.czm:
+        bad = [o for o in rep.czm if o.verdict is not Verdict.PROVED]
+        tag = _TAG[Verdict.VIOLATED] if any(o.verdict is Verdict.VIOLATED for o in bad) else \
+            _TAG[Verdict.UNKNOWN] if bad else _TAG[Verdict.PROVED]
+        by_construction = sum(1 for o in rep.czm if o.detail.startswith("by construction"))
+        out.append(f"  {tag:<9} {'CzM':<7} {len(rep.czm):>5} obligations (goodness in [0, 1] "
+                   f"and defined; {by_construction} rcf roles by construction)")
+        for o in bad:
+            out.append(f"      {o.verdict.value}: {o.subject}: {o.check}: {o.detail}")
+    if rep.bmc is None:
+        out.append("  bounded model checking: not needed (the invariant is inductive)")
+    else:
+        b = rep.bmc
+        state = "found a counterexample" if b.counterexample else \
+            f"no counterexample; complete to depth {b.complete_depth} of {b.depth}" + \
+            (" (time budget reached)" if b.timed_out else "")
+        out.append(f"  bounded model checking: {b.shapes} traces, {b.seconds:.2f} s, {state}")
+    cx = rep.bmc.counterexample if rep.bmc else None
+    if cx is not None:
+        out.append(f"  counterexample (semantics {cx.semantics}; values as z3 chose them):")
+        for i, op in enumerate(cx.ops(), start=1):
+            out.append(f"    {i:>2}  {op_text(op)}")
+        out.append(f"        {replay or f'{cx.constraint} violated at {cx.instance}.{cx.key}'}")
+    if explain:
+        out.append("  obligations:")
+        for so in rep.c51:
+            out.append(f"    {so.verdict.value:<8} C5.1  {so.subject}" +
+                       (f" - {so.detail}" if so.detail else ""))
+        for ob in rep.induction.obligations:
+            out.append(f"    {ob.verdict.value:<8} {ob.check:<6} {ob.edge} x {ob.operation}"
+                       f" (assumed: {ob.assumed})" + (f" - key {ob.key}: {ob.detail}"
+                                                      if ob.key and ob.verdict is not
+                                                      Verdict.PROVED else ""))
+        for cz in rep.czm:
+            out.append(f"    {cz.verdict.value:<8} CzM   {cz.subject}: {cz.check}" +
+                       (f" (assumed: {cz.assumed})" if cz.assumed else "") +
+                       (f" - {cz.detail}" if cz.detail else ""))
+    c = counts(rep)
+    total = sum(c.values())
+    rate = total / rep.seconds if rep.seconds > 0 else 0.0
+    out.append(f"  {total} obligations: {c['proved']} proved, {c['violated']} violated, "
+               f"{c['unknown'] + c['vacuous']} unknown in {rep.seconds:.2f} s "
+               f"({rate:,.0f} obligations/s; {rep.induction.signatures} distinct window "
+               f"formulas, {rep.induction.queries} solver queries)")
+    return "\n".join(out)
+
+
+def report_json(rep: FileReport, cx_trace: str | None, replay: str | None) -> dict[str, Any]:
+    cx = rep.bmc.counterexample if rep.bmc else None
+    return {
+        "path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
+        "summary": [{"constraint": s.constraint, "verdict": s.verdict.value,
+                     "obligations": s.obligations, "detail": s.detail} for s in rep.summaries],
+        "counts": counts(rep),
+        "obligations": (
+            [{"kind": "C5.1", "subject": o.subject, "verdict": o.verdict.value,
+              "detail": o.detail, "line": o.line} for o in rep.c51] +
+            [{"kind": "induction", "edge": o.edge, "operation": o.operation,
+              "check": o.check, "verdict": o.verdict.value, "key": o.key,
+              "detail": o.detail, "assumed": o.assumed} for o in rep.induction.obligations] +
+            [{"kind": "czm", "subject": o.subject, "check": o.check,
+              "verdict": o.verdict.value, "detail": o.detail, "assumed": o.assumed}
+             for o in rep.czm]),
+        "bmc": None if rep.bmc is None else {
+            "traces": rep.bmc.shapes, "complete_depth": rep.bmc.complete_depth,
+            "depth": rep.bmc.depth, "seconds": rep.bmc.seconds,
+            "timed_out": rep.bmc.timed_out},
+        "counterexample": None if cx is None else {
+            "constraint": cx.constraint, "instance": cx.instance, "key": cx.key,
+            "operations": len(cx.steps), "trace": cx_trace, "replay": replay},
+    }
+
+
+def render_json(reports: list[dict[str, Any]]) -> str:
+    return json.dumps({"version": 1, "tool": "gmodsctl verify", "files": reports}, indent=2,
+                      ensure_ascii=False)

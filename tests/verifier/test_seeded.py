@@ -1,0 +1,113 @@
+"""The verifier is tested like a verifier: every seeded bug the constraints can see is
+caught by the induction *and* by bounded model checking, and each counterexample replays
+under `run` to the same violation; invisible bugs are named; the corrected semantics is
+proved; C5.1 model bugs give counterexamples downstream."""
+
+from __future__ import annotations
+
+import pytest
+
+from gmodsctl.parse import parse_model_file
+from gmodsctl.semantics.readings import CORRECTED, MUTANTS, Semantics
+from gmodsctl.trace.parse import parse_trace
+from gmodsctl.trace.run import run_trace
+from tests.conftest import ROOT
+from verifier.bmc import Bmc
+from verifier.induction import Induction
+from verifier.z3api import Prover, Verdict
+
+FIG = parse_model_file(ROOT / "examples/errata/fig525.gmods")
+VISIBLE = [s for s in MUTANTS.values() if s.visible]
+INVISIBLE = [s for s in MUTANTS.values() if not s.visible]
+
+
+def induction_failures(model: object, sem: Semantics) -> list[object]:
+    rep = Induction(model, sem, Prover()).run()  # type: ignore[arg-type]
+    return [o for o in rep.obligations if o.verdict is not Verdict.PROVED]
+
+
+def test_at_least_eight_visible_seeded_bugs() -> None:
+    assert len(VISIBLE) >= 8
+    assert {"literal", "flat", "no-propagation", "children-only",
+            "overwrite-trigger-keys", "no-mod-record", "modify-adds-keys",
+            "fresh-on-create"} <= {s.name for s in VISIBLE}
+
+
+def test_corrected_is_proved_on_every_spec() -> None:
+    for path in sorted((ROOT / "specs").glob("*.gmods")) + [ROOT / "examples/errata/fig525.gmods"]:
+        assert induction_failures(parse_model_file(path), CORRECTED) == [], path
+
+
+@pytest.mark.parametrize("sem", VISIBLE, ids=[s.name for s in VISIBLE])
+def test_seeded_bug_caught_by_induction_and_bmc(sem: Semantics) -> None:
+    assert induction_failures(FIG, sem), "the induction missed it"
+    bmc = Bmc(FIG, sem, Prover(), depth=4, instances=2, budget_s=60).run()
+    cx = bmc.counterexample
+    assert cx is not None, "bounded model checking missed it"
+    text = cx.trace_text(str(ROOT / "examples/errata/fig525.gmods"), 4)
+    assert text.splitlines()[-1] == "expect constraints hold"
+    assert f"semantics {sem.name}" in text
+    report = run_trace(parse_trace(text, "cx.trace"), FIG, sem)
+    found = report.first_violation
+    assert found is not None, [s.error for s in report.steps]
+    _, v = found
+    assert (v.constraint, v.instance, v.key) == (cx.constraint, cx.instance, cx.key)
+    # and the same trace is harmless under the corrected semantics
+    assert run_trace(parse_trace(text, "cx.trace"), FIG, CORRECTED).first_violation is None
+
+
+@pytest.mark.parametrize("sem", INVISIBLE, ids=[s.name for s in INVISIBLE])
+def test_invisible_bugs_are_invisible_to_the_constraints(sem: Semantics) -> None:
+    """docs/verifier.md lists these with what would catch them: the bounded search finds
+    no violation of C5.2-C5.5 (init-overwritten is caught by the `init` lemma)."""
+    bmc = Bmc(FIG, sem, Prover(), depth=3, instances=1, budget_s=60).run()
+    assert bmc.counterexample is None
+    checks = {o.check for o in induction_failures(FIG, sem)}
+    assert checks <= {"init", "source"}
+
+
+@pytest.mark.parametrize("name,constraints", [
+    ("C5.1--trigger-lacks-key", {"C5.3"}),
+    ("C5.1--trigger-extra-key", {"C5.4"}),
+    ("C5.1--untriggered-key", {"C5.3"}),
+])
+def test_c51_model_bugs_give_counterexamples_downstream(name: str, constraints: set[str]) -> None:
+    m = parse_model_file(ROOT / f"tests/models/invalid/{name}.gmods")
+    fails = {o.check for o in induction_failures(m, CORRECTED)}
+    assert constraints <= fails
+    cx = Bmc(m, CORRECTED, Prover(), depth=3, budget_s=60).run().counterexample
+    assert cx is not None and cx.constraint in constraints
+    report = run_trace(parse_trace(cx.trace_text("x.gmods", 3), "cx.trace"), m, CORRECTED)
+    assert report.first_violation is not None
+
+
+def test_vacuous_hypotheses_are_a_failure() -> None:
+    import z3  # the test may import z3 to build a contradiction
+
+    p = Prover()
+    x = z3.Bool("x")
+    out = p.prove([x, z3.Not(x)], z3.BoolVal(False))
+    assert out.verdict is Verdict.VACUOUS
+
+
+def test_unknown_is_never_proved(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A solver that answers unknown (a timeout) yields unknown constraints and exit 3,
+    never 'proved'."""
+    from click.testing import CliRunner
+
+    from gmodsctl.cli import cli
+    from verifier.z3api import Outcome
+
+    monkeypatch.setattr(Prover, "prove", lambda self, h, g, check_vacuity=True:
+                        Outcome(Verdict.UNKNOWN, None, 0.0, "timeout"))
+    monkeypatch.setattr(Prover, "satisfiable", lambda self, *fs:
+                        Outcome(Verdict.UNKNOWN, None, 0.0, "timeout"))
+    result = CliRunner().invoke(cli, ["verify", "--bmc-budget", "2", "--depth", "2",
+                                      str(ROOT / "specs/search.gmods")])
+    assert result.exit_code == 3, result.output
+    lines = [ln for ln in result.output.splitlines() if ln.strip().startswith(("PROVED",
+                                                                                "UNKNOWN"))]
+    # only C5.1 (set computation) and rcf roles (by construction) need no solver
+    proved = [ln.split()[1] for ln in lines if ln.strip().startswith("PROVED")]
+    assert set(proved) <= {"C5.1", "CzM"}, lines
+    assert any("UNKNOWN   C5.3" in ln for ln in lines)

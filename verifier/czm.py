@@ -1,0 +1,290 @@
+"""CzM checks through the same solver: for every role, goodness lies in [0, 1] (Def. 4.12)
+on the branch where Constraint 4.13 consults it, and every goodness and PMF expression is
+defined (no division by zero, no missing table key, no sqrt of a negative number).
+
+The expression AST is evaluated into z3 terms (a third evaluator beside the scalar and
+vectorised ones). Sums over assignments are abstracted by a fresh real whose sign is what
+z3 can prove of the body for an arbitrary assignment; `num(s)` is any real.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from gmodsctl.model import Model, Role
+from gmodsctl.model import expr as E
+from verifier.z3api import Arith, Prover, Verdict, eval_real
+
+
+@dataclass
+class CzmObligation:
+    subject: str          # "role Reviewer" / "pmf workload_pmf"
+    check: str            # "goodness in [0, 1]" / "defined" / "by construction"
+    verdict: Verdict
+    detail: str = ""
+    assumed: str = ""
+
+
+@dataclass
+class _Ctx:
+    role: Role | None
+    goals: list[str]
+    agent: dict[str, Any] = field(default_factory=dict)
+    pmf: dict[str, Any] = field(default_factory=dict)
+    locals: dict[str, Any] = field(default_factory=dict)
+    bound: dict[str, dict[str, Any]] = field(default_factory=dict)
+    goal_vars: dict[str, Any] = field(default_factory=dict)
+    shown: dict[str, Any] = field(default_factory=dict)
+
+
+class CzmChecker:
+    def __init__(self, model: Model, prover: Prover) -> None:
+        self.m = model
+        self.p = prover
+        self.a = Arith()
+        self.hyps: list[Any] = []
+
+    # ---- the evaluator ------------------------------------------------------------------
+    def ev(self, e: E.Expr, c: _Ctx, side: list[Any], guard: Any) -> Any:
+        a = self.a
+        match e:
+            case E.Num(value=v):
+                return a.num(v)
+            case E.Str(value=s):
+                return a.str_(s)
+            case E.Ref(path=path):
+                return self.ref(path, c)
+            case E.Index(table=t, key=k):
+                return self.lookup(t, self.ev(k, c, side, guard), side, guard, None)
+            case E.Default(expr=E.Index(table=t, key=k), default=d):
+                key = self.ev(k, c, side, guard)
+                return self.lookup(t, key, side, guard, self.ev(d, c, side, guard))
+            case E.Default(expr=x, default=d):
+                return self.ev(x, c, side, guard)  # goal keys always present in the model
+            case E.Neg(operand=o):
+                return -self.ev(o, c, side, guard)
+            case E.Not(operand=o):
+                return a.not_(self.ev(o, c, side, guard))
+            case E.Binary(op="and", left=lft, right=r):
+                x = self.ev(lft, c, side, guard)
+                return a.and_(x, self.ev(r, c, side, a.and_(guard, x)))
+            case E.Binary(op="or", left=lft, right=r):
+                x = self.ev(lft, c, side, guard)
+                return a.or_(x, self.ev(r, c, side, a.and_(guard, a.not_(x))))
+            case E.Binary(op=op, left=lft, right=r):
+                x, y = self.ev(lft, c, side, guard), self.ev(r, c, side, guard)
+                if op == "/":
+                    side.append(("division by zero", a.implies(guard, y != 0)))
+                return a.binop(op, x, y)
+            case E.Call(fn=fn, args=args):
+                xs = [self.ev(x, c, side, guard) for x in args]
+                return self.call(fn, xs, side, guard)
+            case E.If(cond=cond, then=t, orelse=o):
+                b = self.ev(cond, c, side, guard)
+                return a.ite(b, self.ev(t, c, side, a.and_(guard, b)),
+                             self.ev(o, c, side, a.and_(guard, a.not_(b))))
+            case E.Let(bindings=bs, body=b):
+                saved = dict(c.locals)
+                for n, bound_expr in bs:
+                    c.locals[n] = self.ev(bound_expr, c, side, guard)
+                out = self.ev(b, c, side, guard)
+                c.locals = saved
+                return out
+            case E.Sum(var=v, body=b):
+                return self.sum(v, b, c, side, guard)
+            case E.Count():
+                n = a.real("count(assignments)")
+                self.hyps.append(n >= 0)
+                return n
+        raise ValueError(f"cannot encode {e!r}")
+
+    def ref(self, path: tuple[str, ...], c: _Ctx) -> Any:
+        a = self.a
+        head = path[0]
+        if len(path) == 1:
+            if head in c.locals:
+                return c.locals[head]
+            return c.pmf[head]
+        if head == "agent":
+            return c.agent[path[1]]
+        if head == "goal":
+            if path[1] not in c.goal_vars:
+                s = a.string(f"goal.{path[1]}")
+                c.goal_vars[path[1]] = s
+                c.shown[f"goal.{path[1]}"] = s
+                if path[1] == "spec":
+                    self.hyps.append(a.or_(*[s == a.str_(g) for g in c.goals]))
+                else:
+                    self.hyps.append(self.domain(s, path[1], c.goals))
+            return c.goal_vars[path[1]]
+        if head == "role" and c.role is not None:
+            return a.num(dict(c.role.contains).get(path[1], 0.0))
+        bound = c.bound[head]
+        key = ".".join(path[1:])
+        if key not in bound:
+            bound[key] = a.string(f"{head}.{key}")
+        return bound[key]
+
+    def domain(self, s: Any, key: str, goals: list[str]) -> Any:
+        a = self.a
+        values: set[str] = set()
+        for g in goals:
+            p = self.m.goal(g).param(key) if g in self.m.goal_index else None
+            if p is None or p.domain is None:
+                return a.boolv(True)
+            values |= set(p.domain)
+        return a.or_(*[s == a.str_(v) for v in sorted(values)]) if values else a.boolv(True)
+
+    def lookup(self, table: str, key: Any, side: list[Any], guard: Any, default: Any) -> Any:
+        a = self.a
+        t = self.m.table_index[table]
+        entries = [(k, v) for k, v in t.entries]
+        if default is None:
+            present = a.or_(*[key == (a.str_(k) if isinstance(k, str) else a.num(k))
+                              for k, _ in entries]) if entries else a.boolv(False)
+            side.append((f"key missing from table {table}", a.implies(guard, present)))
+            out: Any = a.real(f"{table}[?]")
+        else:
+            out = default
+        for k, v in reversed(entries):
+            kt = a.str_(k) if isinstance(k, str) else a.num(k)
+            vt = a.str_(v) if isinstance(v, str) else a.num(v)
+            out = a.ite(key == kt, vt, out)
+        return out
+
+    def call(self, fn: str, xs: list[Any], side: list[Any], guard: Any) -> Any:
+        a = self.a
+        if fn == "num":
+            return a.real("num")
+        if fn in ("min", "max"):
+            out = xs[0]
+            for x in xs[1:]:
+                out = a.ite(x < out, x, out) if fn == "min" else a.ite(x > out, x, out)
+            return out
+        if fn == "abs":
+            return a.ite(xs[0] >= 0, xs[0], -xs[0])
+        if fn == "sqrt":
+            side.append(("sqrt of a negative number", a.implies(guard, xs[0] >= 0)))
+            r, facts = a.sqrt(xs[0])
+            self.hyps.append(a.implies(xs[0] >= 0, a.and_(*facts)))
+            return r
+        if fn == "pow":
+            return a.real("pow")
+        raise ValueError(fn)
+
+    def sum(self, var: str, body: E.Expr, c: _Ctx, side: list[Any], guard: Any) -> Any:
+        a = self.a
+        c.bound[var] = {}
+        inner: list[Any] = []
+        saved = list(self.hyps)
+        b = self.ev(body, c, inner, guard)
+        local = self.hyps[len(saved):]
+        side.extend(inner)
+        del c.bound[var]
+        s = a.real(f"sum({var} in assignments)")
+        if self.p.prove(list(saved) + local, b >= 0, check_vacuity=False).verdict \
+                is Verdict.PROVED:
+            self.hyps = saved + [s >= 0]
+        elif self.p.prove(list(saved) + local, b <= 0, check_vacuity=False).verdict \
+                is Verdict.PROVED:
+            self.hyps = saved + [s <= 0]
+        else:
+            self.hyps = saved
+        c.shown[f"sum({var} in assignments: ...)"] = s
+        return s
+
+    # ---- obligations ---------------------------------------------------------------------
+    def agent_vars(self, role: Role | None, c: _Ctx) -> None:
+        a = self.a
+        m = self.m
+        names = list(m.capability_names) + list(m.attribute_index)
+        for x in sorted(names):
+            v = a.real(f"agent.{x}")
+            c.agent[x] = v
+            if role is None or x in role.requires or x in role.needs:
+                c.shown[f"agent.{x}"] = v
+            if x in m.capability_names:
+                needed = role is not None and x in role.requires
+                self.hyps.append(a.and_(v > 0, v <= 1) if needed else a.and_(v >= 0, v <= 1))
+            else:
+                kind = m.attribute_index[x].kind
+                if kind == "quality":
+                    self.hyps.append(a.and_(v >= 0, v <= 1))
+                elif kind == "quantity":
+                    self.hyps.append(v >= 0)
+
+    def pmf_term(self, name: str, c: _Ctx, side: list[Any]) -> Any:
+        pmf = self.m.pmf_index[name]
+        inner = _Ctx(c.role, c.goals, dict(c.agent), {}, {}, {}, c.goal_vars, c.shown)
+        for u in pmf.utilizes:
+            if u in self.m.pmf_index:
+                inner.pmf[u] = self.pmf_term(u, c, side)
+        return self.ev(pmf.body, inner, side, self.a.boolv(True))
+
+    def role(self, r: Role) -> list[CzmObligation]:
+        subject = f"role {r.name}"
+        if r.goodness is None:
+            return [CzmObligation(subject, "goodness in [0, 1]", Verdict.PROVED,
+                                  "by construction: rcf (Eq. 3.1) is a geometric mean of "
+                                  "scores in [0, 1]")]
+        self.hyps = []
+        c = _Ctx(r, list(r.achieves))
+        self.agent_vars(r, c)
+        side: list[Any] = []
+        for u in r.uses:
+            if u in self.m.pmf_index:
+                t = self.pmf_term(u, c, side)
+                c.pmf[u] = t
+                c.agent[self.m.pmf_index[u].moderates] = t
+        g = self.ev(r.goodness, c, side, self.a.boolv(True))
+        assumed = ("required capabilities in (0, 1], other scores in [0, 1]; attributes in "
+                   "their declared ranges; used PMFs' values for the attributes they "
+                   "moderate; goal keys within their domains")
+        out = []
+        defined = self.a.and_(*[f for _, f in side])
+        res = self.p.prove(self.hyps, defined)
+        out.append(self._ob(subject, "defined", res, c, side, assumed))
+        rng = self.p.prove(self.hyps + [defined], self.a.and_(g >= 0, g <= 1))
+        out.append(self._ob(subject, "goodness in [0, 1]", rng, c, [], assumed, g))
+        return out
+
+    def pmf(self, name: str) -> CzmObligation:
+        self.hyps = []
+        users = [r for r in self.m.roles if name in r.uses]
+        goals = [g for r in users for g in r.achieves]
+        c = _Ctx(users[0] if users else None, goals)
+        self.agent_vars(None, c)
+        side: list[Any] = []
+        self.pmf_term(name, c, side)
+        res = self.p.prove(self.hyps, self.a.and_(*[f for _, f in side]))
+        return self._ob(f"pmf {name}", "defined", res, c, side,
+                        "agent values in their declared ranges; goal keys within domains")
+
+    def _ob(self, subject: str, check: str, res: Any, c: _Ctx, side: list[Any], assumed: str,
+            value: Any = None) -> CzmObligation:
+        detail = ""
+        if res.verdict is Verdict.VIOLATED:
+            shown = {n: eval_real(res.model, t) for n, t in c.shown.items()}
+            why = [w for w, f in side if not _true(res.model, f)]
+            if value is not None:
+                shown["goodness"] = eval_real(res.model, value)
+            detail = (f"{why[0]}: " if why else "") + ", ".join(f"{k} = {v}"
+                                                               for k, v in shown.items())
+        elif res.verdict is Verdict.UNKNOWN:
+            detail = res.reason
+        return CzmObligation(subject, check, res.verdict, detail, assumed)
+
+    def run(self) -> list[CzmObligation]:
+        out: list[CzmObligation] = []
+        for r in self.m.roles:
+            out.extend(self.role(r))
+        for p in self.m.pmfs:
+            out.append(self.pmf(p.name))
+        return out
+
+
+def _true(model: Any, f: Any) -> bool:
+    from verifier.z3api import model_bool
+
+    return model_bool(model, f)

@@ -1,0 +1,111 @@
+"""One verification run over one model: C5.1 on the spec, the inductive proof of
+C5.2-C5.5, bounded model checking for counterexamples, and the CzM checks."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from gmodsctl.model import Model
+from gmodsctl.semantics.readings import Semantics
+from verifier.bmc import Bmc, BmcReport
+from verifier.czm import CzmChecker, CzmObligation
+from verifier.induction import CHECKS, Induction, InductionReport
+from verifier.spec import SpecObligation, c51_obligations
+from verifier.z3api import Prover, Verdict
+
+CONSTRAINTS = ("C5.1", "C5.2", "C5.3", "C5.4", "C5.5")
+
+
+@dataclass
+class Options:
+    depth: int = 6
+    instances: int = 2
+    timeout_s: float = 10.0
+    bmc_budget_s: float = 30.0
+    bmc: bool = True
+    czm: bool = True
+
+
+@dataclass
+class Summary:
+    constraint: str
+    verdict: Verdict
+    obligations: int
+    detail: str = ""
+
+
+@dataclass
+class FileReport:
+    path: str
+    semantics: Semantics
+    c51: list[SpecObligation]
+    induction: InductionReport
+    bmc: BmcReport | None
+    czm: list[CzmObligation]
+    seconds: float
+    summaries: list[Summary] = field(default_factory=list)
+
+    @property
+    def violated(self) -> bool:
+        return any(s.verdict is Verdict.VIOLATED for s in self.summaries) or \
+            any(o.verdict is Verdict.VIOLATED for o in self.czm)
+
+    @property
+    def unknown(self) -> bool:
+        return any(s.verdict in (Verdict.UNKNOWN, Verdict.VACUOUS) for s in self.summaries) or \
+            any(o.verdict in (Verdict.UNKNOWN, Verdict.VACUOUS) for o in self.czm)
+
+    @property
+    def obligation_count(self) -> int:
+        return len(self.c51) + len(self.induction.obligations) + len(self.czm)
+
+
+def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileReport:
+    t0 = time.perf_counter()
+    prover = Prover(int(opts.timeout_s * 1000))
+    c51 = c51_obligations(m, sem.c51)
+    ind = Induction(m, sem, prover).run()
+    inductive = all(o.verdict is Verdict.PROVED for o in ind.obligations)
+    bmc = None
+    if opts.bmc and not inductive:
+        bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s).run()
+    czm = CzmChecker(m, prover).run() if opts.czm else []
+    rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0)
+    rep.summaries = summarise(rep, inductive)
+    return rep
+
+
+def summarise(rep: FileReport, inductive: bool) -> list[Summary]:
+    """Per constraint: proved only when the whole invariant (C5.2-C5.5 and the lemmas) is
+    inductive; violated when bounded model checking found a replayable counterexample;
+    otherwise unknown - never proved."""
+    out: list[Summary] = []
+    bad = [o for o in rep.c51 if o.verdict is not Verdict.PROVED]
+    out.append(Summary("C5.1", Verdict.VIOLATED if bad else Verdict.PROVED, len(rep.c51),
+                       f"{bad[0].subject}: {bad[0].detail}" if bad else ""))
+    cx = rep.bmc.counterexample if rep.bmc else None
+    for c in CONSTRAINTS[1:] + ("lemmas",):
+        checks = ("init", "source") if c == "lemmas" else (c,)
+        obs = [o for o in rep.induction.obligations if o.check in checks]
+        failing = [o for o in obs if o.verdict is not Verdict.PROVED]
+        if cx is not None and cx.constraint == c:
+            out.append(Summary(c, Verdict.VIOLATED, len(obs),
+                               f"counterexample: {cx.instance}.{cx.key} after "
+                               f"{len(cx.steps)} operations"))
+        elif inductive:
+            out.append(Summary(c, Verdict.PROVED, len(obs)))
+        else:
+            if failing:
+                f = failing[0]
+                why = (f"not preserved by {f.operation} on {f.edge} (key {f.key})"
+                       if f.verdict is Verdict.VIOLATED else f"{f.verdict.value}: {f.detail}")
+            else:
+                why = "preserved on every edge, but the invariant as a whole is not inductive"
+            if rep.bmc is not None and cx is None:
+                why += f"; no counterexample within depth {rep.bmc.complete_depth}"
+            out.append(Summary(c, Verdict.UNKNOWN, len(obs), why))
+    return out
+
+
+__all__ = ["CHECKS", "FileReport", "Options", "verify_model"]
