@@ -32,6 +32,11 @@ def golden_cases() -> list[tuple[str, list[str]]]:
         stem = rel.removeprefix("examples/").removesuffix(".trace").replace("/", "--")
         cases.append((f"tests/golden/run/{stem}.txt", ["run", "--state", rel]))
         cases.append((f"tests/golden/run/{stem}.jsonl", ["run", "--log", "jsonl", rel]))
+    cases.append(("tests/golden/allocate/emergency--lookahead.txt",
+                  ["allocate", "--algorithm", "lookahead", "--explain", "specs/emergency.gmods"]))
+    cases.append(("tests/golden/allocate/ied--greedy.txt",
+                  ["allocate", "--trace", "examples/ied/patrol-and-reassign.trace",
+                   "--algorithm", "greedy", "specs/ied.gmods"]))
     return cases
 
 

@@ -1,12 +1,19 @@
-"""The allocation interface and the greedy family (§4.4.2, Eq. 4.21)."""
+"""The allocation interface (appendix D) and the greedy family of §4.4.2.
+
+An algorithm takes a :class:`Problem` - the unassigned active leaf goals, the agents, a
+:class:`~gmodsctl.czm.scoring.Scorer` holding the current assignments - and a seeded
+random generator, and returns new assignments (:class:`Proposal`). Ties are broken by a
+seeded permutation of the agents (``agent_order``).
+"""
 
 from __future__ import annotations
 
 import random
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
-from gmodsctl.czm.scalar import GoalView
+from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView
+from gmodsctl.czm.scoring import Scorer
 
 
 @dataclass(frozen=True)
@@ -17,93 +24,131 @@ class Proposal:
     goodness: float
 
 
-Score = Callable[[str, str, str, Sequence[tuple[str, str]]], float]
-"""score(agent, role, goal, extra) -> goodness, where ``extra`` lists (role, goal) pairs
-assigned to the agent in this allocation round, on top of its current assignments."""
+Policy = Callable[["Problem", str, str, dict[str, list[str]]], bool]
+"""policy(problem, agent, goal, chosen so far: agent -> goals) -> allowed? Problem-specific
+rules (``one-task-per-agent``, ``distinct-by:KEY``), plugged in without editing an
+algorithm."""
 
 
 @dataclass
 class Problem:
-    goals: list[str]                        # unassigned active leaves, in order
+    goals: list[str]
     views: dict[str, GoalView]
-    agents: list[str]                       # in declaration order
-    roles_for: Callable[[str], list[str]]   # roles that achieve a goal instance's spec
-    load: dict[str, int]                    # current number of assignments per agent
-    score: Score
-    policy: Callable[[str, str], bool] | None = None  # (agent, goal) -> allowed?
+    agents: list[str]
+    roles_for: Callable[[str], list[str]]
+    scorer: Scorer
+    policy: Policy | None = None
+    secondary_spec: str | None = None   # the "relay" goals of Eq. 4.29
+    notes: list[str] = field(default_factory=list)
+
+    def score(self, agent: str, role: str, goal: str,
+              extra: list[AssignmentView] | None = None) -> float:
+        try:
+            return self.scorer.score(agent, role, self.views[goal], extra).value
+        except EvalError:
+            return 0.0
+
+    def load(self, agent: str) -> int:
+        return len(self.scorer.ledgers[agent].assignments)
 
 
 Algorithm = Callable[[Problem, random.Random], list[Proposal]]
 
 
 def agent_order(p: Problem, rng: random.Random) -> list[str]:
-    """Ties are broken by a seeded permutation of the agents (documented)."""
     order = list(p.agents)
     rng.shuffle(order)
     return order
 
 
-def _candidates(p: Problem, goal: str, order: list[str],
-                extra: dict[str, list[tuple[str, str]]]) -> list[tuple[str, str, float]]:
+def candidates(p: Problem, goal: str, order: list[str], chosen: dict[str, list[str]]
+               ) -> list[tuple[str, str, float]]:
+    """(agent, role, goodness) with goodness > 0 (a valid assignment, §5.3.1)."""
     out = []
     for a in order:
-        if p.policy is not None and not p.policy(a, goal):
+        if p.policy is not None and not p.policy(p, a, goal, chosen):
             continue
         for r in p.roles_for(goal):
-            g = p.score(a, r, goal, extra.get(a, []))
+            g = p.score(a, r, goal)
             if g > 0:
                 out.append((a, r, g))
     return out
 
 
-def _run(p: Problem, rng: random.Random,
-         pick: Callable[[list[tuple[str, str, float]], dict[str, int]], tuple[str, str, float]]
-         ) -> list[Proposal]:
+Pick = Callable[[Problem, str, list[tuple[str, str, float]]], tuple[str, str, float]]
+
+
+def sequential(p: Problem, rng: random.Random, pick: Pick) -> list[Proposal]:
+    """Goals in order; for each, the candidate ``pick`` prefers; the scorer records it."""
     order = agent_order(p, rng)
-    load = dict(p.load)
-    extra: dict[str, list[tuple[str, str]]] = {}
+    chosen: dict[str, list[str]] = {}
     out: list[Proposal] = []
     for goal in p.goals:
-        cands = _candidates(p, goal, order, extra)
+        cands = candidates(p, goal, order, chosen)
         if not cands:
             continue
-        a, r, g = pick(cands, load)
+        a, r, g = pick(p, goal, cands)
         out.append(Proposal(a, r, goal, g))
-        load[a] = load.get(a, 0) + 1
-        extra.setdefault(a, []).append((r, goal))
+        p.scorer.add(a, r, p.views[goal])
+        chosen.setdefault(a, []).append(goal)
     return out
 
 
 def greedy(p: Problem, rng: random.Random) -> list[Proposal]:
-    """Eq. 4.21: goodness / number of the agent's assignments, counting the one being
-    considered (n + 1; as printed it divides by zero for an idle agent)."""
-    return _run(p, rng, lambda cs, load: max(cs, key=lambda c: c[2] / (load.get(c[0], 0) + 1)))
+    """Eq. 4.21: goodness / the agent's number of assignments, counting the one being
+    considered (n + 1): as printed it divides by zero for an idle agent."""
+    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: c[2] / (p_.load(c[0]) + 1)))
 
 
 def round_robin(p: Problem, rng: random.Random) -> list[Proposal]:
-    """§4.4.2: the capable agent with the fewest assignments."""
-    return _run(p, rng, lambda cs, load: min(cs, key=lambda c: load.get(c[0], 0)))
+    """§4.4.2: the capable agent (goodness > 0) with the fewest assignments."""
+    return sequential(p, rng, lambda p_, g, cs: min(cs, key=lambda c: p_.load(c[0])))
 
 
 def random_choice(p: Problem, rng: random.Random) -> list[Proposal]:
-    """§4.4.2: a random capable agent (goodness > 0)."""
-    return _run(p, rng, lambda cs, load: cs[rng.randrange(len(cs))])
+    """§4.4.2: a random capable agent."""
+    return sequential(p, rng, lambda p_, g, cs: cs[rng.randrange(len(cs))])
 
 
 def attributes_greedy(p: Problem, rng: random.Random) -> list[Proposal]:
-    """§4.4.2: the agent with the highest goodness (attributes through PMFs)."""
-    return _run(p, rng, lambda cs, load: max(cs, key=lambda c: c[2]))
+    """§4.4.2: the agent with the highest goodness (attributes through the PMFs)."""
+    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: c[2]))
 
 
-ALGORITHMS: dict[str, Algorithm] = {
-    "greedy": greedy,
-    "round-robin": round_robin,
-    "random": random_choice,
-    "attributes-greedy": attributes_greedy,
-}
+def attributes_enhanced(p: Problem, rng: random.Random) -> list[Proposal]:
+    """§4.4.2, Eq. 4.20 read as the marginal contribution of the agent with n current
+    assignments: Δ = goodness_new · (n + 1) - goodness_old · n, where goodness_old is the
+    goodness of its current assignments (the quality each of its n reviews has now). As
+    printed, Eq. 4.20 subtracts the previous Δ instead (docs/errata.md)."""
+    def delta(p_: Problem, goal: str, c: tuple[str, str, float]) -> float:
+        a, r, g_new = c
+        ledger = p_.scorer.ledgers[a]
+        n = len(ledger.assignments)
+        if n == 0:
+            return g_new
+        last = ledger.assignments[-1]
+        try:
+            g_old = p_.scorer.score(a, last.role, last.goal, exclude=last.goal).value
+        except EvalError:
+            g_old = 0.0
+        return g_new * (n + 1) - g_old * n
+
+    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: delta(p_, g, c)))
 
 
-def allocate(name: str, p: Problem, seed: int = 0) -> list[Proposal]:
-    if name not in ALGORITHMS:
-        raise ValueError(f"unknown algorithm '{name}' (choose from {', '.join(ALGORITHMS)})")
-    return ALGORITHMS[name](p, random.Random(seed))
+def one_task_per_agent(p: Problem, agent: str, goal: str,
+                       chosen: dict[str, list[str]]) -> bool:
+    """A policy: no agent gets more than one goal in one allocation round."""
+    return not chosen.get(agent)
+
+
+def distinct_by(key: str) -> Policy:
+    """A policy: an agent never holds two goals with the same value of ``key`` (the CMS's
+    three *distinct* reviewers per paper), counting its current assignments too."""
+    def policy(p: Problem, agent: str, goal: str, chosen: dict[str, list[str]]) -> bool:
+        v = p.views[goal].values.get(key)
+        if v is None:
+            return True
+        held = [a.goal.values.get(key) for a in p.scorer.ledgers[agent].assignments]
+        return v not in held
+    return policy

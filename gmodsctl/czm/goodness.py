@@ -46,15 +46,17 @@ def zero_case(m: Model, role: Role, spec: str, possesses: Mapping[str, float],
 
 def pmf_value(m: Model, name: str, role: Role, possesses: Mapping[str, float],
               has: Mapping[str, float], goal: GoalView,
-              assignments: Sequence[AssignmentView], memo: dict[str, float]) -> float:
+              assignments: Sequence[AssignmentView], memo: dict[str, float],
+              sums: Mapping[int, float] | None = None) -> float:
     """pmf(role, agent, goal, assignments) (Def. 4.1), PMFs it utilizes first (C4.9)."""
     if name in memo:
         return memo[name]
     pmf = m.pmf_index[name]
     agent = {**possesses, **has}
     env = Env(m, agent, goal, dict(role.contains), assignments,
-              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo),
-              pmf_names=frozenset(pmf.utilizes))
+              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo,
+                                       sums),
+              pmf_names=frozenset(pmf.utilizes), sums=sums)
     value = evaluate(pmf.body, env)
     if isinstance(value, bool) or not isinstance(value, float | int):
         raise EvalError(f"pmf {name} gave {value!r}, not a number")
@@ -63,7 +65,8 @@ def pmf_value(m: Model, name: str, role: Role, possesses: Mapping[str, float],
 
 
 def goodness(m: Model, role: Role, possesses: Mapping[str, float], has: Mapping[str, float],
-             goal: GoalView, assignments: Sequence[AssignmentView]) -> Score:
+             goal: GoalView, assignments: Sequence[AssignmentView],
+             sums: Mapping[int, float] | None = None) -> Score:
     """Def. 4.12. ``assignments`` are the agent's relevant current assignments (not
     including the one being scored)."""
     why = zero_case(m, role, goal.spec, possesses, has)
@@ -77,10 +80,11 @@ def goodness(m: Model, role: Role, possesses: Mapping[str, float], has: Mapping[
     for u in role.uses:
         if u in m.pmf_index:
             agent[m.pmf_index[u].moderates] = pmf_value(m, u, role, possesses, has, goal,
-                                                        assignments, memo)
+                                                        assignments, memo, sums)
     env = Env(m, agent, goal, dict(role.contains), assignments,
-              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo),
-              pmf_names=frozenset(role.uses))
+              pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo,
+                                       sums),
+              pmf_names=frozenset(role.uses), sums=sums)
     result = evaluate(role.goodness, env)
     if isinstance(result, bool) or not isinstance(result, float | int) or math.isnan(result):
         raise EvalError(f"goodness of {role.name} gave {result!r}, not a number")

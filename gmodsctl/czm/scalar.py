@@ -50,6 +50,9 @@ class Env:
     pmf_names: frozenset[str] = frozenset()
     locals: dict[str, Scalar] = field(default_factory=dict)
     bound: dict[str, AssignmentView] = field(default_factory=dict)
+    sums: Mapping[int, float] | None = None
+    """Precomputed values of `sum(...)` nodes over ``assignments`` (by ``id`` of the
+    node): the incremental PMF sums of appendix D's complexity bound."""
 
 
 def evaluate(e: E.Expr, env: Env) -> Scalar:
@@ -95,6 +98,8 @@ def evaluate(e: E.Expr, env: Env) -> Scalar:
             finally:
                 env.locals = saved
         case E.Sum(var=v, body=b):
+            if env.sums is not None and id(e) in env.sums:
+                return env.sums[id(e)]
             total = 0.0
             saved_b = env.bound.get(v)
             try:

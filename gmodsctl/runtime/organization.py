@@ -232,31 +232,46 @@ class OrgMixin:
                 if i.state is State.ACTIVE and not i.children and i.id not in assigned
                 and self.model.roles_achieving(i.spec)]
 
-    def _allocate_into(self, algorithm: str, seed: int, goals: list[str] | None,
-                       res: object) -> None:
+    def problem(self, goals: list[str] | None = None, policy: str | None = None) -> Problem:
+        """The allocation problem of the current state (scorer loaded with the current
+        assignments): the unassigned active leaves, or ``goals``."""
+        from gmodsctl.allocate import policy as named_policy
+        from gmodsctl.czm.scoring import Scorer
+
         todo = [g for g in (goals if goals is not None else self.unassigned_leaves())
                 if g in self.instances and self.instances[g].state is State.ACTIVE]
-
-        def score(agent: str, role: str, goal: str, extra: Sequence[tuple[str, str]]) -> float:
-            try:
-                return self.score(agent, role, goal, extra).value
-            except EvalError:
-                return 0.0
-
-        problem = Problem(
+        scorer = Scorer(self.model)
+        for a in self.org.agents.values():
+            scorer.agent(a.name, a.possesses, a.has)
+        for x in self.org.assignments:
+            if x.agent in scorer.ledgers:
+                scorer.add(x.agent, x.role, self.view(self.instances[x.goal]))
+        secondary = "Relay" if "Relay" in self.model.goal_index else None
+        return Problem(
             goals=todo, views={g: self.view(self.instances[g]) for g in todo},
             agents=list(self.org.agents),
             roles_for=lambda g: [r.name for r in self.model.roles_achieving(
                 self.instances[g].spec)],
-            load={a: len(self.assignments_of(a)) for a in self.org.agents},
-            score=score)
-        for p in allocate(algorithm, problem, seed):
+            scorer=scorer, policy=named_policy(policy) if policy else None,
+            secondary_spec=secondary)
+
+    def _allocate_into(self, algorithm: str, seed: int, goals: list[str] | None,
+                       res: object) -> None:
+        problem = self.problem(goals)
+        try:
+            proposals = allocate(algorithm, problem, seed)
+        except ValueError as err:
+            from gmodsctl.runtime.engine import Refused
+
+            raise Refused(str(err)) from None
+        for p in proposals:
             self.org.assignments.append(Assignment(p.agent, p.role, p.goal))
             res.notified.append((p.agent, p.goal))  # type: ignore[attr-defined]
             res.messages.append(  # type: ignore[attr-defined]
                 f"{p.agent} assigned to {p.goal} as {p.role} (goodness {p.goodness:.4g}, "
                 f"{algorithm})")
-        left = [g for g in todo if not self.assigned_to(g)]
+        res.messages.extend(problem.notes)  # type: ignore[attr-defined]
+        left = [g for g in problem.goals if not self.assigned_to(g)]
         if left:
             res.messages.append(f"no valid assignment for: {', '.join(left)}")  # type: ignore[attr-defined]
 

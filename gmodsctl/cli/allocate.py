@@ -1,0 +1,100 @@
+"""``gmodsctl allocate``: run a task-allocation algorithm on a model's tasks."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from gmodsctl.allocate import ALGORITHMS
+from gmodsctl.allocate.session import run_allocation, task_space
+from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.runtime.engine import Refused
+from gmodsctl.trace.run import run_trace
+
+
+@click.command()
+@click.argument("model_path", metavar="MODEL", type=click.Path())
+@click.option("--trace", "trace_file", type=click.Path(), default=None,
+              help="Allocate in the state a trace leaves (else: the model's task space).")
+@click.option("--algorithm", type=click.Choice(list(ALGORITHMS)), default="greedy",
+              show_default=True)
+@click.option("--policy", default=None, metavar="POLICY",
+              help="A problem-specific rule: one-task-per-agent, or distinct-by:KEY.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--explain", is_flag=True, help="Candidates, scores and why each choice won.")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True)
+def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: str | None,
+             seed: int, explain: bool, fmt: str) -> None:
+    """Assign the unassigned active leaf goals of MODEL to agents."""
+    from pathlib import Path
+
+    model = load_model(Path(model_path))
+    try:
+        if trace_file is not None:
+            report = run_trace(read_trace(trace_file), model, seed=seed)
+            if report.failures:
+                f = report.failures[0]
+                raise UsageFailure(f"{trace_file}:{f.line}: the trace fails: {f.error}")
+            engine = report.engine
+        else:
+            engine = task_space(model, seed)
+        outcome = run_allocation(engine, algorithm, seed, policy)
+    except Refused as err:
+        raise UsageFailure(err.reason) from None
+    except ValueError as err:
+        raise UsageFailure(str(err)) from None
+    if fmt == "json":
+        click.echo(json.dumps({
+            "algorithm": algorithm, "seed": seed, "objective": outcome.objective,
+            "assignments": [{"agent": p.agent, "role": p.role, "goal": p.goal,
+                             "goodness": p.goodness} for p in outcome.proposals],
+            "unassigned": outcome.left, "notes": outcome.notes,
+            "candidates": {g: [{"agent": c.agent, "role": c.role, "goodness": c.goodness,
+                                "reason": c.reason} for c in cs]
+                           for g, cs in outcome.candidates.items()} if explain else None,
+            "reasoning": outcome.reasoning if explain else None}, indent=2))
+        return
+    lines = [f"{'agent':<14} {'role':<20} {'goal':<28} goodness"]
+    for p in outcome.proposals:
+        vals = engine.instances[p.goal].values
+        label = p.goal + (f" ({', '.join(f'{k}={v}' for k, v in vals.items())})" if vals else "")
+        lines.append(f"{p.agent:<14} {p.role:<20} {label:<28} {p.goodness:.4g}")
+    lines.append(f"objective (Eq. 4.32, sum of goodness): {outcome.objective:.6g}")
+    if outcome.left:
+        lines.append(f"unassigned: {', '.join(outcome.left)}")
+    lines.extend(outcome.notes)
+    if explain:
+        lines.append("")
+        lines.append("candidates:")
+        chosen = {p.goal: p for p in outcome.proposals}
+        for g, cs in outcome.candidates.items():
+            lines.append(f"  {g}")
+            for c in sorted(cs, key=lambda c: -c.goodness):
+                mark = "*" if g in chosen and chosen[g].agent == c.agent and \
+                    chosen[g].role == c.role else " "
+                lines.append(f"   {mark} {c.agent:<12} {c.role:<20} {c.goodness:.4g}  {c.reason}")
+            if g in chosen:
+                lines.append(f"     chosen by {algorithm}: {chosen[g].agent} "
+                             f"({_why(algorithm)})")
+        if outcome.reasoning:
+            lines.append("")
+            lines.append("lookahead (gains):")
+            lines.extend(outcome.reasoning)
+    click.echo("\n".join(lines))
+
+
+def _why(algorithm: str) -> str:
+    return {
+        "random": "a random capable agent",
+        "round-robin": "the capable agent with the fewest assignments",
+        "greedy": "the highest goodness / (assignments + 1), Eq. 4.21",
+        "attributes-greedy": "the highest goodness",
+        "attributes-enhanced": "the highest marginal contribution, Eq. 4.20",
+        "brute-force-omacs": "part of the best set by Eq. 4.29",
+        "brute-force-czm": "part of the best set by Eq. 4.32",
+        "exact": "part of a provably best set by Eq. 4.32",
+        "lookahead": "the first step of a plan that covers every goal",
+    }[algorithm]

@@ -1,0 +1,175 @@
+"""The vectorised evaluator: the same expression AST evaluated over numpy arrays - many
+agents, or many experiment runs, at once (issue 6's CMS runs).
+
+Agent values are float arrays; goal keys are object arrays of strings; ``sums`` gives the
+value of each `sum(...)` node as an array (the caller maintains them incrementally, as in
+:mod:`gmodsctl.czm.scoring`); ``count`` the number of assignments. Booleans are bool
+arrays. Division by zero or a missing table key without `?` raises, as the scalar
+evaluator does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from gmodsctl.czm.scalar import EvalError, Missing
+from gmodsctl.model import expr as E
+from gmodsctl.model.spec import Model
+
+Arr = Any  # numpy arrays (float, bool or object)
+
+
+@dataclass
+class VecEnv:
+    model: Model
+    n: int
+    agent: Mapping[str, Arr]
+    goal: Mapping[str, Arr]
+    spec: Arr
+    role_contains: Mapping[str, float] = field(default_factory=dict)
+    sums: Mapping[int, Arr] = field(default_factory=dict)
+    count: Arr | None = None
+    pmfs: Callable[[str], Arr] | None = None
+    pmf_names: frozenset[str] = frozenset()
+    locals: dict[str, Arr] = field(default_factory=dict)
+
+
+def evaluate_vec(e: E.Expr, env: VecEnv) -> Arr:
+    match e:
+        case E.Num(value=v):
+            return np.full(env.n, v, dtype=float)
+        case E.Str(value=s):
+            return np.full(env.n, s, dtype=object)
+        case E.Ref(path=path):
+            return _ref(path, env)
+        case E.Index(table=t, key=k):
+            return _lookup(env, t, evaluate_vec(k, env), None)
+        case E.Default(expr=E.Index(table=t, key=k), default=d):
+            return _lookup(env, t, evaluate_vec(k, env), evaluate_vec(d, env))
+        case E.Default(expr=x, default=d):
+            try:
+                return evaluate_vec(x, env)
+            except Missing:
+                return evaluate_vec(d, env)
+        case E.Neg(operand=o):
+            return -evaluate_vec(o, env)
+        case E.Not(operand=o):
+            return ~evaluate_vec(o, env).astype(bool)
+        case E.Binary(op=op, left=lft, right=r):
+            return _binary(op, evaluate_vec(lft, env), evaluate_vec(r, env))
+        case E.Call(fn=fn, args=args):
+            return _call(fn, [evaluate_vec(a, env) for a in args])
+        case E.If(cond=c, then=t, orelse=o):
+            cond = evaluate_vec(c, env).astype(bool)
+            return np.where(cond, evaluate_vec(t, env), evaluate_vec(o, env))
+        case E.Let(bindings=bs, body=b):
+            saved = dict(env.locals)
+            try:
+                for name, value in bs:
+                    env.locals[name] = evaluate_vec(value, env)
+                return evaluate_vec(b, env)
+            finally:
+                env.locals = saved
+        case E.Sum():
+            if id(e) in env.sums:
+                return np.asarray(env.sums[id(e)], dtype=float)
+            raise EvalError("the vectorised evaluator needs the value of every sum")
+        case E.Count():
+            if env.count is None:
+                raise EvalError("the vectorised evaluator needs count(assignments)")
+            return np.asarray(env.count, dtype=float)
+    raise EvalError(f"cannot evaluate {e!r}")
+
+
+def _ref(path: tuple[str, ...], env: VecEnv) -> Arr:
+    head = path[0]
+    if len(path) == 1:
+        if head in env.locals:
+            return env.locals[head]
+        if head in env.pmf_names and env.pmfs is not None:
+            return env.pmfs(head)
+        raise EvalError(f"unknown name '{head}'")
+    if head == "agent":
+        if path[1] in env.agent:
+            return np.asarray(env.agent[path[1]], dtype=float)
+        if path[1] in env.model.capability_names:
+            return np.zeros(env.n)
+        raise EvalError(f"the agents have no value for '{path[1]}'")
+    if head == "goal":
+        if path[1] == "spec":
+            return env.spec
+        if path[1] in env.goal:
+            return env.goal[path[1]]
+        raise Missing(f"no goal key '{path[1]}'")
+    if head == "role":
+        if path[1] in env.role_contains:
+            return np.full(env.n, env.role_contains[path[1]], dtype=float)
+        raise Missing(f"the role does not contain '{path[1]}'")
+    raise EvalError(f"unknown name '{'.'.join(path)}'")
+
+
+def _lookup(env: VecEnv, table: str, key: Arr, default: Arr | None) -> Arr:
+    t = env.model.table_index.get(table)
+    if t is None:
+        raise EvalError(f"unknown table '{table}'")
+    mapping = dict(t.entries)
+    keys = np.asarray(key, dtype=object)
+    uniq = set(keys.tolist())
+    missing = [k for k in uniq if k not in mapping]
+    if missing and default is None:
+        raise Missing(f"table '{table}' has no key {missing[0]!r}")
+    values = list(mapping.values())
+    numeric = all(not isinstance(v, str) for v in values)
+    out = np.empty(len(keys), dtype=float if numeric else object)
+    for k in uniq:
+        mask = keys == k
+        out[mask] = mapping[k] if k in mapping else np.asarray(default)[mask]
+    return out
+
+
+def _binary(op: str, a: Arr, b: Arr) -> Arr:
+    if op == "and":
+        return a.astype(bool) & b.astype(bool)
+    if op == "or":
+        return a.astype(bool) | b.astype(bool)
+    if op == "==":
+        return np.asarray(a == b, dtype=bool)
+    if op == "!=":
+        return np.asarray(a != b, dtype=bool)
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if op == "/":
+        if np.any(y == 0):
+            raise EvalError("division by zero")
+        return x / y
+    return {"+": np.add, "-": np.subtract, "*": np.multiply, "<": np.less,
+            "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal}[op](x, y)
+
+
+def _call(fn: str, xs: list[Arr]) -> Arr:
+    if fn == "num":
+        try:
+            return np.asarray([float(v) for v in np.asarray(xs[0], dtype=object)], dtype=float)
+        except ValueError:
+            raise EvalError("num(...): not a number") from None
+    ys = [np.asarray(x, dtype=float) for x in xs]
+    if fn == "min":
+        return np.minimum.reduce(ys)
+    if fn == "max":
+        return np.maximum.reduce(ys)
+    if fn == "abs":
+        return np.abs(ys[0])
+    if fn == "sqrt":
+        if np.any(ys[0] < 0):
+            raise EvalError("sqrt of a negative number")
+        return np.sqrt(ys[0])
+    if fn == "pow":
+        with np.errstate(over="raise", invalid="raise"):
+            try:
+                return np.power(ys[0], ys[1])
+            except FloatingPointError as err:
+                raise EvalError(f"pow: {err}") from None
+    raise EvalError(f"unknown function '{fn}'")

@@ -1,0 +1,1 @@
+"""Reproductions of the thesis's evaluations (chapter 4, §5.3.1.1)."""
