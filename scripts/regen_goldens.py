@@ -37,6 +37,14 @@ def golden_cases() -> list[tuple[str, list[str]]]:
     cases.append(("tests/golden/allocate/ied--greedy.txt",
                   ["allocate", "--trace", "examples/ied/patrol-and-reassign.trace",
                    "--algorithm", "greedy", "specs/ied.gmods"]))
+    for spec in ("ied", "recon", "cms"):
+        cases.append((f"tests/golden/render/{spec}.dot",
+                      ["render", "--roles", f"specs/{spec}.gmods"]))
+        cases.append((f"tests/golden/render/{spec}.mmd",
+                      ["render", "--format", "mermaid", f"specs/{spec}.gmods"]))
+    cases.append(("tests/golden/render/ied-step30.dot",
+                  ["render", "--trace", "examples/ied/patrol-and-reassign.trace",
+                   "--step", "30"]))
     return cases
 
 

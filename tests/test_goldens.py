@@ -23,7 +23,7 @@ def test_every_model_has_goldens() -> None:
     assert len(models) >= 6 + 30
     traces = list((ROOT / "examples").rglob("*.trace"))
     assert len(traces) >= 9
-    assert len(CASES) == 2 * (len(models) + len(traces)) + 2
+    assert len(CASES) == 2 * (len(models) + len(traces)) + 2 + 7
 
 
 @pytest.mark.parametrize("golden,argv", CASES, ids=[c[0].split("/")[-1] for c in CASES])

@@ -1,0 +1,60 @@
+"""``gmodsctl render``: goal-model and instance-tree diagrams."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.render.diagrams import (
+    GraphvizMissing,
+    dot_to,
+    instances_dot,
+    instances_mermaid,
+    model_dot,
+    model_mermaid,
+)
+from gmodsctl.trace.run import resolve_model_path, run_trace
+
+
+@click.command()
+@click.argument("model_path", metavar="[MODEL]", required=False, type=click.Path())
+@click.option("--format", "fmt", type=click.Choice(["dot", "mermaid", "svg", "png"]),
+              default="dot", show_default=True)
+@click.option("-o", "--output", type=click.Path(), default=None, help="File (default stdout).")
+@click.option("--roles", is_flag=True, help="Add the role model (Figs. 4.3, 5.8).")
+@click.option("--trace", "trace_file", type=click.Path(), default=None,
+              help="Draw the instance tree of this trace ...")
+@click.option("--step", type=int, default=None, help="... after step N (default: the end).")
+def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
+           trace_file: str | None, step: int | None) -> None:
+    """Draw MODEL's goal model, or with --trace the instance tree at a step."""
+    if trace_file is not None:
+        trace = read_trace(trace_file)
+        mpath = Path(model_path) if model_path else resolve_model_path(trace)
+        model = load_model(mpath)
+        report = run_trace(trace, model, until=step, keep_going=True)
+        text = instances_mermaid(report.engine) if fmt == "mermaid" else \
+            instances_dot(report.engine, Path(trace_file).stem)
+    else:
+        if model_path is None:
+            raise UsageFailure("render needs a MODEL (or --trace)")
+        model = load_model(Path(model_path))
+        text = model_mermaid(model, roles) if fmt == "mermaid" else model_dot(model, roles)
+    if fmt in ("svg", "png"):
+        try:
+            data = dot_to(fmt, text)
+        except GraphvizMissing as err:
+            raise UsageFailure(str(err)) from None
+        if output is None:
+            raise UsageFailure(f"--format {fmt} needs -o FILE")
+        Path(output).write_bytes(data)
+        click.echo(f"wrote {output}")
+        return
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        Path(output).write_text(text, encoding="utf-8")
+        click.echo(f"wrote {output}")

@@ -1,0 +1,68 @@
+"""``gmodsctl sim``: the interactive simulator (a script when stdin is not a terminal)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.semantics.readings import ALL, semantics
+from gmodsctl.sim.session import Session
+
+
+@click.command()
+@click.argument("model_path", metavar="MODEL", type=click.Path())
+@click.option("--trace", "trace_file", type=click.Path(), default=None,
+              help="Start from a trace (a counterexample opens at its failing step).")
+@click.option("--start", "start_values", default=None, metavar="k=v,...",
+              help="Start the model with these root values.")
+@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default=None)
+@click.option("--journal", type=click.Path(), default=None,
+              help="Journal file (default: MODEL's name + .sim-journal in the current "
+                   "folder).")
+@click.option("--resume", is_flag=True, help="Replay the journal of an earlier session.")
+@click.option("--history", "history_file", type=click.Path(), default=None,
+              help="History file of the prompt (default ~/.gmodsctl_history).")
+def sim(model_path: str, trace_file: str | None, start_values: str | None,
+        sem_name: str | None, journal: str | None, resume: bool,
+        history_file: str | None) -> None:
+    """Simulate MODEL interactively: the trace operations plus show, agents, assignments,
+    events, check, verify, undo, redo, save, load, history and help.
+
+    With stdin not a terminal, commands are read as a script: no prompts, exit code as
+    `gmodsctl run` (1 if any operation was refused or any expect failed).
+    """
+    model = load_model(Path(model_path))
+    trace = read_trace(trace_file) if trace_file else None
+    sem = semantics(sem_name or (trace.semantics if trace else None) or "corrected")
+    jpath = Path(journal) if journal else Path(Path(model_path).stem + ".sim-journal")
+    prior = jpath.read_text(encoding="utf-8") if resume and jpath.exists() else ""
+    if resume and not prior:
+        raise UsageFailure(f"no journal to resume at {jpath}")
+    jpath.write_text("", encoding="utf-8")
+    session = Session(model, model_path, sem, jpath)
+    if prior:
+        for line in prior.splitlines():
+            session.execute(line)
+        click.echo(f"resumed {len(session.ops)} operations from {jpath}")
+    if trace is not None:
+        click.echo(session.load_ops(trace).text)
+    if start_values is not None:
+        click.echo(session.execute("start " + start_values).text)
+    if not sys.stdin.isatty():
+        failed = False
+        for line in sys.stdin:
+            if line.strip() in ("quit", "exit"):
+                break
+            reply = session.execute(line)
+            if reply.text:
+                click.echo(reply.text)
+            failed = failed or not reply.ok
+        raise SystemExit(1 if failed else 0)
+    from gmodsctl.sim.repl import run_repl
+
+    hist = Path(history_file) if history_file else Path.home() / ".gmodsctl_history"
+    raise SystemExit(run_repl(session, hist, echo=click.echo))
