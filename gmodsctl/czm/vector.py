@@ -4,8 +4,10 @@ agents, or many experiment runs, at once (issue 6's CMS runs).
 Agent values are float arrays; goal keys are object arrays of strings; ``sums`` gives the
 value of each `sum(...)` node as an array (the caller maintains them incrementally, as in
 :mod:`gmodsctl.czm.scoring`); ``count`` the number of assignments. Booleans are bool
-arrays. Division by zero or a missing table key without `?` raises, as the scalar
-evaluator does.
+arrays; strings may be numpy unicode arrays (fast) or object arrays. A missing table key
+without `?` raises, as the scalar evaluator does; a division by zero gives NaN in that
+element (both branches of an `if` are computed) and :func:`checked` raises when one
+reaches the result.
 """
 
 from __future__ import annotations
@@ -117,8 +119,8 @@ def _lookup(env: VecEnv, table: str, key: Arr, default: Arr | None) -> Arr:
     if t is None:
         raise EvalError(f"unknown table '{table}'")
     mapping = dict(t.entries)
-    keys = np.asarray(key, dtype=object)
-    uniq = set(keys.tolist())
+    keys = np.asarray(key)
+    uniq = set(np.unique(keys).tolist())
     missing = [k for k in uniq if k not in mapping]
     if missing and default is None:
         raise Missing(f"table '{table}' has no key {missing[0]!r}")
@@ -142,11 +144,21 @@ def _binary(op: str, a: Arr, b: Arr) -> Arr:
         return np.asarray(a != b, dtype=bool)
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if op == "/":
-        if np.any(y == 0):
-            raise EvalError("division by zero")
-        return x / y
+        # NaN where the divisor is 0: an `if` may discard that element; a NaN that
+        # reaches the result is the caller's division by zero (see `checked`)
+        out = np.full(np.broadcast(x, y).shape, np.nan)
+        np.divide(x, y, out=out, where=y != 0)
+        return out
     return {"+": np.add, "-": np.subtract, "*": np.multiply, "<": np.less,
             "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal}[op](x, y)
+
+
+def checked(result: Arr) -> Arr:
+    """A goodness or PMF value: NaN anywhere means a division by zero was selected."""
+    arr = np.asarray(result, dtype=float)
+    if np.isnan(arr).any():
+        raise EvalError("division by zero")
+    return arr
 
 
 def _call(fn: str, xs: list[Arr]) -> Arr:

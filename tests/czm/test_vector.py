@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from gmodsctl.czm.goodness import goodness
 from gmodsctl.czm.scalar import AssignmentView, GoalView
 from gmodsctl.czm.scoring import cacheable_sums
-from gmodsctl.czm.vector import VecEnv, evaluate_vec
+from gmodsctl.czm.vector import VecEnv, checked, evaluate_vec
 from gmodsctl.parse import parse_model_file
 from tests.conftest import ROOT
 
@@ -47,5 +47,5 @@ def test_reviewer_goodness_scalar_equals_vector(rows: list[tuple[float, float, f
                   sums={id(sum_node): np.array([sum(table[k] for k in r[4]) for r in rows])})
     workload = evaluate_vec(PMF.body, base)
     base.agent = {**base.agent, "workload": workload}
-    vector = evaluate_vec(ROLE.goodness, base)  # type: ignore[arg-type]
+    vector = checked(evaluate_vec(ROLE.goodness, base))  # type: ignore[arg-type]
     assert np.allclose(vector, scalar)

@@ -1,0 +1,226 @@
+"""The CMS evaluation of §4.4, driven by specs/cms.gmods and vectorised across runs.
+
+Setup (§4.4.1): the model's 50 reviewers (Tables 4.1/4.2), 40 accepted papers, paper
+quality uniform in [45, 55], paper type uniform over poster/short/full (the thesis does
+not give the mix), three distinct reviewers per paper, review quality from each
+reviewer's final load (the model's Reviewer goodness: Eq. 4.22, which with review ability
+1 - section 4.4.3 - is Eq. 4.17), review score by Eq. 4.18, the top 40 by mean score
+accepted.
+
+Nothing is hand-coded: the workload PMF (its `sum` kept incrementally), the table and the
+Reviewer goodness are evaluated from the model's AST by the vectorised evaluator over
+(runs x reviewers) arrays; the OMACS goodness of random / round robin / greedy is the
+model's rcf (Eq. 4.19).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gmodsctl.czm.goodness import rcf
+from gmodsctl.czm.scoring import cacheable_sums
+from gmodsctl.czm.vector import VecEnv, checked, evaluate_vec
+from gmodsctl.model import Model
+from gmodsctl.parse import parse_model_file
+
+KINDS = np.array(["poster", "short", "full"])
+METRICS = ("score_difference", "set_commonality", "review_quality")
+SECTIONS = {"4.4.3": ("random", "round-robin", "attributes-greedy", "attributes-enhanced"),
+            "4.4.4": ("random", "round-robin", "greedy", "attributes-greedy",
+                      "attributes-enhanced")}
+ACCEPTED = 40
+REVIEWS = 3
+QUALITY = (45.0, 55.0)
+
+
+def model_path() -> Path:
+    here = Path(__file__).resolve()
+    for base in (here.parent.parent.parent, Path.cwd()):
+        p = base / "specs" / "cms.gmods"
+        if p.is_file():
+            return p
+    raise FileNotFoundError("specs/cms.gmods")
+
+
+def model_hash(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+
+
+@dataclass
+class Setup:
+    model: Model
+    names: list[str]
+    review: np.ndarray
+    stress: np.ndarray
+    incentive: np.ndarray
+    rcf: np.ndarray
+
+    @classmethod
+    def load(cls, section: str, path: Path | None = None) -> Setup:
+        m = parse_model_file(path or model_path())
+        role = m.role_index["Reviewer"]
+        agents = [a for a in m.agents if "review" in m.agent_possesses(a)]
+        pos = [m.agent_possesses(a) for a in agents]
+        has = [m.agent_has(a) for a in agents]
+        review = np.array([p["review"] for p in pos], dtype=float)
+        if section == "4.4.3":  # Table 4.1: equally capable reviewers
+            review = np.ones_like(review)
+        r = np.array([rcf(role, {"review": x}) for x in review])
+        return cls(m, [a.name for a in agents], review,
+                   np.array([h["stress"] for h in has], dtype=float),
+                   np.array([h["incentive"] for h in has], dtype=float), r)
+
+
+class Evaluator:
+    """The Reviewer goodness over (runs, reviewers) arrays, from the model."""
+
+    def __init__(self, setup: Setup, runs: int) -> None:
+        m = setup.model
+        self.m = m
+        self.role = m.role_index["Reviewer"]
+        self.pmf = m.pmf_index[self.role.uses[0]]
+        (self.sum_node,) = list(cacheable_sums(self.pmf.body))
+        self.runs, self.n = runs, len(setup.names)
+        tile = (runs, 1)
+        self.agent = {"review": np.tile(setup.review, tile).ravel(),
+                      "stress": np.tile(setup.stress, tile).ravel(),
+                      "incentive": np.tile(setup.incentive, tile).ravel()}
+        self.spec = np.full(runs * self.n, "ReviewPaper")
+
+    def increment(self, kinds: np.ndarray) -> np.ndarray:
+        """The `sum` body for one new assignment each: paper_workload[a.goal.type] (the
+        incremental PMF sum), evaluated from the model with the bound assignment's goal."""
+        from gmodsctl.model import expr as E
+
+        flat = np.asarray(kinds).ravel()
+        env = VecEnv(self.m, len(flat), agent={}, goal={}, spec=self.spec[: len(flat)])
+        var = self.sum_node.var
+        body = _bind(self.sum_node.body, var)
+        env.goal = {"type": flat}
+        _ = E
+        return checked(evaluate_vec(body, env)).reshape(np.shape(kinds))
+
+    def goodness(self, sums: np.ndarray, kinds: np.ndarray) -> np.ndarray:
+        """goodness(Reviewer, agent, a paper of kind ``kinds``, current assignments);
+        ``kinds`` per run (shape (runs,)) or per run and reviewer."""
+        goal_type = np.repeat(kinds, self.n) if np.ndim(kinds) == 1 else np.ravel(kinds)
+        env = VecEnv(self.m, self.runs * self.n, agent=self.agent,
+                     goal={"type": goal_type}, spec=self.spec,
+                     role_contains=dict(self.role.contains),
+                     sums={id(self.sum_node): sums.ravel()})
+        workload = checked(evaluate_vec(self.pmf.body, env))
+        env.agent = {**self.agent, self.pmf.moderates: workload}
+        assert self.role.goodness is not None
+        return checked(evaluate_vec(self.role.goodness, env)).reshape(self.runs, self.n)
+
+    def current(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray) -> np.ndarray:
+        """The quality each reviewer's current reviews have: goodness scored for its last
+        paper with the others (the PMF adds the last paper back)."""
+        kind = np.where(count > 0, last, KINDS[0])
+        excl = sums - np.where(count > 0, self.increment(kind), 0.0)
+        return self.goodness(excl, kind)
+
+
+def _bind(e: Any, var: str) -> Any:
+    """The sum body with ``var.goal.k`` read as ``goal.k`` (one assignment per element)."""
+    from dataclasses import replace
+
+    from gmodsctl.model import expr as E
+
+    if isinstance(e, E.Ref) and e.path[0] == var:
+        return replace(e, path=e.path[1:])
+    kids = E.children(e)
+    if not kids:
+        return e
+    match e:
+        case E.Index(key=k):
+            return replace(e, key=_bind(k, var))
+        case E.Default(expr=x, default=d):
+            return replace(e, expr=_bind(x, var), default=_bind(d, var))
+        case E.Neg(operand=o) | E.Not(operand=o):
+            return replace(e, operand=_bind(o, var))
+        case E.Binary(left=a, right=b):
+            return replace(e, left=_bind(a, var), right=_bind(b, var))
+        case E.Call(args=args):
+            return replace(e, args=tuple(_bind(a, var) for a in args))
+        case E.If(cond=c, then=t, orelse=o):
+            return replace(e, cond=_bind(c, var), then=_bind(t, var), orelse=_bind(o, var))
+    return e
+
+
+def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
+              setup: Setup | None = None) -> dict[str, tuple[int, float, float]]:
+    """One batch of runs: metric -> (count, sum, sum of squares)."""
+    setup = setup or Setup.load(section)
+    rng = np.random.default_rng(seed)
+    ev = Evaluator(setup, runs)
+    n = ev.n
+    quality = rng.uniform(*QUALITY, size=(runs, papers))
+    kinds = KINDS[rng.integers(0, 3, size=(runs, papers))]
+    order_rank = np.argsort(rng.random((runs, n)), axis=1).argsort(axis=1)  # tie order
+    sums = np.zeros((runs, n))
+    count = np.zeros((runs, n))
+    last_kind = np.full((runs, n), "", dtype=kinds.dtype)
+    reviewers = np.zeros((runs, papers, REVIEWS), dtype=int)
+    capable = setup.rcf > 0
+    rows = np.arange(runs)
+    for i in range(papers):
+        k = kinds[:, i]
+        taken = np.zeros((runs, n), dtype=bool)
+        inc = ev.increment(k)
+        g_old = ev.current(sums, count, last_kind) if algorithm == "attributes-enhanced" \
+            else None
+        for j in range(REVIEWS):
+            valid = ~taken & capable[None, :]
+            if algorithm == "random":
+                key = rng.random((runs, n))
+            elif algorithm == "round-robin":
+                key = -(count * n + order_rank)
+            elif algorithm == "greedy":  # Eq. 4.21 with n + 1
+                key = setup.rcf[None, :] / (count + 1)
+            else:
+                g_new = ev.goodness(sums, k)
+                if algorithm == "attributes-greedy":
+                    key = g_new
+                else:  # attributes-enhanced, Eq. 4.20 as the marginal contribution
+                    assert g_old is not None
+                    key = g_new * (count + 1) - np.where(count > 0, g_old * count, 0.0)
+            if algorithm != "round-robin":
+                key = key - order_rank * 1e-9  # ties: the run's seeded agent order
+            key = np.where(valid, key, -np.inf)
+            pick = np.argmax(key, axis=1)
+            reviewers[:, i, j] = pick
+            taken[rows, pick] = True
+            sums[rows, pick] += inc
+            count[rows, pick] += 1
+            last_kind[rows, pick] = k
+            if g_old is not None and j < REVIEWS - 1:
+                g_old = ev.current(sums, count, last_kind)
+    # review quality from each reviewer's final load (Eq. 4.17 / 4.22, as a percentage)
+    q_final = 100 * ev.current(sums, count, last_kind)
+    qr = np.take_along_axis(q_final, reviewers.reshape(runs, -1), axis=1).reshape(
+        runs, papers, REVIEWS)
+    half = (100 - qr) / 2
+    scores = quality[:, :, None] + rng.uniform(-1, 1, size=qr.shape) * half  # Eq. 4.18
+    mean = scores.mean(axis=2)
+    accepted = np.argsort(-mean, axis=1)[:, :ACCEPTED]
+    ideal = np.argsort(-quality, axis=1)[:, :ACCEPTED]
+    acc_q = np.take_along_axis(quality, accepted, axis=1).sum(axis=1)
+    ideal_q = np.take_along_axis(quality, ideal, axis=1).sum(axis=1)
+    common = np.array([len(set(a) & set(b)) for a, b in zip(accepted.tolist(), ideal.tolist(),
+                                                             strict=True)]) / ACCEPTED * 100
+    values = {"score_difference": ideal_q - acc_q, "set_commonality": common,
+              "review_quality": qr.reshape(runs, -1).mean(axis=1)}
+    return {k: (runs, float(v.sum()), float((v * v).sum())) for k, v in values.items()}
+
+
+def chunk_seed(seed: int, section: str, papers: int, algorithm: str, chunk: int) -> int:
+    """Every (section, papers, algorithm, chunk) has its own stream, so results do not
+    depend on how many workers share the work."""
+    h = hashlib.sha256(f"{seed}/{section}/{papers}/{algorithm}/{chunk}".encode()).digest()
+    return int.from_bytes(h[:8], "little")

@@ -1,0 +1,87 @@
+"""Small CMS runs: the qualitative shape of §4.4.3, determinism across workers (local and
+Dask), resumption, and the model-driven path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gmodsctl.experiments.cms import Setup, run_chunk
+from gmodsctl.experiments.cms_run import experiment
+
+
+def mean(res: dict[str, tuple[int, float, float]], metric: str) -> float:
+    n, s, _ = res[metric]
+    return s / n
+
+
+@pytest.fixture(scope="module")
+def setup443() -> Setup:
+    return Setup.load("4.4.3")
+
+
+def test_all_algorithms_perfect_at_40_papers(setup443: Setup) -> None:
+    for a in ("random", "round-robin", "attributes-greedy", "attributes-enhanced"):
+        res = run_chunk("4.4.3", 40, a, 60, 11, setup443)
+        assert mean(res, "set_commonality") == 100.0
+        assert mean(res, "score_difference") == pytest.approx(0.0, abs=1e-9)
+
+
+def test_shape_at_70_papers(setup443: Setup) -> None:
+    res = {a: run_chunk("4.4.3", 70, a, 80, 5, setup443)
+           for a in ("random", "round-robin", "attributes-greedy", "attributes-enhanced")}
+    sc = {a: mean(r, "set_commonality") for a, r in res.items()}
+    rq = {a: mean(r, "review_quality") for a, r in res.items()}
+    assert sc["attributes-enhanced"] >= sc["round-robin"]
+    assert sc["attributes-greedy"] >= sc["round-robin"]
+    assert min(rq, key=lambda a: rq[a]) == "random"
+    assert min(sc, key=lambda a: sc[a]) == "random"
+
+
+def test_the_model_drives_it(tmp_path: Path) -> None:
+    """Editing the model's table changes the outcome: nothing is hand-coded."""
+    from gmodsctl.experiments.cms import model_path
+
+    text = model_path().read_text(encoding="utf-8").replace('"full": 40', '"full": 400')
+    edited = tmp_path / "cms.gmods"
+    edited.write_text(text, encoding="utf-8")
+    heavy = run_chunk("4.4.3", 60, "attributes-greedy", 40, 3, Setup.load("4.4.3", edited))
+    normal = run_chunk("4.4.3", 60, "attributes-greedy", 40, 3, Setup.load("4.4.3"))
+    assert mean(heavy, "review_quality") < mean(normal, "review_quality")
+
+
+def csv_body(path: Path) -> str:
+    return "".join(line for line in path.read_text().splitlines(keepends=True)
+                   if not line.startswith("# command"))
+
+
+def test_same_seed_same_bytes_across_workers_and_dask(tmp_path: Path) -> None:
+    args = dict(section="4.4.4", papers=(60, 61), runs=30, seed=9, resume=False, chunk=10,
+                command="test", echo=lambda _: None, plots=False)
+    one = experiment(out=tmp_path / "one", workers=1, scheduler=None, **args)  # type: ignore[arg-type]
+    two = experiment(out=tmp_path / "two", workers=2, scheduler=None, **args)  # type: ignore[arg-type]
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=None) as cluster:
+        dask = experiment(out=tmp_path / "dask", workers=None, scheduler=cluster, **args)  # type: ignore[arg-type]
+    assert one.rows == two.rows == dask.rows
+    assert csv_body(tmp_path / "one/cms.csv") == csv_body(tmp_path / "two/cms.csv") == \
+        csv_body(tmp_path / "dask/cms.csv")
+    text = (tmp_path / "one/cms.csv").read_text()
+    assert "# seed: 9" in text and "# model sha256:" in text and "# gmodsctl:" in text
+    assert "papers,algorithm,metric,mean,ci_low,ci_high,runs" in text
+
+
+def test_resume_keeps_finished_paper_counts(tmp_path: Path) -> None:
+    seen: list[str] = []
+    args = dict(section="4.4.3", runs=20, seed=1, out=tmp_path, workers=1, scheduler=None,
+                chunk=10, command="test", plots=False)
+    first = experiment(papers=(40, 41), resume=False, echo=seen.append, **args)  # type: ignore[arg-type]
+    partial = sorted(p.name for p in (tmp_path / "partial").iterdir())
+    assert partial == ["cms-4.4.3-40.json", "cms-4.4.3-41.json"]
+    seen.clear()
+    again = experiment(papers=(40, 42), resume=True, echo=seen.append, **args)  # type: ignore[arg-type]
+    assert any("2 paper counts already done" in s for s in seen)
+    assert again.rows[: len(first.rows)] == first.rows
