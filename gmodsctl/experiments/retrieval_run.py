@@ -1,0 +1,163 @@
+"""The retrieval evaluation of §4.5 on specs/retrieval.gmods: tasks appear over time and
+are allocated incrementally, by the OMACS brute force (Eqs. 4.28, 4.29), by the CzM
+optimum (Eq. 4.32, computed by `exact`, which equals `brute-force-czm`), and by the CzM
+optimum with six perfect agents (the lower-bound line of Fig. 4.14).
+
+Choices the thesis leaves open (docs/experiments.md): there are half as many relay tasks
+as retrieval tasks; every task appears at a uniform time in [1, 15]; a relay takes 2 time
+units and an agent may relay several at once; an agent works its retrieval tasks one at a
+time in the order it got them; a human's fatigue grows by Eq. 4.25 as it works (3 % x
+distance x progress for a retrieval, 2 % per relay) and is what the PMFs read; robots
+never tire; workload is the PMF's sum over the agent's current tasks.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import random
+import statistics
+from dataclasses import dataclass
+
+from gmodsctl.allocate import allocate
+from gmodsctl.experiments.retrieval import progress
+from gmodsctl.model import Model
+from gmodsctl.runtime import Engine
+
+RELAY_TIME = 2
+HORIZON = 15
+
+
+@dataclass
+class Task:
+    kind: str     # Retrieve | Relay
+    appear: int
+    distance: int
+
+
+def tasks_for(n_retrieve: int, seed: int) -> list[Task]:
+    rng = random.Random(seed)
+    out = [Task("Retrieve", rng.randint(1, HORIZON), rng.randint(1, 10))
+           for _ in range(n_retrieve)]
+    out += [Task("Relay", rng.randint(1, HORIZON), 0) for _ in range(n_retrieve // 2)]
+    return out
+
+
+def simulate(m: Model, tasks: list[Task], allocator: str, perfect: bool = False,
+             seed: int = 0) -> int:
+    """Completion time of all tasks."""
+    e = Engine(m, reorganize=None, seed=seed)
+    e.start({})
+    if perfect:  # best ability; never tired; the allocator still sees their workload
+        for a in e.org.agents.values():
+            if "retrieval" in a.possesses:
+                a.possesses["retrieval"] = 1.0
+                a.has["human"] = 1.0
+    humans = {a.name for a in e.org.agents.values() if a.has.get("human", 0) > 0}
+    affected = set() if perfect else humans
+    remaining: dict[str, float] = {}       # goal id -> progress left (retrieve) / time left
+    queue: dict[str, list[str]] = {a: [] for a in e.org.agents}
+    distance: dict[str, int] = {}
+    t = 0
+    pending = sorted(tasks, key=lambda x: x.appear)
+    while pending or remaining:
+        t += 1
+        new = [x for x in pending if x.appear == t]
+        pending = [x for x in pending if x.appear > t]
+        ids = []
+        for x in new:
+            if x.kind == "Retrieve":
+                res = e.event("retrieve", {"task": f"t{len(distance)}",
+                                           "distance": str(x.distance)}, "Initialize[1]")
+            else:
+                res = e.event("relay", {"task": f"t{len(distance)}"}, "Initialize[1]")
+            gid = res.created[0]
+            distance[gid] = x.distance
+            remaining[gid] = 1.0 if x.kind == "Retrieve" else RELAY_TIME
+            ids.append(gid)
+        if ids:
+            p = e.problem(ids)
+            p.agents = [a for a in p.agents if a != "environment"]
+            for prop in allocate(allocator, p, seed):
+                e.assign(prop.agent, prop.goal, prop.role)
+                queue[prop.agent].append(prop.goal)
+        # one time unit of work
+        for agent, goals in queue.items():
+            state = e.org.agents[agent]
+            load = sum(0.55 if g.startswith("Retrieve") else 0.15 for g in goals)
+            relays = [g for g in goals if g.startswith("Relay")]
+            for g in relays:
+                remaining[g] -= 1
+            retrieves = [g for g in goals if g.startswith("Retrieve")]
+            if retrieves:
+                g = retrieves[0]
+                d = distance[g]
+                human = agent in affected
+                step = min(progress(d, state.possesses["retrieval"],
+                                    state.has["fatigue"] if human else 0.0,
+                                    load if human else 0.0), remaining[g])
+                remaining[g] -= step
+                if human:
+                    state.has["fatigue"] += step * d * 0.03
+            for g in [g for g in goals if remaining[g] <= 1e-12]:
+                if g.startswith("Relay") and agent in affected:
+                    state.has["fatigue"] += 0.02
+                e.achieve(g)
+                goals.remove(g)
+                del remaining[g]
+        if t > 10_000:
+            raise RuntimeError("the simulation does not finish")
+    return t
+
+
+@dataclass
+class RetrievalPoint:
+    tasks: int
+    omacs: list[int]
+    czm: list[int]
+    perfect: list[int]
+
+    def cases(self) -> tuple[int, int, int]:
+        worse = sum(c > o for c, o in zip(self.czm, self.omacs, strict=True))
+        equal = sum(c == o for c, o in zip(self.czm, self.omacs, strict=True))
+        return worse, equal, len(self.czm) - worse - equal
+
+
+def point(m: Model, n: int, runs: int, seed: int) -> RetrievalPoint:
+    out = RetrievalPoint(n, [], [], [])
+    for r in range(runs):
+        s = int.from_bytes(hashlib.sha256(f"{seed}/{n}/{r}".encode()).digest()[:8], "little")
+        ts = tasks_for(n, s)
+        out.omacs.append(simulate(m, ts, "brute-force-omacs", seed=s))
+        out.czm.append(simulate(m, ts, "exact", seed=s))
+        out.perfect.append(simulate(m, ts, "exact", perfect=True, seed=s))
+    return out
+
+
+def describe(p: RetrievalPoint) -> str:
+    w, eq, b = p.cases()
+    def ms(xs: list[int]) -> str:
+        return f"{statistics.mean(xs):.1f} ± {statistics.pstdev(xs):.1f}"
+    return (f"{p.tasks:>3} retrieval tasks: CzM worse/equal/better than OMACS in {w}/{eq}/{b} "
+            f"runs; completion time OMACS {ms(p.omacs)}, CzM {ms(p.czm)}, perfect "
+            f"{ms(p.perfect)}")
+
+
+_MODEL: dict[str, Model] = {}
+
+
+def unit(n: int, run: int, seed: int) -> dict[str, tuple[int, float, float]]:
+    """One run (module level, for worker processes): completion times by allocator."""
+    from gmodsctl.experiments.cms import model_path
+    from gmodsctl.parse import parse_model_file
+
+    if "m" not in _MODEL:
+        _MODEL["m"] = parse_model_file(model_path().parent / "retrieval.gmods")
+    m = _MODEL["m"]
+    s = int.from_bytes(hashlib.sha256(f"{seed}/{n}/{run}".encode()).digest()[:8], "little")
+    ts = tasks_for(n, s)
+    o = simulate(m, ts, "brute-force-omacs", seed=s)
+    c = simulate(m, ts, "exact", seed=s)
+    p = simulate(m, ts, "exact", perfect=True, seed=s)
+    return {"omacs": (1, o, o * o), "czm": (1, c, c * c), "perfect": (1, p, p * p),
+            "czm_worse": (1, float(c > o), 0.0), "czm_equal": (1, float(c == o), 0.0),
+            "czm_better": (1, float(c < o), 0.0)}
