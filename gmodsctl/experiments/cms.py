@@ -118,6 +118,23 @@ class Evaluator:
         assert self.role.goodness is not None
         return checked(evaluate_vec(self.role.goodness, env)).reshape(self.runs, self.n)
 
+    def current_at(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray,
+                   pick: np.ndarray) -> np.ndarray:
+        """:meth:`current` for one reviewer per run (the one just picked): the others'
+        state did not change."""
+        rows = np.arange(self.runs)
+        c, lk, sm = count[rows, pick], last[rows, pick], sums[rows, pick]
+        kind = np.where(c > 0, lk, KINDS[0])
+        excl = sm - np.where(c > 0, self.increment(kind), 0.0)
+        per = {k: v.reshape(self.runs, self.n)[rows, pick] for k, v in self.agent.items()}
+        env = VecEnv(self.m, self.runs, agent=per, goal={"type": kind},
+                     spec=self.spec[: self.runs], role_contains=dict(self.role.contains),
+                     sums={id(self.sum_node): excl})
+        workload = checked(evaluate_vec(self.pmf.body, env))
+        env.agent = {**per, self.pmf.moderates: workload}
+        assert self.role.goodness is not None
+        return checked(evaluate_vec(self.role.goodness, env))
+
     def current(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray) -> np.ndarray:
         """The quality each reviewer's current reviews have: goodness scored for its last
         paper with the others (the PMF adds the last paper back)."""
@@ -169,12 +186,13 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
     reviewers = np.zeros((runs, papers, REVIEWS), dtype=int)
     capable = setup.rcf > 0
     rows = np.arange(runs)
+    # the quality each reviewer's current reviews have (attributes-enhanced), kept up to
+    # date for the one reviewer per run that each pick changes
+    g_old = ev.current(sums, count, last_kind) if algorithm == "attributes-enhanced" else None
     for i in range(papers):
         k = kinds[:, i]
         taken = np.zeros((runs, n), dtype=bool)
         inc = ev.increment(k)
-        g_old = ev.current(sums, count, last_kind) if algorithm == "attributes-enhanced" \
-            else None
         for j in range(REVIEWS):
             valid = ~taken & capable[None, :]
             if algorithm == "random":
@@ -199,8 +217,8 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
             sums[rows, pick] += inc
             count[rows, pick] += 1
             last_kind[rows, pick] = k
-            if g_old is not None and j < REVIEWS - 1:
-                g_old = ev.current(sums, count, last_kind)
+            if g_old is not None:
+                g_old[rows, pick] = ev.current_at(sums, count, last_kind, pick)
     # review quality from each reviewer's final load (Eq. 4.17 / 4.22, as a percentage)
     q_final = 100 * ev.current(sums, count, last_kind)
     qr = np.take_along_axis(q_final, reviewers.reshape(runs, -1), axis=1).reshape(
