@@ -416,10 +416,9 @@ class GoalEngine:
             self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
         else:
             self._propagate_generic(g1, waves, res)
-        for iid in res.changed:
-            inst = self.instances[iid]
-            if inst.state is State.ACTIVE and not inst.children:
-                res.affected.append(iid)
+        instances, active = self.instances, State.ACTIVE
+        res.affected.extend(iid for iid in res.changed
+                            if not instances[iid].children and instances[iid].state is active)
 
 
     fast_path = True
@@ -462,19 +461,29 @@ class GoalEngine:
         ``corrected`` (differential property test)."""
         if not changed:
             return
+        out_changed = res.changed
+        explicit = res.explicit
         stack = [(c, changed) for c in reversed(g1.children)]
+        pop, push = stack.pop, stack.extend
         while stack:
-            node, incoming = stack.pop()
+            node, incoming = pop()
             values, trig = node.values, node.trig
-            out = {k: v for k, v in incoming.items() if k in values and k not in trig}
-            if not out:
-                continue
-            values.update(out)
-            res.changed[node.id] = out
+            if len(incoming) == 1:
+                (k, v), = incoming.items()
+                if k not in values or k in trig:
+                    continue
+                values[k] = v
+                out = incoming
+            else:
+                out = {k: v for k, v in incoming.items() if k in values and k not in trig}
+                if not out:
+                    continue
+                values.update(out)
+            out_changed[node.id] = out
             if node.mod:
-                res.explicit.update((node.id, k) for k in out if k in node.mod)
-            stack.extend((c, out) for c in reversed(node.children))
-
+                explicit.update((node.id, k) for k in out if k in node.mod)
+            if node.children:
+                push((c, out) for c in reversed(node.children))
 
 class Engine(OrgMixin, GoalEngine):
     """The whole runtime: goals and organization. One instance per run or session."""
@@ -491,9 +500,13 @@ class Engine(OrgMixin, GoalEngine):
         """Eqs. 5.6/5.7, then the agents assigned to the affected leaves are notified
         (Figs. 5.27, 5.30)."""
         res = GoalEngine.modify(self, ref, values)
-        for leaf in res.affected:
-            for a in self.assigned_to(leaf):
-                res.notified.append((a.agent, leaf))
+        if self.org.assignments:
+            by_goal: dict[str, list[str]] = {}
+            for a in self.org.assignments:
+                by_goal.setdefault(a.goal, []).append(a.agent)
+            for leaf in res.affected:
+                for agent in by_goal.get(leaf, ()):
+                    res.notified.append((agent, leaf))
         return res
 
     def snapshot(self) -> tuple[object, ...]:
