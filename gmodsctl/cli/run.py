@@ -42,7 +42,7 @@ def load_model(path: Path) -> Model:
     try:
         data = path.read_bytes()
     except OSError as err:
-        raise UsageFailure(f"cannot open model {path}: {err.strerror or err}") from None
+        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
     text, problem = decode(data)
     model = None
     if text is not None:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
-from gmodsctl.check.lint import decode, parse_text
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.run import load_model
 from gmodsctl.report.show import model_json, model_tree
-from gmodsctl.report.text import render_diagnostic
 
 
 @click.command()
@@ -16,19 +16,7 @@ from gmodsctl.report.text import render_diagnostic
               show_default=True, help="Tree, JSON, or canonical .gmods text.")
 def show(path: str, fmt: str) -> None:
     """Print the parsed model of PATH."""
-    try:
-        data = open(path, "rb").read()
-    except OSError as err:
-        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
-    text, problem = decode(data)
-    model = None
-    if text is not None:
-        model, problem = parse_text(text)
-    if problem is not None or model is None:
-        assert problem is not None
-        click.echo(render_diagnostic(problem.at(path), text.splitlines() if text else None,
-                                     False), err=True)
-        raise SystemExit(1)
+    model = load_model(Path(path))
     if fmt == "json":
         click.echo(model_json(model))
     elif fmt == "gmods":
