@@ -90,7 +90,10 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
     plot(without, with_, str(d / "search-progress.png"), str(d / "search-progress.svg"))
     per_agent = {a: sum(1 for x in with_.searched if x[1] == a)
                  for a in ("agent1", "agent2", "agent3")}
+    from gmodsctl.experiments.cms import model_hash
+
     doc = {"command": "gmodsctl " + " ".join(sys.argv[1:]), "version": __version__,
+           "seed": None, "model_sha256": model_hash(spec),
            "params": params.__dict__, "turns_without": without.turns,
            "turns_with": with_.turns, "ratio": with_.turns / without.turns,
            "rooms_per_agent_with": per_agent,
@@ -148,13 +151,17 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
                    f"{cases[0]}/{cases[1]}/{cases[2]} runs; mean completion OMACS "
                    f"{rows[-3][2]:.1f}, CzM {rows[-2][2]:.1f}, perfect {rows[-1][2]:.1f}")
         rows.append((n, "cases", *cases))  # type: ignore[arg-type]
+    from gmodsctl.experiments.cms import model_hash, model_path
+
+    mhash = model_hash(model_path().parent / "retrieval.gmods")
     head = [f"# command: gmodsctl {' '.join(sys.argv[1:])}", f"# seed: {seed}",
-            f"# gmodsctl: {__version__}", "tasks,allocator,mean_completion,sd,runs"]
+            f"# gmodsctl: {__version__}", f"# model sha256: {mhash}",
+            "tasks,allocator,mean_completion,sd,runs"]
     body = [f"{r[0]},{r[1]},{r[2]:.6f},{r[3]:.6f},{r[4]}" for r in rows if r[1] != "cases"]
     atomic_write(d / "retrieval.csv", "\n".join(head + body) + "\n")
     cases_lines = ["tasks,czm_worse,czm_equal,czm_better"] + \
         [f"{r[0]},{r[2]},{r[3]},{r[4]}" for r in rows if r[1] == "cases"]
-    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:3] + cases_lines) + "\n")
+    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:4] + cases_lines) + "\n")
     import matplotlib
 
     matplotlib.use("Agg")
