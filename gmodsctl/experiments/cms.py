@@ -171,8 +171,10 @@ def _bind(e: Any, var: str) -> Any:
 
 
 def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
-              setup: Setup | None = None) -> dict[str, tuple[int, float, float]]:
-    """One batch of runs: metric -> (count, sum, sum of squares)."""
+              setup: Setup | None = None, detail: dict[str, Any] | None = None
+              ) -> dict[str, tuple[int, float, float]]:
+    """One batch of runs: metric -> (count, sum, sum of squares). ``detail``, when given,
+    receives the runs' paper kinds, reviewers and final review qualities (tests)."""
     setup = setup or Setup.load(section)
     rng = np.random.default_rng(seed)
     ev = Evaluator(setup, runs)
@@ -223,6 +225,8 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
     q_final = 100 * ev.current(sums, count, last_kind)
     qr = np.take_along_axis(q_final, reviewers.reshape(runs, -1), axis=1).reshape(
         runs, papers, REVIEWS)
+    if detail is not None:
+        detail.update(kinds=kinds, reviewers=reviewers, quality=q_final, names=setup.names)
     half = (100 - qr) / 2
     scores = quality[:, :, None] + rng.uniform(-1, 1, size=qr.shape) * half  # Eq. 4.18
     mean = scores.mean(axis=2)

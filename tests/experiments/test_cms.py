@@ -85,3 +85,33 @@ def test_resume_keeps_finished_paper_counts(tmp_path: Path) -> None:
     again = experiment(papers=(40, 42), resume=True, echo=seen.append, **args)  # type: ignore[arg-type]
     assert any("2 paper counts already done" in s for s in seen)
     assert again.rows[: len(first.rows)] == first.rows
+
+
+def test_vector_path_agrees_with_scalar_goodness_on_the_same_runs(setup443: Setup) -> None:
+    """The experiment's final review qualities (vectorised, from the model) equal the
+    scalar goodness of each reviewer's papers, recomputed from the same assignments."""
+    from gmodsctl.czm.goodness import goodness
+    from gmodsctl.czm.scalar import AssignmentView, GoalView
+
+    setup = Setup.load("4.4.4")
+    detail: dict[str, object] = {}
+    run_chunk("4.4.4", 55, "attributes-enhanced", 3, 2, setup, detail)
+    m = setup.model
+    role = m.role_index["Reviewer"]
+    kinds, reviewers, quality = detail["kinds"], detail["reviewers"], detail["quality"]
+    agents = {a.name: a for a in m.agents}
+    checked = 0
+    for r in range(3):
+        held: dict[int, list[str]] = {}
+        for i in range(55):
+            for j in range(3):
+                held.setdefault(int(reviewers[r, i, j]), []).append(str(kinds[r, i]))  # type: ignore[index]
+        for idx, papers in held.items():
+            a = agents[setup.names[idx]]
+            goals = [GoalView("ReviewPaper", {"paper": f"p{n}", "type": k})
+                     for n, k in enumerate(papers)]
+            others = [AssignmentView("Reviewer", g) for g in goals[:-1]]
+            q = goodness(m, role, m.agent_possesses(a), m.agent_has(a), goals[-1], others)
+            assert abs(100 * q.value - float(quality[r, idx])) < 1e-9  # type: ignore[index]
+            checked += 1
+    assert checked > 100
