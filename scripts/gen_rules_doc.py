@@ -41,6 +41,10 @@ def main() -> None:
                              f"{d.message}" for d in result.diagnostics)
             out += ["", f"Bad (`{rel}`):", "", "```", text.rstrip(), "```", "", "Reports:", "",
                     "```", msgs, "```"]
+            fixed = ROOT / "tests/models/fixed" / ex.name
+            if fixed.exists():
+                out += ["", f"Fixed (`{fixed.relative_to(ROOT).as_posix()}`, no diagnostics):",
+                        "", "```", fixed.read_text(encoding="utf-8").rstrip(), "```"]
     (ROOT / "docs/rules.md").write_text("\n".join(out) + "\n", encoding="utf-8")
     print("wrote docs/rules.md")
 

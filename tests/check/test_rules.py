@@ -43,3 +43,17 @@ def test_spec_passes_strict(path: Path) -> None:
     result = lint_file(path)
     assert result.diagnostics == []
     assert result.model is not None
+
+
+FIXED = sorted((ROOT / "tests/models/fixed").glob("*.gmods"))
+
+
+def test_every_invalid_model_has_a_fixed_twin() -> None:
+    file_level = {"empty", "encoding", "nesting"}
+    want = {p.name for p in INVALID if p.stem not in file_level}
+    assert {p.name for p in FIXED} == want
+
+
+@pytest.mark.parametrize("path", FIXED, ids=[p.stem for p in FIXED])
+def test_fixed_model_is_clean(path: Path) -> None:
+    assert lint_file(path).diagnostics == []
