@@ -411,14 +411,16 @@ class GoalEngine:
         if changed_here:
             res.changed[g1.id] = changed_here
             res.explicit.update((g1.id, k) for k in changed_here)
+        if changed_here and not g1.children and g1.state is State.ACTIVE:
+            res.affected.append(g1.id)
         if sem.propagation == "recursive" and sem.require_parent_key and \
                 sem.respect_trigger_keys and self.fast_path and self.symbolic is None:
             self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
         else:
             self._propagate_generic(g1, waves, res)
-        instances, active = self.instances, State.ACTIVE
-        res.affected.extend(iid for iid in res.changed
-                            if not instances[iid].children and instances[iid].state is active)
+            instances, active = self.instances, State.ACTIVE
+            res.affected.extend(iid for iid in res.changed if iid != g1.id and
+                                not instances[iid].children and instances[iid].state is active)
 
 
     fast_path = True
@@ -463,6 +465,7 @@ class GoalEngine:
             return
         out_changed = res.changed
         explicit = res.explicit
+        affected, active = res.affected, State.ACTIVE
         stack = [(c, changed) for c in reversed(g1.children)]
         pop, push = stack.pop, stack.extend
         while stack:
@@ -484,6 +487,8 @@ class GoalEngine:
                 explicit.update((node.id, k) for k in out if k in node.mod)
             if node.children:
                 push((c, out) for c in reversed(node.children))
+            elif node.state is active:
+                affected.append(node.id)
 
 class Engine(OrgMixin, GoalEngine):
     """The whole runtime: goals and organization. One instance per run or session."""
@@ -500,13 +505,10 @@ class Engine(OrgMixin, GoalEngine):
         """Eqs. 5.6/5.7, then the agents assigned to the affected leaves are notified
         (Figs. 5.27, 5.30)."""
         res = GoalEngine.modify(self, ref, values)
-        if self.org.assignments:
-            by_goal: dict[str, list[str]] = {}
-            for a in self.org.assignments:
-                by_goal.setdefault(a.goal, []).append(a.agent)
-            for leaf in res.affected:
-                for agent in by_goal.get(leaf, ()):
-                    res.notified.append((agent, leaf))
+        by_goal = self.org.by_goal
+        for leaf in res.affected:
+            for a in by_goal.get(leaf, ()):
+                res.notified.append((a.agent, leaf))
         return res
 
     def snapshot(self) -> tuple[object, ...]:

@@ -32,8 +32,29 @@ class Assignment:
 
 @dataclass
 class Org:
+    """Agents and the assignment set, indexed by goal and by agent (lookups are O(1),
+    not a scan of every assignment)."""
+
     agents: dict[str, AgentState] = field(default_factory=dict)
-    assignments: list[Assignment] = field(default_factory=list)
+    _all: dict[Assignment, None] = field(default_factory=dict)
+    by_goal: dict[str, list[Assignment]] = field(default_factory=dict)
+    by_agent: dict[str, list[Assignment]] = field(default_factory=dict)
+
+    @property
+    def assignments(self) -> list[Assignment]:
+        """In the order they were made."""
+        return list(self._all)
+
+    def add(self, a: Assignment) -> None:
+        self._all[a] = None
+        self.by_goal.setdefault(a.goal, []).append(a)
+        self.by_agent.setdefault(a.agent, []).append(a)
+
+    def discard(self, a: Assignment) -> None:
+        if a in self._all:
+            del self._all[a]
+            self.by_goal[a.goal].remove(a)
+            self.by_agent[a.agent].remove(a)
 
 
 class OrgMixin:
@@ -55,10 +76,10 @@ class OrgMixin:
         return a
 
     def assignments_of(self, agent: str) -> list[Assignment]:
-        return [a for a in self.org.assignments if a.agent == agent]
+        return list(self.org.by_agent.get(agent, ()))
 
     def assigned_to(self, goal: str) -> list[Assignment]:
-        return [a for a in self.org.assignments if a.goal == goal]
+        return list(self.org.by_goal.get(goal, ()))
 
     def view(self, inst: Instance) -> GoalView:
         return GoalView(inst.spec, inst.values)
@@ -111,7 +132,8 @@ class OrgMixin:
         self.agent(name)
         res = self._begin()  # type: ignore[attr-defined]
         orphans = [a.goal for a in self.assignments_of(name)]
-        self.org.assignments = [a for a in self.org.assignments if a.agent != name]
+        for a in self.assignments_of(name):
+            self.org.discard(a)
         del self.org.agents[name]
         res.messages.append(f"agent {name} left" + (f"; unassigned: {', '.join(orphans)}"
                                                     if orphans else ""))
@@ -160,7 +182,7 @@ class OrgMixin:
             raise Refused(f"{agent} is already assigned to {goal}")
         r, s = self.pick_role(agent, goal, role)
         res = self._begin()  # type: ignore[attr-defined]
-        self.org.assignments.append(Assignment(agent, r, goal))
+        self.org.add(Assignment(agent, r, goal))
         res.notified.append((agent, goal))
         res.messages.append(f"{agent} assigned to {goal} as {r} (goodness {s.value:.4g})")
         return res
@@ -172,7 +194,7 @@ class OrgMixin:
         if not found:
             raise Refused(f"{agent} is not assigned to {goal}")
         res = self._begin()  # type: ignore[attr-defined]
-        self.org.assignments.remove(found[0])
+        self.org.discard(found[0])
         res.notified.append((agent, goal))
         left = self.assigned_to(goal)
         res.messages.append(f"{agent} unassigned from {goal}" +
@@ -208,7 +230,7 @@ class OrgMixin:
             if not ok:
                 invalid.append(x)
         for x in invalid:
-            self.org.assignments.remove(x)
+            self.org.discard(x)
             res.notified.append((agent, x.goal))
             res.messages.append(f"{agent} can no longer play {x.role} for {x.goal} "
                                 "(goodness 0): unassigned")
@@ -227,7 +249,7 @@ class OrgMixin:
         return res
 
     def unassigned_leaves(self) -> list[str]:
-        assigned = {a.goal for a in self.org.assignments}
+        assigned = {g for g, xs in self.org.by_goal.items() if xs}
         return [i.id for i in self.instances.values()
                 if i.state is State.ACTIVE and not i.children and i.id not in assigned
                 and self.model.roles_achieving(i.spec)]
@@ -265,7 +287,7 @@ class OrgMixin:
 
             raise Refused(str(err)) from None
         for p in proposals:
-            self.org.assignments.append(Assignment(p.agent, p.role, p.goal))
+            self.org.add(Assignment(p.agent, p.role, p.goal))
             res.notified.append((p.agent, p.goal))  # type: ignore[attr-defined]
             res.messages.append(  # type: ignore[attr-defined]
                 f"{p.agent} assigned to {p.goal} as {p.role} (goodness {p.goodness:.4g}, "
@@ -287,7 +309,8 @@ class OrgMixin:
         ended = self.assigned_to(inst.id)
         if not ended:
             return
-        self.org.assignments = [a for a in self.org.assignments if a.goal != inst.id]
+        for a in ended:
+            self.org.discard(a)
         for a in ended:
             self._result.notified.append((a.agent, inst.id))  # type: ignore[attr-defined]
 
