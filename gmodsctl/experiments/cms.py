@@ -95,14 +95,10 @@ class Evaluator:
     def increment(self, kinds: np.ndarray) -> np.ndarray:
         """The `sum` body for one new assignment each: paper_workload[a.goal.type] (the
         incremental PMF sum), evaluated from the model with the bound assignment's goal."""
-        from gmodsctl.model import expr as E
-
         flat = np.asarray(kinds).ravel()
-        env = VecEnv(self.m, len(flat), agent={}, goal={}, spec=self.spec[: len(flat)])
-        var = self.sum_node.var
-        body = _bind(self.sum_node.body, var)
-        env.goal = {"type": flat}
-        _ = E
+        body = _bind(self.sum_node.body, self.sum_node.var)
+        env = VecEnv(self.m, len(flat), agent={}, goal={"type": flat},
+                     spec=self.spec[: len(flat)])
         return checked(evaluate_vec(body, env)).reshape(np.shape(kinds))
 
     def goodness(self, sums: np.ndarray, kinds: np.ndarray) -> np.ndarray:
