@@ -120,16 +120,18 @@ def _lookup(env: VecEnv, table: str, key: Arr, default: Arr | None) -> Arr:
         raise EvalError(f"unknown table '{table}'")
     mapping = dict(t.entries)
     keys = np.asarray(key)
-    uniq = set(np.unique(keys).tolist())
-    missing = [k for k in uniq if k not in mapping]
-    if missing and default is None:
-        raise Missing(f"table '{table}' has no key {missing[0]!r}")
     values = list(mapping.values())
     numeric = all(not isinstance(v, str) for v in values)
-    out = np.empty(len(keys), dtype=float if numeric else object)
-    for k in uniq:
+    out = np.empty(keys.shape, dtype=float if numeric else object)
+    covered = np.zeros(keys.shape, dtype=bool)
+    for k, v in mapping.items():  # a few table keys: one vectorised comparison each
         mask = keys == k
-        out[mask] = mapping[k] if k in mapping else np.asarray(default)[mask]
+        out[mask] = v
+        covered |= mask
+    if not covered.all():
+        if default is None:
+            raise Missing(f"table '{table}' has no key {keys[~covered].flat[0]!r}")
+        out[~covered] = np.asarray(default)[~covered]
     return out
 
 
