@@ -23,7 +23,7 @@ class Options:
     instances: int = 2
     timeout_s: float = 10.0
     bmc_budget_s: float = 30.0
-    bmc: bool = True
+    bmc: str = "auto"   # auto: only when the induction does not prove everything
     czm: bool = True
 
 
@@ -68,7 +68,7 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     ind = Induction(m, sem, prover).run()
     inductive = all(o.verdict is Verdict.PROVED for o in ind.obligations)
     bmc = None
-    if opts.bmc and not inductive:
+    if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
         bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s).run()
     czm = CzmChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0)

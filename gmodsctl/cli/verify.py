@@ -26,6 +26,9 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Seconds per solver query (a timeout is unknown, never proved).")
 @click.option("--bmc-budget", type=float, default=30.0, show_default=True,
               help="Seconds for the bounded search per file.")
+@click.option("--bmc", "bmc_mode", type=click.Choice(["auto", "always", "never"]),
+              default="auto", show_default=True,
+              help="Bounded model checking: when the induction fails (auto), always, never.")
 @click.option("--counterexample", "cx_file", type=click.Path(), default=None,
               help="Write the counterexample as a .trace that `gmodsctl run` replays.")
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
@@ -35,8 +38,8 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
 @click.option("--explain", is_flag=True, help="List every obligation and what it assumed.")
 @click.option("--no-czm", is_flag=True, help="Skip the CzM goodness/PMF checks.")
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
-           bmc_budget: float, cx_file: str | None, trace_file: str | None, fmt: str,
-           explain: bool, no_czm: bool) -> None:
+           bmc_budget: float, bmc_mode: str, cx_file: str | None, trace_file: str | None,
+           fmt: str, explain: bool, no_czm: bool) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
     Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
@@ -53,7 +56,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     files = collect_models(paths)
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
-    opts = Options(depth, instances, timeout, bmc_budget, True, not no_czm)
+    opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm)
     docs = []
     worst = 0
     for f in files:

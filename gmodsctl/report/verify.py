@@ -37,7 +37,8 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
         for o in bad:
             out.append(f"      {o.verdict.value}: {o.subject}: {o.check}: {o.detail}")
     if rep.bmc is None:
-        out.append("  bounded model checking: not needed (the invariant is inductive)")
+        out.append("  bounded model checking: not run (the invariant is inductive; "
+                   "--bmc always runs it)")
     else:
         b = rep.bmc
         state = "found a counterexample" if b.counterexample else \

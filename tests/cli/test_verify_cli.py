@@ -69,3 +69,8 @@ def test_usage_errors() -> None:
     assert invoke("verify")[0] == 2
     assert invoke("verify", "--semantics", "nonsense", FIG)[0] == 2
     assert invoke("verify", "--depth", "0", FIG)[0] == 2
+
+
+def test_bmc_always_cross_checks_a_proved_model(in_root: Path) -> None:
+    code, out = invoke("verify", "--bmc", "always", "--bmc-budget", "5", "specs/search.gmods")
+    assert code == 0 and "complete to depth 6 of 6" in out and "no counterexample" in out
