@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gmodsctl.allocate import allocate
+from gmodsctl.allocate import Problem, allocate
+from gmodsctl.allocate.exact import exact
 from gmodsctl.czm.goodness import goodness
 from gmodsctl.czm.scalar import AssignmentView, GoalView
 from gmodsctl.czm.scoring import cacheable_sums
@@ -91,19 +92,53 @@ def algorithms() -> None:
                   f"({len(props)} assigned, {p.scorer.evaluations:,} goodness evaluations)")
 
 
-def exact_retrieval() -> None:
+def retrieval_problem(seed: int, real: bool) -> Problem:
+    """14 retrievals (distance 1..10, integer or real) and 6 relays, the six agents."""
     e = Engine(RET, reorganize=None)
     e.start({})
-    rng = random.Random(0)
+    rng = random.Random(seed)
     for i in range(14):
-        e.event("retrieve", {"task": f"r{i}", "distance": str(rng.randint(1, 10))},
-                "Initialize[1]")
+        d = f"{rng.uniform(1, 10):.3f}" if real else str(rng.randint(1, 10))
+        e.event("retrieve", {"task": f"r{i}", "distance": d}, "Initialize[1]")
     for i in range(6):
         e.event("relay", {"task": f"l{i}"}, "Initialize[1]")
-    p = e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
+    return e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
+
+
+def exact_retrieval(seeds: int = 20) -> None:
+    """`exact` on 6 agents x 20 retrieval goals (target 5 s), over seeds; the plain
+    branch and bound (pool and dominance off) on seed 0 for comparison."""
+    print("exact, 6 agents x 20 retrieval goals (14 retrieve + 6 relay):")
+    for real in (False, True):
+        times, nodes, proved = [], [], 0
+        for seed in range(seeds):
+            p = retrieval_problem(seed, real)
+            t0 = time.perf_counter()
+            exact(p, random.Random(0))
+            times.append(time.perf_counter() - t0)
+            st = p.exact_stats  # type: ignore[attr-defined]
+            nodes.append(st.nodes)
+            proved += st.proved
+        times.sort()
+        nodes.sort()
+        label = "real distances   " if real else "integer distances"
+        print(f"  {label}: median {times[len(times) // 2]:.2f} s, max {times[-1]:.2f} s; "
+              f"nodes median {nodes[len(nodes) // 2]:,}, max {nodes[-1]:,}; "
+              f"{proved}/{seeds} proved optimal (gap 0)")
+    times = []
+    for seed in range(seeds):   # the thesis's 3 agents x 14 goals (3^14 = 4.8 M sets)
+        p = retrieval_problem(seed, True)
+        p.goals = p.goals[:10] + p.goals[14:18]
+        p.agents[:] = [a for a in p.agents if a in ("capable1", "average1", "robot1")]
+        t0 = time.perf_counter()
+        exact(p, random.Random(0))
+        times.append(time.perf_counter() - t0)
+    print(f"  3 agents x 14 goals (10 retrieve + 4 relay, real distances): max "
+          f"{max(times):.3f} s over {seeds} seeds")
+    p = retrieval_problem(0, False)
     t0 = time.perf_counter()
-    allocate("exact", p, 0)
-    print(f"exact, 6 agents x 20 retrieval goals: {time.perf_counter() - t0:.1f} s; "
+    exact(p, random.Random(0), use_pool=False)
+    print(f"  seed 0 without pool and dominance: {time.perf_counter() - t0:.1f} s; "
           f"{p.notes[-1]}")
 
 

@@ -150,5 +150,6 @@ def distinct_by(key: str) -> Policy:
         if v is None:
             return True
         held = [a.goal.values.get(key) for a in p.scorer.ledgers[agent].assignments]
+        held += [p.views[g].values.get(key) for g in chosen.get(agent, [])]
         return v not in held
     return policy

@@ -7,6 +7,8 @@ for the unassigned goals, scored as a whole.
   with the agent's other assignments in the set (Def. 4.1's relevant assignments). Eq.
   4.30's "+ distance" is the same for every set that assigns every goal, so it does not
   change the choice and is left out.
+
+Both respect the problem's policy: combinations that break it are skipped.
 """
 
 from __future__ import annotations
@@ -75,6 +77,17 @@ def omacs_objective(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequenc
     return value, per
 
 
+def respects(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[str]) -> bool:
+    """The problem's policy holds for the set, taken in goal order."""
+    assert p.policy is not None
+    chosen: dict[str, list[str]] = {}
+    for (a, _), g in zip(combo, goals, strict=True):
+        if not p.policy(p, a, g, chosen):
+            return False
+        chosen.setdefault(a, []).append(g)
+    return True
+
+
 def _brute(p: Problem, rng: random.Random, objective: str) -> list[Proposal]:
     order = agent_order(p, rng)
     table = _table(p, order)
@@ -89,6 +102,8 @@ def _brute(p: Problem, rng: random.Random, objective: str) -> list[Proposal]:
     score = czm_objective if objective == "czm" else omacs_objective
     best: tuple[float, Sequence[tuple[str, str]], list[float]] | None = None
     for combo in itertools.product(*table):
+        if p.policy is not None and not respects(p, combo, goals):
+            continue
         value, per = score(p, combo, goals)
         if best is None or value > best[0] + 1e-12:
             best = (value, combo, per)

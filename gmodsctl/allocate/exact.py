@@ -1,20 +1,33 @@
 """``exact``: a provably best assignment set for the CzM overall score (Eq. 4.32), by
 branch and bound - beyond the thesis, which judged 3 agents x 14 goals out of reach.
 
-Bound: the value of the partial set (each assignment scored with the agent's current
-partial set) plus, for every goal still open, its best goodness for any agent given that
-agent's partial set. It is admissible when goodness does not increase as an agent takes
-more assignments (PMFs that add non-negative load, as in every shipped model; the CzM
-check proves the sums' signs): adding assignments can then only lower scores.
+The search space is brute force's (every goal gets one of the agents whose goodness for
+it, alone, is > 0; Table 4.4), searched goal by goal with (docs/allocation.md):
 
-Symmetry breaking: agents with identical values and identical partial sets are
-interchangeable, and so are goals of one spec whose read keys are equal (only the first
-order of their agents is tried). Scores are memoised by (agent, role, goal, partial set).
-Reports nodes explored and the optimality gap (0 when the search finished).
+- **Kinds.** Goals of one spec whose read keys (the goal keys any goodness or PMF reads)
+  are equal score alike; scores are memoised by (agent, role, kind, the agent's partial
+  set of kinds), and consecutive goals of one kind take agents in non-decreasing order.
+- **Agent symmetry.** Agents with equal capabilities, attributes and current assignments
+  and equal partial sets are interchangeable: only the first is tried.
+- **The pool.** An agent whose every score provably ignores its assignments (the
+  interpreter is pure and never read them; :meth:`Scorer.constant_score`) contributes
+  the same for a goal whatever else it holds, so the best pool agent per goal is known in
+  closed form and is not branched over.
+- **Dominance.** A searched agent takes a goal only if its goodness for it, given its
+  partial set, beats the pool's: otherwise moving the goal to the pool loses nothing.
+- **Bound.** The partial set's value plus, for every open goal, the best goodness any
+  agent has for it now (or the pool's).
+- **Ties.** Pool goals go to the least loaded of the equally good pool agents.
+
+Dominance and bound are exact when goodness does not increase as an agent takes more
+assignments (PMFs that add non-negative load, as in every shipped model). The search
+checks this on every score it computes and, if it ever sees goodness rise, says the
+result is not proved optimal (``ExactStats.monotone``). Reports nodes and the gap.
 """
 
 from __future__ import annotations
 
+import bisect
 import random
 import time
 from dataclasses import dataclass
@@ -24,6 +37,7 @@ from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.model import expr as E
 
 TIME_LIMIT_S = 60.0
+EPS = 1e-12
 
 
 @dataclass
@@ -32,12 +46,18 @@ class ExactStats:
     best: float = float("-inf")
     bound: float = float("inf")
     finished: bool = True
+    monotone: bool = True
+    pool: int = 0        # agents handled in closed form
+
+    @property
+    def proved(self) -> bool:
+        return self.finished and self.monotone
 
     @property
     def gap(self) -> float:
-        if self.finished:
+        if self.proved:
             return 0.0
-        if self.best <= 0:
+        if not self.monotone or self.best <= 0:
             return float("inf")
         return max(self.bound - self.best, 0.0) / self.best
 
@@ -57,100 +77,254 @@ def read_keys(p: Problem) -> set[str]:
     return keys
 
 
-def exact(p: Problem, rng: random.Random, time_limit_s: float = TIME_LIMIT_S) -> list[Proposal]:
-    order = agent_order(p, rng)
-    rank = {a: i for i, a in enumerate(order)}
-    roles = {g: p.roles_for(g) for g in p.goals}
-    keys = read_keys(p)
-    gsig = {g: (p.views[g].spec, tuple(sorted((k, v) for k, v in p.views[g].values.items()
-                                              if k in keys))) for g in p.goals}
-    memo: dict[tuple[str, str, str, tuple[str, ...]], float] = {}
+class _Search:
+    def __init__(self, p: Problem, rng: random.Random, time_limit_s: float,
+                 use_pool: bool = True) -> None:
+        self.p = p
+        self.order = agent_order(p, rng)
+        self.rank = {a: i for i, a in enumerate(self.order)}
+        self.stats = ExactStats()
+        self.deadline = time.perf_counter() + time_limit_s
+        keys = None if p.policy is not None else read_keys(p)
 
-    def value_of(a: str, r: str, g: str, extra: list[tuple[str, str]]) -> float:
-        key = (a, r, g, tuple(sorted(f"{r2}:{g2}" for r2, g2 in extra)))
-        if key not in memo:
-            views = [AssignmentView(r2, p.views[g2]) for r2, g2 in extra]
+        def sig(values: dict[str, str] | object) -> tuple[tuple[str, str], ...]:
+            assert isinstance(values, dict)
+            return tuple(sorted((k, v) for k, v in values.items() if keys is None or k in keys))
+
+        # kinds of goals
+        kind_of: dict[tuple[str, tuple[tuple[str, str], ...]], int] = {}
+        self.kind: dict[str, int] = {}
+        self.rep: list[str] = []
+        for g in p.goals:
+            s = (p.views[g].spec, sig(dict(p.views[g].values)))
+            if s not in kind_of:
+                kind_of[s] = len(self.rep)
+                self.rep.append(g)
+            self.kind[g] = kind_of[s]
+        self.roles = sorted({r for g in p.goals for r in p.roles_for(g)})
+        self.role_id = {r: i for i, r in enumerate(self.roles)}
+        # agents with equal values and current assignments share memo entries
+        asigs: dict[object, int] = {}
+        self.asig: dict[str, int] = {}
+        for a in self.order:
+            led = p.scorer.ledgers[a]
+            s2 = (tuple(sorted(led.possesses.items())), tuple(sorted(led.has.items())),
+                  tuple(sorted((x.role, x.goal.spec, sig(dict(x.goal.values)))
+                               for x in led.assignments)))
+            self.asig[a] = asigs.setdefault(s2, len(asigs))
+        self.memo: dict[tuple[int, int, tuple[int, ...]], float] = {}
+        self.fmemo: dict[tuple[int, tuple[int, ...]], float] = {}
+        self.alone_agent: dict[int, str] = {}
+        for a in self.order:
+            self.alone_agent.setdefault(self.asig[a], a)
+
+        # Table 4.4: options per kind; the pool
+        nk = len(self.rep)
+        self.options: list[list[tuple[str, str]]] = [[] for _ in range(nk)]
+        for k, g in enumerate(self.rep):
+            for a in self.order:
+                for r in p.roles_for(g):
+                    if self.value(a, self.item(r, k), ()) > 0:
+                        self.options[k].append((a, r))
+        pool: set[str] = set()
+        if p.policy is None and use_pool:
+            for a in self.order:
+                mine = [(r, k) for k in range(nk) for (a2, r) in self.options[k] if a2 == a]
+                if mine and all(p.scorer.constant_score(a, r, p.views[self.rep[k]]) is not None
+                                for r, k in mine):
+                    pool.add(a)
+        self.stats.pool = len(pool)
+        self.pool_agents = pool
+        self.pool: list[tuple[float, str, str] | None] = []
+        self.tied: list[list[tuple[str, str]]] = []   # pool agents as good as the best
+        for k in range(nk):
+            best: tuple[float, str, str] | None = None
+            for a, r in self.options[k]:
+                if a in pool:
+                    v = self.value(a, self.item(r, k), ())
+                    if best is None or v > best[0] + EPS:
+                        best = (v, a, r)
+            self.pool.append(best)
+            self.tied.append([(a, r) for a, r in self.options[k] if a in pool and best
+                              and self.value(a, self.item(r, k), ()) >= best[0] - EPS])
+        self.searched = [(k, [(a, r) for a, r in self.options[k] if a not in pool])
+                         for k in range(nk)]
+        self.goals = [g for g in p.goals if self.options[self.kind[g]]]
+        self.goals.sort(key=lambda g: (len(self.options[self.kind[g]]), self.kind[g],
+                                       p.goals.index(g)))
+        # open kinds after position i, for the bound
+        self.rest: list[dict[int, int]] = []
+        for i in range(len(self.goals) + 1):
+            counts: dict[int, int] = {}
+            for g in self.goals[i:]:
+                counts[self.kind[g]] = counts.get(self.kind[g], 0) + 1
+            self.rest.append(counts)
+        self.partial: dict[str, tuple[int, ...]] = {a: () for a in self.order}
+        self.contrib: dict[str, float] = {a: 0.0 for a in self.order}
+        self.pool_total = 0.0
+        self.chosen: dict[str, list[str]] = {}
+        self.choice: list[tuple[str, str]] = []
+        self.best_choice: list[tuple[str, str]] = []
+
+    def item(self, role: str, kind: int) -> int:
+        return self.role_id[role] * len(self.rep) + kind
+
+    def value(self, a: str, item: int, others: tuple[int, ...]) -> float:
+        """goodness of ``item`` for agent ``a`` holding ``others`` besides its current
+        assignments (Def. 4.1's relevant assignments)."""
+        key = (self.asig[a], item, others)
+        v = self.memo.get(key)
+        if v is None:
+            nk = len(self.rep)
+            role, kind = self.roles[item // nk], item % nk
+            extra = [AssignmentView(self.roles[o // nk], self.p.views[self.rep[o % nk]])
+                     for o in others]
             try:
-                memo[key] = p.scorer.score(a, r, p.views[g], views).value
+                v = self.p.scorer.score(self.alone_agent[self.asig[a]], role,
+                                        self.p.views[self.rep[kind]], extra).value
             except EvalError:
-                memo[key] = 0.0
-        return memo[key]
+                v = 0.0
+            self.memo[key] = v
+        return v
 
-    counts = {g: sum(1 for a in order for r in roles[g] if value_of(a, r, g, []) > 0)
-              for g in p.goals}
-    goals = [g for g in p.goals if counts[g] > 0]
-    goals.sort(key=lambda g: (counts[g], gsig[g], p.goals.index(g)))  # equal goals adjacent
-    stats = ExactStats()
-    deadline = time.perf_counter() + time_limit_s
-    partial: dict[str, list[tuple[str, str]]] = {a: [] for a in order}
-    contrib: dict[str, float] = {a: 0.0 for a in order}
-    choice: list[tuple[str, str]] = []
-    best_choice: list[tuple[str, str]] = []
-    asig = {a: (tuple(sorted(p.scorer.ledgers[a].possesses.items())),
-                tuple(sorted(p.scorer.ledgers[a].has.items())),
-                len(p.scorer.ledgers[a].assignments)) for a in order}
+    def agent_value(self, a: str, items: tuple[int, ...]) -> float:
+        """Eq. 4.32 restricted to one agent: each item scored with the agent's others."""
+        key = (self.asig[a], items)
+        f = self.fmemo.get(key)
+        if f is None:
+            f = sum(self.value(a, x, items[:i] + items[i + 1:]) for i, x in enumerate(items))
+            self.fmemo[key] = f
+        return f
 
-    def agent_value(a: str) -> float:
-        items = partial[a]
-        return sum(value_of(a, r, g, items[:i] + items[i + 1:]) for i, (r, g) in enumerate(items))
+    def check_monotone(self, a: str, old: tuple[int, ...], new: tuple[int, ...]) -> None:
+        """Goodness must not rise when the agent takes one more goal."""
+        for i, x in enumerate(old):
+            before = self.value(a, x, old[:i] + old[i + 1:])
+            j = new.index(x)
+            after = self.value(a, x, new[:j] + new[j + 1:])
+            if after > before + 1e-9:
+                self.stats.monotone = False
 
-    def bound(k: int) -> float:
-        b = sum(contrib.values())
-        for g in goals[k:]:
-            b += max((value_of(a, r, g, partial[a]) for a in order for r in roles[g]),
-                     default=0.0)
+    def bound(self, i: int) -> float:
+        b = sum(self.contrib.values()) + self.pool_total
+        for k, n in self.rest[i].items():
+            pv = self.pool[k]
+            best = pv[0] if pv is not None else 0.0
+            for a, r in self.searched[k][1]:
+                best = max(best, self.value(a, self.item(r, k), self.partial[a]))
+            b += n * best
         return b
 
-    def dfs(k: int) -> None:
-        stats.nodes += 1
-        if time.perf_counter() > deadline:
-            stats.finished = False
+    def run(self) -> list[tuple[str, str]]:
+        self.dfs(0)
+        if not self.stats.finished:
+            self.stats.bound = self.bound(0)
+        if self.stats.best == float("-inf"):
+            self.stats.best = 0.0
+        return self.spread(self.best_choice)
+
+    def spread(self, choice: list[tuple[str, str]]) -> list[tuple[str, str]]:
+        """Pool goals among equally good pool agents go to the least loaded (then the
+        first in the seeded order): the same objective, since their scores are constant."""
+        load = {a: len(self.p.scorer.ledgers[a].assignments) for a in self.order}
+        for a, _ in choice:
+            if a not in self.pool_agents:
+                load[a] += 1
+        out = []
+        for (a, r), g in zip(choice, self.goals, strict=False):
+            if a in self.pool_agents:
+                a, r = min(self.tied[self.kind[g]], key=lambda c: (load[c[0]], self.rank[c[0]]))
+                load[a] += 1
+            out.append((a, r))
+        return out
+
+    def dfs(self, i: int) -> None:
+        st = self.stats
+        st.nodes += 1
+        if st.nodes & 255 == 0 and time.perf_counter() > self.deadline:
+            st.finished = False
             return
-        if k == len(goals):
-            v = sum(contrib.values())
-            if v > stats.best + 1e-12:
-                stats.best = v
-                best_choice[:] = list(choice)
+        if i == len(self.goals):
+            v = sum(self.contrib.values()) + self.pool_total
+            if v > st.best + EPS:
+                st.best = v
+                self.best_choice = list(self.choice)
             return
-        if bound(k) <= stats.best + 1e-12:
+        if self.bound(i) <= st.best + EPS:
             return
-        g = goals[k]
-        floor = rank[choice[k - 1][0]] if k > 0 and gsig[goals[k - 1]] == gsig[g] else -1
-        cands = []
-        seen_sig = set()
-        for a in order:
-            if rank[a] < floor:
+        g = self.goals[i]
+        k = self.kind[g]
+        n_agents = len(self.order)
+        same = i > 0 and self.kind[self.goals[i - 1]] == k
+        floor = self._rank(self.choice[i - 1]) if same else -1
+        pv = self.pool[k]
+        cands: list[tuple[float, int, str, str, tuple[int, ...], float]] = []
+        seen: set[tuple[int, tuple[int, ...], str]] = set()
+        for a, r in self.searched[k][1]:
+            if self.rank[a] < floor:
                 continue
-            sig = (asig[a], tuple(sorted(f"{r}:{gsig[x]}" for r, x in partial[a])))
-            if sig in seen_sig:
+            s = (self.asig[a], self.partial[a], r)
+            if self.p.policy is None:
+                if s in seen:
+                    continue
+            elif not self.p.policy(self.p, a, g, self.chosen):
                 continue
-            seen_sig.add(sig)
-            for r in roles[g]:
-                v = value_of(a, r, g, partial[a])
-                if v > 0:
-                    cands.append((v, a, r))
-        cands.sort(key=lambda c: -c[0])
-        for _, a, r in cands:
-            old = contrib[a]
-            partial[a].append((r, g))
-            contrib[a] = agent_value(a)
-            choice.append((a, r))
-            dfs(k + 1)
-            choice.pop()
-            partial[a].pop()
-            contrib[a] = old
-            if not stats.finished:
+            it = self.item(r, k)
+            v = self.value(a, it, self.partial[a])
+            if pv is not None and v <= pv[0] + EPS:
+                continue  # dominated by the pool
+            seen.add(s)
+            items = list(self.partial[a])
+            bisect.insort(items, it)
+            new = tuple(items)
+            f = self.agent_value(a, new)
+            cands.append((f - self.contrib[a], self.rank[a], a, r, new, f))
+        cands.sort(key=lambda c: (-c[0], c[1]))
+        if pv is not None:
+            # the pool as the last-ranked option
+            pos = next((j for j, c in enumerate(cands) if c[0] < pv[0]), len(cands))
+            cands.insert(pos, (pv[0], n_agents, pv[1], pv[2], (), 0.0))
+        for _, rk, a, r, new, f in cands:
+            if rk == n_agents:
+                self.pool_total += pv[0] if pv is not None else 0.0
+                self.choice.append((a, r))
+                self.dfs(i + 1)
+                self.choice.pop()
+                self.pool_total -= pv[0] if pv is not None else 0.0
+            else:
+                old, oldc = self.partial[a], self.contrib[a]
+                self.check_monotone(a, old, new)
+                self.partial[a], self.contrib[a] = new, f
+                self.chosen.setdefault(a, []).append(g)
+                self.choice.append((a, r))
+                self.dfs(i + 1)
+                self.choice.pop()
+                self.chosen[a].pop()
+                self.partial[a], self.contrib[a] = old, oldc
+            if not st.finished:
                 return
 
-    dfs(0)
-    if not stats.finished:
-        stats.bound = bound(0)
-    out = []
-    for (a, r), g in zip(best_choice, goals, strict=False):
-        out.append(Proposal(a, r, g, p.score(a, r, g)))
+    def _rank(self, choice: tuple[str, str]) -> int:
+        """Option order for goals of one kind: searched agents by rank, the pool last."""
+        a = choice[0]
+        return len(self.order) if a in self.pool_agents else self.rank[a]
+
+
+def exact(p: Problem, rng: random.Random, time_limit_s: float = TIME_LIMIT_S,
+          use_pool: bool = True) -> list[Proposal]:
+    """``use_pool=False`` branches over every agent (the pool and dominance off), for
+    the differential tests."""
+    s = _Search(p, rng, time_limit_s, use_pool)
+    best = s.run()
+    stats = s.stats
+    out = [Proposal(a, r, g, p.score(a, r, g))
+           for (a, r), g in zip(best, s.goals, strict=False)]
     for prop in out:
         p.scorer.add(prop.agent, prop.role, p.views[prop.goal])
+    why = "" if stats.finished else " (time limit)"
+    if not stats.monotone:
+        why += " (goodness rose with load: not proved optimal)"
     p.notes.append(f"exact: objective {stats.best:.6g}, {stats.nodes:,} nodes, gap "
-                   f"{stats.gap:.3g}" + ("" if stats.finished else " (time limit)"))
+                   f"{stats.gap:.3g}, {stats.pool} pool agents" + why)
     p.exact_stats = stats  # type: ignore[attr-defined]
     return out

@@ -4,11 +4,11 @@ the expression, not the number of assignments (appendix D: O(g·a·r·(c+n))).""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 from gmodsctl.czm.goodness import Score, goodness
-from gmodsctl.czm.scalar import AssignmentView, Env, GoalView, evaluate
+from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
 from gmodsctl.model import Model, Role
 from gmodsctl.model import expr as E
 
@@ -32,6 +32,26 @@ def _closed(s: E.Sum) -> bool:
         if isinstance(node, E.Sum):
             return False
     return True
+
+
+class ReadsAssignments(Exception):
+    """An evaluation reached `sum(a in assignments: ...)` or `count(assignments)`."""
+
+
+class _Untouchable(Sequence[AssignmentView]):
+    """Assignments that may not be looked at: proves a score does not depend on them."""
+
+    def __len__(self) -> int:
+        raise ReadsAssignments
+
+    def __getitem__(self, i: object) -> AssignmentView:  # type: ignore[override]
+        raise ReadsAssignments
+
+    def __iter__(self) -> Iterator[AssignmentView]:
+        raise ReadsAssignments
+
+
+UNTOUCHABLE = _Untouchable()
 
 
 @dataclass
@@ -104,3 +124,17 @@ class Scorer:
 
     def add(self, agent: str, role: str, goal: GoalView) -> None:
         self.ledgers[agent].assignments.append(AssignmentView(role, goal))
+
+    def constant_score(self, agent: str, role: str, goal: GoalView) -> float | None:
+        """The score of (agent, role, goal) when no set of assignments can change it, else
+        None. The interpreter is pure, so an evaluation that never reads the assignments
+        takes the same path, to the same value, for every set (a robot whose PMFs are 0
+        by `if agent.human == 0`)."""
+        ledger = self.ledgers[agent]
+        try:
+            return goodness(self.m, self.m.role_index[role], ledger.possesses, ledger.has,
+                            goal, UNTOUCHABLE, None).value
+        except ReadsAssignments:
+            return None
+        except EvalError:
+            return 0.0
