@@ -70,6 +70,7 @@ class Outcome:
     objective: float
     left: list[str]
     reasoning: list[str] = field(default_factory=list)
+    search: dict[str, object] | None = None   # `exact`: nodes, gap, proved, pool agents
 
 
 def candidates_of(e: Engine, goals: list[str]) -> dict[str, list[Candidate]]:
@@ -103,7 +104,15 @@ def run_allocation(e: Engine, algorithm: str, seed: int, policy: str | None = No
     objective = _objective(problem, proposals)
     chosen = {p.goal for p in proposals}
     left = [g for g in problem.goals if g not in chosen]
-    return Outcome(algorithm, proposals, cands, problem.notes, objective, left, reasoning)
+    stats = getattr(problem, "exact_stats", None)
+    search: dict[str, object] | None = None
+    if stats is not None:
+        search = {"nodes": stats.nodes, "proved_optimal": stats.proved,
+                  "gap": stats.gap if stats.gap != float("inf") else None,
+                  "finished": stats.finished, "monotone": stats.monotone,
+                  "pool_agents": stats.pool}
+    return Outcome(algorithm, proposals, cands, problem.notes, objective, left, reasoning,
+                   search)
 
 
 def _objective(p: Problem, proposals: list[Proposal]) -> float:

@@ -51,17 +51,22 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
             "algorithm": algorithm, "seed": seed, "objective": outcome.objective,
             "assignments": [{"agent": p.agent, "role": p.role, "goal": p.goal,
                              "goodness": p.goodness} for p in outcome.proposals],
-            "unassigned": outcome.left, "notes": outcome.notes,
+            "unassigned": outcome.left, "notes": outcome.notes, "search": outcome.search,
             "candidates": {g: [{"agent": c.agent, "role": c.role, "goodness": c.goodness,
                                 "reason": c.reason} for c in cs]
                            for g, cs in outcome.candidates.items()} if explain else None,
             "reasoning": outcome.reasoning if explain else None}, indent=2))
         return
-    lines = [f"{'agent':<14} {'role':<20} {'goal':<28} goodness"]
+    rows = []
     for p in outcome.proposals:
         vals = engine.instances[p.goal].values
         label = p.goal + (f" ({', '.join(f'{k}={v}' for k, v in vals.items())})" if vals else "")
-        lines.append(f"{p.agent:<14} {p.role:<20} {label:<28} {p.goodness:.4g}")
+        rows.append((p.agent, p.role, label, f"{p.goodness:.4g}"))
+    wa = max([13] + [len(r[0]) for r in rows]) + 1
+    wr = max([19] + [len(r[1]) for r in rows]) + 1
+    wg = max([27] + [len(r[2]) for r in rows]) + 1
+    lines = [f"{'agent':<{wa}} {'role':<{wr}} {'goal':<{wg}} goodness"]
+    lines += [f"{a:<{wa}} {r:<{wr}} {g:<{wg}} {v}" for a, r, g, v in rows]
     lines.append(f"objective (Eq. 4.32, sum of goodness): {outcome.objective:.6g}")
     if outcome.left:
         lines.append(f"unassigned: {', '.join(outcome.left)}")

@@ -49,3 +49,22 @@ def test_allocate_from_trace_and_errors(in_root: Path) -> None:
     assert invoke("allocate", "specs/recon.gmods")[0] == 2   # root has parameters
     code, out = invoke("allocate", "--policy", "bogus", "specs/emergency.gmods")
     assert code == 2 and "unknown policy" in out
+
+
+def test_exact_reports_nodes_and_gap(in_root: Path, tmp_path: Path) -> None:
+    """The 20 tasks of examples/retrieval/twenty-tasks.trace, allocated by the CLI."""
+    lines = (in_root / "examples/retrieval/twenty-tasks.trace").read_text().splitlines()
+    setup = [x.replace('"../../specs/', f'"{in_root}/specs/') for x in lines
+             if not x.startswith(("allocate", "expect", "//"))]
+    trace = tmp_path / "setup.trace"
+    trace.write_text("\n".join(setup) + "\n")
+    code, out = invoke("allocate", "--trace", str(trace), "--algorithm", "exact",
+                       "--format", "json", "specs/retrieval.gmods")
+    assert code == 0
+    doc = json.loads(out)
+    assert len(doc["assignments"]) == 20
+    assert doc["search"]["proved_optimal"] and doc["search"]["gap"] == 0
+    assert doc["search"]["nodes"] > 0 and doc["search"]["pool_agents"] == 2
+    code, out = invoke("allocate", "--trace", str(trace), "--algorithm", "exact",
+                       "specs/retrieval.gmods")
+    assert code == 0 and "gap 0" in out and "Retrieve[11] (task=r11, distance=10)" in out
