@@ -52,27 +52,85 @@ def czm_objective(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[
     return sum(scores), scores
 
 
+class OmacsObjective:
+    """Eq. 4.29: Σ_a (1/total(a)) score(a) - relays(a) (relays(a)/relays) (relays(a)/total(a)),
+    score(a) = rcf of the agent's (primary-task) role (Eq. 4.28). What does not change
+    between combinations (which goals are relays, each agent's score) is computed once."""
+
+    def __init__(self, p: Problem, goals: Sequence[str]) -> None:
+        m = p.scorer.m
+        self.secondary = [p.views[g].spec == p.secondary_spec for g in goals]
+        primary = {r for g in goals if p.views[g].spec != p.secondary_spec
+                   for r in p.roles_for(g)}
+        self.scores = {a: max((rcf(m.role_index[r], led.possesses) for r in primary),
+                              default=0.0) for a, led in p.scorer.ledgers.items()}
+
+    def __call__(self, combo: Sequence[tuple[str, str]]) -> float:
+        counts: dict[str, list[int]] = {}
+        for (a, _), sec in zip(combo, self.secondary, strict=True):
+            c = counts.setdefault(a, [0, 0])
+            c[0] += 1
+            c[1] += sec
+        return self.of_counts([(a, t, rl) for a, (t, rl) in counts.items()])
+
+    def of_counts(self, counts: Sequence[tuple[str, int, int]]) -> float:
+        """The value from each agent's (tasks, relays): all Eq. 4.29 depends on."""
+        n_relays = sum(rl for _, _, rl in counts)
+        value = 0.0
+        for a, t, rl in counts:
+            penalty = rl * (rl / n_relays) * (rl / t) if n_relays else 0.0
+            value += self.scores[a] / t - penalty
+        return value
+
+    def first_best(self, table: Sequence[Sequence[tuple[str, str]]]
+                   ) -> tuple[float, list[tuple[str, str]], int]:
+        """What enumerating every combination returns - the first, in
+        ``itertools.product`` order, whose value is the maximum (within 1e-12) - found over
+        the agents' (tasks, relays) counts instead: a memoised search over (goal, counts
+        so far), then the first option at each goal that can still reach the maximum.
+        Returns the value, the combination and the number of count states."""
+        agents = list(dict.fromkeys(a for opts in table for a, _ in opts))
+        at = {a: i for i, a in enumerate(agents)}
+        n = len(table)
+        memo: dict[tuple[int, tuple[int, ...]], float] = {}
+
+        def step(state: tuple[int, ...], a: str, i: int) -> tuple[int, ...]:
+            j = 2 * at[a]
+            s = list(state)
+            s[j] += 1
+            s[j + 1] += self.secondary[i]
+            return tuple(s)
+
+        def best(i: int, state: tuple[int, ...]) -> float:
+            if i == n:
+                return self.of_counts([(a, state[2 * j], state[2 * j + 1])
+                                       for j, a in enumerate(agents) if state[2 * j]])
+            v = memo.get((i, state))
+            if v is None:
+                if len(memo) >= MAX_COMBINATIONS:
+                    raise ValueError(f"more than {MAX_COMBINATIONS:,} count states: too "
+                                     "many for brute force")
+                v = max(best(i + 1, step(state, a, i)) for a, _ in table[i])
+                memo[(i, state)] = v
+            return v
+
+        state = (0,) * (2 * len(agents))
+        top = best(0, state) if n else 0.0
+        combo = []
+        for i in range(n):
+            for a, r in table[i]:
+                nxt = step(state, a, i)
+                if best(i + 1, nxt) >= top - 1e-12:
+                    combo.append((a, r))
+                    state = nxt
+                    break
+        return top, combo, len(memo)
+
+
 def omacs_objective(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[str]
                     ) -> tuple[float, list[float]]:
-    """Eq. 4.29: Σ_a (1/total(a)) score(a) - relays(a) (relays(a)/relays) (relays(a)/total(a)),
-    score(a) = rcf of the agent's (primary-task) role (Eq. 4.28)."""
-    m = p.scorer.m
-    total: dict[str, int] = {}
-    relays: dict[str, int] = {}
-    primary = {r for g in goals if p.views[g].spec != p.secondary_spec
-               for r in p.roles_for(g)}
-    for (a, _), g in zip(combo, goals, strict=True):
-        total[a] = total.get(a, 0) + 1
-        if p.views[g].spec == p.secondary_spec:
-            relays[a] = relays.get(a, 0) + 1
-    score = {a: max((rcf(m.role_index[r], p.scorer.ledgers[a].possesses) for r in primary),
-                    default=0.0) for a in total}
-    n_relays = sum(relays.values())
-    value = 0.0
-    for a, t in total.items():
-        rl = relays.get(a, 0)
-        penalty = rl * (rl / n_relays) * (rl / t) if n_relays else 0.0
-        value += score.get(a, 0.0) / t - penalty
+    """Eq. 4.29 of one combination (the value, and an equal share of it per goal)."""
+    value = OmacsObjective(p, goals)(combo)
     per = [value / len(goals)] * len(goals) if goals else []
     return value, per
 
@@ -88,7 +146,10 @@ def respects(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[str])
     return True
 
 
-def _brute(p: Problem, rng: random.Random, objective: str) -> list[Proposal]:
+def _brute(p: Problem, rng: random.Random, objective: str, by_counts: bool = True
+           ) -> list[Proposal]:
+    """``by_counts``: Eq. 4.29 over count states (same result, see
+    :meth:`OmacsObjective.first_best`); False enumerates every combination."""
     order = agent_order(p, rng)
     table = _table(p, order)
     goals = [g for g, opts in zip(p.goals, table, strict=True) if opts]
@@ -96,25 +157,39 @@ def _brute(p: Problem, rng: random.Random, objective: str) -> list[Proposal]:
     n = 1
     for opts in table:
         n *= len(opts)
+    if objective == "omacs" and by_counts and p.policy is None:
+        value, first, states = OmacsObjective(p, goals).first_best(table)
+        return _accept(p, goals, first, f"omacs objective {value:.6g} over {n:,} "
+                       f"combinations ({states:,} count states)")
     if n > MAX_COMBINATIONS:
         raise ValueError(f"{n:,} combinations: too many for brute force (limit "
                          f"{MAX_COMBINATIONS:,}); use `exact`")
-    score = czm_objective if objective == "czm" else omacs_objective
-    best: tuple[float, Sequence[tuple[str, str]], list[float]] | None = None
+    if objective == "czm":
+        def score(combo: Sequence[tuple[str, str]]) -> float:
+            return czm_objective(p, combo, goals)[0]
+    else:
+        score = OmacsObjective(p, goals)
+    best: tuple[float, Sequence[tuple[str, str]]] | None = None
     for combo in itertools.product(*table):
         if p.policy is not None and not respects(p, combo, goals):
             continue
-        value, per = score(p, combo, goals)
+        value = score(combo)
         if best is None or value > best[0] + 1e-12:
-            best = (value, combo, per)
+            best = (value, combo)
     if best is None:
         return []
-    best_value, best_combo, _ = best
+    best_value, best_combo = best
+    return _accept(p, goals, best_combo,
+                   f"{objective} objective {best_value:.6g} over {n:,} combinations")
+
+
+def _accept(p: Problem, goals: Sequence[str], combo: Sequence[tuple[str, str]], note: str
+            ) -> list[Proposal]:
     out = []
-    for (a, r), g in zip(best_combo, goals, strict=True):
+    for (a, r), g in zip(combo, goals, strict=True):
         out.append(Proposal(a, r, g, p.score(a, r, g)))
         p.scorer.add(a, r, p.views[g])
-    p.notes.append(f"{objective} objective {best_value:.6g} over {n:,} combinations")
+    p.notes.append(note)
     return out
 
 

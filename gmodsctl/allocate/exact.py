@@ -29,14 +29,15 @@ from __future__ import annotations
 
 import bisect
 import random
-import time
 from dataclasses import dataclass
 
 from gmodsctl.allocate.base import Problem, Proposal, agent_order
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.model import expr as E
 
-TIME_LIMIT_S = 60.0
+NODE_LIMIT = 2_000_000
+"""Nodes before the search stops with the best set found and its gap: a count, not a
+clock, so the same seed gives the same assignments on any machine."""
 EPS = 1e-12
 
 
@@ -78,13 +79,13 @@ def read_keys(p: Problem) -> set[str]:
 
 
 class _Search:
-    def __init__(self, p: Problem, rng: random.Random, time_limit_s: float,
+    def __init__(self, p: Problem, rng: random.Random, node_limit: int,
                  use_pool: bool = True) -> None:
         self.p = p
         self.order = agent_order(p, rng)
         self.rank = {a: i for i, a in enumerate(self.order)}
         self.stats = ExactStats()
-        self.deadline = time.perf_counter() + time_limit_s
+        self.node_limit = node_limit
         keys = None if p.policy is not None else read_keys(p)
 
         def sig(values: dict[str, str] | object) -> tuple[tuple[str, str], ...]:
@@ -147,8 +148,9 @@ class _Search:
             self.pool.append(best)
             self.tied.append([(a, r) for a, r in self.options[k] if a in pool and best
                               and self.value(a, self.item(r, k), ()) >= best[0] - EPS])
-        self.searched = [(k, [(a, r) for a, r in self.options[k] if a not in pool])
+        self.searched = [[(a, r, self.item(r, k)) for a, r in self.options[k] if a not in pool]
                          for k in range(nk)]
+        self.pool0 = [pv[0] if pv is not None else 0.0 for pv in self.pool]
         self.goals = [g for g in p.goals if self.options[self.kind[g]]]
         self.goals.sort(key=lambda g: (len(self.options[self.kind[g]]), self.kind[g],
                                        p.goals.index(g)))
@@ -207,11 +209,15 @@ class _Search:
 
     def bound(self, i: int) -> float:
         b = sum(self.contrib.values()) + self.pool_total
+        memo, asig, partial = self.memo, self.asig, self.partial
         for k, n in self.rest[i].items():
-            pv = self.pool[k]
-            best = pv[0] if pv is not None else 0.0
-            for a, r in self.searched[k][1]:
-                best = max(best, self.value(a, self.item(r, k), self.partial[a]))
+            best = self.pool0[k]
+            for a, _, it in self.searched[k]:
+                v = memo.get((asig[a], it, partial[a]))
+                if v is None:
+                    v = self.value(a, it, partial[a])
+                if v > best:
+                    best = v
             b += n * best
         return b
 
@@ -241,7 +247,7 @@ class _Search:
     def dfs(self, i: int) -> None:
         st = self.stats
         st.nodes += 1
-        if st.nodes & 255 == 0 and time.perf_counter() > self.deadline:
+        if st.nodes > self.node_limit:
             st.finished = False
             return
         if i == len(self.goals):
@@ -260,7 +266,7 @@ class _Search:
         pv = self.pool[k]
         cands: list[tuple[float, int, str, str, tuple[int, ...], float]] = []
         seen: set[tuple[int, tuple[int, ...], str]] = set()
-        for a, r in self.searched[k][1]:
+        for a, r, it in self.searched[k]:
             if self.rank[a] < floor:
                 continue
             s = (self.asig[a], self.partial[a], r)
@@ -269,7 +275,6 @@ class _Search:
                     continue
             elif not self.p.policy(self.p, a, g, self.chosen):
                 continue
-            it = self.item(r, k)
             v = self.value(a, it, self.partial[a])
             if pv is not None and v <= pv[0] + EPS:
                 continue  # dominated by the pool
@@ -310,18 +315,18 @@ class _Search:
         return len(self.order) if a in self.pool_agents else self.rank[a]
 
 
-def exact(p: Problem, rng: random.Random, time_limit_s: float = TIME_LIMIT_S,
+def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
           use_pool: bool = True) -> list[Proposal]:
     """``use_pool=False`` branches over every agent (the pool and dominance off), for
     the differential tests."""
-    s = _Search(p, rng, time_limit_s, use_pool)
+    s = _Search(p, rng, node_limit, use_pool)
     best = s.run()
     stats = s.stats
     out = [Proposal(a, r, g, p.score(a, r, g))
            for (a, r), g in zip(best, s.goals, strict=False)]
     for prop in out:
         p.scorer.add(prop.agent, prop.role, p.views[prop.goal])
-    why = "" if stats.finished else " (time limit)"
+    why = "" if stats.finished else f" (node limit {node_limit:,})"
     if not stats.monotone:
         why += " (goodness rose with load: not proved optimal)"
     p.notes.append(f"exact: objective {stats.best:.6g}, {stats.nodes:,} nodes, gap "
