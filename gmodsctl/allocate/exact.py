@@ -316,11 +316,22 @@ class _Search:
 
 
 def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
-          use_pool: bool = True) -> list[Proposal]:
-    """``use_pool=False`` branches over every agent (the pool and dominance off), for
-    the differential tests."""
+          use_pool: bool = True, method: str = "auto") -> list[Proposal]:
+    """``method``: ``auto`` - the branch and bound when some agents form a pool, else the
+    dynamic programme over kinds (:mod:`gmodsctl.allocate.exact_dp`) when it applies;
+    ``search`` or ``dp`` to force one (the differential tests). ``use_pool=False``
+    branches over every agent (the pool and dominance off)."""
+    from gmodsctl.allocate import exact_dp
+
     s = _Search(p, rng, node_limit, use_pool)
-    best = s.run()
+    best: list[tuple[str, str]] | None = None
+    if method == "dp" or (method == "auto" and not s.pool_agents):
+        best = exact_dp.solve(s)
+        if best is None and method == "dp":
+            raise ValueError("the dynamic programme does not apply to this problem")
+    used = "dynamic programme" if best is not None else "branch and bound"
+    if best is None:
+        best = s.run()
     stats = s.stats
     out = [Proposal(a, r, g, p.score(a, r, g))
            for (a, r), g in zip(best, s.goals, strict=False)]
@@ -329,7 +340,7 @@ def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
     why = "" if stats.finished else f" (node limit {node_limit:,})"
     if not stats.monotone:
         why += " (goodness rose with load: not proved optimal)"
-    p.notes.append(f"exact: objective {stats.best:.6g}, {stats.nodes:,} nodes, gap "
-                   f"{stats.gap:.3g}, {stats.pool} pool agents" + why)
+    p.notes.append(f"exact ({used}): objective {stats.best:.6g}, {stats.nodes:,} nodes, "
+                   f"gap {stats.gap:.3g}, {stats.pool} pool agents" + why)
     p.exact_stats = stats  # type: ignore[attr-defined]
     return out

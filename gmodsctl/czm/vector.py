@@ -187,3 +187,35 @@ def _call(fn: str, xs: list[Arr]) -> Arr:
             except FloatingPointError as err:
                 raise EvalError(f"pow: {err}") from None
     raise EvalError(f"unknown function '{fn}'")
+
+
+def goodness_vec(m: Model, role: Any, agent: Mapping[str, float], goal: Mapping[str, str],
+                 spec: str, n: int, sums: Mapping[int, Arr], count: Arr) -> Arr:
+    """goodness (Def. 4.12) of one (agent, role, goal) under ``n`` sets of assignments at
+    once, given each set's `sum` values and sizes: the PMFs in `uses` order (the ones
+    they utilize first, C4.9), then the role's expression - the scalar
+    :func:`gmodsctl.czm.goodness.goodness` after its Constraint 4.13 zero cases. NaN
+    where a selected division by zero makes the scalar evaluator raise."""
+    base = {k: np.full(n, v, dtype=float) for k, v in agent.items()}
+    goal_arr = {k: np.full(n, v, dtype=object) for k, v in goal.items()}
+    spec_arr = np.full(n, spec, dtype=object)
+    memo: dict[str, Arr] = {}
+
+    def env(agent_values: Mapping[str, Arr], names: frozenset[str]) -> VecEnv:
+        return VecEnv(m, n, agent=agent_values, goal=goal_arr, spec=spec_arr,
+                      role_contains=dict(role.contains), sums=sums, count=count,
+                      pmfs=pmf, pmf_names=names)
+
+    def pmf(name: str) -> Arr:
+        if name not in memo:
+            f = m.pmf_index[name]
+            memo[name] = np.asarray(evaluate_vec(f.body, env(base, frozenset(f.utilizes))),
+                                    dtype=float)
+        return memo[name]
+
+    moderated = dict(base)
+    for u in role.uses:
+        if u in m.pmf_index:
+            moderated[m.pmf_index[u].moderates] = pmf(u)
+    return np.asarray(evaluate_vec(role.goodness, env(moderated, frozenset(role.uses))),
+                      dtype=float)

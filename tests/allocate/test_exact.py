@@ -134,14 +134,68 @@ agents w[1..2] : T
 """
 
 
-def test_goodness_rising_with_load_is_never_called_optimal() -> None:
-    m = parse_model(RISING)
-    e = Engine(m, reorganize=None)
+def rising_problem() -> Problem:
+    e = Engine(parse_model(RISING), reorganize=None)
     e.start({})
     for i in range(4):
         e.event("work", {"size": str(i)}, "Root[1]")
-    p = e.problem()
-    exact(p, random.Random(0))
+    return e.problem()
+
+
+def test_goodness_rising_with_load_is_never_called_optimal_by_the_search() -> None:
+    p = rising_problem()
+    exact(p, random.Random(0), method="search")
     s = stats(p)
     assert not s.monotone and not s.proved and s.gap == float("inf")
     assert "not proved optimal" in p.notes[-1]
+
+
+def test_the_dynamic_programme_needs_no_monotonicity() -> None:
+    """Rising goodness: the programme proves the optimum, equal to brute force (all four
+    goals to one worker: 4 x (1 - 1/5) = 3.2 beats 2 x 2 x (1 - 1/3) = 2.67)."""
+    p = rising_problem()
+    props = exact(p, random.Random(0))
+    assert stats(p).proved and "dynamic programme" in p.notes[-1]
+    q = rising_problem()
+    brute = allocate("brute-force-czm", q, 0)
+    assert objective(rising_problem(), props) == pytest.approx(3.2)
+    assert objective(rising_problem(), brute) == pytest.approx(3.2)
+    assert len({x.agent for x in props}) == 1
+
+
+@pytest.mark.parametrize("method", ["search", "dp"])
+@given(st.lists(st.integers(1, 10), min_size=1, max_size=3), st.integers(0, 2),
+       st.integers(0, 100))
+@settings(max_examples=12, deadline=None)
+def test_each_method_equals_brute_force(method: str, distances: list[int], relays: int,
+                                        seed: int) -> None:
+    """Three humans (no pool): the branch and bound and the programme, each forced."""
+    keep = ["capable1", "average1", "average2"]
+    p = retrieval_problem(distances, relays, keep)
+    value = objective(retrieval_problem(distances, relays, keep),
+                      exact(p, random.Random(seed), method=method))
+    assert stats(p).proved
+    brute = allocate("brute-force-czm", retrieval_problem(distances, relays, keep), seed)
+    assert value == pytest.approx(objective(retrieval_problem(distances, relays, keep), brute),
+                                  abs=1e-9)
+
+
+@given(st.lists(st.integers(1, 10), min_size=1, max_size=9), st.integers(0, 4),
+       st.integers(0, 100))
+@settings(max_examples=12, deadline=None)
+def test_programme_equals_search_on_all_agents(distances: list[int], relays: int,
+                                               seed: int) -> None:
+    values = []
+    for method in ("dp", "search"):
+        p = retrieval_problem(distances, relays)
+        values.append(objective(retrieval_problem(distances, relays),
+                                exact(p, random.Random(seed), method=method)))
+        assert stats(p).proved
+    assert values[0] == pytest.approx(values[1], abs=1e-9)
+
+
+def test_programme_refuses_a_policy() -> None:
+    e = cms_engine(["short"], reviewers=4)
+    p = e.problem(leaves(e, "ReviewPaper"), policy="distinct-by:paper")
+    with pytest.raises(ValueError, match="does not apply"):
+        exact(p, random.Random(0), method="dp")

@@ -1,0 +1,202 @@
+"""``exact`` by dynamic programming over agents and multisets of goal kinds: the optimum
+of Eq. 4.32 with no assumption on how goodness changes with load.
+
+Eq. 4.32 is a sum over agents of each agent's value for the multiset of goal kinds it gets
+(goals of one spec with equal read keys score alike), so
+
+    V_i(s) = max over x <= s of  F_i(x) + V_{i+1}(s - x),    V_last(s) = F_last(s)
+
+over the remaining multiset s, agents in the seeded order. F_i is computed for every
+multiset at once by the vectorised evaluator (:func:`goodness_vec`): the agent's PMF sums
+are its current sums plus x times each kind's `sum` body. It applies when every `sum` is
+closed (reads only the bound assignment, the agent and the role), each agent has at most
+one role per kind, there is no policy, and the lattice is small (``MAX_TRANSITIONS``);
+otherwise :mod:`gmodsctl.allocate.exact` searches. Before it is used, F is checked against
+the scalar evaluator on the singletons and the whole multiset.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from gmodsctl.czm.scalar import AssignmentView, EvalError
+from gmodsctl.czm.scoring import cacheable_sums
+from gmodsctl.czm.vector import goodness_vec
+from gmodsctl.model import expr as E
+
+if TYPE_CHECKING:
+    from gmodsctl.allocate.exact import _Search
+
+MAX_TRANSITIONS = 3_000_000
+
+
+def _sum_nodes(search: _Search, role_name: str) -> tuple[list[E.Sum], bool]:
+    """The role's `sum` nodes, and whether all of them are closed (cacheable)."""
+    m = search.p.scorer.m
+    role = m.role_index[role_name]
+    exprs = [role.goodness] if role.goodness is not None else []
+    todo, seen = list(role.uses), set()
+    while todo:
+        name = todo.pop()
+        if name in seen or name not in m.pmf_index:
+            continue
+        seen.add(name)
+        exprs.append(m.pmf_index[name].body)
+        todo.extend(m.pmf_index[name].utilizes)
+    every = [n for e in exprs for n in E.walk(e) if isinstance(n, E.Sum)]
+    closed = [n for e in exprs for n in cacheable_sums(e)]
+    return closed, len(closed) == len(every)
+
+
+def solve(search: _Search) -> list[tuple[str, str]] | None:
+    """The best choice per goal (in ``search.goals`` order), or None when the programme
+    does not apply."""
+    p = search.p
+    if p.policy is not None or not search.goals:
+        return None
+    kinds = sorted({search.kind[g] for g in search.goals})
+    counts = [sum(1 for g in search.goals if search.kind[g] == k) for k in kinds]
+    transitions = math.prod((c + 1) * (c + 2) // 2 for c in counts)
+    if transitions > MAX_TRANSITIONS:
+        return None
+    agents = [a for a in search.order if any(a == x for k in kinds
+                                             for x, _ in search.options[k])]
+    role_of: dict[tuple[str, int], str] = {}
+    for k in kinds:
+        for a, r in search.options[k]:
+            if (a, k) in role_of:
+                return None      # two roles for one kind: the multiset does not say which
+            role_of[(a, k)] = r
+    # the lattice of multisets x <= counts, in mixed radix: state j is sum_k x_k w_k
+    K = len(kinds)
+    X = np.array(list(itertools.product(*[range(c + 1) for c in counts])), dtype=np.int64)
+    X = X.reshape(-1, K)
+    weights = [math.prod(c + 1 for c in counts[j + 1:]) for j in range(K)]
+    n_states = len(X)
+    F: dict[int, np.ndarray] = {}
+    for a in agents:
+        sig = search.asig[a]
+        if sig not in F:
+            f = _agent_values(search, a, kinds, role_of, X)
+            if f is None:
+                return None
+            F[sig] = f
+    # V for each level, from the last agent back
+    V = [np.empty(0)] * len(agents)
+    arg = [np.zeros(0, dtype=np.int64)] * len(agents)
+    V[-1] = F[search.asig[agents[-1]]].copy()
+
+    def above(j: int) -> np.ndarray:
+        """The states s >= X[j]: j plus every y <= counts - X[j]."""
+        out = np.array([j], dtype=np.int64)
+        for col in range(K):
+            steps = np.arange(counts[col] - X[j, col] + 1, dtype=np.int64) * weights[col]
+            out = np.add.outer(out, steps).ravel()
+        return out
+
+    search.stats.nodes = 0
+    for i in range(len(agents) - 2, -1, -1):
+        f, nxt = F[search.asig[agents[i]]], V[i + 1]
+        best = np.full(n_states, -np.inf)
+        choice = np.zeros(n_states, dtype=np.int64)
+        for jj in np.nonzero(np.isfinite(f))[0]:
+            j = int(jj)
+            s = above(j)
+            cand = f[j] + nxt[s - j]
+            better = cand > best[s] + 1e-12
+            best[s[better]] = cand[better]
+            choice[s[better]] = j
+            search.stats.nodes += len(s)
+        V[i], arg[i] = best, choice
+    top = V[0][-1]
+    if not np.isfinite(top):
+        return None
+    # reconstruct: which multiset each agent takes
+    state = n_states - 1
+    taken: dict[str, np.ndarray] = {}
+    for i, a in enumerate(agents):
+        pick = int(arg[i][state]) if i < len(agents) - 1 else state
+        taken[a] = X[pick]
+        state -= pick
+    pools = {k: [g for g in search.goals if search.kind[g] == k] for k in kinds}
+    given: dict[str, tuple[str, str]] = {}
+    for a in agents:
+        for col, k in enumerate(kinds):
+            for _ in range(int(taken[a][col])):
+                given[pools[k].pop(0)] = (a, role_of[(a, k)])
+    search.stats.best = float(top)
+    return [given[g] for g in search.goals]
+
+
+def _agent_values(search: _Search, a: str, kinds: list[int],
+                  role_of: dict[tuple[str, int], str], X: np.ndarray) -> np.ndarray | None:
+    """F_a(x) for every multiset x: Σ_k x_k goodness(kind k | the others in x), -inf where
+    x holds a kind the agent cannot take."""
+    p, scorer = search.p, search.p.scorer
+    m = scorer.m
+    led = scorer.ledgers[a]
+    agent_values = {**led.possesses, **led.has}
+    n_states = len(X)
+    f = np.zeros(n_states)
+    for col, k in enumerate(kinds):
+        if (a, k) not in role_of:
+            f[X[:, col] > 0] = -np.inf
+    base_count = len(led.assignments)
+    for col, k in enumerate(kinds):
+        if (a, k) not in role_of:
+            continue
+        rows = np.nonzero((X[:, col] > 0) & np.isfinite(f))[0]
+        if len(rows) == 0:
+            continue
+        role_name = role_of[(a, k)]
+        role = m.role_index[role_name]
+        if role.goodness is None:
+            f[rows] += X[rows, col] * search.value(a, search.item(role_name, k), ())
+            continue
+        nodes, closed = _sum_nodes(search, role_name)
+        if not closed:
+            return None
+        current = scorer.sums(led, role, [])
+        sums = {}
+        for node in nodes:
+            per_kind = np.zeros(len(kinds))
+            for c2, k2 in enumerate(kinds):
+                if (a, k2) in role_of:
+                    held = AssignmentView(role_of[(a, k2)], p.views[search.rep[k2]])
+                    try:
+                        per_kind[c2] = scorer._body(node, agent_values, role, held)
+                    except EvalError:
+                        return None
+            others = X[rows].astype(float)
+            others[:, col] -= 1
+            sums[id(node)] = current[id(node)] + others @ per_kind
+        view = p.views[search.rep[k]]
+        try:
+            g = goodness_vec(m, role, agent_values, dict(view.values), view.spec, len(rows),
+                             sums, base_count + X[rows].sum(axis=1) - 1)
+        except EvalError:
+            return None
+        if g.dtype == bool:
+            return None
+        f[rows] += X[rows, col] * np.nan_to_num(g, nan=0.0)
+    if not _agrees(search, a, kinds, role_of, X, f):
+        return None
+    return f
+
+
+def _agrees(search: _Search, a: str, kinds: list[int], role_of: dict[tuple[str, int], str],
+            X: np.ndarray, f: np.ndarray) -> bool:
+    """The vectorised F against the scalar evaluator on every singleton and the full set."""
+    checks = [j for j in range(len(X)) if X[j].sum() == 1] + [len(X) - 1]
+    for j in checks:
+        if not np.isfinite(f[j]):
+            continue
+        items = tuple(sorted(search.item(role_of[(a, k)], k)
+                             for col, k in enumerate(kinds) for _ in range(int(X[j, col]))))
+        if abs(search.agent_value(a, items) - f[j]) > 1e-9:
+            return False
+    return True
