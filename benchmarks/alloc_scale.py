@@ -105,6 +105,32 @@ def retrieval_problem(seed: int, real: bool) -> Problem:
     return e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
 
 
+def busy_humans(seed: int) -> Problem:
+    """The retrieval experiment's perfect agents: six humans (ability 1), each holding two
+    tasks already, and a batch of 10 retrievals and 5 relays."""
+    e = Engine(RET, reorganize=None)
+    for state in e.org.agents.values():
+        if "retrieval" in state.possesses:
+            state.possesses["retrieval"] = 1.0
+            state.has["human"] = 1.0
+    e.start({})
+    rng = random.Random(seed)
+    humans = [a for a in e.org.agents if a != "environment"]
+    for a in humans:
+        for _ in range(2):
+            res = e.event("retrieve", {"task": f"old{a}{_}",
+                                       "distance": str(rng.randint(1, 10))}, "Initialize[1]")
+            e.assign(a, res.created[0], "Retriever")
+    todo = []
+    for i in range(10):
+        res = e.event("retrieve", {"task": f"r{i}", "distance": str(rng.randint(1, 10))},
+                      "Initialize[1]")
+        todo.append(res.created[0])
+    for i in range(5):
+        todo.append(e.event("relay", {"task": f"l{i}"}, "Initialize[1]").created[0])
+    return e.problem(todo)
+
+
 def exact_retrieval(seeds: int = 20) -> None:
     """`exact` on 6 agents x 20 retrieval goals (target 5 s), over seeds; the plain
     branch and bound (pool and dominance off) on seed 0 for comparison."""
@@ -135,6 +161,15 @@ def exact_retrieval(seeds: int = 20) -> None:
         times.append(time.perf_counter() - t0)
     print(f"  3 agents x 14 goals (10 retrieve + 4 relay, real distances): max "
           f"{max(times):.3f} s over {seeds} seeds")
+    for seed in range(3):   # no pool: six humans, each already holding two tasks
+        rows = []
+        for method in ("dp", "search"):
+            p = busy_humans(seed)
+            t0 = time.perf_counter()
+            exact(p, random.Random(0), node_limit=300_000, method=method)
+            rows.append(f"{method} {time.perf_counter() - t0:.2f} s "
+                        f"({p.notes[-1].split(': ', 1)[1]})")
+        print(f"  six busy humans x 15 goals, seed {seed}: " + "; ".join(rows))
     p = retrieval_problem(0, False)
     t0 = time.perf_counter()
     exact(p, random.Random(0), use_pool=False)

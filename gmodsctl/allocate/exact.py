@@ -1,5 +1,7 @@
-"""``exact``: a provably best assignment set for the CzM overall score (Eq. 4.32), by
-branch and bound - beyond the thesis, which judged 3 agents x 14 goals out of reach.
+"""``exact``: a provably best assignment set for the CzM overall score (Eq. 4.32) - beyond
+the thesis, which judged 3 agents x 14 goals out of reach. Two methods: this module's
+branch and bound (used when some agents form a pool, below), and the dynamic programme of
+:mod:`gmodsctl.allocate.exact_dp` (used otherwise, when it applies).
 
 The search space is brute force's (every goal gets one of the agents whose goodness for
 it, alone, is > 0; Table 4.4), searched goal by goal with (docs/allocation.md):
