@@ -101,6 +101,18 @@ def op_text(op: T.Op) -> str:
 
 
 @dataclass
+class State:
+    """The symbolic state after a prefix: the engine, its algebra, the inputs so far, the
+    instances the last step touched and the domain facts of the inputs."""
+
+    engine: Engine
+    alg: Z3Algebra
+    inputs: list[tuple[int, str, Any]]
+    touched: set[str]
+    facts: list[Any]
+
+
+@dataclass
 class BmcReport:
     counterexample: Counterexample | None
     shapes: int
@@ -124,39 +136,46 @@ class Bmc:
         self.shapes = 0
         self.unknown = 0
         self.seen: dict[str, int] = {}
-        self.facts: list[Any] = []
         self.domain_consts: dict[str, Any] = {}
         keys = {k for g in model.goals for k in g.keys}
         self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
                               if f"extra{i}" not in keys)
 
     # ---- executing a shape ------------------------------------------------------------
-    def execute(self, steps: list[Step]) -> tuple[Engine, Z3Algebra,
-                                                  list[tuple[int, str, Any]], set[str]] | None:
-        alg = Z3Algebra()
-        e = Engine(self.m, self.sem, reorganize=None)
-        e.alg, e.symbolic = alg, alg
-        e.load_agents()
-        inputs: list[tuple[int, str, Any]] = []
-        touched: set[str] = set()
-        self.facts = []
+    def execute(self, steps: list[Step]) -> State | None:
+        """Run a whole shape from the start (counterexample replay, tests)."""
+        state: State | None = self.initial()
         for i, s in enumerate(steps):
-            vals = {}
-            spec = self._spec_of(s, e)
-            for k in s.keys:
-                v = alg.value(f"s{i}.{k}")
-                vals[k] = v
-                inputs.append((i, k, v))
-                dom = self._domain(spec, k)
-                if dom:
-                    self.facts.append(alg.or_(*[v == self.dom_const(alg, d) for d in dom]))
-            op = _op(s, tuple(vals.items()))
-            try:
-                res = apply(e, op)
-            except Refused:
+            if state is None:
                 return None
-            touched = res.touched()
-        return e, alg, inputs, touched
+            state = self.extend(state, s, i)
+        return state
+
+    def initial(self) -> State:
+        alg = Z3Algebra()
+        e = Engine(self.m, self.sem, reorganize=None, agents=False)
+        e.alg, e.symbolic = alg, alg
+        return State(e, alg, [], set(), [])
+
+    def extend(self, state: State, s: Step, i: int) -> State | None:
+        """The state after one more step (a fork: ``state`` is left as it was), or None
+        when the engine refuses the step."""
+        e, alg = state.engine.fork(), state.alg
+        inputs, facts = list(state.inputs), list(state.facts)
+        vals = {}
+        spec = self._spec_of(s, e)
+        for k in s.keys:
+            v = alg.value(f"s{i}.{k}")
+            vals[k] = v
+            inputs.append((i, k, v))
+            dom = self._domain(spec, k)
+            if dom:
+                facts.append(alg.or_(*[v == self.dom_const(alg, d) for d in dom]))
+        try:
+            res = apply(e, _op(s, tuple(vals.items())))
+        except Refused:
+            return None
+        return State(e, alg, inputs, res.touched(), facts)
 
     def _spec_of(self, s: Step, e: Engine) -> str | None:
         if s.kind == "start":
@@ -217,15 +236,16 @@ class Bmc:
         consts = list(self.domain_consts.values())
         return [alg.distinct(*consts)] if len(consts) > 1 else []
 
-    def violation(self, e: Engine, touched: set[str]) -> tuple[Any, str, str, str] | None:
+    def violation(self, state: State) -> tuple[Any, str, str, str] | None:
         """A z3 model in which some constraint fails at a touched instance."""
-        for g in neighbourhood(e.instances, touched):
+        e = state.engine
+        for g in neighbourhood(e.instances, state.touched):
             for c, k, holds in constraint_terms(self.m, g, e.alg):
                 if holds is True:
                     continue
                 if holds is False:
                     return None, c, g.id, k
-                out = self.prover.satisfiable(e.alg.not_(holds), *self.facts,
+                out = self.prover.satisfiable(e.alg.not_(holds), *state.facts,
                                               *self._distinct(e.alg))
                 if out.verdict is Verdict.VIOLATED:
                     return out.model, c, g.id, k
@@ -242,7 +262,7 @@ class Bmc:
         timed_out = False
         for d in range(1, self.depth + 1):
             self.seen = {}
-            found, out_of_time = self._search([], d, deadline)
+            found, out_of_time = self._search([], self.initial(), d, deadline)
             if found is not None:
                 return BmcReport(found, self.shapes, d - 1, self.depth,
                                  time.perf_counter() - t0, False, self.unknown)
@@ -253,33 +273,32 @@ class Bmc:
         return BmcReport(None, self.shapes, complete, self.depth, time.perf_counter() - t0,
                          timed_out, self.unknown)
 
-    def _search(self, prefix: list[Step], d: int, deadline: float
+    def _search(self, prefix: list[Step], state: State, d: int, deadline: float
                 ) -> tuple[Counterexample | None, bool]:
         if time.perf_counter() > deadline:
             return None, True
-        state = self.execute(prefix)
-        if state is None:
-            return None, False
-        e, alg, inputs, touched = state
         if len(prefix) == d:
             self.shapes += 1
-            v = self.violation(e, touched) if prefix else None
+            v = self.violation(state) if prefix else None
             if v is None:
                 return None, False
             model, c, inst, k = v
-            terms = [t for _, _, t in inputs]
+            terms = [t for _, _, t in state.inputs]
             names = value_names(model, terms, self.domain_consts) if model is not None else \
                 {i: f"v{i + 1}" for i in range(len(terms))}
-            return Counterexample(list(prefix), inputs, names, c, inst, k,
+            return Counterexample(list(prefix), state.inputs, names, c, inst, k,
                                   self.sem.name), False
         # (prefixes were leaves of the shallower searches and showed no violation)
-        sig = signature(e)
+        sig = signature(state.engine)
         remaining = d - len(prefix)
         if self.seen.get(sig, -1) >= remaining:
             return None, False
         self.seen[sig] = remaining
-        for step in sorted(self.menu(e), key=lambda s: s.creates):
-            found, out = self._search(prefix + [step], d, deadline)
+        for step in sorted(self.menu(state.engine), key=lambda s: s.creates):
+            nxt = self.extend(state, step, len(prefix))
+            if nxt is None:
+                continue
+            found, out = self._search(prefix + [step], nxt, d, deadline)
             if found is not None or out:
                 return found, out
         return None, False

@@ -76,6 +76,33 @@ class GoalEngine:
         ``symbolic.value(name)``), flags stay concrete, and the same rules run on them."""
 
     # ---- helpers ------------------------------------------------------------------------
+    def fork(self) -> Any:
+        """An independent copy of the goal state (the bounded model checker extends each
+        prefix of its search once instead of replaying it). Parameter values are shared:
+        strings or immutable z3 terms. The organization is not copied (a fresh one)."""
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        twin: dict[int, Instance] = {}
+        new.instances = {}
+        for i in self.instances.values():          # parents come before their children
+            c = Instance(i.id, i.spec, twin[id(i.parent)] if i.parent is not None else None,
+                         i.state, dict(i.values), dict(i.init), dict(i.trig), i.trigger,
+                         dict(i.mod))
+            twin[id(i)] = c
+            new.instances[c.id] = c
+        for i in self.instances.values():
+            twin[id(i)].children = [twin[id(x)] for x in i.children]
+        new.by_spec = {k: [twin[id(x)] for x in v] for k, v in self.by_spec.items()}
+        new.counters = dict(self.counters)
+        new.root = twin[id(self.root)] if self.root is not None else None
+        new.live_count = {(id(twin[k[0]]) if k[0] in twin else k[0], k[1]): v
+                          for k, v in self.live_count.items()}
+        new.triggered = {k: twin[id(x)] for k, x in self.triggered.items()}
+        new._result = StepResult()
+        if "org" in self.__dict__:
+            new.org = Org()  # type: ignore[attr-defined]
+        return new
+
     def get(self, ref: str) -> Instance:
         inst = self.instances.get(ref)
         if inst is None:
@@ -494,12 +521,16 @@ class Engine(OrgMixin, GoalEngine):
     """The whole runtime: goals and organization. One instance per run or session."""
 
     def __init__(self, model: Model, semantics: Semantics = CORRECTED, lenient: bool = False,
-                 reorganize: str | None = "greedy", seed: int = 0) -> None:
+                 reorganize: str | None = "greedy", seed: int = 0, agents: bool = True
+                 ) -> None:
+        """``agents=False``: without the model's agents (the bounded model checker's
+        operations never assign)."""
         GoalEngine.__init__(self, model, semantics, lenient)
         self.org = Org()
         self.reorganize = reorganize
         self.seed = seed
-        self.load_agents()
+        if agents:
+            self.load_agents()
 
     def modify(self, ref: str, values: Mapping[str, str]) -> StepResult:
         """Eqs. 5.6/5.7, then the agents assigned to the affected leaves are notified
