@@ -83,7 +83,7 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
                 lines.append(f"   {mark} {c.agent:<12} {c.role:<20} {c.goodness:.4g}  {c.reason}")
             if g in chosen:
                 lines.append(f"     chosen by {algorithm}: {chosen[g].agent} "
-                             f"({_why(algorithm)})")
+                             f"({_why(algorithm, outcome.search)})")
         if outcome.reasoning:
             lines.append("")
             lines.append("lookahead (gains):")
@@ -91,7 +91,9 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
     click.echo("\n".join(lines))
 
 
-def _why(algorithm: str) -> str:
+def _why(algorithm: str, search: dict[str, object] | None = None) -> str:
+    if algorithm == "exact" and search is not None and not search["proved_optimal"]:
+        return "part of the best set found by Eq. 4.32, not proved optimal"
     return {
         "random": "a random capable agent",
         "round-robin": "the capable agent with the fewest assignments",
