@@ -90,12 +90,17 @@ def solve(search: _Search) -> list[tuple[str, str]] | None:
     arg = [np.zeros(0, dtype=np.int64)] * len(agents)
     V[-1] = F[search.asig[agents[-1]]].copy()
 
+    cache: dict[int, np.ndarray] = {}
+
     def above(j: int) -> np.ndarray:
-        """The states s >= X[j]: j plus every y <= counts - X[j]."""
+        """The states s >= X[j]: j plus every y <= counts - X[j] (computed once)."""
+        if j in cache:
+            return cache[j]
         out = np.array([j], dtype=np.int64)
         for col in range(K):
             steps = np.arange(counts[col] - X[j, col] + 1, dtype=np.int64) * weights[col]
             out = np.add.outer(out, steps).ravel()
+        cache[j] = out
         return out
 
     search.stats.nodes = 0
