@@ -19,7 +19,7 @@ from gmodsctl.allocate.base import (
     random_choice,
     round_robin,
 )
-from gmodsctl.allocate.brute import brute_force_czm, brute_force_omacs
+from gmodsctl.allocate.brute import brute_force_czm, brute_force_omacs, brute_force_omacs_batch
 from gmodsctl.allocate.exact import exact
 from gmodsctl.allocate.lookahead import lookahead
 
@@ -30,6 +30,7 @@ ALGORITHMS: dict[str, Algorithm] = {
     "attributes-greedy": attributes_greedy,
     "attributes-enhanced": attributes_enhanced,
     "brute-force-omacs": brute_force_omacs,
+    "brute-force-omacs-batch": brute_force_omacs_batch,
     "brute-force-czm": brute_force_czm,
     "exact": exact,
     "lookahead": lookahead,

@@ -55,18 +55,29 @@ def czm_objective(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[
 class OmacsObjective:
     """Eq. 4.29: Σ_a (1/total(a)) score(a) - relays(a) (relays(a)/relays) (relays(a)/total(a)),
     score(a) = rcf of the agent's (primary-task) role (Eq. 4.28). What does not change
-    between combinations (which goals are relays, each agent's score) is computed once."""
+    between combinations (which goals are relays, each agent's score) is computed once.
 
-    def __init__(self, p: Problem, goals: Sequence[str]) -> None:
+    Φ is read as the agents' whole assignment sets - their current assignments plus the
+    combination ("assigned(Φ) is the set of agents that are currently assigned", §4.5.2);
+    ``batch=True`` reads it as the combination alone (docs/allocation.md)."""
+
+    def __init__(self, p: Problem, goals: Sequence[str], batch: bool = False) -> None:
         m = p.scorer.m
         self.secondary = [p.views[g].spec == p.secondary_spec for g in goals]
         primary = {r for g in goals if p.views[g].spec != p.secondary_spec
                    for r in p.roles_for(g)}
         self.scores = {a: max((rcf(m.role_index[r], led.possesses) for r in primary),
                               default=0.0) for a, led in p.scorer.ledgers.items()}
+        self.base: dict[str, tuple[int, int]] = {}
+        if not batch:
+            for a in p.agents:
+                held = p.scorer.ledgers[a].assignments
+                if held:
+                    self.base[a] = (len(held),
+                                    sum(x.goal.spec == p.secondary_spec for x in held))
 
     def __call__(self, combo: Sequence[tuple[str, str]]) -> float:
-        counts: dict[str, list[int]] = {}
+        counts: dict[str, list[int]] = {a: list(c) for a, c in self.base.items()}
         for (a, _), sec in zip(combo, self.secondary, strict=True):
             c = counts.setdefault(a, [0, 0])
             c[0] += 1
@@ -89,7 +100,7 @@ class OmacsObjective:
         the agents' (tasks, relays) counts instead: a memoised search over (goal, counts
         so far), then the first option at each goal that can still reach the maximum.
         Returns the value, the combination and the number of count states."""
-        agents = list(dict.fromkeys(a for opts in table for a, _ in opts))
+        agents = list(dict.fromkeys([*self.base, *(a for opts in table for a, _ in opts)]))
         at = {a: i for i, a in enumerate(agents)}
         n = len(table)
         memo: dict[tuple[int, tuple[int, ...]], float] = {}
@@ -114,8 +125,8 @@ class OmacsObjective:
                 memo[(i, state)] = v
             return v
 
-        state = (0,) * (2 * len(agents))
-        top = best(0, state) if n else 0.0
+        state = tuple(x for a in agents for x in self.base.get(a, (0, 0)))
+        top = best(0, state)
         combo = []
         for i in range(n):
             for a, r in table[i]:
@@ -146,8 +157,8 @@ def respects(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[str])
     return True
 
 
-def _brute(p: Problem, rng: random.Random, objective: str, by_counts: bool = True
-           ) -> list[Proposal]:
+def _brute(p: Problem, rng: random.Random, objective: str, by_counts: bool = True,
+           batch: bool = False) -> list[Proposal]:
     """``by_counts``: Eq. 4.29 over count states (same result, see
     :meth:`OmacsObjective.first_best`); False enumerates every combination."""
     order = agent_order(p, rng)
@@ -158,7 +169,7 @@ def _brute(p: Problem, rng: random.Random, objective: str, by_counts: bool = Tru
     for opts in table:
         n *= len(opts)
     if objective == "omacs" and by_counts and p.policy is None:
-        value, first, states = OmacsObjective(p, goals).first_best(table)
+        value, first, states = OmacsObjective(p, goals, batch).first_best(table)
         return _accept(p, goals, first, f"omacs objective {value:.6g} over {n:,} "
                        f"combinations ({states:,} count states)")
     if n > MAX_COMBINATIONS:
@@ -168,7 +179,7 @@ def _brute(p: Problem, rng: random.Random, objective: str, by_counts: bool = Tru
         def score(combo: Sequence[tuple[str, str]]) -> float:
             return czm_objective(p, combo, goals)[0]
     else:
-        score = OmacsObjective(p, goals)
+        score = OmacsObjective(p, goals, batch)
     best: tuple[float, Sequence[tuple[str, str]]] | None = None
     for combo in itertools.product(*table):
         if p.policy is not None and not respects(p, combo, goals):
@@ -194,7 +205,13 @@ def _accept(p: Problem, goals: Sequence[str], combo: Sequence[tuple[str, str]], 
 
 
 def brute_force_omacs(p: Problem, rng: random.Random) -> list[Proposal]:
+    """Eq. 4.29 over the agents' whole assignment sets (current + new)."""
     return _brute(p, rng, "omacs")
+
+
+def brute_force_omacs_batch(p: Problem, rng: random.Random) -> list[Proposal]:
+    """Eq. 4.29 over the new combination alone: blind to what agents already hold."""
+    return _brute(p, rng, "omacs", batch=True)
 
 
 def brute_force_czm(p: Problem, rng: random.Random) -> list[Proposal]:

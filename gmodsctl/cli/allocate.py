@@ -101,6 +101,7 @@ def _why(algorithm: str, search: dict[str, object] | None = None) -> str:
         "attributes-greedy": "the highest goodness",
         "attributes-enhanced": "the highest marginal contribution, Eq. 4.20",
         "brute-force-omacs": "part of the best set by Eq. 4.29",
+        "brute-force-omacs-batch": "part of the best new set by Eq. 4.29",
         "brute-force-czm": "part of the best set by Eq. 4.32",
         "exact": "part of a provably best set by Eq. 4.32",
         "lookahead": "the first step of a plan that covers every goal",

@@ -116,8 +116,12 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
 @click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True)
 @click.option("--workers", type=int, default=None, help="Local processes (default: cores).")
 @click.option("--scheduler", default=None, help="A Dask scheduler, e.g. tcp://host:8786.")
+@click.option("--omacs-phi", type=click.Choice(["whole", "batch"]), default="whole",
+              show_default=True,
+              help="Eq. 4.29's Φ: the agents' whole assignment sets, or the new batch "
+                   "alone (docs/allocation.md).")
 def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
-              scheduler: str | None) -> None:
+              scheduler: str | None, omacs_phi: str) -> None:
     """The retrieval evaluation of §4.5 (Figs. 4.13-4.15)."""
     import math
 
@@ -135,7 +139,8 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     parts: dict[int, list[tuple[int, dict[str, tuple[int, float, float]]]]] = {}
-    units = [(n, r, seed) for n in counts for r in range(runs)]
+    omacs = "brute-force-omacs" + ("-batch" if omacs_phi == "batch" else "")
+    units = [(n, r, seed, omacs) for n in counts for r in range(runs)]
     run_units(unit, units, workers, scheduler,
               lambda u, res: parts.setdefault(u[0], []).append((u[1], res)))
     rows = []
@@ -156,12 +161,12 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     mhash = model_hash(model_path().parent / "retrieval.gmods")
     head = [f"# command: gmodsctl {' '.join(sys.argv[1:])}", f"# seed: {seed}",
             f"# gmodsctl: {__version__}", f"# model sha256: {mhash}",
-            "tasks,allocator,mean_completion,sd,runs"]
+            f"# omacs: {omacs}", "tasks,allocator,mean_completion,sd,runs"]
     body = [f"{r[0]},{r[1]},{r[2]:.6f},{r[3]:.6f},{r[4]}" for r in rows if r[1] != "cases"]
     atomic_write(d / "retrieval.csv", "\n".join(head + body) + "\n")
     cases_lines = ["tasks,czm_worse,czm_equal,czm_better"] + \
         [f"{r[0]},{r[2]},{r[3]},{r[4]}" for r in rows if r[1] == "cases"]
-    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:4] + cases_lines) + "\n")
+    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:5] + cases_lines) + "\n")
     import matplotlib
 
     matplotlib.use("Agg")

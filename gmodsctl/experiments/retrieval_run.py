@@ -122,12 +122,13 @@ class RetrievalPoint:
         return worse, equal, len(self.czm) - worse - equal
 
 
-def point(m: Model, n: int, runs: int, seed: int) -> RetrievalPoint:
+def point(m: Model, n: int, runs: int, seed: int, omacs: str = "brute-force-omacs"
+          ) -> RetrievalPoint:
     out = RetrievalPoint(n, [], [], [])
     for r in range(runs):
         s = int.from_bytes(hashlib.sha256(f"{seed}/{n}/{r}".encode()).digest()[:8], "little")
         ts = tasks_for(n, s)
-        out.omacs.append(simulate(m, ts, "brute-force-omacs", seed=s))
+        out.omacs.append(simulate(m, ts, omacs, seed=s))
         out.czm.append(simulate(m, ts, "exact", seed=s))
         out.perfect.append(simulate(m, ts, "exact", perfect=True, seed=s))
     return out
@@ -145,8 +146,11 @@ def describe(p: RetrievalPoint) -> str:
 _MODEL: dict[str, Model] = {}
 
 
-def unit(n: int, run: int, seed: int) -> dict[str, tuple[int, float, float]]:
-    """One run (module level, for worker processes): completion times by allocator."""
+def unit(n: int, run: int, seed: int, omacs: str = "brute-force-omacs"
+         ) -> dict[str, tuple[int, float, float]]:
+    """One run (module level, for worker processes): completion times by allocator.
+    ``omacs``: the reading of Eq. 4.29's Φ (``brute-force-omacs``: the agents' whole sets;
+    ``brute-force-omacs-batch``: the new combination alone)."""
     from gmodsctl.experiments.cms import model_path
     from gmodsctl.parse import parse_model_file
 
@@ -155,7 +159,7 @@ def unit(n: int, run: int, seed: int) -> dict[str, tuple[int, float, float]]:
     m = _MODEL["m"]
     s = int.from_bytes(hashlib.sha256(f"{seed}/{n}/{run}".encode()).digest()[:8], "little")
     ts = tasks_for(n, s)
-    o = simulate(m, ts, "brute-force-omacs", seed=s)
+    o = simulate(m, ts, omacs, seed=s)
     c = simulate(m, ts, "exact", seed=s)
     p = simulate(m, ts, "exact", perfect=True, seed=s)
     return {"omacs": (1, o, o * o), "czm": (1, c, c * c), "perfect": (1, p, p * p),
