@@ -35,3 +35,22 @@ def test_cli_writes_csv_and_plots(tmp_path: Path) -> None:
     text = (tmp_path / "retrieval.csv").read_text()
     assert "tasks,allocator,mean_completion,sd,runs" in text and "5,czm," in text
     assert (tmp_path / "retrieval.png").stat().st_size > 1000
+
+
+def test_the_two_readings_of_phi_differ_and_are_recorded(tmp_path: Path) -> None:
+    """Eq. 4.29's Φ: whole assignment sets (default) or the batch alone; the CSV says
+    which, and the OMACS completion times differ while CzM's do not."""
+    rows = {}
+    for phi in ("whole", "batch"):
+        out = tmp_path / phi
+        result = CliRunner().invoke(cli, ["experiment", "retrieval", "--runs", "2", "--tasks",
+                                          "10:10", "--workers", "1", "--omacs-phi", phi,
+                                          "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        text = (out / "retrieval.csv").read_text()
+        suffix = "-batch" if phi == "batch" else ""
+        assert f"# omacs: brute-force-omacs{suffix}\n" in text
+        rows[phi] = {line.split(",")[1]: line for line in text.splitlines()
+                     if line.startswith("10,")}
+    assert rows["whole"]["czm"] == rows["batch"]["czm"]
+    assert rows["whole"]["omacs"] != rows["batch"]["omacs"]
