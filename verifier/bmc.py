@@ -136,6 +136,8 @@ class Bmc:
         self.shapes = 0
         self.unknown = 0
         self.seen: dict[str, int] = {}
+        self.held: set[tuple[object, ...]] = set()   # local states where everything held
+        self.alive: list[Any] = []
         self.domain_consts: dict[str, Any] = {}
         keys = {k for g in model.goals for k in g.keys}
         self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
@@ -165,7 +167,9 @@ class Bmc:
         vals = {}
         spec = self._spec_of(s, e)
         for k in s.keys:
-            v = alg.value(f"s{i}.{k}")
+            # unique on the path, equal across shapes; the spec in the name fixes the
+            # domain fact, so equal names always come with equal facts
+            v = alg.const(f"s{i}.{spec or ''}.{k}#0")
             vals[k] = v
             inputs.append((i, k, v))
             dom = self._domain(spec, k)
@@ -240,6 +244,10 @@ class Bmc:
         """A z3 model in which some constraint fails at a touched instance."""
         e = state.engine
         for g in neighbourhood(e.instances, state.touched):
+            key = self._local(g)
+            if key in self.held:
+                continue
+            settled = True
             for c, k, holds in constraint_terms(self.m, g, e.alg):
                 if holds is True:
                     continue
@@ -251,7 +259,31 @@ class Bmc:
                     return out.model, c, g.id, k
                 if out.verdict is Verdict.UNKNOWN:
                     self.unknown += 1
+                    settled = False
+            if settled:
+                self.held.add(key)
         return None
+
+    def _local(self, g: Any) -> tuple[object, ...]:
+        """What C5.2-C5.5 at ``g`` read - its spec, values, trigger values, mod, init and its
+        parent's values - each term by its z3 identity. Inputs are named by their place
+        on the path and z3 shares equal terms, so equal paths give equal identities: an
+        instance seen like this before held every constraint, and the query would be the
+        same (the domain facts of its inputs come with the inputs). Terms are kept alive,
+        so no identity is ever reused."""
+        def part(d: dict[str, Any]) -> tuple[tuple[str, object], ...]:
+            out: list[tuple[str, object]] = []
+            for k in sorted(d):
+                v = d[k]
+                if isinstance(v, str):
+                    out.append((k, v))
+                else:
+                    self.alive.append(v)
+                    out.append((k, v.get_id()))
+            return tuple(out)
+
+        parent = part(g.parent.values) if g.parent is not None else None
+        return (g.spec, part(g.values), part(g.trig), part(g.mod), part(g.init), parent)
 
     # ---- the search ---------------------------------------------------------------------
     def run(self) -> BmcReport:

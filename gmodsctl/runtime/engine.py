@@ -69,6 +69,7 @@ class GoalEngine:
         self.live_count: dict[tuple[int, str], int] = {}
         self.triggered: dict[str, Instance] = {}
         self.fresh_counter = 0
+        self.symbolic_fresh = 0
         self._result = StepResult()
         self.alg: Any = PY
         self.symbolic: Any = None
@@ -109,6 +110,12 @@ class GoalEngine:
             raise Refused(f"no instance {ref}")
         return inst
 
+    def _symbolic_fresh(self, spec: str, key: str) -> Any:
+        """A fresh symbolic value, named by its place on this execution path (the n-th
+        fresh value of the path), so equal paths build equal z3 terms."""
+        self.symbolic_fresh += 1
+        return self.symbolic.const(f"fresh.{spec}.{key}#{self.symbolic_fresh}")
+
     def _fresh(self) -> str:
         self.fresh_counter += 1
         return f"?fresh{self.fresh_counter}"
@@ -140,8 +147,7 @@ class GoalEngine:
         values: dict[str, str] = {}
         for k in g.keys:
             parent_value = parent.values.get(k) if parent is not None else None
-            fresh = self.symbolic.value(f"fresh.{spec}.{k}") if self.symbolic is not None \
-                else None
+            fresh = self._symbolic_fresh(spec, k) if self.symbolic is not None else None
             v = rules.created_value(self.alg, self.sem, trig_has=k in trig, trig=trig.get(k),
                                     parent_has=parent_value is not None, parent=parent_value,
                                     fresh=fresh)

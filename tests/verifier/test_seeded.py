@@ -111,3 +111,20 @@ def test_unknown_is_never_proved(monkeypatch: pytest.MonkeyPatch) -> None:
     proved = [ln.split()[1] for ln in lines if ln.strip().startswith("PROVED")]
     assert set(proved) <= {"C5.1", "CzM"}, lines
     assert any("UNKNOWN   C5.3" in ln for ln in lines)
+
+
+@pytest.mark.parametrize("sem", VISIBLE, ids=[s.name for s in VISIBLE])
+def test_the_local_cache_changes_no_counterexample(sem: Semantics,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """Skipping instances whose local state already held must not hide a violation: the
+    shortest counterexample is the same with the cache and with every lookup a miss."""
+    def found(model: object) -> tuple[int, str] | None:
+        cx = Bmc(model, sem, Prover(), depth=4, instances=2,  # type: ignore[arg-type]
+                 budget_s=60).run().counterexample
+        return (len(cx.steps), cx.constraint) if cx else None
+
+    for model in (FIG, parse_model_file(ROOT / "specs/recon.gmods")):
+        cached = found(model)
+        with monkeypatch.context() as mp:
+            mp.setattr(Bmc, "_local", lambda self, g: object())
+            assert found(model) == cached
