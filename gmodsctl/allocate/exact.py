@@ -33,6 +33,7 @@ import bisect
 import random
 from dataclasses import dataclass
 
+from gmodsctl.allocate import exact_dp
 from gmodsctl.allocate.base import Problem, Proposal, agent_order
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.model import expr as E
@@ -323,8 +324,6 @@ def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
     dynamic programme over kinds (:mod:`gmodsctl.allocate.exact_dp`) when it applies;
     ``search`` or ``dp`` to force one (the differential tests). ``use_pool=False``
     branches over every agent (the pool and dominance off)."""
-    from gmodsctl.allocate import exact_dp
-
     s = _Search(p, rng, node_limit, use_pool)
     best: list[tuple[str, str]] | None = None
     if method == "dp" or (method == "auto" and not s.pool_agents):

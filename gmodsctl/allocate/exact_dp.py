@@ -173,7 +173,7 @@ def _agent_values(search: _Search, a: str, kinds: list[int],
                 if (a, k2) in role_of:
                     held = AssignmentView(role_of[(a, k2)], p.views[search.rep[k2]])
                     try:
-                        per_kind[c2] = scorer._body(node, agent_values, role, held)
+                        per_kind[c2] = scorer.body(node, agent_values, role, held)
                     except EvalError:
                         return None
             others = X[rows].astype(float)

@@ -97,15 +97,16 @@ class Scorer:
             key = (id(node), role.name)
             count, total = ledger.sums.get(key, (0, 0.0))
             for a in ledger.assignments[count:]:
-                total += self._body(node, agent, role, a)
+                total += self.body(node, agent, role, a)
             ledger.sums[key] = (len(ledger.assignments), total)
             for a in extra:
-                total += self._body(node, agent, role, a)
+                total += self.body(node, agent, role, a)
             out[id(node)] = total
         return out
 
-    def _body(self, node: E.Sum, agent: dict[str, float], role: Role,
-              a: AssignmentView) -> float:
+    def body(self, node: E.Sum, agent: dict[str, float], role: Role,
+             a: AssignmentView) -> float:
+        """One assignment's term of a `sum` node (what it adds to the PMF's sum)."""
         env = Env(self.m, agent, a.goal, dict(role.contains), [], bound={node.var: a})
         v = evaluate(node.body, env)
         return float(v) if not isinstance(v, str | bool) else 0.0
