@@ -8,7 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from gmodsctl.check.lint import lint_file  # noqa: E402
+from gmodsctl.check.lint import Config, lint_file  # noqa: E402
 from gmodsctl.check.rules import RULES  # noqa: E402
 
 
@@ -25,7 +25,10 @@ def main() -> None:
         out.append(f"| [`{r.code}`](#{r.code.replace('.', '').lower()}) | {r.severity.value} "
                    f"| {r.summary} |")
     for r in RULES.values():
-        out += ["", f"## {r.code}", "", f"*{r.severity.value}* - {r.summary}.", "",
+        off = "" if r.default else (" *Off by default*: select it with `gmodsctl check "
+                                    f"--enable {r.code}` or `[tool.gmodsctl] enable = "
+                                    f"[\"{r.code}\"]`.")
+        out += ["", f"## {r.code}", "", f"*{r.severity.value}* - {r.summary}.{off}", "",
                 f"**Fix:** {r.fix}."]
         for ex in [p for p in invalid if p.stem.split("--")[0] == r.code]:
             rel = ex.relative_to(ROOT).as_posix()
@@ -36,7 +39,7 @@ def main() -> None:
                 text = data.decode("latin-1") + "\n(the file holds a Latin-1 byte: not UTF-8)"
             if len(text) > 600:
                 text = text[:600] + " ..."
-            result = lint_file(ex)
+            result = lint_file(ex, Config(enable=frozenset({r.code})))
             msgs = "\n".join(f"{d.span.line}:{d.span.col}: {d.severity.value}[{d.code}]: "
                              f"{d.message}" for d in result.diagnostics)
             out += ["", f"Bad (`{rel}`):", "", "```", text.rstrip(), "```", "", "Reports:", "",

@@ -14,6 +14,7 @@ from click.testing import CliRunner
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from gmodsctl.check.rules import RULES  # noqa: E402
 from gmodsctl.cli import cli  # noqa: E402
 
 
@@ -25,8 +26,11 @@ def golden_cases() -> list[tuple[str, list[str]]]:
     for m in models:
         rel = m.relative_to(ROOT).as_posix()
         stem = f"{m.parent.name}--{m.stem}"
-        cases.append((f"tests/golden/check/{stem}.txt", ["check", "--strict", rel]))
-        cases.append((f"tests/golden/check/{stem}.json", ["check", "--format", "json", rel]))
+        code = m.stem.split("--")[0]
+        sel = ["--enable", code] if code in RULES and not RULES[code].default else []
+        cases.append((f"tests/golden/check/{stem}.txt", ["check", "--strict", *sel, rel]))
+        cases.append((f"tests/golden/check/{stem}.json", ["check", "--format", "json", *sel,
+                                                          rel]))
     for t in sorted((ROOT / "examples").rglob("*.trace")):
         rel = t.relative_to(ROOT).as_posix()
         stem = rel.removeprefix("examples/").removesuffix(".trace").replace("/", "--")

@@ -222,9 +222,12 @@ class Bmc:
         for inst in live:
             if inst.state.value != "active":
                 continue
-            for t in m.triggers_from.get(inst.spec, ()):
-                if t.positive and len(e.by_spec.get(t.target, ())) < self.bound:
-                    yield Step("event", inst.id, event=t.event, keys=t.keys, creates=2)
+            for ev in m.events_from(inst.spec):  # one occurrence fires all its triggers
+                fired = m.event_triggers(ev, inst.spec)
+                if any(t.positive and len(e.by_spec.get(t.target, ())) < self.bound
+                       for t in fired):
+                    yield Step("event", inst.id, event=ev, keys=m.event_keys(ev, inst.spec),
+                               creates=2 * sum(t.positive for t in fired))
         for inst in live:
             for c in m.children(inst.spec):
                 if len(e.by_spec.get(c, ())) < self.bound:

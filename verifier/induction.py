@@ -45,7 +45,7 @@ def creators(m: Model, spec: str) -> list[Creator]:
         out.append(Creator("start", frozenset(g.keys)))
         return out
     for t in m.triggers_to.get(spec, ()):
-        out.append(Creator(f"trigger {t.event}", frozenset(t.keys)))
+        out.append(Creator(f"trigger {t.event}", frozenset(m.taken_keys(t))))
     if not m.is_triggered(spec):
         out.append(Creator("parent", frozenset()))
     out.append(Creator("create", None))

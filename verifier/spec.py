@@ -1,8 +1,10 @@
 """Constraint 5.1 on the specification model, one obligation per goal and trigger.
 
 Decided by set computation (it is a statement about finite key sets). The ``formula``
-reading is Eq. 5.1 (the sound one); the ``prose`` reading is Fig. 5.21's text, where a key
-may come from the parent or from *any* trigger (docs/errata.md)."""
+reading is Eq. 5.1 read for soundness - every key of g has a source: params(g) ⊆
+params(parent(g)) ∪ params(t) for each positive trigger t (the equality as printed is the
+off-by-default check rule ``C5.1-literal``); the ``prose`` reading is Fig. 5.21's text,
+where a key may come from the parent or from *any* trigger (docs/errata.md)."""
 
 from __future__ import annotations
 
@@ -54,22 +56,17 @@ def c51_obligations(m: Model, reading: str = "formula") -> list[SpecObligation]:
                 f"not keys of {t.target}: {', '.join(extra)}" if extra else "", t.span.line))
             continue
         parent_keys = set(goals[target.parent].keys) if target.parent in goals else set()
-        want = parent_keys | set(t.keys)
-        have = set(target.keys)
         if reading == "prose":
-            extra = sorted(set(t.keys) - have)
+            extra = sorted(set(t.keys) - set(target.keys))
             ok = not extra
             detail = f"carries keys {t.target} lacks: {', '.join(extra)}" if extra else ""
             subject = f"trigger {t.event} ({t.source} -> {t.target}): params(t) ⊆ params(g)"
         else:
-            ok = want == have
-            parts = []
-            if have - want:
-                parts.append(f"no source for {', '.join(sorted(have - want))}")
-            if want - have:
-                parts.append(f"not keys of {t.target}: {', '.join(sorted(want - have))}")
-            detail = "; ".join(parts)
-            subject = (f"trigger {t.event} ({t.source} -> {t.target}): params(g) = "
+            sources = parent_keys | set(t.keys)
+            missing = [k for k in target.keys if k not in sources]
+            ok = not missing
+            detail = f"no source for {', '.join(missing)}" if missing else ""
+            subject = (f"trigger {t.event} ({t.source} -> {t.target}): params(g) ⊆ "
                        f"params(parent(g)) ∪ params(t)")
         out.append(SpecObligation(subject, Verdict.PROVED if ok else Verdict.VIOLATED,
                                   detail, t.span.line))

@@ -12,7 +12,7 @@ from functools import cache
 from pathlib import Path
 
 from gmodsctl.check import check_model
-from gmodsctl.check.rules import diag
+from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse import ParseFailure, TooDeep, parse_model
@@ -40,7 +40,20 @@ class LintResult:
 
 @dataclass(frozen=True)
 class Config:
+    """Rule selection: ``disable`` switches rules off, ``enable`` switches on the rules
+    that are off by default (docs/rules.md)."""
+
     disable: frozenset[str] = field(default_factory=frozenset)
+    enable: frozenset[str] = field(default_factory=frozenset)
+
+    def active(self, code: str) -> bool:
+        rule = RULES.get(code)
+        on = rule is None or rule.default or code in self.enable or "all" in self.enable
+        return on and code not in self.disable
+
+    def merged(self, enable: frozenset[str], disable: frozenset[str]) -> Config:
+        """Command-line selection over the file's: the command line wins."""
+        return Config((self.disable - enable) | disable, (self.enable - disable) | enable)
 
 
 def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
@@ -119,10 +132,11 @@ def config_for(folder: Path) -> Config:
                 return Config()
             tool = data.get("tool", {}).get("gmodsctl")
             if isinstance(tool, dict):
-                disable = tool.get("disable", [])
-                if isinstance(disable, list):
-                    return Config(frozenset(str(c) for c in disable))
-                return Config()
+                disable, enable = tool.get("disable", []), tool.get("enable", [])
+                return Config(frozenset(str(c) for c in disable)
+                              if isinstance(disable, list) else frozenset(),
+                              frozenset(str(c) for c in enable)
+                              if isinstance(enable, list) else frozenset())
     return Config()
 
 
@@ -153,11 +167,15 @@ def lint_file(path: Path, config: Config | None = None) -> LintResult:
 
 def _filter(result: LintResult, config: Config | None) -> LintResult:
     ignores = suppressions(result.text)
-    disabled = config.disable if config else frozenset()
+    config = config or Config()
     kept: list[Diagnostic] = []
     for d in result.diagnostics:
         codes = ignores.get(d.span.line, set())
-        if d.code in disabled or d.code in codes or "all" in codes:
+        if not config.active(d.code):
+            rule = RULES.get(d.code)
+            result.suppressed += int(rule is None or rule.default)  # a switched-off rule
+            continue
+        if d.code in codes or "all" in codes:
             result.suppressed += 1
             continue
         kept.append(d)

@@ -18,6 +18,9 @@ class Rule:
     severity: Severity
     summary: str
     fix: str
+    default: bool = True
+    """Off-by-default rules run only when selected (``--enable``, ``[tool.gmodsctl]
+    enable``)."""
 
 
 RULES: dict[str, Rule] = {r.code: r for r in [
@@ -38,10 +41,18 @@ RULES: dict[str, Rule] = {r.code: r for r in [
          "add `and` or `or` after its parameters"),
     Rule("decomposition-on-leaf", E, "a leaf goal says `and` or `or`", "remove it"),
     # GMoDS specification model
-    Rule("C5.1", E, "a goal's parameters do not come from its parent and its triggers "
-         "(Constraint 5.1, sound reading)",
-         "make params(g) = params(parent(g)) ∪ params(t) for every positive trigger t"),
-    Rule("event-keys", E, "one event from one source goal is declared with different keys",
+    Rule("C5.1", E, "a key of a goal has no source: neither its parent nor the positive "
+         "trigger that creates it carries the key, or a negative trigger matches on a key its "
+         "target lacks (Constraint 5.1 by soundness)",
+         "add the key to the trigger, or to the parent"),
+    Rule("C5.1-literal", E, "a goal lacks a key of its parent: Eq. 5.1 as printed demands "
+         "params(g) = params(parent(g)) ∪ params(t) (off by default; harmless for goal "
+         "modification, docs/errata.md)", "add the parent's key to the goal", default=False),
+    Rule("trigger-key-ignored", W, "a positive trigger carries a key its target does not have; "
+         "the new instance ignores it (often a misspelling)",
+         "rename the key to one of the target's, or drop it"),
+    Rule("event-keys", W, "one event from one source goal is declared with different keys; "
+         "an occurrence carries the union and each target takes its trigger's keys",
          "give every trigger of the event the same keys"),
     Rule("trigger-duplicate", E, "the same trigger is declared twice", "remove one"),
     Rule("trigger-scope", E, "a trigger's target's parent is neither the source nor an "

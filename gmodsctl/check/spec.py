@@ -7,14 +7,20 @@ from collections.abc import Iterator
 import networkx as nx
 
 from gmodsctl.check.rules import diag
+from gmodsctl.check.suggest import did_you_mean
 from gmodsctl.model import Model
 from gmodsctl.report.diagnostics import Diagnostic
 
 
 def check_params(m: Model) -> Iterator[Diagnostic]:
-    """Constraint 5.1, sound reading: for every positive trigger t to g,
-    params(g) = params(parent(g)) ∪ params(t); untriggered goals take only parent keys;
-    a negative trigger's keys are keys of its target."""
+    """Constraint 5.1 by soundness: every key of a spec goal has a source.
+
+    ``C5.1`` (error): for some positive trigger t to g a key of g is neither a key of
+    parent(g) nor of t; or g is untriggered and its parent lacks the key; or a negative
+    trigger matches on a key its target lacks. ``C5.1-literal`` (off by default): the
+    equality of Eq. 5.1 as printed - g lacks a key of its parent. ``trigger-key-ignored``
+    (warning): t carries a key g does not have (the new instance ignores it).
+    Triggered and untriggered goals are treated alike (docs/errata.md)."""
     goals = m.goal_index
     for t in m.triggers:
         if t.target not in goals:
@@ -24,36 +30,44 @@ def check_params(m: Model) -> Iterator[Diagnostic]:
             for k in t.keys:
                 if k not in target.keys:
                     yield diag("C5.1", f"negative trigger '{t.event}' matches on key '{k}', "
-                               f"which goal '{t.target}' does not have", t.span,
+                               f"which goal '{t.target}' does not have"
+                               f"{did_you_mean(k, target.keys)}", t.span,
                                f"remove '{k}' from the trigger or add it to '{t.target}'")
             continue
         parent_keys = set(goals[target.parent].keys) if target.parent in goals else set()
-        have = set(target.keys)
-        supplied = parent_keys | set(t.keys)
-        for k in target.keys:
-            if k not in supplied:
-                yield diag("C5.1", f"key '{k}' of goal '{t.target}' comes neither from its "
-                           f"parent nor from trigger '{t.event}'", t.span,
-                           f"add '{k}' to the keys of trigger '{t.event}'")
+        for p in target.params:
+            if p.name not in parent_keys and p.name not in t.keys:
+                yield diag("C5.1", f"key '{p.name}' of goal '{t.target}' has no source when "
+                           f"trigger '{t.event}' creates it: neither the trigger nor parent "
+                           f"'{target.parent}' carries it", t.span,
+                           f"add '{p.name}' to the keys of trigger '{t.event}'")
         for k in t.keys:
-            if k not in have:
-                yield diag("C5.1", f"trigger '{t.event}' carries key '{k}', which goal "
-                           f"'{t.target}' does not have", t.span,
-                           f"add '{k}' to goal '{t.target}' or drop it from the trigger")
-        for k in sorted(parent_keys - have - set(t.keys)):
-            yield diag("C5.1", f"key '{k}' of parent '{target.parent}' is missing from goal "
-                       f"'{t.target}' (params(g) must equal params(parent) ∪ params(t))",
-                       target.span, f"add '{k}' to goal '{t.target}'")
+            if k not in target.keys:
+                yield diag("trigger-key-ignored", f"trigger '{t.event}' carries key '{k}', "
+                           f"which goal '{t.target}' does not have: the new instance ignores "
+                           f"it{did_you_mean(k, target.keys)}", t.span,
+                           f"rename it to a key of '{t.target}', add it to the goal, or drop "
+                           "it from the trigger")
     for g in m.goals:
-        if g.parent is None or g.parent not in goals or m.is_triggered(g.name):
+        if g.parent is None or g.parent not in goals or goals.get(g.name) is not g:
             continue
-        parent_keys = set(goals[g.parent].keys)
-        for p in g.params:
-            if p.name not in parent_keys:
-                yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: the goal "
-                           f"has no positive trigger and parent '{g.parent}' lacks the key",
-                           p.span, f"add '{p.name}' to '{g.parent}' or trigger '{g.name}' "
-                           f"with an event carrying '{p.name}'")
+        parent = goals[g.parent]
+        parent_keys = set(parent.keys)
+        if not m.is_triggered(g.name):
+            for p in g.params:
+                if p.name not in parent_keys:
+                    yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: "
+                               f"the goal has no positive trigger and parent '{g.parent}' "
+                               f"lacks the key{did_you_mean(p.name, parent_keys)}",
+                               p.span, f"add '{p.name}' to '{g.parent}' or trigger "
+                               f"'{g.name}' with an event carrying '{p.name}'")
+        have = set(g.keys)
+        for k in parent.keys:
+            if k not in have:
+                yield diag("C5.1-literal", f"key '{k}' of parent '{g.parent}' is missing from "
+                           f"goal '{g.name}' (Eq. 5.1 as printed: params(g) = "
+                           "params(parent(g)) ∪ params(t))", g.span,
+                           f"add '{k}' to goal '{g.name}'")
 
 
 def check_triggers(m: Model) -> Iterator[Diagnostic]:
@@ -69,7 +83,8 @@ def check_triggers(m: Model) -> Iterator[Diagnostic]:
         sig = signature.setdefault((t.event, t.source), t.keys)
         if set(sig) != set(t.keys):
             yield diag("event-keys", f"event '{t.event}' from '{t.source}' is declared with "
-                       f"keys ({', '.join(sig)}) and ({', '.join(t.keys)})", t.span)
+                       f"keys ({', '.join(sig)}) and ({', '.join(t.keys)}): one occurrence "
+                       f"carries all of them and each target takes its own", t.span)
         if t.source not in goals or t.target not in goals:
             continue
         target = goals[t.target]

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import click
 
-from gmodsctl.check.lint import LintResult, lint_file
+from gmodsctl.check.lint import LintResult, config_for, lint_file
+from gmodsctl.check.rules import RULES
+from gmodsctl.check.suggest import did_you_mean
 from gmodsctl.cli.common import UsageFailure, collect_models, use_colour
 from gmodsctl.report.formats import render_github, render_json, render_sarif
 from gmodsctl.report.text import render_diagnostic, summary_line
@@ -16,16 +18,27 @@ from gmodsctl.report.text import render_diagnostic, summary_line
               default="text", show_default=True, help="Output format.")
 @click.option("--strict", is_flag=True, help="Warnings fail the check too (exit 1).")
 @click.option("--color/--no-color", "colour", default=None, help="Colour (default: on a tty).")
-def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None) -> None:
+@click.option("--enable", "enable", multiple=True, metavar="CODE",
+              help="Run a rule that is off by default (repeatable; `all` for every rule).")
+@click.option("--disable", "disable", multiple=True, metavar="CODE",
+              help="Switch a rule off (repeatable).")
+def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
+          enable: tuple[str, ...], disable: tuple[str, ...]) -> None:
     """Lint .gmods files (directories are searched for *.gmods).
 
     Exit 0: no errors; 1: errors (or warnings with --strict); 2: usage errors.
     """
+    unknown = sorted(set(enable + disable) - set(RULES) - {"all"})
+    if unknown:
+        raise UsageFailure(f"unknown rule code '{unknown[0]}'{did_you_mean(unknown[0], RULES)}"
+                           " (the codes: docs/rules.md)")
     files = collect_models(paths)
     results: list[LintResult] = []
     for f in files:
         try:
-            results.append(lint_file(f))
+            config = config_for(f.resolve().parent).merged(frozenset(enable),
+                                                            frozenset(disable))
+            results.append(lint_file(f, config))
         except OSError as err:
             raise UsageFailure(f"cannot open {f}: {err.strerror or err}") from None
     diags = [d for r in results for d in r.diagnostics]

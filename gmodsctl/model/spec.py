@@ -166,6 +166,35 @@ class Model:
             out.setdefault(t.source, []).append(t)
         return {k: tuple(v) for k, v in out.items()}
 
+    def taken_keys(self, t: Trigger) -> tuple[str, ...]:
+        """The keys of trigger t that its target takes: params(t) ∩ params(target).
+
+        A key the target lacks is carried by the event and ignored by the new instance
+        (``trigger-key-ignored``); reading triggers(g) (Function 5.8) as the whole
+        parameter group would make C5.4 demand a value for a key g does not have."""
+        target = self.goal_index.get(t.target)
+        if target is None:
+            return t.keys
+        have = set(target.keys)
+        return tuple(k for k in t.keys if k in have)
+
+    def event_triggers(self, event: str, source: str) -> tuple[Trigger, ...]:
+        """Every trigger one occurrence of ``event`` raised by a ``source`` instance fires
+        (positive and negative alike, as the GMoDS runtime does)."""
+        return tuple(t for t in self.triggers_from.get(source, ()) if t.event == event)
+
+    def event_keys(self, event: str, source: str) -> tuple[str, ...]:
+        """The keys one occurrence of the event carries: the union of its triggers' keys,
+        in declaration order."""
+        out: dict[str, None] = {}
+        for t in self.event_triggers(event, source):
+            out.update(dict.fromkeys(t.keys))
+        return tuple(out)
+
+    def events_from(self, source: str) -> tuple[str, ...]:
+        """The event names a ``source`` instance can raise, in declaration order."""
+        return tuple(dict.fromkeys(t.event for t in self.triggers_from.get(source, ())))
+
     def is_triggered(self, name: str) -> bool:
         """A goal with a positive trigger is created by events, not with its parent."""
         return name in self.triggers_to

@@ -290,22 +290,24 @@ class GoalEngine:
             raise Refused(f"no trigger of event '{name}' from {src.spec} (its events: "
                           f"{', '.join(declared) or 'none'})")
         values = dict(values)
+        keys = self.model.event_keys(name, src.spec)
+        missing = [k for k in keys if k not in values]
+        if missing:
+            raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
+                          f"(keys: {', '.join(keys)})")
+        extra = [k for k in values if k not in keys]
+        if extra and not self.lenient:
+            raise Refused(f"event '{name}' has no key '{extra[0]}' "
+                          f"(keys: {', '.join(keys) or 'none'})")
+        taken = {id(t): self.model.taken_keys(t) for t in triggers}
         for t in triggers:
-            extra = [k for k in values if k not in t.keys]
-            missing = [k for k in t.keys if k not in values]
-            if missing:
-                raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
-                              f"(keys: {', '.join(t.keys)})")
-            if extra and not self.lenient:
-                raise Refused(f"event '{name}' has no key '{extra[0]}' "
-                              f"(keys: {', '.join(t.keys) or 'none'})")
             if t.positive:
-                self._check_domains(t.target, {k: values[k] for k in t.keys})
+                self._check_domains(t.target, {k: values[k] for k in taken[id(t)]})
         plans: list[tuple[str, Instance, dict[str, str]]] = []
         removals: list[Instance] = []
         for t in triggers:
-            tvals = {k: values[k] for k in t.keys}
             if t.positive:
+                tvals = {k: values[k] for k in taken[id(t)]}
                 parent_spec = self.model.parent(t.target)
                 parent = next((a for a in src.ancestors_or_self() if a.spec == parent_spec),
                               None)
@@ -314,6 +316,7 @@ class GoalEngine:
                                   "(the model breaks the trigger-scope rule)")
                 plans.append((t.target, parent, tvals))
             elif self.symbolic is None:
+                tvals = {k: values[k] for k in t.keys}
                 cca = self.model.common_ancestor(t.source, t.target)
                 scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
                 if scope is None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from gmodsctl.check.lint import lint_file
+from gmodsctl.check.lint import Config, lint_file
 from gmodsctl.check.rules import RULES
 from tests.conftest import ROOT
 
@@ -23,9 +23,12 @@ def expected_code(path: Path) -> str:
 
 @pytest.mark.parametrize("path", INVALID, ids=[p.stem for p in INVALID])
 def test_invalid_model_has_exactly_its_code(path: Path) -> None:
-    result = lint_file(path)
+    code = expected_code(path)
+    result = lint_file(path, Config(enable=frozenset({code})))
     codes = {d.code for d in result.diagnostics}
-    assert codes == {expected_code(path)}, [d.message for d in result.diagnostics]
+    assert codes == {code}, [d.message for d in result.diagnostics]
+    if not RULES[code].default:  # off by default: silent unless selected
+        assert lint_file(path, Config()).diagnostics == []
 
 
 def test_every_rule_has_an_invalid_example() -> None:

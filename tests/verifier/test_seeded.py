@@ -68,7 +68,6 @@ def test_invisible_bugs_are_invisible_to_the_constraints(sem: Semantics) -> None
 
 @pytest.mark.parametrize("name,constraints", [
     ("C5.1--trigger-lacks-key", {"C5.3"}),
-    ("C5.1--trigger-extra-key", {"C5.4"}),
     ("C5.1--untriggered-key", {"C5.3"}),
 ])
 def test_c51_model_bugs_give_counterexamples_downstream(name: str, constraints: set[str]) -> None:
@@ -79,6 +78,17 @@ def test_c51_model_bugs_give_counterexamples_downstream(name: str, constraints: 
     assert cx is not None and cx.constraint in constraints
     report = run_trace(parse_trace(cx.trace_text("x.gmods", 3), "cx.trace"), m, CORRECTED)
     assert report.first_violation is not None
+
+
+@pytest.mark.parametrize("name", ["C5.1-literal", "trigger-key-ignored", "event-keys"])
+def test_relaxed_c51_models_are_proved_and_no_bounded_search_breaks_them(name: str) -> None:
+    """The relaxed C5.1 (a goal may lack its parent's keys; a trigger may carry keys its
+    target ignores; one event with several key sets) is sound: the induction proves
+    C5.2-C5.5 and the bounded search finds no counterexample (with ``--bmc always``)."""
+    m = parse_model_file(ROOT / f"tests/models/invalid/{name}.gmods")
+    assert induction_failures(m, CORRECTED) == []
+    bmc = Bmc(m, CORRECTED, Prover(), depth=4, budget_s=60).run()
+    assert bmc.counterexample is None
 
 
 def test_vacuous_hypotheses_are_a_failure() -> None:
