@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from gmodsctl.model.expr import Expr
-from gmodsctl.model.span import Span, span_field
+from gmodsctl.model.span import Meta, Span, span_field
 
 AttributeKind = Literal["quality", "quantity", "unbounded"]
 Better = Literal["higher", "lower"]
@@ -18,6 +18,7 @@ class Named:
 
     name: str
     span: Span = span_field()
+    meta: Meta = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,6 +93,7 @@ class Role:
     goodness: Expr | None = None
     gains: tuple[Gain, ...] = ()
     span: Span = span_field()
+    meta: Meta = ()
 
 
 @dataclass(frozen=True, slots=True)

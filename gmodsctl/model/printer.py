@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from gmodsctl.model import expr as E
+from gmodsctl.model.span import Meta
 from gmodsctl.model.spec import Model, SpecGoal
 
 _LEVEL = {"or": 1, "and": 2, "==": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4,
@@ -75,16 +76,26 @@ def _values(pairs: tuple[tuple[str, float], ...]) -> str:
     return ", ".join(f"{k} = {fmt_signed(v)}" for k, v in pairs)
 
 
+def annotations_text(meta: Meta, sep: str = " ") -> str:
+    """``@key("value")`` for each annotation, followed by ``sep`` (empty when none)."""
+    if not meta:
+        return ""
+    return " ".join(f"@{k}({fmt_string(v)})" for k, v in meta) + sep
+
+
 def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
     params = ""
     if g.params:
         parts = []
         for p in g.params:
+            head = annotations_text(p.meta) + p.name
             if p.domain is None:
-                parts.append(p.name)
+                parts.append(head)
             else:
-                parts.append(f"{p.name} in {{{', '.join(fmt_string(v) for v in p.domain)}}}")
+                parts.append(f"{head} in {{{', '.join(fmt_string(v) for v in p.domain)}}}")
         params = f"({', '.join(parts)})"
+    if g.meta:
+        out.append(indent + annotations_text(g.meta, ""))
     head = f"{indent}goal {g.name}{params}"
     if g.decomposition:
         head += f" {g.decomposition}"
@@ -99,11 +110,11 @@ def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
 
 
 def model_text(m: Model) -> str:
-    out = [f"model {m.name}"]
+    out = [f"{annotations_text(m.meta, chr(10))}model {m.name}"]
     if m.title is not None:
         out.append(f"title {fmt_string(m.title)}")
     for c in m.capabilities:
-        out.append(f"capability {c.name}")
+        out.append(f"{annotations_text(c.meta)}capability {c.name}")
     for attr in m.attributes:
         out.append(f"attribute {attr.name} : {attr.kind} {attr.better}")
     for ch in m.characteristics:
@@ -115,14 +126,15 @@ def model_text(m: Model) -> str:
         _goal_lines(m, root, "", out)
     for tr in m.triggers:
         keys = f"({', '.join(tr.keys)})" if tr.keys else ""
-        out.append(f"trigger {tr.event}{keys} : {tr.source} {tr.arrow} {tr.target}")
+        out.append(f"{annotations_text(tr.meta)}trigger {tr.event}{keys} : {tr.source} "
+                   f"{tr.arrow} {tr.target}")
     for p in m.precedes:
         out.append(f"{p.before} precedes {p.after}")
     for f in m.pmfs:
         uses = f" utilizes {', '.join(f.utilizes)}" if f.utilizes else ""
         out.append(f"pmf {f.name} moderates {f.moderates}{uses} = {expr_text(f.body)}")
     for r in m.roles:
-        out.append(f"role {r.name} {{")
+        out.append(f"{annotations_text(r.meta, chr(10))}role {r.name} {{")
         for kw, names in (("achieves", r.achieves), ("requires", r.requires),
                           ("needs", r.needs), ("uses", r.uses)):
             if names:

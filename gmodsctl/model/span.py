@@ -27,3 +27,14 @@ NO_SPAN = Span(0, 0, 0, 0)
 def span_field() -> Any:
     """A dataclass field for a span that does not take part in ==, hash or repr."""
     return field(default=NO_SPAN, compare=False, hash=False, repr=False)
+
+
+Meta = tuple[tuple[str, str], ...]
+"""Annotations (``@label("...")``): metadata in source order, part of the model's value."""
+
+
+def meta_get(meta: Meta, key: str) -> str | None:
+    for k, v in meta:
+        if k == key:
+            return v
+    return None

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING, Literal
 
-from gmodsctl.model.span import Span, span_field
+from gmodsctl.model.span import Meta, Span, span_field
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -28,6 +28,7 @@ class Param:
     name: str
     domain: tuple[str, ...] | None = None
     span: Span = span_field()
+    meta: Meta = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,6 +41,7 @@ class SpecGoal:
     parent: str | None = None
     children: tuple[str, ...] = ()
     span: Span = span_field()
+    meta: Meta = ()
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -67,6 +69,7 @@ class Trigger:
     span: Span = span_field()
     source_span: Span = span_field()
     target_span: Span = span_field()
+    meta: Meta = ()
 
     @property
     def arrow(self) -> str:
@@ -103,6 +106,7 @@ class Model:
     agent_types: tuple[AgentType, ...] = ()
     agents: tuple[Agent, ...] = ()
     span: Span = span_field()
+    meta: Meta = ()
 
     # ---- lookups -------------------------------------------------------------------
     @cached_property

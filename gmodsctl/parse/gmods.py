@@ -19,7 +19,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
-from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.errors import ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text
@@ -73,6 +73,19 @@ class _GoalNode:
     body: list[_GoalNode]
     span: Span
     body_span: Span = NO_SPAN
+    meta: Meta = ()
+
+
+@dataclass(frozen=True)
+class _Annotations:
+    meta: Meta
+
+
+def _split_meta(c: list[Any]) -> tuple[Meta, list[Any]]:
+    """A rule's leading annotations (if any) and the rest of its children."""
+    if c and isinstance(c[0], _Annotations):
+        return c[0].meta, c[1:]
+    return (), c
 
 
 @dataclass
@@ -89,13 +102,21 @@ class _Build(Transformer[Token, Any]):
     def start(self, c: list[Any]) -> list[Any]:
         return c
 
-    def model_decl(self, c: list[Token]) -> tuple[str, str, Span]:
-        return ("model", str(c[1]), span_of(c[0], c[1]))
+    def model_decl(self, c: list[Any]) -> tuple[str, str, Span, Meta]:
+        meta, c = _split_meta(c)
+        return ("model", str(c[1]), span_of(c[0], c[1]), meta)
+
+    def annotations(self, c: list[tuple[str, str]]) -> _Annotations:
+        return _Annotations(tuple(c))
+
+    def annotation(self, c: list[Token]) -> tuple[str, str]:
+        return (str(c[0])[1:], unquote(c[1]))
 
     def title(self, c: list[Token]) -> tuple[str, str, Span]:
         return ("title", unquote(c[1]), span_of(*c))
 
     def goal(self, c: list[Any]) -> _GoalNode:
+        meta, c = _split_meta(c)
         kw, name, rest = c[0], c[1], c[2:]
         params: tuple[Param, ...] = ()
         decomp: str | None = None
@@ -109,7 +130,7 @@ class _Build(Transformer[Token, Any]):
             elif isinstance(item, _Clause):
                 body = item.items
                 body_span = item.span
-        return _GoalNode(str(name), params, decomp, body, span_of(kw, name), body_span)
+        return _GoalNode(str(name), params, decomp, body, span_of(kw, name), body_span, meta)
 
     def decomp(self, c: list[Token]) -> str:
         return str(c[0])
@@ -117,16 +138,19 @@ class _Build(Transformer[Token, Any]):
     def params(self, c: list[Param]) -> tuple[Param, ...]:
         return tuple(c)
 
-    def param(self, c: list[Token]) -> Param:
-        return Param(str(c[0]), None, tok_span(c[0]))
+    def param(self, c: list[Any]) -> Param:
+        meta, c = _split_meta(c)
+        return Param(str(c[0]), None, tok_span(c[0]), meta)
 
-    def param_domain(self, c: list[Token]) -> Param:
-        return Param(str(c[0]), tuple(unquote(t) for t in c[1:]), span_of(*c))
+    def param_domain(self, c: list[Any]) -> Param:
+        meta, c = _split_meta(c)
+        return Param(str(c[0]), tuple(unquote(t) for t in c[1:]), span_of(*c), meta)
 
     def goal_body(self, c: list[Any]) -> _Clause:
         return _Clause("body", [g for g in c if isinstance(g, _GoalNode)], span_of(c[0], c[-1]))
 
     def trigger(self, c: list[Any]) -> Trigger:
+        meta, c = _split_meta(c)
         kw, event = c[0], c[1]
         if len(c) == 6:
             keys = c[2]
@@ -135,7 +159,7 @@ class _Build(Transformer[Token, Any]):
             keys = ()
             source, arrow, target = c[2], c[3], c[4]
         return Trigger(str(event), keys, str(source), str(target), str(arrow) == "->",
-                       span_of(kw, target), tok_span(source), tok_span(target))
+                       span_of(kw, target), tok_span(source), tok_span(target), meta)
 
     def trigger_keys(self, c: list[Token | None]) -> tuple[str, ...]:
         return tuple(str(t) for t in c if t is not None)
@@ -145,8 +169,9 @@ class _Build(Transformer[Token, Any]):
         return [Precedes(str(before), str(a), span_of(before, a), tok_span(a)) for a in c[1:]]
 
     # ---- organization ---------------------------------------------------------------
-    def capability_decl(self, c: list[Token]) -> list[Named]:
-        return [Named(str(t), tok_span(t)) for t in c[1:]]
+    def capability_decl(self, c: list[Any]) -> list[Named]:
+        meta, c = _split_meta(c)
+        return [Named(str(t), tok_span(t), meta) for t in c[1:]]
 
     def characteristic_decl(self, c: list[Token]) -> list[_Clause]:
         return [_Clause("characteristic", [Named(str(t), tok_span(t)) for t in c[1:]])]
@@ -192,6 +217,7 @@ class _Build(Transformer[Token, Any]):
         return tuple(str(t) for t in c)
 
     def role_decl(self, c: list[Any]) -> Role:
+        meta, c = _split_meta(c)
         kw, name, clauses = c[0], c[1], c[2:]
         fields: dict[str, Any] = {"achieves": (), "requires": (), "needs": (), "uses": (),
                                   "contains": (), "gains": ()}
@@ -203,7 +229,7 @@ class _Build(Transformer[Token, Any]):
             else:
                 fields[cl.kind] = fields[cl.kind] + tuple(cl.items)
             spans.setdefault(cl.kind, cl.span)
-        return Role(str(name), goodness=goodness, span=span_of(kw, name), **fields)
+        return Role(str(name), goodness=goodness, span=span_of(kw, name), meta=meta, **fields)
 
     def _names(self, kind: str, c: list[Token]) -> _Clause:
         return _Clause(kind, [str(t) for t in c], span_of(*c))
@@ -396,7 +422,7 @@ def parse_model_file(path: str | Path) -> Model:
 
 def _assemble(statements: list[Any]) -> Model:
     """Statements in source order -> the model; flattens the goal tree iteratively."""
-    name, name_span = statements[0][1], statements[0][2]
+    name, name_span, model_meta = statements[0][1], statements[0][2], statements[0][3]
     title: str | None = None
     goals: list[SpecGoal] = []
     buckets: dict[str, list[Any]] = {k: [] for k in (
@@ -416,7 +442,7 @@ def _assemble(statements: list[Any]) -> Model:
                 buckets["characteristics"].extend(item.items)
             else:
                 buckets[kinds[type(item)]].append(item)
-    return Model(name=name, title=title, goals=tuple(goals), span=name_span,
+    return Model(name=name, title=title, goals=tuple(goals), span=name_span, meta=model_meta,
                  **{k: tuple(v) for k, v in buckets.items()})
 
 
@@ -429,6 +455,6 @@ def _flatten(root: _GoalNode) -> list[SpecGoal]:
             raise TooDeep(f"goals are nested more than {MAX_GOAL_DEPTH} deep (at "
                           f"'{node.name}')", node.span, "flatten the goal tree")
         out.append(SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
-                            parent, tuple(ch.name for ch in node.body), node.span))
+                            parent, tuple(ch.name for ch in node.body), node.span, node.meta))
         stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))
     return out

@@ -85,13 +85,17 @@ def model_dict(m: Model) -> dict[str, Any]:
     return {
         "model": m.name,
         "title": m.title,
+        "meta": dict(m.meta),
         "goals": [{"name": g.name, "params": [{"name": p.name, "domain": list(p.domain)
-                                               if p.domain is not None else None}
+                                               if p.domain is not None else None,
+                                               "meta": dict(p.meta)}
                                               for p in g.params],
                    "decomposition": g.decomposition, "parent": g.parent,
-                   "children": list(g.children), "line": g.span.line} for g in m.goals],
+                   "children": list(g.children), "line": g.span.line, "meta": dict(g.meta)}
+                  for g in m.goals],
         "triggers": [{"event": t.event, "keys": list(t.keys), "source": t.source,
-                      "target": t.target, "positive": t.positive, "line": t.span.line}
+                      "target": t.target, "positive": t.positive, "line": t.span.line,
+                      "meta": dict(t.meta)}
                      for t in m.triggers],
         "precedes": [{"before": p.before, "after": p.after} for p in m.precedes],
         "capabilities": [c.name for c in m.capabilities],

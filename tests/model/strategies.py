@@ -49,6 +49,10 @@ def exprs(max_leaves: int = 12) -> st.SearchStrategy[E.Expr]:
     return st.recursive(leaves, extend, max_leaves=max_leaves)
 
 
+metas = st.lists(st.tuples(st.sampled_from(["label", "number", "description", "type"]), texts),
+                 max_size=2).map(tuple)
+
+
 @st.composite
 def models(draw: st.DrawFn) -> Model:
     goal_names = draw(st.lists(upper_names, min_size=1, max_size=8, unique=True))
@@ -66,15 +70,16 @@ def models(draw: st.DrawFn) -> Model:
         stack.extend(reversed(children[g]))
     for g in order:
         params = tuple(Param(k, draw(st.none() | st.lists(texts, min_size=1, max_size=3)
-                                     .map(tuple)))
+                                     .map(tuple)), meta=draw(metas))
                        for k in draw(st.lists(st.sampled_from(keys), unique=True))
                        ) if keys else ()
         decomp = draw(st.sampled_from([None, "and", "or"]))
-        goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g])))
+        goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g]),
+                              meta=draw(metas)))
     goal_st = st.sampled_from(goal_names)
     triggers = draw(st.lists(st.builds(
         Trigger, names, st.lists(names, max_size=3, unique=True).map(tuple), goal_st, goal_st,
-        st.booleans()), max_size=4))
+        st.booleans(), meta=metas), max_size=4))
     precedes = draw(st.lists(st.builds(Precedes, goal_st, goal_st), max_size=3))
     caps = draw(st.lists(names, max_size=4, unique=True))
     attr_names = draw(st.lists(names, max_size=4, unique=True))
@@ -91,14 +96,15 @@ def models(draw: st.DrawFn) -> Model:
     roles = draw(st.lists(st.builds(
         Role, upper_names, st.lists(goal_st, max_size=2).map(tuple), name_list, name_list,
         name_list, pairs, st.none() | exprs(8),
-        st.lists(st.builds(Gain, names, signed, st.none() | exprs(4)), max_size=2).map(tuple)),
-        max_size=3))
+        st.lists(st.builds(Gain, names, signed, st.none() | exprs(4)), max_size=2).map(tuple),
+        meta=metas), max_size=3))
     types = draw(st.lists(st.builds(AgentType, upper_names, pairs, pairs), max_size=2))
     agents = draw(st.lists(st.builds(Agent, names, st.none() | upper_names, pairs, pairs),
                            max_size=3))
     return Model(
         name=draw(names), title=draw(st.none() | texts), goals=tuple(goals),
         triggers=tuple(triggers), precedes=tuple(precedes),
-        capabilities=tuple(Named(c) for c in caps), attributes=tuple(attributes),
+        capabilities=tuple(Named(c, meta=draw(metas)) for c in caps),
+        attributes=tuple(attributes), meta=draw(metas),
         characteristics=tuple(Named(c) for c in chars), tables=tuple(tables),
         pmfs=tuple(pmfs), roles=tuple(roles), agent_types=tuple(types), agents=tuple(agents))
