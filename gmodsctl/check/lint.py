@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
+from gmodsctl.at3 import At3Failure, load_at3
 from gmodsctl.check import check_model
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
@@ -182,3 +183,19 @@ def _filter(result: LintResult, config: Config | None) -> LintResult:
     kept.sort(key=lambda d: d.sort_key)
     result.diagnostics = kept
     return result
+
+
+def lint_at3(path: Path, roles: list[Path] | None = None,
+             config: Config | None = None) -> LintResult:
+    """An agentTool III ``.goal`` model (and its ``.role`` files): import problems, or the
+    imported model's diagnostics at the XML's lines. Raises OSError like lint_file."""
+    data = path.read_bytes()
+    text = data.decode("utf-8", errors="replace")
+    if config is None:
+        config = config_for(path.resolve().parent)
+    try:
+        m = load_at3(path, roles)
+    except At3Failure as err:
+        return LintResult(str(path), err.diagnostics, None, text)
+    found = [d if d.file else d.at(str(path)) for d in check_model(m)]
+    return _filter(LintResult(str(path), found, m, text), config)

@@ -7,8 +7,8 @@ from collections.abc import Iterator
 import networkx as nx
 
 from gmodsctl.check.rules import diag
-from gmodsctl.check.suggest import did_you_mean
 from gmodsctl.model import Model
+from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.diagnostics import Diagnostic
 
 

@@ -48,10 +48,12 @@ def cli(ctx: click.Context, debug: bool) -> None:
 
 
 def _register() -> None:
-    from gmodsctl.cli import check, show
+    from gmodsctl.cli import at3, check, show
 
     cli.add_command(check.check)
     cli.add_command(show.show)
+    cli.add_command(at3.import_)
+    cli.add_command(at3.export)
     for mod in ("run", "verify", "allocate", "sim", "render", "experiment"):
         try:
             module = __import__(f"gmodsctl.cli.{mod}", fromlist=[mod])

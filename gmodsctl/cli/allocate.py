@@ -8,7 +8,7 @@ import click
 
 from gmodsctl.allocate import ALGORITHMS
 from gmodsctl.allocate.session import run_allocation, task_space
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
 from gmodsctl.cli.run import load_model, read_trace
 from gmodsctl.runtime.engine import Refused
 from gmodsctl.trace.run import run_trace
@@ -26,12 +26,14 @@ from gmodsctl.trace.run import run_trace
 @click.option("--explain", is_flag=True, help="Candidates, scores and why each choice won.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
+@roles_option
 def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: str | None,
-             seed: int, explain: bool, fmt: str) -> None:
+             seed: int, explain: bool, fmt: str,
+        roles: tuple[str, ...] = ()) -> None:
     """Assign the unassigned active leaf goals of MODEL to agents."""
     from pathlib import Path
 
-    model = load_model(Path(model_path))
+    model = load_model(Path(model_path), role_paths(roles))
     try:
         if trace_file is not None:
             report = run_trace(read_trace(trace_file), model, seed=seed)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import click
 
-from gmodsctl.check.lint import LintResult, config_for, lint_file
+from gmodsctl.check.lint import LintResult, config_for, lint_at3, lint_file
 from gmodsctl.check.rules import RULES
-from gmodsctl.check.suggest import did_you_mean
-from gmodsctl.cli.common import UsageFailure, collect_models, use_colour
+from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_option, use_colour
+from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.formats import render_github, render_json, render_sarif
 from gmodsctl.report.text import render_diagnostic, summary_line
 
@@ -22,9 +22,10 @@ from gmodsctl.report.text import render_diagnostic, summary_line
               help="Run a rule that is off by default (repeatable; `all` for every rule).")
 @click.option("--disable", "disable", multiple=True, metavar="CODE",
               help="Switch a rule off (repeatable).")
+@roles_option
 def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
-          enable: tuple[str, ...], disable: tuple[str, ...]) -> None:
-    """Lint .gmods files (directories are searched for *.gmods).
+          enable: tuple[str, ...], disable: tuple[str, ...], roles: tuple[str, ...]) -> None:
+    """Lint .gmods and agentTool III .goal files (directories are searched for both).
 
     Exit 0: no errors; 1: errors (or warnings with --strict); 2: usage errors.
     """
@@ -38,7 +39,10 @@ def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
         try:
             config = config_for(f.resolve().parent).merged(frozenset(enable),
                                                             frozenset(disable))
-            results.append(lint_file(f, config))
+            if f.suffix == ".goal":
+                results.append(lint_at3(f, role_paths(roles), config))
+            else:
+                results.append(lint_file(f, config))
         except OSError as err:
             raise UsageFailure(f"cannot open {f}: {err.strerror or err}") from None
     diags = [d for r in results for d in r.diagnostics]

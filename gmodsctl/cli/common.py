@@ -4,24 +4,48 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 
 class UsageFailure(Exception):
     """A usage error or a file that cannot be opened: exit 2, one line, no traceback."""
 
 
-def collect_models(paths: tuple[str, ...], suffix: str = ".gmods") -> list[Path]:
-    """Files as given; directories searched recursively for ``*.gmods`` (sorted)."""
+MODEL_SUFFIXES = (".gmods", ".goal")
+"""Model files: the language, and agentTool III goal models (with their .role files)."""
+
+
+def roles_option(f: F) -> F:
+    """``--roles FILE.role`` for commands that read a model (an aT3 ``.goal`` file)."""
+    return click.option("--roles", "roles", multiple=True, type=click.Path(),
+                        metavar="FILE.role",
+                        help="agentTool III role models for a .goal model (default: the "
+                        "sibling ...RoleModel.role, if any). Repeatable.")(f)
+
+
+def role_paths(roles: tuple[str, ...]) -> list[Path] | None:
+    return [Path(r) for r in roles] if roles else None
+
+
+def collect_models(paths: tuple[str, ...], suffix: str | tuple[str, ...] = MODEL_SUFFIXES
+                   ) -> list[Path]:
+    """Files as given; directories searched recursively for model files (sorted)."""
     if not paths:
         raise UsageFailure("no paths given (try: gmodsctl check specs/)")
     out: list[Path] = []
     for raw in paths:
         p = Path(raw)
         if p.is_dir():
-            found = sorted(q for q in p.rglob(f"*{suffix}") if q.is_file())
+            suffixes = (suffix,) if isinstance(suffix, str) else suffix
+            found = sorted(q for q in p.rglob("*") if q.is_file() and q.suffix in suffixes)
             if not found:
-                raise UsageFailure(f"no {suffix} files under {raw}")
+                raise UsageFailure(f"no {' or '.join(suffixes)} files under {raw}")
             out.extend(found)
         elif p.exists():
             out.append(p)
@@ -36,3 +60,11 @@ def use_colour(flag: bool | None) -> bool:
     if os.environ.get("NO_COLOR"):
         return False
     return sys.stdout.isatty()
+
+
+def role_model_option(f: F) -> F:
+    """The same as ``--roles``, for ``render`` (whose ``--roles`` draws the role model)."""
+    return click.option("--role-model", "role_model", multiple=True, type=click.Path(),
+                        metavar="FILE.role",
+                        help="agentTool III role models for a .goal model (default: the "
+                        "sibling ...RoleModel.role, if any). Repeatable.")(f)

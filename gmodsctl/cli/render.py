@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.common import UsageFailure, role_model_option, role_paths
 from gmodsctl.cli.run import load_model, read_trace
 from gmodsctl.render.diagrams import (
     GraphvizMissing,
@@ -28,20 +28,22 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
               help="Draw the instance tree of this trace ...")
 @click.option("--step", type=int, default=None, help="... after step N (default: the end).")
+@role_model_option
 def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
-           trace_file: str | None, step: int | None) -> None:
+           trace_file: str | None, step: int | None,
+        role_model: tuple[str, ...] = ()) -> None:
     """Draw MODEL's goal model, or with --trace the instance tree at a step."""
     if trace_file is not None:
         trace = read_trace(trace_file)
         mpath = Path(model_path) if model_path else resolve_model_path(trace)
-        model = load_model(mpath)
+        model = load_model(mpath, role_paths(role_model))
         report = run_trace(trace, model, until=step, keep_going=True)
         text = instances_mermaid(report.engine) if fmt == "mermaid" else \
             instances_dot(report.engine, Path(trace_file).stem)
     else:
         if model_path is None:
             raise UsageFailure("render needs a MODEL (or --trace)")
-        model = load_model(Path(model_path))
+        model = load_model(Path(model_path), role_paths(role_model))
         text = model_mermaid(model, roles) if fmt == "mermaid" else model_dot(model, roles)
     if fmt in ("svg", "png"):
         try:

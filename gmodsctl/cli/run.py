@@ -7,9 +7,10 @@ from pathlib import Path
 
 import click
 
+from gmodsctl.at3 import At3Failure, load_at3
 from gmodsctl.check.lint import decode, parse_text
 from gmodsctl.check.rules import diag
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
 from gmodsctl.model import Model
 from gmodsctl.parse import ParseFailure
 from gmodsctl.report.runlog import render_jsonl, render_log, state_json, state_tree
@@ -38,11 +39,22 @@ def read_trace(path: str) -> Trace:
         raise SystemExit(1) from None
 
 
-def load_model(path: Path) -> Model:
+def load_model(path: Path, roles: list[Path] | None = None) -> Model:
+    """A model file (``.gmods``, or an agentTool III ``.goal`` with its ``.role`` files),
+    or its one diagnostic on stderr and exit 1."""
     try:
         data = path.read_bytes()
+        if path.suffix == ".goal":
+            return load_at3(path, roles)
     except OSError as err:
-        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
+        raise UsageFailure(f"cannot open {err.filename or path}: {err.strerror or err}") \
+            from None
+    except At3Failure as err:
+        lines = data.decode("utf-8", errors="replace").splitlines()
+        for d in err.diagnostics:
+            click.echo(render_diagnostic(d, lines if d.file == str(path) else None, False),
+                       err=True)
+        raise SystemExit(1) from None
     text, problem = decode(data)
     model = None
     if text is not None:
@@ -74,9 +86,11 @@ def load_model(path: Path) -> Model:
 @click.option("--lenient", is_flag=True, help="Ignore keys a goal lacks (Fig. 5.24) instead of "
               "refusing (Def. 5.8).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed for allocation.")
+@roles_option
 def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_going: bool,
         until: int | None, log_fmt: str, show_state: bool, fmt: str, check_constraints: bool,
-        lenient: bool, seed: int) -> None:
+        lenient: bool, seed: int,
+        roles: tuple[str, ...] = ()) -> None:
     """Run TRACE on the instance-model interpreter.
 
     Exit 0 when every operation succeeded and every expect held, 1 otherwise, 2 on usage
@@ -88,7 +102,7 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
         sem = semantics(sem_name or trace.semantics or "corrected")
     except (TraceError, ValueError) as err:
         raise UsageFailure(str(err)) from None
-    model = load_model(mpath)
+    model = load_model(mpath, role_paths(roles))
     report = run_trace(trace, model, sem, keep_going=keep_going, until=until,
                        check_constraints=check_constraints, lenient=lenient, seed=seed)
     if log_fmt == "text":

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from gmodsctl.cli.common import role_paths, roles_option
 from gmodsctl.cli.run import load_model
 from gmodsctl.report.show import model_json, model_tree
 
@@ -14,9 +15,10 @@ from gmodsctl.report.show import model_json, model_tree
 @click.argument("path", type=click.Path())
 @click.option("--format", "fmt", type=click.Choice(["text", "json", "gmods"]), default="text",
               show_default=True, help="Tree, JSON, or canonical .gmods text.")
-def show(path: str, fmt: str) -> None:
+@roles_option
+def show(path: str, fmt: str, roles: tuple[str, ...] = ()) -> None:
     """Print the parsed model of PATH."""
-    model = load_model(Path(path))
+    model = load_model(Path(path), role_paths(roles))
     if fmt == "json":
         click.echo(model_json(model))
     elif fmt == "gmods":

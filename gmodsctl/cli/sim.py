@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
 from gmodsctl.cli.run import load_model, read_trace
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.sim.session import Session
@@ -26,16 +26,18 @@ from gmodsctl.sim.session import Session
 @click.option("--resume", is_flag=True, help="Replay the journal of an earlier session.")
 @click.option("--history", "history_file", type=click.Path(), default=None,
               help="History file of the prompt (default ~/.gmodsctl_history).")
+@roles_option
 def sim(model_path: str, trace_file: str | None, start_values: str | None,
         sem_name: str | None, journal: str | None, resume: bool,
-        history_file: str | None) -> None:
+        history_file: str | None,
+        roles: tuple[str, ...] = ()) -> None:
     """Simulate MODEL interactively: the trace operations plus show, agents, assignments,
     events, check, verify, undo, redo, save, load, history and help.
 
     With stdin not a terminal, commands are read as a script: no prompts, exit code as
     `gmodsctl run` (1 if any operation was refused or any expect failed).
     """
-    model = load_model(Path(model_path))
+    model = load_model(Path(model_path), role_paths(roles))
     trace = read_trace(trace_file) if trace_file else None
     sem = semantics(sem_name or (trace.semantics if trace else None) or "corrected")
     jpath = Path(journal) if journal else Path(Path(model_path).stem + ".sim-journal")

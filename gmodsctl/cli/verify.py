@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.cli.common import UsageFailure, collect_models
+from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_option
 from gmodsctl.cli.run import load_model, read_trace
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.trace.parse import parse_trace
@@ -37,9 +37,11 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               show_default=True)
 @click.option("--explain", is_flag=True, help="List every obligation and what it assumed.")
 @click.option("--no-czm", is_flag=True, help="Skip the CzM goodness/PMF checks.")
+@roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
            bmc_budget: float, bmc_mode: str, cx_file: str | None, trace_file: str | None,
-           fmt: str, explain: bool, no_czm: bool) -> None:
+           fmt: str, explain: bool, no_czm: bool,
+        roles: tuple[str, ...] = ()) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
     Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
@@ -50,7 +52,8 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
 
     sem = semantics(sem_name)
     if trace_file is not None:
-        raise SystemExit(_trace_mode(trace_file, sem_name if sem_name != "corrected" else None))
+        raise SystemExit(_trace_mode(trace_file, sem_name if sem_name != "corrected" else None,
+                                     roles))
     if depth < 1 or instances < 1 or timeout <= 0:
         raise UsageFailure("--depth, --instances and --timeout must be positive")
     files = collect_models(paths)
@@ -60,7 +63,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     docs = []
     worst = 0
     for f in files:
-        model = load_model(f)
+        model = load_model(f, role_paths(roles))
         rep = verify_model(model, str(f), sem, opts)
         cx = rep.bmc.counterexample if rep.bmc else None
         cx_text = replay = None
@@ -99,13 +102,13 @@ def _replay(cx_text: str, where: str, model: object) -> str | None:
     return f"step {step.step}: {v}"
 
 
-def _trace_mode(trace_file: str, sem_name: str | None) -> int:
+def _trace_mode(trace_file: str, sem_name: str | None, roles: tuple[str, ...] = ()) -> int:
     trace = read_trace(trace_file)
     try:
         mpath = resolve_model_path(trace)
     except TraceError as err:
         raise UsageFailure(str(err)) from None
-    model = load_model(mpath)
+    model = load_model(mpath, role_paths(roles))
     sem = semantics(sem_name or trace.semantics or "corrected")
     report = run_trace(trace, model, sem, check_constraints=True, keep_going=True)
     found = report.first_violation

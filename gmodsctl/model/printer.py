@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.span import Meta
@@ -83,7 +84,16 @@ def annotations_text(meta: Meta, sep: str = " ") -> str:
     return " ".join(f"@{k}({fmt_string(v)})" for k, v in meta) + sep
 
 
-def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
+Origin = Callable[[object], str | None]
+"""A comment to print above a declaration (``gmodsctl import`` says where it came from)."""
+
+
+def _no_origin(_: object) -> str | None:
+    return None
+
+
+def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str],
+                origin: Origin = _no_origin) -> None:
     params = ""
     if g.params:
         parts = []
@@ -94,6 +104,9 @@ def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
             else:
                 parts.append(f"{head} in {{{', '.join(fmt_string(v) for v in p.domain)}}}")
         params = f"({', '.join(parts)})"
+    note = origin(g)
+    if note:
+        out.append(f"{indent}// {note}")
     if g.meta:
         out.append(indent + annotations_text(g.meta, ""))
     head = f"{indent}goal {g.name}{params}"
@@ -103,17 +116,20 @@ def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str]) -> None:
     if kids:
         out.append(head + " {")
         for k in kids:
-            _goal_lines(m, k, indent + "    ", out)
+            _goal_lines(m, k, indent + "    ", out, origin)
         out.append(indent + "}")
     else:
         out.append(head)
 
 
-def model_text(m: Model) -> str:
+def model_text(m: Model, origin: Origin = _no_origin) -> str:
     out = [f"{annotations_text(m.meta, chr(10))}model {m.name}"]
     if m.title is not None:
         out.append(f"title {fmt_string(m.title)}")
     for c in m.capabilities:
+        note = origin(c)
+        if note:
+            out.append(f"// {note}")
         out.append(f"{annotations_text(c.meta)}capability {c.name}")
     for attr in m.attributes:
         out.append(f"attribute {attr.name} : {attr.kind} {attr.better}")
@@ -123,7 +139,7 @@ def model_text(m: Model) -> str:
         entries = ", ".join(f"{fmt_literal(k)}: {fmt_literal(v)}" for k, v in tb.entries)
         out.append(f"table {tb.name} = {{ {entries} }}")
     for root in (g for g in m.goals if g.parent is None):
-        _goal_lines(m, root, "", out)
+        _goal_lines(m, root, "", out, origin)
     for tr in m.triggers:
         keys = f"({', '.join(tr.keys)})" if tr.keys else ""
         out.append(f"{annotations_text(tr.meta)}trigger {tr.event}{keys} : {tr.source} "
@@ -134,6 +150,9 @@ def model_text(m: Model) -> str:
         uses = f" utilizes {', '.join(f.utilizes)}" if f.utilizes else ""
         out.append(f"pmf {f.name} moderates {f.moderates}{uses} = {expr_text(f.body)}")
     for r in m.roles:
+        note = origin(r)
+        if note:
+            out.append(f"// {note}")
         out.append(f"{annotations_text(r.meta, chr(10))}role {r.name} {{")
         for kw, names in (("achieves", r.achieves), ("requires", r.requires),
                           ("needs", r.needs), ("uses", r.uses)):
