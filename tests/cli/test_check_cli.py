@@ -48,7 +48,7 @@ def test_usage_errors_exit_2(tmp_path: Path) -> None:
     code, out = invoke("check", str(tmp_path / "missing.gmods"))
     assert code == 2 and "cannot open" in out and "Traceback" not in out
     code, out = invoke("check", str(tmp_path))
-    assert code == 2 and "no .gmods files" in out
+    assert code == 2 and "no .gmods or .goal files" in out
     assert invoke("check")[0] == 2
     assert invoke("check", "--format", "xml", "specs")[0] == 2
 
