@@ -7,7 +7,9 @@ returned then (docs/compatibility.md)."""
 
 from __future__ import annotations
 
+import gc
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -421,10 +423,19 @@ def meta_label_named(x: Named | Role) -> str:
     return dict(x.meta).get("label", x.name)
 
 
-def read_at3(goal: tuple[bytes, str], roles: list[tuple[bytes, str]] = ()  # type: ignore[assignment]
-             ) -> Model:
+def read_at3(goal: tuple[bytes, str], roles: Sequence[tuple[bytes, str]] = ()) -> Model:
     """A ``.goal`` file and any ``.role`` files -> one model; :class:`At3Failure` lists
     every problem (with file, line and column) and nothing is returned then."""
+    was_enabled = gc.isenabled()
+    gc.disable()  # the reader allocates only acyclic objects (as the .gmods parser does)
+    try:
+        return _read_at3(goal, roles)
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _read_at3(goal: tuple[bytes, str], roles: Sequence[tuple[bytes, str]]) -> Model:
     model = read_goal_model(*goal)
     caps: dict[str, Named] = {}
     all_roles: list[Role] = []

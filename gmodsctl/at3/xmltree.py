@@ -22,7 +22,7 @@ class XmlError(Exception):
         self.span = span
 
 
-@dataclass
+@dataclass(slots=True)
 class Element:
     tag: str
     attrs: dict[str, str]
