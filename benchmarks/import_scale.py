@@ -40,8 +40,8 @@ def main(sizes: list[int]) -> None:
         text = model_text(m)
         imported = read_at3((goal, "bench.goal"), [(role, "bench.role")])
         assert len(imported.goals) == len(m.goals) and imported.triggers == m.triggers
-        t_import = best(lambda: read_at3((goal, "bench.goal"), [(role, "bench.role")]))
-        t_parse = best(lambda: parse_model(text))
+        t_import = best(lambda g=goal, r=role: read_at3((g, "bench.goal"), [(r, "bench.role")]))
+        t_parse = best(lambda t=text: parse_model(t))
         print(f"{len(m.goals):>8} {len(goal) // 1024:>9} {len(text) // 1024:>10} "
               f"{t_import:>9.3f} {t_parse:>8.3f} {t_import / t_parse:>6.2f}")
 
