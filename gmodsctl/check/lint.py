@@ -16,7 +16,7 @@ from gmodsctl.check import check_model
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
-from gmodsctl.parse import ParseFailure, TooDeep, parse_model
+from gmodsctl.parse import LimitExceeded, ParseFailure, TooDeep, parse_model
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 _IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
@@ -86,6 +86,8 @@ def parse_text(text: str) -> tuple[Model | None, Diagnostic | None]:
         m = parse_model(text)
     except TooDeep as f:
         return None, diag("nesting", f.message, f.span, f.hint)
+    except LimitExceeded as f:
+        return None, diag("limit", f.message, f.span, f.hint)
     except ParseFailure as f:
         return None, diag("syntax", f.message, f.span, f.hint or _syntax_hint(f.message))
     except RecursionError:
@@ -147,7 +149,7 @@ def lint_text(text: str, path: str = "<input>", config: Config | None = None) ->
         return LintResult(path, [problem.at(path)], None, text)
     assert m is not None
     found = check_model(m)
-    return _filter(LintResult(path, [d.at(path) for d in found], m, text), config)
+    return apply_config(LintResult(path, [d.at(path) for d in found], m, text), config)
 
 
 def lint_bytes(data: bytes, path: str, config: Config | None = None) -> LintResult:
@@ -166,7 +168,7 @@ def lint_file(path: Path, config: Config | None = None) -> LintResult:
     return lint_bytes(data, str(path), config)
 
 
-def _filter(result: LintResult, config: Config | None) -> LintResult:
+def apply_config(result: LintResult, config: Config | None) -> LintResult:
     ignores = suppressions(result.text)
     config = config or Config()
     kept: list[Diagnostic] = []
@@ -198,4 +200,4 @@ def lint_at3(path: Path, roles: list[Path] | None = None,
     except At3Failure as err:
         return LintResult(str(path), err.diagnostics, None, text)
     found = [d if d.file else d.at(str(path)) for d in check_model(m)]
-    return _filter(LintResult(str(path), found, m, text), config)
+    return apply_config(LintResult(str(path), found, m, text), config)

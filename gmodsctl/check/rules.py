@@ -28,6 +28,8 @@ RULES: dict[str, Rule] = {r.code: r for r in [
     Rule("syntax", E, "the text is not in the .gmods language", "write what the message expects"),
     Rule("encoding", E, "the file is not valid UTF-8 text", "save the file as UTF-8"),
     Rule("empty", E, "the file holds no model", "start the file with `model NAME`"),
+    Rule("limit", E, "a declaration beyond a size limit: an agent range of more than 100,000 "
+         "agents (docs/language.md, Limits)", "declare fewer agents"),
     Rule("nesting", E, "goals or expressions nested deeper than the limit (256)",
          "flatten the tree or split the expression with `let`"),
     # names

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from collections.abc import Callable
@@ -33,6 +34,50 @@ def role_paths(roles: tuple[str, ...]) -> list[Path] | None:
     return [Path(r) for r in roles] if roles else None
 
 
+class _PositiveSeconds(click.ParamType):
+    """A finite number of seconds above zero (``nan``, ``inf`` and ``0`` are usage errors)."""
+
+    name = "seconds"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> float:
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number of seconds", param, ctx)
+        if not math.isfinite(x) or x <= 0 or x > 86400 * 365:
+            self.fail(f"{value!r} is not a finite positive number of seconds", param, ctx)
+        return x
+
+
+POSITIVE_SECONDS = _PositiveSeconds()
+
+
+def check_writable(raw: str, option: str) -> None:
+    """A file path the command will write: not a folder, in a folder that can be written."""
+    p = Path(raw)
+    if p.is_dir():
+        raise UsageFailure(f"{option} {raw} is a folder, not a file")
+    parent = p.parent if str(p.parent) else Path(".")
+    if parent.exists() and not os.access(parent, os.W_OK):
+        raise UsageFailure(f"{option} {raw}: the folder {parent} cannot be written")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UsageFailure(f"{option} {raw} cannot be written")
+
+
+MAX_MODEL_BYTES = 64 * 1024 * 1024
+"""The largest model file a command reads (docs/language.md, Limits)."""
+
+
+def check_model_file(p: Path) -> None:
+    """A model path must be a regular file within the size limit (``/dev/zero`` is not)."""
+    if p.exists() and not p.is_file():
+        raise UsageFailure(f"{p} is not a regular file")
+    if p.exists() and p.stat().st_size > MAX_MODEL_BYTES:
+        raise UsageFailure(f"{p} is larger than {MAX_MODEL_BYTES // 2**20} MiB, the limit for "
+                           "a model file")
+
+
 def collect_models(paths: tuple[str, ...], suffix: str | tuple[str, ...] = MODEL_SUFFIXES
                    ) -> list[Path]:
     """Files as given; directories searched recursively for model files (sorted)."""
@@ -48,6 +93,7 @@ def collect_models(paths: tuple[str, ...], suffix: str | tuple[str, ...] = MODEL
                 raise UsageFailure(f"no {' or '.join(suffixes)} files under {raw}")
             out.extend(found)
         elif p.exists():
+            check_model_file(p)
             out.append(p)
         else:
             raise UsageFailure(f"cannot open {raw}: no such file or directory")

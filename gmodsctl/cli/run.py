@@ -8,11 +8,13 @@ from pathlib import Path
 import click
 
 from gmodsctl.at3 import At3Failure, load_at3
-from gmodsctl.check.lint import decode, parse_text
+from gmodsctl.check import check_model
+from gmodsctl.check.lint import LintResult, apply_config, config_for, decode, parse_text
 from gmodsctl.check.rules import diag
-from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
+from gmodsctl.cli.common import UsageFailure, check_model_file, role_paths, roles_option
 from gmodsctl.model import Model
 from gmodsctl.parse import ParseFailure
+from gmodsctl.report.diagnostics import Severity
 from gmodsctl.report.runlog import render_jsonl, render_log, state_json, state_tree
 from gmodsctl.report.text import render_diagnostic
 from gmodsctl.semantics.readings import ALL, semantics
@@ -42,6 +44,7 @@ def read_trace(path: str) -> Trace:
 def load_model(path: Path, roles: list[Path] | None = None) -> Model:
     """A model file (``.gmods``, or an agentTool III ``.goal`` with its ``.role`` files),
     or its one diagnostic on stderr and exit 1."""
+    check_model_file(path)
     try:
         data = path.read_bytes()
         if path.suffix == ".goal":
@@ -65,6 +68,28 @@ def load_model(path: Path, roles: list[Path] | None = None) -> Model:
                                      False), err=True)
         raise SystemExit(1)
     return model
+
+
+def require_clean(model: Model, path: Path) -> None:
+    """A model with ``check`` errors is not run, simulated or verified: its errors go to
+    stderr and the command exits 1 (the interpreter and the verifier assume a model that
+    passes ``check``; docs/cli.md)."""
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        text = ""
+    found = [d if d.file else d.at(str(path)) for d in check_model(model)]
+    kept = apply_config(LintResult(str(path), found, model, text),
+                        config_for(path.resolve().parent)).diagnostics
+    errors = [d for d in kept if d.severity is Severity.ERROR]
+    if not errors:
+        return
+    lines = text.splitlines() or None
+    for d in errors:
+        click.echo(render_diagnostic(d if d.file else d.at(str(path)), lines, False), err=True)
+    click.echo(f"gmodsctl: {path} has {len(errors)} error(s) (see `gmodsctl check`); nothing "
+               "was run or proved", err=True)
+    raise SystemExit(1)
 
 
 @click.command()
@@ -103,6 +128,7 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
     except (TraceError, ValueError) as err:
         raise UsageFailure(str(err)) from None
     model = load_model(mpath, role_paths(roles))
+    require_clean(model, mpath)
     report = run_trace(trace, model, sem, keep_going=keep_going, until=until,
                        check_constraints=check_constraints, lenient=lenient, seed=seed)
     if log_fmt == "text":

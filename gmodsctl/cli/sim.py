@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
-from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.cli.run import load_model, read_trace, require_clean
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.sim.session import Session
 
@@ -38,6 +38,7 @@ def sim(model_path: str, trace_file: str | None, start_values: str | None,
     `gmodsctl run` (1 if any operation was refused or any expect failed).
     """
     model = load_model(Path(model_path), role_paths(roles))
+    require_clean(model, Path(model_path))
     trace = read_trace(trace_file) if trace_file else None
     sem = semantics(sem_name or (trace.semantics if trace else None) or "corrected")
     jpath = Path(journal) if journal else Path(Path(model_path).stem + ".sim-journal")

@@ -7,8 +7,15 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_option
-from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.cli.common import (
+    POSITIVE_SECONDS,
+    UsageFailure,
+    check_writable,
+    collect_models,
+    role_paths,
+    roles_option,
+)
+from gmodsctl.cli.run import load_model, read_trace, require_clean
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
@@ -22,9 +29,9 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Bounded model checking: operations per trace.")
 @click.option("--instances", type=int, default=2, show_default=True,
               help="Bounded model checking: instances per spec goal.")
-@click.option("--timeout", type=float, default=10.0, show_default=True,
+@click.option("--timeout", type=POSITIVE_SECONDS, default=10.0, show_default=True,
               help="Seconds per solver query (a timeout is unknown, never proved).")
-@click.option("--bmc-budget", type=float, default=30.0, show_default=True,
+@click.option("--bmc-budget", type=POSITIVE_SECONDS, default=30.0, show_default=True,
               help="Seconds for the bounded search per file.")
 @click.option("--bmc", "bmc_mode", type=click.Choice(["auto", "always", "never"]),
               default="auto", show_default=True,
@@ -54,8 +61,10 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     if trace_file is not None:
         raise SystemExit(_trace_mode(trace_file, sem_name if sem_name != "corrected" else None,
                                      roles))
-    if depth < 1 or instances < 1 or timeout <= 0:
-        raise UsageFailure("--depth, --instances and --timeout must be positive")
+    if depth < 1 or instances < 1:
+        raise UsageFailure("--depth and --instances must be positive")
+    if cx_file is not None:
+        check_writable(cx_file, "--counterexample")
     files = collect_models(paths)
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
@@ -64,6 +73,11 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     worst = 0
     for f in files:
         model = load_model(f, role_paths(roles))
+        try:
+            require_clean(model, f)
+        except SystemExit:
+            worst = 1
+            continue
         rep = verify_model(model, str(f), sem, opts)
         cx = rep.bmc.counterexample if rep.bmc else None
         cx_text = replay = None

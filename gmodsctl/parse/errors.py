@@ -39,6 +39,10 @@ class TooDeep(ParseFailure):
     """Input nested deeper than the limits: reported as ``nesting``, not ``syntax``."""
 
 
+class LimitExceeded(ParseFailure):
+    """A declaration beyond a documented size limit: reported as ``limit``."""
+
+
 def describe_terminal(parser: Lark, name: str) -> str:
     if name in _WORDS:
         return _WORDS[name]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import json
+import math
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -21,7 +22,7 @@ from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
-from gmodsctl.parse.errors import ParseFailure, TooDeep, failure_from_lark
+from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text
 
 MAX_GOAL_DEPTH = 256
@@ -59,8 +60,18 @@ def unquote(tok: str) -> str:
     return str(value)
 
 
+MAX_AGENT_RANGE = 100_000
+"""``agents a[LO..HI]`` declares at most this many agents (docs/language.md, Limits)."""
+
+
 def number(tok: str) -> float:
-    return float(tok)
+    """A numeric literal; one outside IEEE double (``1e999``) is a syntax error, not inf."""
+    value = float(tok)
+    if not math.isfinite(value):
+        span = tok_span(tok) if isinstance(tok, Token) else Span(1, 1, 1, 2)
+        raise ParseFailure(f"the number {tok} is outside the range of IEEE doubles "
+                           "(about ±1.8e308)", span, "write a smaller number")
+    return value
 
 
 @dataclass
@@ -309,6 +320,10 @@ class _Build(Transformer[Token, Any]):
             type_tok = c[-1][1]
             c = c[:-1]
         _, base, lo, hi = c
+        if int(hi) - int(lo) + 1 > MAX_AGENT_RANGE:
+            raise LimitExceeded(f"the range {base}[{lo}..{hi}] declares {int(hi) - int(lo) + 1:,} "
+                          f"agents; the limit is {MAX_AGENT_RANGE:,}", span_of(base, hi),
+                          "declare fewer agents")
         pos, has = self._values(body)
         return [Agent(f"{base}{i}", str(type_tok) if type_tok is not None else None, pos, has,
                       span_of(base, hi), tok_span(type_tok) if type_tok is not None else NO_SPAN)
@@ -391,6 +406,8 @@ def parse_model(text: str) -> Model:
     except UnexpectedInput as err:
         raise failure_from_lark(parser, err, text) from None
     except VisitError as err:  # a callback failed: still the input's fault
+        if isinstance(err.orig_exc, ParseFailure):
+            raise err.orig_exc from None
         raise ParseFailure(f"malformed input: {err.orig_exc}", Span(1, 1, 1, 2)) from None
     finally:
         if was_enabled:
