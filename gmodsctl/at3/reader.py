@@ -336,6 +336,7 @@ def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], 
     by_text = {meta_label(g): g.name for g in goals.goals}
     caps: dict[str, Named] = {}
     goal_ids: dict[str, str] = {}
+    unknown: dict[str, tuple[str, Element]] = {}
     roles: list[Role] = []
     role_els: list[Element] = []
     for el in root.children:
@@ -354,18 +355,22 @@ def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], 
                 continue
             found = by_text.get(text) or (identifier(text) if identifier(text) in
                                           goals.goal_index else None)
-            if found is None:
-                r.error("at3-ref", f"the role model's goal '{text}' is no goal of the goal "
-                        f"model{did_you_mean(text, by_text)}", el.span,
-                        "role models name goals of the goal model, matched by name")
+            if found is None:  # an error only if a role achieves it (below)
+                unknown[gid] = (text, el)
                 continue
             goal_ids[gid] = found
         elif el.tag == "Role":
             role_els.append(el)
         else:
             r.unknown(el, "RoleDiagram", ROLE_DIAGRAM_ITEMS)
+    for gid, (text, el) in unknown.items():
+        if any(ref == gid for ro in role_els for c in ro.children if c.tag == "achieves"
+               for ref, _ in r.refs(c)):
+            r.error("at3-ref", f"a role achieves the role model's goal '{text}', which is no "
+                    f"goal of the goal model{did_you_mean(text, by_text)}", el.span,
+                    "role models name goals of the goal model, matched by name")
     for el in role_els:
-        role = _role(r, el, goals.name, caps, goal_ids)
+        role = _role(r, el, goals.name, caps, goal_ids, set(unknown))
         if role is not None:
             roles.append(role)
     _unique(r, "capability", [(c.name, meta_label_named(c), c.span) for c in caps.values()])
@@ -376,7 +381,7 @@ def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], 
 
 
 def _role(r: _Reader, el: Element, model: str, caps: dict[str, Named],
-          goal_ids: dict[str, str]) -> Role | None:
+          goal_ids: dict[str, str], reported: set[str]) -> Role | None:
     rid, text = r.attr(el, "id"), r.attr(el, "name")
     if rid is None or text is None:
         return None
@@ -389,6 +394,8 @@ def _role(r: _Reader, el: Element, model: str, caps: dict[str, Named],
         if c.tag == "achieves":
             for gid, ch in r.refs(c):
                 goal = goal_ids.get(gid)
+                if goal is None and gid in reported:
+                    continue
                 if goal is None:
                     r.error("at3-ref", f"role '{text}' achieves '{gid}', which is no goal of "
                             "the role model", ch.span)

@@ -199,3 +199,11 @@ def test_import_then_export_then_import_again(tmp_path: Path) -> None:
     # the exported XML holds the original identifiers and labels
     xml = (tmp_path / "x" / f"{m.name}.goal").read_text(encoding="utf-8")
     assert 'id="a0000000-0000-4000-8000-000000000003" name="Pick Order"' in xml
+
+
+def test_a_role_model_goal_nobody_achieves_may_be_unknown() -> None:
+    """Role models carry copies of goals; a copy no role achieves is harmless."""
+    extra = b'\t<Goal id="d9" name="Not In The Goal Model" number="9"/>\n</RoleDiagram>'
+    role = ROLE.read_bytes().replace(b"</RoleDiagram>", extra)
+    m = read_at3((GOAL.read_bytes(), str(GOAL)), [(role, "r.role")])
+    assert [r.name for r in m.roles] == ["PickerRole", "ShipperRole"]
