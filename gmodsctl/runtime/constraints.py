@@ -61,15 +61,15 @@ def check_instance(m: Model, g: Instance) -> list[Violation]:
             what = "the instance has a key its spec goal lacks" if k in g.values else \
                 "the instance lacks a key of its spec goal"
         elif c == "C5.3":
-            what = (f"value {value!r} comes from neither the parent ({p_val!r}), the "
-                    f"trigger ({t_val!r}) nor mod(g) ({m_val!r})")
+            what = (f"value {value!r} comes from neither the parent ({_v(p_val)}), the "
+                    f"trigger ({_v(t_val)}) nor mod(g) ({_v(m_val)})")
         elif c == "C5.4":
-            what = (f"the trigger carried {t_val!r} and no modification of {g.id} set it, "
+            what = (f"the trigger carried {_v(t_val)} and no modification of {g.id} set it, "
                     f"but the value is {value!r}")
         else:
-            what = (f"value {value!r} changed since init ({g.init.get(k)!r}) but not by "
-                    f"mod(g) ({m_val!r})" + ("" if k in g.trig else
-                                             f" nor from the parent ({p_val!r})"))
+            what = (f"value {value!r} changed since init ({_v(g.init.get(k))}) but not by "
+                    f"mod(g) ({_v(m_val)})" + ("" if k in g.trig else
+                                             f" nor from the parent ({_v(p_val)})"))
         out.append(Violation(c, g.id, k, what))
     return out
 
@@ -94,3 +94,8 @@ def neighbourhood(instances: dict[str, Instance], ids: Iterable[str]) -> list[In
             seen[c.id] = c
     order = {iid: n for n, iid in enumerate(instances)}
     return sorted(seen.values(), key=lambda g: order[g.id])
+
+
+def _v(value: object) -> str:
+    """A value for a message: quoted, or 'no value' (never Python's ``None``)."""
+    return "no value" if value is None else repr(value)
