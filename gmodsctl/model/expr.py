@@ -62,7 +62,7 @@ class Not:
     span: Span = span_field()
 
 
-BINARY_OPS = ("or", "and", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*", "/")
+BINARY_OPS = ("=>", "or", "and", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*", "/")
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,11 +112,55 @@ class Sum:
 
 @dataclass(frozen=True, slots=True)
 class Count:
+    """``count(NAME)``: the agent's relevant assignments in goodness; the live instances
+    of a spec goal in a property."""
+
     collection: str
     span: Span = span_field()
 
 
-Expr = Num | Str | Ref | Index | Default | Neg | Not | Binary | Call | If | Let | Sum | Count
+@dataclass(frozen=True, slots=True)
+class CountOf:
+    """``count(e)`` in a property: how many instances satisfy ``Spec is STATE`` (or
+    agents are in ``assigned(g)``)."""
+
+    operand: Expr
+    span: Span = span_field()
+
+
+STATES = ("triggered", "active", "achieved", "failed", "obviated", "removed", "live", "final")
+"""What ``x is STATE`` may name: an instance state (Def. 3.3, §3.2.2), or ``live``
+(triggered or active) and ``final`` (any of the other four)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Is:
+    """``x is STATE`` (properties): an instance, or some instance of a spec goal, is in
+    the state."""
+
+    subject: Expr
+    state: str
+    span: Span = span_field()
+    state_span: Span = span_field()
+
+
+@dataclass(frozen=True, slots=True)
+class Quant:
+    """``forall|exists a, b in D: body`` (properties) over the instances of the spec goal
+    D, or ``goals`` (every instance) or ``leaves`` (instances of leaf spec goals), final
+    ones included. Each variable ranges over the whole domain (write ``a != b`` for two
+    different instances)."""
+
+    kind: str
+    vars: tuple[str, ...]
+    domain: str
+    body: Expr
+    span: Span = span_field()
+    domain_span: Span = span_field()
+
+
+Expr = (Num | Str | Ref | Index | Default | Neg | Not | Binary | Call | If | Let | Sum | Count
+        | CountOf | Is | Quant)
 
 
 def children(e: Expr) -> tuple[Expr, ...]:
@@ -136,8 +180,10 @@ def children(e: Expr) -> tuple[Expr, ...]:
             return (c, t, o)
         case Let(bindings=bs, body=b):
             return (*(v for _, v in bs), b)
-        case Sum(body=b):
+        case Sum(body=b) | Quant(body=b):
             return (b,)
+        case CountOf(operand=o) | Is(subject=o):
+            return (o,)
     return ()
 
 

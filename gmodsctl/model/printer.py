@@ -6,11 +6,12 @@ import json
 from collections.abc import Callable
 
 from gmodsctl.model import expr as E
+from gmodsctl.model.prop import Property
 from gmodsctl.model.span import Meta
 from gmodsctl.model.spec import Model, SpecGoal
 
-_LEVEL = {"or": 1, "and": 2, "==": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4,
-          "+": 5, "-": 5, "*": 6, "/": 6}
+_LEVEL = {"=>": 1, "or": 2, "and": 3, "==": 5, "!=": 5, "<": 5, "<=": 5, ">": 5, ">=": 5,
+          "+": 6, "-": 6, "*": 7, "/": 7}
 
 
 def fmt_number(v: float) -> str:
@@ -32,8 +33,9 @@ def fmt_signed(v: float) -> str:
 
 
 def expr_text(e: E.Expr, need: int = 0) -> str:
-    """Minimal parentheses by precedence: if/let 0, or 1, and 2, not 3, comparisons 4,
-    + - 5, * / 6, unary minus 7, ``?`` 8, atoms 9."""
+    """Minimal parentheses by precedence: if/let/forall/exists 0, => 1 (to the right),
+    or 2, and 3, not 4, comparisons and ``is`` 5, + - 6, * / 7, unary minus 8, ``?`` 9,
+    atoms 10."""
     text, level = _expr(e)
     return f"({text})" if level < need else text
 
@@ -41,35 +43,46 @@ def expr_text(e: E.Expr, need: int = 0) -> str:
 def _expr(e: E.Expr) -> tuple[str, int]:
     match e:
         case E.Num(value=v):
-            return fmt_number(v) if v >= 0 else f"({fmt_signed(v)})", 9
+            return fmt_number(v) if v >= 0 else f"({fmt_signed(v)})", 10
         case E.Str(value=s):
-            return fmt_string(s), 9
+            return fmt_string(s), 10
         case E.Ref(path=p):
-            return ".".join(p), 9
+            return ".".join(p), 10
         case E.Index(table=t, key=k):
-            return f"{t}[{expr_text(k)}]", 9
+            return f"{t}[{expr_text(k)}]", 10
         case E.Call(fn=fn, args=args):
-            return f"{fn}({', '.join(expr_text(a) for a in args)})", 9
+            return f"{fn}({', '.join(expr_text(a) for a in args)})", 10
         case E.Sum(var=v, collection=c, body=b):
-            return f"sum({v} in {c}: {expr_text(b)})", 9
+            return f"sum({v} in {c}: {expr_text(b)})", 10
         case E.Count(collection=c):
-            return f"count({c})", 9
+            return f"count({c})", 10
+        case E.CountOf(operand=o):
+            text = expr_text(o)
+            if isinstance(o, E.Ref) and len(o.path) == 1:
+                text = f"({text})"  # count(NAME) is the other form
+            return f"count({text})", 10
         case E.Default(expr=x, default=d):
-            return f"{expr_text(x, 8)} ? {expr_text(d, 9)}", 8
+            return f"{expr_text(x, 9)} ? {expr_text(d, 10)}", 9
         case E.Neg(operand=o):
-            return f"-{expr_text(o, 7)}", 7
+            return f"-{expr_text(o, 8)}", 8
         case E.Not(operand=o):
-            return f"not {expr_text(o, 3)}", 3
+            return f"not {expr_text(o, 4)}", 4
+        case E.Is(subject=x, state=st):
+            return f"{expr_text(x, 6)} is {st}", 5
+        case E.Binary(op="=>", left=left, right=right):
+            return f"{expr_text(left, 2)} => {expr_text(right, 1)}", 1
         case E.Binary(op=op, left=left, right=right):
             lv = _LEVEL[op]
-            if lv == 4:
-                return f"{expr_text(left, 5)} {op} {expr_text(right, 5)}", 4
+            if lv == 5:
+                return f"{expr_text(left, 6)} {op} {expr_text(right, 6)}", 5
             return f"{expr_text(left, lv)} {op} {expr_text(right, lv + 1)}", lv
         case E.If(cond=c, then=t, orelse=o):
             return f"if {expr_text(c)} then {expr_text(t)} else {expr_text(o)}", 0
         case E.Let(bindings=bs, body=b):
             binds = ", ".join(f"{n} = {expr_text(v)}" for n, v in bs)
             return f"let {binds} in {expr_text(b)}", 0
+        case E.Quant(kind=k, vars=vs, domain=d, body=b):
+            return f"{k} {', '.join(vs)} in {d}: {expr_text(b)}", 0
     raise TypeError(f"not an expression: {e!r}")
 
 
@@ -172,7 +185,20 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
         typ = f" : {ag.type}" if ag.type else ""
         body = _agent_body(ag.possesses, ag.has)
         out.append(f"agent {ag.name}{typ}" + (f" {{{body} }}" if body else ""))
+    for pr in m.properties:
+        out.append(f"{annotations_text(pr.meta)}property {pr.name} : {property_text(pr)}")
     return "\n".join(out) + "\n"
+
+
+def property_text(p: Property) -> str:
+    """What follows ``property NAME :``."""
+    if p.kind != "robust":
+        assert p.body is not None
+        return f"{p.kind} {expr_text(p.body)}"
+    if p.lose_capability is not None:
+        return f"robust against loss of capability {p.lose_capability}"
+    n = p.lose_agents
+    return f"robust against loss of {n} agent{'' if n == 1 else 's'}"
 
 
 def _agent_body(pos: tuple[tuple[str, float], ...], has: tuple[tuple[str, float], ...]) -> str:

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     import networkx as nx
 
     from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
+    from gmodsctl.model.prop import Property
 
 Decomposition = Literal["and", "or"]
 
@@ -105,6 +106,7 @@ class Model:
     roles: tuple[Role, ...] = ()
     agent_types: tuple[AgentType, ...] = ()
     agents: tuple[Agent, ...] = ()
+    properties: tuple[Property, ...] = ()
     span: Span = span_field()
     meta: Meta = ()
 

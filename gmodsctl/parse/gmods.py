@@ -20,6 +20,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
+from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
@@ -349,8 +350,36 @@ class _Build(Transformer[Token, Any]):
     def sum_(self, c: list[Any]) -> E.Sum:
         return E.Sum(str(c[0]), str(c[1]), c[2], span_of(c[0], c[2]))
 
-    def count(self, c: list[Token]) -> E.Count:
-        return E.Count(str(c[0]), tok_span(c[0]))
+    def count(self, c: list[Any]) -> E.Count | E.CountOf:
+        x = c[0]
+        if isinstance(x, E.Ref) and len(x.path) == 1:
+            return E.Count(x.path[0], x.span)
+        return E.CountOf(x, x.span)
+
+    def is_(self, c: list[Any]) -> E.Is:
+        return E.Is(c[0], str(c[1]), span_of(c[0], c[1]), tok_span(c[1]))
+
+    def quant(self, c: list[Any]) -> E.Quant:
+        kind, *names, domain, body = c
+        return E.Quant(str(kind), tuple(str(n) for n in names), str(domain), body,
+                       span_of(kind, body), tok_span(domain))
+
+    # ---- properties ----------------------------------------------------------------------
+    def property_decl(self, c: list[Any]) -> Property:
+        meta, c = _split_meta(c)
+        kw, name, body = c
+        kind, expr, n, cap, detail = body
+        return Property(str(name), kind, expr, n, cap, tok_span(kw).to(detail),
+                        tok_span(name), detail, meta)
+
+    def temporal(self, c: list[Any]) -> tuple[Any, ...]:
+        return (str(c[0]), c[1], None, None, span_of(c[0], c[1]))
+
+    def robust_agents(self, c: list[Token]) -> tuple[Any, ...]:
+        return ("robust", None, int(c[0]), None, span_of(c[0], c[1]))
+
+    def robust_capability(self, c: list[Token]) -> tuple[Any, ...]:
+        return ("robust", None, None, str(c[1]), tok_span(c[1]))
 
     def default(self, c: list[Any]) -> E.Default:
         return E.Default(c[0], c[1], span_of(c[0], c[1]))
@@ -378,7 +407,7 @@ def _binary(op: str) -> Any:
     return build
 
 
-for _name, _op in [("or_", "or"), ("and_", "and"), ("eq", "=="), ("ne", "!="), ("lt", "<"),
+for _name, _op in [("implies", "=>"), ("or_", "or"), ("and_", "and"), ("eq", "=="), ("ne", "!="), ("lt", "<"),
                    ("le", "<="), ("gt", ">"), ("ge", ">="), ("add", "+"), ("sub", "-"),
                    ("mul", "*"), ("div", "/")]:
     setattr(_Build, _name, _binary(_op))
@@ -444,10 +473,10 @@ def _assemble(statements: list[Any]) -> Model:
     goals: list[SpecGoal] = []
     buckets: dict[str, list[Any]] = {k: [] for k in (
         "triggers", "precedes", "capabilities", "attributes", "characteristics", "tables",
-        "pmfs", "roles", "agent_types", "agents")}
+        "pmfs", "roles", "agent_types", "agents", "properties")}
     kinds = {Trigger: "triggers", Precedes: "precedes", Named: "capabilities",
              Attribute: "attributes", Table: "tables", Pmf: "pmfs", Role: "roles",
-             AgentType: "agent_types", Agent: "agents"}
+             AgentType: "agent_types", Agent: "agents", Property: "properties"}
     for st in statements[1:]:
         items = st if isinstance(st, list) else [st]
         for item in items:

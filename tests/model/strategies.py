@@ -6,12 +6,14 @@ from hypothesis import strategies as st
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
+from gmodsctl.model.prop import Property
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 
 KEYWORDS = set("""model title goal trigger capability attribute characteristic table pmf
 role agenttype agent agents and or in precedes moderates utilizes achieves requires needs
 uses contains goodness gains when possesses has if then else let not sum count quality
-quantity unbounded higher lower""".split())
+quantity unbounded higher lower property always never possible forall exists is robust
+against loss of""".split())
 
 names = st.from_regex(r"[a-z][a-z0-9_]{0,5}", fullmatch=True).filter(lambda s: s not in KEYWORDS)
 upper_names = st.from_regex(r"[A-Z][A-Za-z0-9]{0,5}", fullmatch=True)
@@ -44,6 +46,12 @@ def exprs(max_leaves: int = 12) -> st.SearchStrategy[E.Expr]:
             st.tuples(st.lists(st.tuples(names, inner), min_size=1, max_size=2).map(tuple),
                       inner).map(lambda t: E.Let(*t)),
             st.tuples(names, inner).map(lambda t: E.Sum(t[0], "assignments", t[1])),
+            st.tuples(inner, st.sampled_from(E.STATES)).map(lambda t: E.Is(*t)),
+            inner.filter(lambda x: not (isinstance(x, E.Ref) and len(x.path) == 1)).map(
+                E.CountOf),
+            st.tuples(st.sampled_from(["forall", "exists"]),
+                      st.lists(names, min_size=1, max_size=2).map(tuple), upper_names,
+                      inner).map(lambda t: E.Quant(*t)),
         )
 
     return st.recursive(leaves, extend, max_leaves=max_leaves)
@@ -101,7 +109,15 @@ def models(draw: st.DrawFn) -> Model:
     types = draw(st.lists(st.builds(AgentType, upper_names, pairs, pairs), max_size=2))
     agents = draw(st.lists(st.builds(Agent, names, st.none() | upper_names, pairs, pairs),
                            max_size=3))
+    props = draw(st.lists(st.one_of(
+        st.builds(Property, upper_names, st.sampled_from(["always", "never", "possible"]),
+                  exprs(6), meta=metas),
+        st.builds(Property, upper_names, st.just("robust"),
+                  lose_agents=st.integers(0, 60)),
+        st.builds(Property, upper_names, st.just("robust"), lose_capability=names)),
+        max_size=3))
     return Model(
+        properties=tuple(props),
         name=draw(names), title=draw(st.none() | texts), goals=tuple(goals),
         triggers=tuple(triggers), precedes=tuple(precedes),
         capabilities=tuple(Named(c, meta=draw(metas)) for c in caps),

@@ -1,0 +1,36 @@
+"""The modeller's own properties (docs/properties.md): state predicates over the instance
+model under ``always``/``never``/``possible``, and ``robust`` organization properties."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from gmodsctl.model.expr import Expr
+from gmodsctl.model.span import Meta, Span, meta_get, span_field
+
+PropertyKind = Literal["always", "never", "possible", "robust"]
+
+
+@dataclass(frozen=True, slots=True)
+class Property:
+    """``property NAME : always P`` (and never, possible), or ``robust against loss of N
+    agents`` / ``of capability C``.
+
+    ``lose_agents``/``lose_capability`` are set only for ``robust``."""
+
+    name: str
+    kind: PropertyKind
+    body: Expr | None = None
+    lose_agents: int | None = None
+    lose_capability: str | None = None
+    span: Span = span_field()
+    name_span: Span = span_field()
+    detail_span: Span = span_field()
+    meta: Meta = ()
+
+    @property
+    def expected(self) -> str | None:
+        """``@expect("violated")``: a documented failing property (its verdict is shown
+        but does not fail ``verify``); the one annotation with a meaning."""
+        return meta_get(self.meta, "expect")
