@@ -23,6 +23,7 @@ from gmodsctl.runtime.constraints import constraint_terms, neighbourhood
 from gmodsctl.runtime.engine import Engine, Refused
 from gmodsctl.semantics.readings import Semantics
 from gmodsctl.trace import ops as T
+from gmodsctl.trace.printer import op_text
 from gmodsctl.trace.run import apply
 from verifier.z3api import Prover, Verdict, Z3Algebra, value_names
 
@@ -80,24 +81,6 @@ def _op(s: Step, kv: tuple[tuple[str, str], ...]) -> T.Op:
     if s.kind == "modify":
         return T.Modify(s.target, kv)
     return T.Achieve(s.target)
-
-
-def op_text(op: T.Op) -> str:
-    def kvs(v: tuple[tuple[str, str], ...]) -> str:
-        return ", ".join(f'{k}="{x}"' for k, x in v)
-
-    match op:
-        case T.Start(values=v):
-            return f"start {kvs(v)}".rstrip()
-        case T.Event(name=n, values=v, by=b):
-            return f"event {n}({kvs(v)}) by {b}" if v else f"event {n} by {b}"
-        case T.Create(spec=sp, values=v, under=u):
-            return f"create {sp}({kvs(v)}) under {u}" if v else f"create {sp} under {u}"
-        case T.Modify(goal=g, values=v):
-            return f"modify {g} {kvs(v)}"
-        case T.Achieve(goal=g):
-            return f"achieve {g}"
-    raise ValueError(op)
 
 
 @dataclass

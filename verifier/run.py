@@ -11,6 +11,7 @@ from gmodsctl.semantics.readings import Semantics
 from verifier.bmc import Bmc, BmcReport
 from verifier.czm import CzmChecker, CzmObligation
 from verifier.induction import CHECKS, Induction, InductionReport
+from verifier.props import PropResult, check_property, confirm
 from verifier.spec import SpecObligation, c51_obligations
 from verifier.z3api import Prover, Verdict
 
@@ -25,6 +26,9 @@ class Options:
     bmc_budget_s: float = 30.0
     bmc: str = "auto"   # auto: only when the induction does not prove everything
     czm: bool = True
+    properties: tuple[str, ...] | None = None
+    """None: the constraints and every property; a tuple: only these properties."""
+    max_states: int = 200_000
 
 
 @dataclass
@@ -45,16 +49,21 @@ class FileReport:
     czm: list[CzmObligation]
     seconds: float
     summaries: list[Summary] = field(default_factory=list)
+    props: list[PropResult] = field(default_factory=list)
+    constraints: bool = True
+    """False when only properties were checked (``--property``)."""
 
     @property
     def violated(self) -> bool:
         return any(s.verdict is Verdict.VIOLATED for s in self.summaries) or \
-            any(o.verdict is Verdict.VIOLATED for o in self.czm)
+            any(o.verdict is Verdict.VIOLATED for o in self.czm) or \
+            any(p.exit_code == 1 for p in self.props)
 
     @property
     def unknown(self) -> bool:
         return any(s.verdict in (Verdict.UNKNOWN, Verdict.VACUOUS) for s in self.summaries) or \
-            any(o.verdict in (Verdict.UNKNOWN, Verdict.VACUOUS) for o in self.czm)
+            any(o.verdict in (Verdict.UNKNOWN, Verdict.VACUOUS) for o in self.czm) or \
+            any(p.exit_code == 3 for p in self.props)
 
     @property
     def obligation_count(self) -> int:
@@ -63,6 +72,12 @@ class FileReport:
 
 def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileReport:
     t0 = time.perf_counter()
+    if opts.properties is not None:
+        rep = FileReport(path, sem, [], InductionReport([], 0, 0.0, 0), None, [], 0.0,
+                         constraints=False)
+        rep.props = check_properties(m, sem, opts, opts.properties)
+        rep.seconds = time.perf_counter() - t0
+        return rep
     prover = Prover(int(opts.timeout_s * 1000))
     c51 = c51_obligations(m, sem.c51)
     ind = Induction(m, sem, prover).run()
@@ -73,7 +88,22 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     czm = CzmChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0)
     rep.summaries = summarise(rep, inductive)
+    rep.props = check_properties(m, sem, opts, tuple(p.name for p in m.properties))
+    rep.seconds = time.perf_counter() - t0
     return rep
+
+
+def check_properties(m: Model, sem: Semantics, opts: Options, names: tuple[str, ...]
+                     ) -> list[PropResult]:
+    """The selected properties, in declaration order; each replayed on the interpreter
+    (:func:`verifier.props.confirm`)."""
+    out = []
+    for p in m.properties:
+        if p.name in names:
+            r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s)
+            confirm(m, sem, r)
+            out.append(r)
+    return out
 
 
 def summarise(rep: FileReport, inductive: bool) -> list[Summary]:

@@ -71,6 +71,14 @@ class ExprChecker:
     # ---- inference ----------------------------------------------------------------------
     def infer(self, e: E.Expr, s: Scope, guarded: bool) -> str:
         match e:
+            case E.Is() | E.Quant() | E.CountOf() | E.Binary(op="=>"):
+                form = {E.Is: "'is'", E.Quant: "forall/exists", E.CountOf: "count(...)"}.get(
+                    type(e), "'=>'")
+                self.err("expr-type", f"{s.where}: {form} belongs to properties, not to "
+                         "goodness or PMF expressions", e,
+                         "count(assignments) counts the agent's assignments" if
+                         isinstance(e, E.CountOf) else None)
+                return ANY
             case E.Num():
                 return NUM
             case E.Str():

@@ -89,6 +89,13 @@ RULES: dict[str, Rule] = {r.code: r for r in [
     Rule("expr-type", E, "a type error: string arithmetic, a boolean where a number goes, ...",
          "use `num(...)` to read a number from a parameter string"),
     Rule("expr-div-zero", E, "division by the literal 0", "divide by something else"),
+    # properties
+    Rule("property-scope", E, "a property names something that is not in scope (a spec goal, "
+         "a bound variable, a key, a state, a capability) or uses a form properties lack",
+         "bind variables with forall/exists; read VAR.KEY; see docs/properties.md"),
+    Rule("property-type", E, "a type error in a property: a number compared with a parameter "
+         "value, an ordering of parameter values, a non-boolean property",
+         "parameter values compare only with == and != against strings"),
     # organization coverage
     Rule("no-role", W, "a leaf goal no role achieves", "add a role that achieves it"),
     Rule("unplayable-role", W, "a role no agent can play", "give some agent what it requires"),

@@ -44,10 +44,20 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               show_default=True)
 @click.option("--explain", is_flag=True, help="List every obligation and what it assumed.")
 @click.option("--no-czm", is_flag=True, help="Skip the CzM goodness/PMF checks.")
+@click.option("--property", "prop_names", multiple=True, metavar="NAME",
+              help="Check only this property (repeatable); without it, verify checks the "
+                   "constraints and every property.")
+@click.option("--max-states", type=click.IntRange(min=1), default=200_000, show_default=True,
+              help="Properties: distinct states the search may visit per property (the "
+                   "budget that does not depend on machine load; --bmc-budget is the outer "
+                   "time limit).")
+@click.option("--witness-dir", type=click.Path(file_okay=False), default=None,
+              help="Write every property's counterexample or witness as DIR/NAME.trace.")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
            bmc_budget: float, bmc_mode: str, cx_file: str | None, trace_file: str | None,
-           fmt: str, explain: bool, no_czm: bool,
+           fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
+           max_states: int = 200_000, witness_dir: str | None = None,
         roles: tuple[str, ...] = ()) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
@@ -68,7 +78,12 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     files = collect_models(paths)
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
-    opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm)
+    opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
+                   prop_names or None, max_states)
+    if witness_dir is not None:
+        check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
+    if prop_names and len(files) > 1:
+        raise UsageFailure("--property takes one model file")
     docs = []
     worst = 0
     for f in files:
@@ -78,7 +93,10 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         except SystemExit:
             worst = 1
             continue
+        _check_names(model, prop_names)
         rep = verify_model(model, str(f), sem, opts)
+        prop_traces = _write_property_traces(rep, Path(f), sem.name, cx_file, witness_dir,
+                                             fmt == "text")
         cx = rep.bmc.counterexample if rep.bmc else None
         cx_text = replay = None
         if cx is not None:
@@ -91,9 +109,12 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
                 Path(cx_file).parent.mkdir(parents=True, exist_ok=True)
                 Path(cx_file).write_text(cx_text, encoding="utf-8")
         if fmt == "json":
-            docs.append(report_json(rep, cx_text, replay))
+            docs.append(report_json(rep, cx_text, replay, prop_traces))
         else:
             click.echo(render_text(rep, replay, explain))
+            for _, where in prop_traces.values():
+                if where is not None:
+                    click.echo(f"  trace written to {where} (replay: gmodsctl run {where})")
             if cx is not None and cx_file is not None:
                 click.echo(f"  counterexample written to {cx_file} "
                            f"(replay: gmodsctl run {cx_file})")
@@ -102,6 +123,45 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     if fmt == "json":
         click.echo(render_json(docs))
     raise SystemExit(worst)
+
+
+def _check_names(model: object, names: tuple[str, ...]) -> None:
+    from gmodsctl.model.suggest import did_you_mean
+
+    known = [p.name for p in model.properties]  # type: ignore[attr-defined]
+    for n in names:
+        if n not in known:
+            raise UsageFailure(f"no property {n}{did_you_mean(n, known)} (the model's "
+                               f"properties: {', '.join(known) or 'none'})")
+
+
+def _write_property_traces(rep: object, model_path: Path, sem: str, cx_file: str | None,
+                           witness_dir: str | None, quiet: bool
+                           ) -> dict[str, tuple[str | None, str | None]]:
+    """Each property's trace text, and where it was written: ``--counterexample FILE``
+    takes the one trace when one property was selected; ``--witness-dir`` takes all."""
+    from gmodsctl.cli.at3 import write_atomically
+    from verifier.bmc import relative_model_path
+
+    out: dict[str, tuple[str | None, str | None]] = {}
+    results = rep.props  # type: ignore[attr-defined]
+    only = len(results) == 1 and not rep.constraints  # type: ignore[attr-defined]
+    for r in results:
+        if r.ops is None:
+            out[r.prop.name] = (None, None)
+            continue
+        target: Path | None = None
+        if witness_dir is not None:
+            target = Path(witness_dir) / f"{r.prop.name}.trace"
+        elif cx_file is not None and only:
+            target = Path(cx_file)
+        where = target or model_path.parent / f"{r.prop.name}.trace"
+        text = r.trace_text(relative_model_path(model_path, where), sem)
+        if target is not None:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_atomically(target, text)
+        out[r.prop.name] = (text, str(target) if target is not None else None)
+    return out
 
 
 def _replay(cx_text: str, where: str, model: object) -> str | None:

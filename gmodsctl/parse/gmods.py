@@ -407,9 +407,9 @@ def _binary(op: str) -> Any:
     return build
 
 
-for _name, _op in [("implies", "=>"), ("or_", "or"), ("and_", "and"), ("eq", "=="), ("ne", "!="), ("lt", "<"),
-                   ("le", "<="), ("gt", ">"), ("ge", ">="), ("add", "+"), ("sub", "-"),
-                   ("mul", "*"), ("div", "/")]:
+for _name, _op in [("implies", "=>"), ("or_", "or"), ("and_", "and"), ("eq", "=="),
+                   ("ne", "!="), ("lt", "<"), ("le", "<="), ("gt", ">"), ("ge", ">="),
+                   ("add", "+"), ("sub", "-"), ("mul", "*"), ("div", "/")]:
     setattr(_Build, _name, _binary(_op))
 
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from verifier.bmc import op_text
+from gmodsctl.model.printer import property_text
+from gmodsctl.trace.printer import op_text
+from verifier.props import PropResult
 from verifier.run import FileReport
 from verifier.z3api import Verdict
 
@@ -19,8 +21,39 @@ def counts(rep: FileReport) -> dict[str, int]:
     return {v.value: sum(x is v for x in verdicts) for v in Verdict}
 
 
+_PTAG = {"proved": "PROVED", "holds to depth": "HOLDS", "violated": "VIOLATED",
+         "vacuous": "VACUOUS", "possible": "POSSIBLE", "impossible": "IMPOSSIBLE",
+         "not found": "NOT FOUND", "unknown": "UNKNOWN"}
+
+
+def property_lines(rep: FileReport) -> list[str]:
+    out = []
+    for r in rep.props:
+        p = r.prop
+        tag = _PTAG[r.verdict.value]
+        line = f"  {tag:<9} property {p.name} ({property_text(p)}) - {r.summary()}"
+        if p.expected == "violated":
+            line += " [expected: violated]" if r.exit_code == 0 else \
+                " [expected a violation: none found]"
+        out.append(line)
+        if p.kind != "robust":
+            out.append(f"      {r.states} states, complete to depth {r.complete_depth} of "
+                       f"{r.depth}, {r.seconds:.2f} s")
+        for n in r.notes:
+            out.append(f"      note: {n}")
+        if r.ops is not None:
+            for i, op in enumerate(r.ops, start=1):
+                out.append(f"    {i:>2}  {op_text(op)}")
+            if r.replay:
+                out.append(f"        {r.replay}")
+    return out
+
+
 def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
     out = [f"verify {rep.path} (semantics {rep.semantics.name})"]
+    if not rep.constraints:
+        out += property_lines(rep)
+        return "\n".join(out)
     for s in rep.summaries:
         how = "spec" if s.constraint == "C5.1" else "induction"
         line = f"  {_TAG[s.verdict]:<9} {s.constraint:<7} {s.obligations:>5} obligations ({how})"
@@ -65,6 +98,7 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
             out.append(f"    {cz.verdict.value:<8} CzM   {cz.subject}: {cz.check}" +
                        (f" (assumed: {cz.assumed})" if cz.assumed else "") +
                        (f" - {cz.detail}" if cz.detail else ""))
+    out += property_lines(rep)
     c = counts(rep)
     total = sum(c.values())
     rate = total / rep.seconds if rep.seconds > 0 else 0.0
@@ -75,9 +109,18 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
     return "\n".join(out)
 
 
-def report_json(rep: FileReport, cx_trace: str | None, replay: str | None) -> dict[str, Any]:
+def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
+                prop_traces: dict[str, tuple[str | None, str | None]] | None = None
+                ) -> dict[str, Any]:
     cx = rep.bmc.counterexample if rep.bmc else None
+    traces = prop_traces or {}
+    props = [property_json(r, *traces.get(r.prop.name, (None, None))) for r in rep.props]
+    if not rep.constraints:
+        return {"path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
+                "summary": [], "counts": counts(rep), "obligations": [], "bmc": None,
+                "counterexample": None, "properties": props}
     return {
+        "properties": props,
         "path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
         "summary": [{"constraint": s.constraint, "verdict": s.verdict.value,
                      "obligations": s.obligations, "detail": s.detail} for s in rep.summaries],
@@ -99,6 +142,18 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None) -> di
             "constraint": cx.constraint, "instance": cx.instance, "key": cx.key,
             "operations": len(cx.steps), "trace": cx_trace, "replay": replay},
     }
+
+
+def property_json(r: PropResult, trace: str | None, path: str | None) -> dict[str, Any]:
+    p = r.prop
+    return {"name": p.name, "kind": p.kind, "text": property_text(p),
+            "verdict": r.verdict.value, "summary": r.summary(), "expected": p.expected,
+            "exit_code": r.exit_code, "depth": r.depth, "complete_depth": r.complete_depth,
+            "states": r.states, "seconds": r.seconds, "notes": r.notes,
+            "operations": r.operations if r.ops is not None else None,
+            "breaking_agents": r.breaking, "lost_goals": r.lost_goals or None,
+            "trace": trace, "trace_path": path, "replay": r.replay,
+            "line": p.span.line}
 
 
 def render_json(reports: list[dict[str, Any]]) -> str:

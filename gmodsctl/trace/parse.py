@@ -153,6 +153,9 @@ class _Build(Transformer[Token, Any]):
     def expect_constraints(self, c: list[Token]) -> T.Op:
         return T.Expect("constraints")
 
+    def expect_property(self, c: list[Token]) -> T.Op:
+        return T.Expect("property", str(c[0]), line=c[0].line or 0)
+
 
 @cache
 def _parser() -> Lark:

@@ -161,11 +161,33 @@ def apply(engine: Engine, op: T.Op) -> StepResult:
     raise Refused(f"cannot apply {op!r}")
 
 
+def _expect_property(engine: Engine, name: str) -> str | None:
+    """``expect property NAME``: the property's state condition holds now
+    (:func:`gmodsctl.runtime.props.state_holds`)."""
+    from gmodsctl.runtime.props import state_holds, uncovered
+
+    prop = next((p for p in engine.model.properties if p.name == name), None)
+    if prop is None:
+        names = ", ".join(p.name for p in engine.model.properties) or "none"
+        return f"no property {name} (the model's properties: {names})"
+    if state_holds(prop, engine):
+        return None
+    if prop.kind == "robust":
+        agents = [(a.possesses, a.has) for a in engine.org.agents.values()]
+        lost = uncovered(engine.model, agents, prop.lose_capability)
+        return f"property {name} fails: no agent could achieve {', '.join(lost)}"
+    what = {"never": "the state it rules out holds", "always": "its invariant is false",
+            "possible": "its target state does not hold"}[prop.kind]
+    return f"property {name} fails here: {what}"
+
+
 def check_expect(engine: Engine, op: T.Expect, last: StepResult | None) -> str | None:
     """None when the expectation holds, else what was actually found."""
     if op.kind == "constraints":
         found = check_instances(engine.model, engine.instances.values())
         return None if not found else f"{len(found)} violation(s); first: {found[0]}"
+    if op.kind == "property":
+        return _expect_property(engine, op.subject)
     if op.kind == "count":
         if op.subject not in engine.model.goal_index:
             return f"no spec goal {op.subject}"

@@ -1,0 +1,432 @@
+"""Checking the modeller's properties (docs/properties.md).
+
+``always``/``never``/``possible``: a breadth-first search over every trace of up to
+``depth`` operations, run by *the interpreter itself* (the engine ``run`` uses, fast paths
+included) on concrete values. Values are compared only by equality, so a value that no
+expression of the model or the property names matters only by which other values it
+equals: each input is chosen from the constants the model and the property name, the
+values already in the state, and one new value. States equal up to a renaming of the
+other values have the same futures and are visited once. Breadth first, the first
+violation (or witness) has the fewest operations. When the search runs out of new states
+before the bound, every reachable state has been seen: the verdict is a proof, not a
+bound.
+
+``robust``: exact. Losing a set S of agents breaks a leaf spec goal exactly when S holds
+every agent that could achieve it, so the smallest breaking set is the smallest set of
+agents able to achieve some leaf (or of agents relying on the lost capability).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from gmodsctl.model import Model
+from gmodsctl.model import expr as E
+from gmodsctl.model.prop import Property
+from gmodsctl.runtime.engine import Engine, Refused
+from gmodsctl.runtime.organization import AgentState, Org
+from gmodsctl.runtime.props import Vacuity, mentions_organization, state_holds
+from gmodsctl.semantics.readings import Semantics
+from gmodsctl.trace import ops as T
+from gmodsctl.trace.printer import op_text
+from gmodsctl.trace.run import apply
+
+
+class PropVerdict(StrEnum):
+    PROVED = "proved"            # every reachable state seen: holds (or robust: exact)
+    BOUNDED = "holds to depth"   # no violation within the bound: never called proved
+    VIOLATED = "violated"        # a counterexample trace (or breaking set of agents)
+    VACUOUS = "vacuous"          # no violation, but no implication's antecedent ever held
+    WITNESSED = "possible"       # a witness trace reaches the state
+    IMPOSSIBLE = "impossible"    # every reachable state seen: none satisfies it
+    NOT_FOUND = "not found"      # no witness within the bound
+    UNKNOWN = "unknown"          # the budget ran out before depth 1 was complete
+
+
+EXIT = {PropVerdict.PROVED: 0, PropVerdict.BOUNDED: 0, PropVerdict.WITNESSED: 0,
+        PropVerdict.VIOLATED: 1, PropVerdict.IMPOSSIBLE: 1, PropVerdict.VACUOUS: 3,
+        PropVerdict.NOT_FOUND: 3, PropVerdict.UNKNOWN: 3}
+"""verify's exit code per verdict (0 holds, 1 fails, 3 inconclusive)."""
+
+
+@dataclass
+class PropResult:
+    prop: Property
+    verdict: PropVerdict
+    depth: int                  # the bound asked for
+    complete_depth: int         # every trace this long was explored
+    states: int
+    seconds: float
+    ops: list[T.Op] | None = None            # counterexample / witness
+    breaking: list[str] | None = None        # robust: the smallest breaking set
+    lost_goals: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    replay: str | None = None
+
+    @property
+    def failed(self) -> bool:
+        """Counts against verify's exit code (an ``@expect("violated")`` property fails
+        when it holds)."""
+        bad = EXIT[self.verdict] == 1
+        return not bad if self.prop.expected == "violated" else bad
+
+    @property
+    def exit_code(self) -> int:
+        if self.prop.expected == "violated":
+            return 0 if EXIT[self.verdict] == 1 else 1
+        return EXIT[self.verdict]
+
+    @property
+    def operations(self) -> int:
+        """Operations of the counterexample/witness (setup and the expect not counted)."""
+        return sum(not isinstance(o, T.Expect | T.Reorganize) for o in self.ops or ())
+
+    def summary(self) -> str:
+        v = self.verdict
+        if v is PropVerdict.BOUNDED:
+            return f"holds to depth {self.complete_depth} (bounded: not a proof)"
+        if v is PropVerdict.NOT_FOUND:
+            return f"not possible within depth {self.complete_depth}"
+        if v is PropVerdict.PROVED and self.prop.kind != "robust":
+            return f"proved (all {self.states} reachable states, up to renaming of values)"
+        if v is PropVerdict.VIOLATED and self.breaking is not None:
+            if self.prop.lose_capability is not None:
+                return (f"violated: without capability {self.prop.lose_capability} no agent "
+                        f"could achieve {', '.join(self.lost_goals)}")
+            who = ", ".join(self.breaking) or "no agent at all"
+            return f"violated: losing {who} leaves {', '.join(self.lost_goals)} unachievable"
+        if v is PropVerdict.VIOLATED and self.ops is not None:
+            n = self.operations
+            return f"violated after {n} operation{'' if n == 1 else 's'}"
+        if v is PropVerdict.WITNESSED and self.ops is not None:
+            n = self.operations
+            return f"possible: witnessed after {n} operation{'' if n == 1 else 's'}"
+        if v is PropVerdict.VACUOUS:
+            return (f"vacuous: no antecedent of '=>' held in any of {self.states} states "
+                    f"(depth {self.complete_depth})")
+        return v.value
+
+    def trace_text(self, model_path: str, semantics: str) -> str | None:
+        if self.ops is None:
+            return None
+        what = "counterexample" if self.verdict is PropVerdict.VIOLATED else "witness"
+        lines = [f"// {what} for property {self.prop.name}, found by gmodsctl verify "
+                 f"({self.operations} operations; the last line "
+                 f"{'fails' if what == 'counterexample' else 'holds'})",
+                 f'model "{model_path}"',
+                 f"semantics {semantics}"]
+        lines += [op_text(op) for op in self.ops]
+        return "\n".join(lines) + "\n"
+
+
+def _expect(prop: Property) -> T.Expect:
+    return T.Expect("property", prop.name)
+
+
+# ---- values ---------------------------------------------------------------------------------
+def constants(m: Model, prop: Property) -> frozenset[str]:
+    """Every string a model expression or the property names, and the table keys: the
+    values whose identity matters (any other value matters only by what it equals)."""
+    out: set[str] = set()
+    exprs: list[E.Expr] = [p.body for p in m.pmfs]
+    for r in m.roles:
+        if r.goodness is not None:
+            exprs.append(r.goodness)
+        exprs += [g.when for g in r.gains if g.when is not None]
+    if prop.body is not None:
+        exprs.append(prop.body)
+    for x in exprs:
+        out.update(n.value for n in E.walk(x) if isinstance(n, E.Str))
+    for t in m.tables:
+        out.update(k for k, _ in t.entries if isinstance(k, str))
+    return frozenset(out)
+
+
+def state_values(e: Engine) -> list[str]:
+    """The values in the state, in a deterministic order."""
+    seen: dict[str, None] = {}
+    for i in e.instances.values():
+        for d in (i.values, i.trig, i.mod, i.init):
+            for k in sorted(d):
+                seen.setdefault(d[k], None)
+    return list(seen)
+
+
+class Values:
+    def __init__(self, m: Model, consts: frozenset[str]) -> None:
+        self.m = m
+        self.consts = sorted(consts)
+
+    def choices(self, domain: tuple[str, ...] | None, present: list[str]) -> list[str]:
+        if domain is not None:
+            return list(domain)
+        out = list(dict.fromkeys([*self.consts, *present]))
+        n = 1
+        while f"v{n}" in out:
+            n += 1
+        out.append(f"v{n}")
+        return out
+
+    def assignments(self, keys: tuple[str, ...], domains: dict[str, tuple[str, ...] | None],
+                    present: list[str]) -> Iterator[tuple[tuple[str, str], ...]]:
+        """Every choice of values for the keys, up to renaming of new values."""
+        if not keys:
+            yield ()
+            return
+        k, rest = keys[0], keys[1:]
+        for v in self.choices(domains.get(k), present):
+            more = present if v in present else [*present, v]
+            for tail in self.assignments(rest, domains, more):
+                yield ((k, v), *tail)
+
+
+# ---- the state space ------------------------------------------------------------------------
+def clone(e: Engine) -> Engine:
+    """An independent copy: goal state (``fork``) and the organization."""
+    n: Engine = e.fork()
+    org = Org()
+    for name, a in e.org.agents.items():
+        org.agents[name] = AgentState(a.name, a.type, dict(a.possesses), dict(a.has))
+    for asg in e.org.assignments:
+        org.add(asg)
+    n.org = org
+    return n
+
+
+def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
+    """The state up to a renaming of the values no expression names."""
+    names: dict[str, str] = {}
+
+    def c(v: str) -> str:
+        return v if v in consts else names.setdefault(v, f"#{len(names)}")
+
+    def part(d: dict[str, str]) -> tuple[tuple[str, str], ...]:
+        return tuple((k, c(d[k])) for k in sorted(d))
+
+    insts = tuple((i.id, i.spec, i.parent.id if i.parent else "", i.state.value, part(i.values),
+                   part(i.trig), part(i.mod), part(i.init)) for i in e.instances.values())
+    org = (tuple(sorted(e.org.agents)),
+           tuple(sorted((a.agent, a.role, a.goal) for a in e.org.assignments)))
+    return (insts, org, tuple(sorted(e.counters.items())))
+
+
+class PropertySearch:
+    def __init__(self, m: Model, sem: Semantics, prop: Property, depth: int = 6,
+                 max_states: int = 200_000, budget_s: float = 30.0) -> None:
+        self.m = m
+        self.sem = sem
+        self.prop = prop
+        self.depth = depth
+        self.max_states = max_states
+        self.budget_s = budget_s
+        self.consts = constants(m, prop)
+        self.values = Values(m, self.consts)
+        self.org_ops = mentions_organization(prop)
+
+    def _domains(self, specs: list[str], keys: tuple[str, ...]
+                 ) -> dict[str, tuple[str, ...] | None]:
+        out: dict[str, tuple[str, ...] | None] = {}
+        for k in keys:
+            for s in specs:
+                p = self.m.goal(s).param(k) if s in self.m.goal_index else None
+                if p is not None and p.domain is not None:
+                    out[k] = p.domain
+                    break
+        return out
+
+    def menu(self, e: Engine) -> Iterator[T.Op]:
+        """Every operation of the environment in this state: events, achieve, fail,
+        modify, and (when the property reads assignments or capability) assign,
+        unassign and agent loss. Supervisor create/remove are not in the menu."""
+        m = self.m
+        present = state_values(e)
+        if e.root is None:
+            root = m.root
+            assert root is not None
+            for kv in self.values.assignments(root.keys, self._domains([root.name], root.keys),
+                                              present):
+                yield T.Start(kv)
+            return
+        live = [i for i in e.instances.values() if i.live]
+        for inst in live:
+            if inst.state.value != "active":
+                continue
+            for ev in m.events_from(inst.spec):
+                keys = m.event_keys(ev, inst.spec)
+                targets = [t.target for t in m.event_triggers(ev, inst.spec)]
+                for kv in self.values.assignments(keys, self._domains(targets, keys), present):
+                    yield T.Event(ev, kv, inst.id)
+        for inst in live:
+            if inst.state.value == "active" and not inst.children:
+                yield T.Achieve(inst.id)
+                yield T.Fail(inst.id)
+        for inst in live:
+            for k in sorted(inst.values):
+                dom = self._domains([inst.spec], (k,))
+                for v in self.values.choices(dom.get(k), present):
+                    if v != inst.values[k]:
+                        yield T.Modify(inst.id, ((k, v),))
+        if self.org_ops:
+            leaves = [i for i in live if i.state.value == "active" and not i.children]
+            for agent in sorted(e.org.agents):
+                for inst in leaves:
+                    if not any(a.agent == agent for a in e.assigned_to(inst.id)):
+                        yield T.Assign(agent, inst.id)
+            for a in e.org.assignments:
+                yield T.Unassign(a.agent, a.goal)
+            for agent in sorted(e.org.agents):
+                yield T.RemoveAgent(agent)
+
+    def initial(self) -> Engine:
+        return Engine(self.m, self.sem, reorganize=None, seed=0)
+
+    def run(self) -> PropResult:
+        if self.prop.kind == "robust":
+            return robust(self.m, self.prop)
+        t0 = time.perf_counter()
+        deadline = t0 + self.budget_s
+        prop = self.prop
+        vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
+        start = self.initial()
+        seen = {signature(start, self.consts)}
+        # a frontier entry: (engine, path as a linked list of operations)
+        frontier: list[tuple[Engine, tuple[object, ...] | None]] = [(start, None)]
+        states = 0
+        complete = 0
+        exhausted = False
+        stopped = False
+        for d in range(1, self.depth + 1):
+            nxt: list[tuple[Engine, tuple[object, ...] | None]] = []
+            for e, path in frontier:
+                for op in self.menu(e):
+                    if states >= self.max_states or time.perf_counter() > deadline:
+                        stopped = True
+                        break
+                    e2 = clone(e)
+                    try:
+                        apply(e2, op)
+                    except Refused:
+                        continue
+                    sig = signature(e2, self.consts)
+                    if sig in seen:
+                        continue
+                    seen.add(sig)
+                    states += 1
+                    here = (op, path)
+                    holds = state_holds(prop, e2, vac)
+                    if holds if prop.kind == "possible" else not holds:
+                        verdict = PropVerdict.WITNESSED if prop.kind == "possible" \
+                            else PropVerdict.VIOLATED
+                        # the search lets agents go without reorganization: so does
+                        # the replay
+                        pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
+                        return PropResult(prop, verdict, self.depth, d - 1, states,
+                                          time.perf_counter() - t0,
+                                          [*pre, *_unwind(here), _expect(prop)])
+                    nxt.append((e2, here))
+                if stopped:
+                    break
+            if stopped:
+                break
+            complete = d
+            frontier = nxt
+            if not frontier:
+                exhausted = True
+                break
+        secs = time.perf_counter() - t0
+        notes = [] if not stopped else [
+            f"stopped at {states} states (--max-states {self.max_states}, budget "
+            f"{self.budget_s:g} s) inside depth {complete + 1}"]
+        if prop.kind == "possible":
+            v = PropVerdict.IMPOSSIBLE if exhausted else PropVerdict.NOT_FOUND
+        elif complete == 0 and not exhausted:
+            v = PropVerdict.UNKNOWN
+        elif vac.vacuous:
+            v = PropVerdict.VACUOUS
+        else:
+            v = PropVerdict.PROVED if exhausted else PropVerdict.BOUNDED
+        return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
+
+
+def _unwind(path: tuple[object, ...] | None) -> list[T.Op]:
+    out: list[T.Op] = []
+    while path is not None:
+        op, path = path  # type: ignore[assignment]
+        out.append(op)  # type: ignore[arg-type]
+    return out[::-1]
+
+
+# ---- robust ---------------------------------------------------------------------------------
+def robust(m: Model, prop: Property) -> PropResult:
+    """Exact: a leaf is lost when every agent that could achieve it is lost."""
+    from gmodsctl.czm.goodness import zero_case
+
+    t0 = time.perf_counter()
+    agents = [(a.name, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
+    able: dict[str, list[str]] = {}
+    for g in m.goals:
+        if m.is_leaf(g.name):
+            able[g.name] = [name for name, pos, has in agents
+                            if any(zero_case(m, r, g.name, pos, has) is None
+                                   for r in m.roles_achieving(g.name))]
+    if prop.lose_capability is not None:
+        c = prop.lose_capability
+        lost = [g for g, who in able.items()
+                if not any(zero_case(m, r, g, {k: v for k, v in pos.items() if k != c}, has)
+                           is None for name, pos, has in agents
+                           for r in m.roles_achieving(g))]
+        secs = time.perf_counter() - t0
+        if lost:
+            ops: list[T.Op] = [T.SetValue(name, "possesses", c, 0.0)
+                               for name, pos, _ in agents if pos.get(c, 0.0) > 0]
+            return PropResult(prop, PropVerdict.VIOLATED, 0, 0, len(agents), secs,
+                              ops=[*ops, _expect(prop)], breaking=[], lost_goals=lost,
+                              notes=[f"without capability {c}"])
+        return PropResult(prop, PropVerdict.PROVED, 0, 0, len(agents), secs)
+    n = prop.lose_agents or 0
+    worst = min(able.items(), key=lambda kv: (len(kv[1]), kv[0]), default=None)
+    secs = time.perf_counter() - t0
+    if worst is not None and len(worst[1]) <= n:
+        breaking = worst[1]
+        lost = sorted(g for g, who in able.items() if set(who) <= set(breaking))
+        return PropResult(prop, PropVerdict.VIOLATED, 0, 0, len(agents), secs,
+                          ops=[*(T.RemoveAgent(a) for a in breaking), _expect(prop)],
+                          breaking=breaking, lost_goals=lost)
+    return PropResult(prop, PropVerdict.PROVED, 0, 0, len(agents), secs)
+
+
+def confirm(m: Model, sem: Semantics, r: PropResult) -> None:
+    """Replay a counterexample or witness on the interpreter, as ``gmodsctl run`` would:
+    every operation must be accepted and the final ``expect property`` must fail (a
+    counterexample) or hold (a witness). A trace that does not replay is a verifier bug:
+    the verdict becomes unknown and says so - never a silent success."""
+    from gmodsctl.trace.run import run_trace
+
+    if r.ops is None:
+        return
+    trace = T.Trace("<property trace>", tuple(r.ops))
+    report = run_trace(trace, m, sem, keep_going=True, check_constraints=False)
+    fails = [s for s in report.steps if not s.ok]
+    last = report.steps[-1] if report.steps else None
+    want_fail = r.verdict is PropVerdict.VIOLATED
+    if last is None or [s.step for s in fails] != ([last.step] if want_fail else []):
+        where = ", ".join(f"step {s.step}: {s.error}" for s in fails) or "the expect held"
+        r.notes.append(f"internal error: the interpreter did not reproduce the "
+                       f"{'counterexample' if want_fail else 'witness'} ({where}); "
+                       "please report this verifier bug")
+        r.verdict = PropVerdict.UNKNOWN
+        return
+    r.replay = (f"replayed: step {last.step} `{op_text(r.ops[-1])}` fails: {last.error}"
+                if want_fail else f"replayed: step {last.step} `{op_text(r.ops[-1])}` holds")
+
+
+def check_property(m: Model, sem: Semantics, prop: Property, depth: int = 6,
+                   max_states: int = 200_000, budget_s: float = 30.0) -> PropResult:
+    return PropertySearch(m, sem, prop, depth, max_states, budget_s).run()
+
+
+__all__ = ["PropResult", "PropVerdict", "PropertySearch", "check_property", "confirm",
+           "robust"]
