@@ -25,6 +25,7 @@ from enum import StrEnum
 
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
+from gmodsctl.model.printer import expr_text
 from gmodsctl.model.prop import Property
 from gmodsctl.runtime.engine import Engine, Refused
 from gmodsctl.runtime.organization import AgentState, Org
@@ -105,7 +106,7 @@ class PropResult:
             n = self.operations
             return f"possible: witnessed after {n} operation{'' if n == 1 else 's'}"
         if v is PropVerdict.VACUOUS:
-            return (f"vacuous: no antecedent of '=>' held in any of {self.states} states "
+            return (f"vacuous: an antecedent of '=>' held in none of {self.states} states "
                     f"(depth {self.complete_depth})")
         return v.value
 
@@ -160,7 +161,11 @@ class Values:
         self.m = m
         self.consts = sorted(consts)
 
-    def choices(self, domain: tuple[str, ...] | None, present: list[str]) -> list[str]:
+    def choices(self, observed: bool, domain: tuple[str, ...] | None, present: list[str]
+                ) -> list[str]:
+        """The values to try: one, for a key nothing observes."""
+        if not observed:
+            return list(domain[:1]) if domain else ["v1"]
         if domain is not None:
             return list(domain)
         out = list(dict.fromkeys([*self.consts, *present]))
@@ -171,16 +176,77 @@ class Values:
         return out
 
     def assignments(self, keys: tuple[str, ...], domains: dict[str, tuple[str, ...] | None],
-                    present: list[str]) -> Iterator[tuple[tuple[str, str], ...]]:
+                    present: list[str], observed: set[str]
+                    ) -> Iterator[tuple[tuple[str, str], ...]]:
         """Every choice of values for the keys, up to renaming of new values."""
         if not keys:
             yield ()
             return
         k, rest = keys[0], keys[1:]
-        for v in self.choices(domains.get(k), present):
+        for v in self.choices(k in observed, domains.get(k), present):
             more = present if v in present else [*present, v]
-            for tail in self.assignments(rest, domains, more):
+            for tail in self.assignments(rest, domains, more, observed):
                 yield ((k, v), *tail)
+
+
+def representatives(e: Engine) -> list[str]:
+    """The first agent (by name) of each kind: equal scores, values and assignments."""
+    seen: set[tuple[object, ...]] = set()
+    out = []
+    for name in sorted(e.org.agents):
+        a = e.org.agents[name]
+        kind = (tuple(sorted(a.possesses.items())), tuple(sorted(a.has.items())),
+                tuple(sorted((x.role, x.goal) for x in e.assignments_of(name))))
+        if kind not in seen:
+            seen.add(kind)
+            out.append(name)
+    return out
+
+
+def observed_keys(m: Model, prop: Property) -> frozenset[tuple[str, str]]:
+    """The (spec goal, key) pairs whose values can change what the search observes: the
+    keys the property reads (VAR.KEY, on VAR's spec goal), the keys a negative trigger
+    matches on (the one rule where a value decides which instances exist) and - when the
+    property asks about assignments or capability - the keys a goodness or PMF reads
+    (goal.KEY); then every ancestor's same key, since a parent's value reaches its
+    children (Eqs. 5.6, 5.7). The rules treat each key on its own and an event's values
+    are chosen afresh, so no other value can matter: one value stands for all of them,
+    and their modifications are left out (docs/properties.md)."""
+    out: set[tuple[str, str]] = {(t.target, k) for t in m.triggers if not t.positive
+                                 for k in t.keys}
+    body = prop.body
+    if body is not None:
+        out |= _read_keys(m, body, {})
+        if mentions_organization(prop):
+            exprs: list[E.Expr] = [p.body for p in m.pmfs]
+            for r in m.roles:
+                if r.goodness is not None:
+                    exprs.append(r.goodness)
+                exprs += [g.when for g in r.gains if g.when is not None]
+            read = {n.path[-1] for x in exprs for n in E.walk(x)
+                    if isinstance(n, E.Ref) and "goal" in n.path[:-1]}
+            out |= {(g.name, k) for g in m.goals for k in g.keys if k in read}
+    for spec, k in list(out):
+        if spec in m.goal_index:
+            out |= {(a, k) for a in m.ancestors(spec) if k in m.goal(a).keys}
+    return frozenset(out)
+
+
+def _read_keys(m: Model, x: E.Expr, env: dict[str, str]) -> set[tuple[str, str]]:
+    """(spec, key) for every VAR.KEY, VAR bound by the quantifiers around it."""
+    out: set[tuple[str, str]] = set()
+    stack: list[tuple[E.Expr, dict[str, str]]] = [(x, env)]
+    while stack:
+        node, scope = stack.pop()
+        if isinstance(node, E.Quant):
+            scope = {**scope, **{v: node.domain for v in node.vars}}
+        if isinstance(node, E.Ref) and len(node.path) == 2:
+            d = scope.get(node.path[0], "goals")
+            specs = [d] if d in m.goal_index else [
+                g.name for g in m.goals if d == "goals" or m.is_leaf(g.name)]
+            out |= {(sp, node.path[1]) for sp in specs}
+        stack.extend((c, scope) for c in E.children(node))
+    return out
 
 
 # ---- the state space ------------------------------------------------------------------------
@@ -223,31 +289,40 @@ class PropertySearch:
         self.max_states = max_states
         self.budget_s = budget_s
         self.consts = constants(m, prop)
-        self.values = Values(m, self.consts)
         self.org_ops = mentions_organization(prop)
+        self.observed = observed_keys(m, prop)
+        self.values = Values(m, self.consts)
 
     def _domains(self, specs: list[str], keys: tuple[str, ...]
                  ) -> dict[str, tuple[str, ...] | None]:
+        """Per key, the values every spec goal with a domain for it accepts (a value
+        outside any of them is refused); for a key nothing observes, one of them."""
         out: dict[str, tuple[str, ...] | None] = {}
         for k in keys:
-            for s in specs:
-                p = self.m.goal(s).param(k) if s in self.m.goal_index else None
-                if p is not None and p.domain is not None:
-                    out[k] = p.domain
-                    break
+            doms = [p.domain for s in specs if s in self.m.goal_index
+                    for p in [self.m.goal(s).param(k)] if p is not None and p.domain]
+            if doms:
+                both = tuple(v for v in doms[0] if all(v in d for d in doms[1:])) or doms[0]
+                seen = any((sp, k) in self.observed for sp in specs)
+                out[k] = both if seen else both[:1]
         return out
+
+    def _seen(self, specs: list[str], keys: tuple[str, ...]) -> set[str]:
+        return {k for k in keys if any((sp, k) in self.observed for sp in specs)}
 
     def menu(self, e: Engine) -> Iterator[T.Op]:
         """Every operation of the environment in this state: events, achieve, fail,
         modify, and (when the property reads assignments or capability) assign,
-        unassign and agent loss. Supervisor create/remove are not in the menu."""
+        unassign and agent loss. Supervisor create/remove are not in the menu. Agents
+        that are alike (same scores, values and assignments) are interchangeable, since
+        a property never names an agent: one of each kind is tried."""
         m = self.m
-        present = state_values(e)
+        present = state_values(e) if self.observed else []
         if e.root is None:
             root = m.root
             assert root is not None
             for kv in self.values.assignments(root.keys, self._domains([root.name], root.keys),
-                                              present):
+                                              present, self._seen([root.name], root.keys)):
                 yield T.Start(kv)
             return
         live = [i for i in e.instances.values() if i.live]
@@ -257,7 +332,8 @@ class PropertySearch:
             for ev in m.events_from(inst.spec):
                 keys = m.event_keys(ev, inst.spec)
                 targets = [t.target for t in m.event_triggers(ev, inst.spec)]
-                for kv in self.values.assignments(keys, self._domains(targets, keys), present):
+                for kv in self.values.assignments(keys, self._domains(targets, keys), present,
+                                                  self._seen(targets, keys)):
                     yield T.Event(ev, kv, inst.id)
         for inst in live:
             if inst.state.value == "active" and not inst.children:
@@ -265,19 +341,22 @@ class PropertySearch:
                 yield T.Fail(inst.id)
         for inst in live:
             for k in sorted(inst.values):
+                if (inst.spec, k) not in self.observed:
+                    continue
                 dom = self._domains([inst.spec], (k,))
-                for v in self.values.choices(dom.get(k), present):
+                for v in self.values.choices(True, dom.get(k), present):
                     if v != inst.values[k]:
                         yield T.Modify(inst.id, ((k, v),))
         if self.org_ops:
+            kinds = representatives(e)
             leaves = [i for i in live if i.state.value == "active" and not i.children]
-            for agent in sorted(e.org.agents):
+            for agent in kinds:
                 for inst in leaves:
                     if not any(a.agent == agent for a in e.assigned_to(inst.id)):
                         yield T.Assign(agent, inst.id)
             for a in e.org.assignments:
                 yield T.Unassign(a.agent, a.goal)
-            for agent in sorted(e.org.agents):
+            for agent in kinds:
                 yield T.RemoveAgent(agent)
 
     def initial(self) -> Engine:
@@ -346,6 +425,7 @@ class PropertySearch:
             v = PropVerdict.UNKNOWN
         elif vac.vacuous:
             v = PropVerdict.VACUOUS
+            notes += [f"never held: {expr_text(n.left)}" for n in vac.idle()]
         else:
             v = PropVerdict.PROVED if exhausted else PropVerdict.BOUNDED
         return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)

@@ -41,7 +41,11 @@ class Vacuity:
 
     @property
     def vacuous(self) -> bool:
-        return bool(self.implications) and not self.fired
+        """Some implication's antecedent never held: that part was never tested."""
+        return any(k not in self.fired for k in self.implications)
+
+    def idle(self) -> list[E.Binary]:
+        return [n for k, n in self.implications.items() if k not in self.fired]
 
 
 def in_state(inst: Instance, state: str) -> bool:
