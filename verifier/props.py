@@ -68,16 +68,14 @@ class PropResult:
     replay: str | None = None
 
     @property
-    def failed(self) -> bool:
-        """Counts against verify's exit code (an ``@expect("violated")`` property fails
-        when it holds)."""
-        bad = EXIT[self.verdict] == 1
-        return not bad if self.prop.expected == "violated" else bad
-
-    @property
     def exit_code(self) -> int:
+        """verify's exit code for this property. ``@expect("violated")``: a violation is
+        the expected outcome (0); a proof that it holds refutes the expectation (1);
+        anything else is inconclusive (3)."""
         if self.prop.expected == "violated":
-            return 0 if EXIT[self.verdict] == 1 else 1
+            if EXIT[self.verdict] == 1:
+                return 0
+            return 1 if self.verdict is PropVerdict.PROVED else 3
         return EXIT[self.verdict]
 
     @property

@@ -31,10 +31,13 @@ def property_lines(rep: FileReport) -> list[str]:
     for r in rep.props:
         p = r.prop
         tag = _PTAG[r.verdict.value]
+        if p.expected == "violated":
+            tag = {0: "EXPECTED", 1: "SURPRISE", 3: "UNKNOWN"}[r.exit_code]
         line = f"  {tag:<9} property {p.name} ({property_text(p)}) - {r.summary()}"
         if p.expected == "violated":
-            line += " [expected: violated]" if r.exit_code == 0 else \
-                " [expected a violation: none found]"
+            line += {0: " (as @expect(\"violated\") says)",
+                     1: " - but @expect(\"violated\") says it fails",
+                     3: " - @expect(\"violated\"), but no violation was found"}[r.exit_code]
         out.append(line)
         if p.kind != "robust":
             out.append(f"      {r.states} states, complete to depth {r.complete_depth} of "
