@@ -83,6 +83,13 @@ class PropResult:
         """Operations of the counterexample/witness (setup and the expect not counted)."""
         return sum(not isinstance(o, T.Expect | T.Reorganize) for o in self.ops or ())
 
+    def allocate_command(self, model_path: str) -> str | None:
+        """The ``allocate`` command that shows a robust property's breaking set."""
+        if self.breaking:
+            return f"gmodsctl allocate {model_path} --without {','.join(self.breaking)} " \
+                   "--explain"
+        return None
+
     def summary(self) -> str:
         v = self.verdict
         if v is PropVerdict.BOUNDED:

@@ -23,12 +23,15 @@ from gmodsctl.trace.run import run_trace
 @click.option("--policy", default=None, metavar="POLICY",
               help="A problem-specific rule: one-task-per-agent, or distinct-by:KEY.")
 @click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--without", "lost", default="", metavar="A,B,...",
+              help="Allocate as if these agents were lost (a robust property's breaking "
+                   "set).")
 @click.option("--explain", is_flag=True, help="Candidates, scores and why each choice won.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
 @roles_option
 def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: str | None,
-             seed: int, explain: bool, fmt: str,
+             seed: int, explain: bool, fmt: str, lost: str = "",
         roles: tuple[str, ...] = ()) -> None:
     """Assign the unassigned active leaf goals of MODEL to agents."""
     from pathlib import Path
@@ -43,6 +46,9 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
             engine = report.engine
         else:
             engine = task_space(model, seed)
+        for name in (n.strip() for n in lost.split(",") if n.strip()):
+            engine.reorganize = None
+            engine.remove_agent(name)
         outcome = run_allocation(engine, algorithm, seed, policy)
     except Refused as err:
         raise UsageFailure(err.reason) from None

@@ -16,6 +16,7 @@ from gmodsctl.cli.common import (
     roles_option,
 )
 from gmodsctl.cli.run import load_model, read_trace, require_clean
+from gmodsctl.report.diagnostics import Diagnostic
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
@@ -40,8 +41,10 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Write the counterexample as a .trace that `gmodsctl run` replays.")
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
               help="Check C5.2-C5.5 after every step of a concrete trace instead.")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "sarif", "github"]),
+              default="text", show_default=True,
+              help="sarif/github: what is not proved, as located results (properties at "
+                   "their declarations).")
 @click.option("--explain", is_flag=True, help="List every obligation and what it assumed.")
 @click.option("--no-czm", is_flag=True, help="Skip the CzM goodness/PMF checks.")
 @click.option("--property", "prop_names", multiple=True, metavar="NAME",
@@ -85,6 +88,8 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     if prop_names and len(files) > 1:
         raise UsageFailure("--property takes one model file")
     docs = []
+    diags: list[Diagnostic] = []
+    names: list[str] = []
     worst = 0
     for f in files:
         model = load_model(f, role_paths(roles))
@@ -110,6 +115,11 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
                 Path(cx_file).write_text(cx_text, encoding="utf-8")
         if fmt == "json":
             docs.append(report_json(rep, cx_text, replay, prop_traces))
+        elif fmt in ("sarif", "github"):
+            from gmodsctl.report.verify import verify_diagnostics
+
+            diags.extend(verify_diagnostics(rep, prop_traces))
+            names.append(str(f))
         else:
             click.echo(render_text(rep, replay, explain))
             for _, where in prop_traces.values():
@@ -122,6 +132,16 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         worst = max(worst, code, key=lambda c: {0: 0, 3: 1, 1: 2}[c])
     if fmt == "json":
         click.echo(render_json(docs))
+    elif fmt == "sarif":
+        from gmodsctl.report.formats import render_sarif
+
+        click.echo(render_sarif(names, diags))
+    elif fmt == "github":
+        from gmodsctl.report.formats import render_github
+
+        text = render_github(diags)
+        if text:
+            click.echo(text)
     raise SystemExit(worst)
 
 

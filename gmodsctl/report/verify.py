@@ -6,6 +6,8 @@ import json
 from typing import Any
 
 from gmodsctl.model.printer import property_text
+from gmodsctl.model.span import Span
+from gmodsctl.report.diagnostics import Diagnostic, Severity
 from gmodsctl.trace.printer import op_text
 from verifier.props import PropResult
 from verifier.run import FileReport
@@ -44,6 +46,9 @@ def property_lines(rep: FileReport) -> list[str]:
                        f"{r.depth}, {r.seconds:.2f} s")
         for n in r.notes:
             out.append(f"      note: {n}")
+        show = r.allocate_command(rep.path)
+        if show:
+            out.append(f"      show it: {show}")
         if r.ops is not None:
             for i, op in enumerate(r.ops, start=1):
                 out.append(f"    {i:>2}  {op_text(op)}")
@@ -117,7 +122,8 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
                 ) -> dict[str, Any]:
     cx = rep.bmc.counterexample if rep.bmc else None
     traces = prop_traces or {}
-    props = [property_json(r, *traces.get(r.prop.name, (None, None))) for r in rep.props]
+    props = [property_json(r, *traces.get(r.prop.name, (None, None)), rep.path)
+             for r in rep.props]
     if not rep.constraints:
         return {"path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
                 "summary": [], "counts": counts(rep), "obligations": [], "bmc": None,
@@ -147,7 +153,8 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
     }
 
 
-def property_json(r: PropResult, trace: str | None, path: str | None) -> dict[str, Any]:
+def property_json(r: PropResult, trace: str | None, path: str | None, rep_path: str = ""
+                  ) -> dict[str, Any]:
     p = r.prop
     return {"name": p.name, "kind": p.kind, "text": property_text(p),
             "verdict": r.verdict.value, "summary": r.summary(), "expected": p.expected,
@@ -156,7 +163,37 @@ def property_json(r: PropResult, trace: str | None, path: str | None) -> dict[st
             "operations": r.operations if r.ops is not None else None,
             "breaking_agents": r.breaking, "lost_goals": r.lost_goals or None,
             "trace": trace, "trace_path": path, "replay": r.replay,
+            "allocate": r.allocate_command(rep_path),
             "line": p.span.line}
+
+
+def verify_diagnostics(rep: FileReport,
+                       traces: dict[str, tuple[str | None, str | None]] | None = None
+                       ) -> list[Diagnostic]:
+    """What is not proved, as diagnostics for SARIF and GitHub annotations: a violation is
+    an error, an unknown or inconclusive verdict a warning. Properties are located at
+    their declarations; constraint verdicts at the model."""
+    out: list[Diagnostic] = []
+    for s in rep.summaries:
+        if s.verdict is Verdict.PROVED:
+            continue
+        sev = Severity.ERROR if s.verdict is Verdict.VIOLATED else Severity.WARNING
+        out.append(Diagnostic(s.constraint, sev, f"{s.constraint} {s.verdict.value}: "
+                              f"{s.detail}", Span(1, 1, 1, 1), None, rep.path))
+    for o in rep.czm:
+        if o.verdict is not Verdict.PROVED:
+            sev = Severity.ERROR if o.verdict is Verdict.VIOLATED else Severity.WARNING
+            out.append(Diagnostic("CzM", sev, f"{o.subject}: {o.check} {o.verdict.value}: "
+                                  f"{o.detail}", Span(1, 1, 1, 1), None, rep.path))
+    for r in rep.props:
+        if r.exit_code == 0:
+            continue
+        where = (traces or {}).get(r.prop.name, (None, None))[1]
+        out.append(Diagnostic(f"property/{r.prop.name}",
+                              Severity.ERROR if r.exit_code == 1 else Severity.WARNING,
+                              f"property {r.prop.name}: {r.summary()}", r.prop.span,
+                              f"replay: gmodsctl run {where}" if where else None, rep.path))
+    return out
 
 
 def render_json(reports: list[dict[str, Any]]) -> str:

@@ -159,6 +159,18 @@ class Evaluator:
                 return self.binary(x, op, a, b, env)
         raise PropertyError(f"not a property expression: {type(x).__name__}")
 
+    def culprit(self, body: E.Expr, want: bool) -> str | None:
+        """For a quantified body whose value is not ``want``: the first binding that makes
+        it so (``a = PatrolArea[1], b = PatrolArea[2]``) - what a failing expect shows."""
+        if not isinstance(body, E.Quant):
+            return None
+        insts = domain(self.e, body.domain)
+        for env in _bindings({}, body.vars, insts):
+            if bool(self.value(body.body, env)) != want:
+                return ", ".join(f"{k} = {v.id if v is not None else 'none'}"
+                                 for k, v in env.items())
+        return None
+
     def binary(self, x: E.Binary, op: str, a: E.Expr, b: E.Expr,
                env: dict[str, Instance | None]) -> Any:
         if op == "and":

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from gmodsctl.model import Model
+from gmodsctl.model import expr as E
 from gmodsctl.runtime.constraints import Violation, check_instances, neighbourhood
 from gmodsctl.runtime.engine import Engine, Refused, StepResult
 from gmodsctl.runtime.instance import State
@@ -176,9 +177,17 @@ def _expect_property(engine: Engine, name: str) -> str | None:
         agents = [(a.possesses, a.has) for a in engine.org.agents.values()]
         lost = uncovered(engine.model, agents, prop.lose_capability)
         return f"property {name} fails: no agent could achieve {', '.join(lost)}"
+    from gmodsctl.runtime.props import Evaluator
+
     what = {"never": "the state it rules out holds", "always": "its invariant is false",
             "possible": "its target state does not hold"}[prop.kind]
-    return f"property {name} fails here: {what}"
+    assert prop.body is not None
+    who = Evaluator(engine).culprit(prop.body, prop.kind != "possible") \
+        if prop.kind == "always" else None
+    if prop.kind == "never" and isinstance(prop.body, E.Quant) and prop.body.kind == "exists":
+        who = Evaluator(engine).culprit(
+            E.Quant("forall", prop.body.vars, prop.body.domain, E.Not(prop.body.body)), True)
+    return f"property {name} fails here: {what}" + (f" for {who}" if who else "")
 
 
 def check_expect(engine: Engine, op: T.Expect, last: StepResult | None) -> str | None:

@@ -251,3 +251,34 @@ def test_cli_property_selection_and_traces(tmp_path: Path) -> None:
 def test_trace_parse_of_expect_property() -> None:
     t = parse_trace('model "x.gmods"\nstart\nexpect property P\n', "t.trace")
     assert t.ops[-1] == T.Expect("property", "P")
+
+
+def test_failing_expect_names_the_binding(tmp_path: Path) -> None:
+    r = check(IED, "NoSharedSector")
+    assert r.replay is not None and "a = PatrolArea[1], b = PatrolArea[2]" in r.replay
+
+
+def test_sarif_and_github_locate_the_property(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.gmods"
+    bad.write_text(IED_TEXT.replace('@expect("violated")\n', ""), encoding="utf-8")
+    line = next(i for i, text in enumerate(bad.read_text().splitlines(), start=1)
+                if text.startswith("property NoSharedSector"))
+    res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",
+                                   "--property", "PatrolInArea", "--format", "sarif"])
+    assert res.exit_code == 1, res.output
+    results = json.loads(res.output)["runs"][0]["results"]
+    assert [r["ruleId"] for r in results] == ["property/NoSharedSector"]
+    assert results[0]["locations"][0]["physicalLocation"]["region"]["startLine"] == line
+    res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",
+                                   "--format", "github"])
+    assert res.output.startswith(f"::error file={bad},line={line},")
+
+
+def test_allocate_without_the_breaking_set() -> None:
+    spec = str(ROOT / "specs/emergency.gmods")
+    res = CliRunner().invoke(cli, ["verify", spec, "--property", "OneAgentLost"])
+    assert "--without commander" in res.output
+    res = CliRunner().invoke(cli, ["allocate", spec, "--without", "commander"])
+    assert res.exit_code == 0 and "unassigned: Command[1]" in res.output
+    res = CliRunner().invoke(cli, ["allocate", spec])
+    assert "unassigned: Command[1]" not in res.output
