@@ -105,6 +105,8 @@ class BmcReport:
     timed_out: bool
     unknown: int = 0
     notes: list[str] = field(default_factory=list)
+    engine_check: bool = False
+    """Run after a successful induction, to check the engine against the rules."""
 
 
 class Bmc:

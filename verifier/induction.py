@@ -187,17 +187,19 @@ def _obligation(alg: Z3Algebra, sem: Semantics, op: str, k: str, *, in_g: bool, 
                            trig=w.trig, mod_has=mod_has, mod=mod, p_has=p_after_has,
                            p_val=p_after)
         return hyps, goals, w
-    # modify-ancestor: a wave of any shape reaches P, at depth 1 or deeper below g1
+    # modify-ancestor: a wave of any shape reaches P - from g1 itself (P is a child of
+    # g1), or from deeper (P is further down). A wave carries no depth (Wave.first only
+    # tells the edge leaving g1 from every other), so these two cases are every depth.
     combined: dict[str, Any] = {}
     origin_changed = alg.boolean(f"origin.changed.{k}")
     hyps.append(alg.implies(origin_changed, in_above))  # g1 has k
-    for level in (1, 2):
-        changed_in = origin_changed if level == 1 else alg.boolean(f"wave.changed.{k}.{level}")
+    for first in (True, False):
+        changed_in = origin_changed if first else alg.boolean(f"wave.changed.{k}.deeper")
         wave_in = rules.Wave(
-            changed=changed_in, value=new if level == 1 else alg.value(f"wave.{k}"),
+            changed=changed_in, value=new if first else alg.value(f"wave.{k}"),
             has=in_pp, carry=alg.boolean(f"wave.carry.{k}"),
             origin_changed=origin_changed, origin_value=new,
-            grand_has=grand_has, grand_value=grand, level=level)
+            grand_has=grand_has, grand_value=grand, first=first)
         _, p_val2, wave_g = rules.propagate(alg, sem, wave_in, has=w.p_has,
                                             trig_has=w.p_trig_has, value=w.p_val)
         _, val2, _ = rules.propagate(alg, sem, wave_g, has=w.has, trig_has=w.trig_has,

@@ -16,6 +16,9 @@ from verifier.spec import SpecObligation, c51_obligations
 from verifier.z3api import Prover, Verdict
 
 CONSTRAINTS = ("C5.1", "C5.2", "C5.3", "C5.4", "C5.5")
+ENGINE_DEPTH = 3
+"""Depth of the engine check: the bounded run that ``--bmc auto`` makes even when the
+induction proves everything (docs/verifier.md, "What the proof covers")."""
 
 
 @dataclass
@@ -85,6 +88,12 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     bmc = None
     if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
         bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s).run()
+    elif opts.bmc == "auto":
+        # the induction proves the shared rules; this checks how the engine calls them
+        # (instantiation, trigger application, the fast propagation path) on the model
+        bmc = Bmc(m, sem, prover, min(opts.depth, ENGINE_DEPTH), opts.instances,
+                  min(opts.bmc_budget_s, 10.0)).run()
+        bmc.engine_check = True
     czm = CzmChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0)
     rep.summaries = summarise(rep, inductive)
@@ -115,6 +124,27 @@ def summarise(rep: FileReport, inductive: bool) -> list[Summary]:
     out.append(Summary("C5.1", Verdict.VIOLATED if bad else Verdict.PROVED, len(rep.c51),
                        f"{bad[0].subject}: {bad[0].detail}" if bad else ""))
     cx = rep.bmc.counterexample if rep.bmc else None
+    if cx is not None and inductive:
+        # the induction proved the rules, the engine (the code that runs) breaks them:
+        # a gmodsctl bug. Nothing is reported proved.
+        for c in CONSTRAINTS[1:] + ("lemmas",):
+            obs = [o for o in rep.induction.obligations
+                   if o.check in (("init", "source") if c == "lemmas" else (c,))]
+            if c == cx.constraint:
+                out.append(Summary(c, Verdict.VIOLATED, len(obs),
+                                   f"counterexample: {cx.instance}.{cx.key} after "
+                                   f"{len(cx.steps)} operations - the induction proved the "
+                                   "shared rules, but the engine that runs does not follow "
+                                   "them: a bug in gmodsctl (please report it)"))
+            else:
+                out.append(Summary(c, Verdict.UNKNOWN, len(obs),
+                                   "the induction's proof does not cover the engine (see "
+                                   "the counterexample)"))
+        for o in rep.induction.obligations:
+            if o.verdict is Verdict.PROVED:
+                o.verdict = Verdict.UNKNOWN
+                o.detail = "proved of the rules; the engine disagrees (counterexample)"
+        return out
     for c in CONSTRAINTS[1:] + ("lemmas",):
         checks = ("init", "source") if c == "lemmas" else (c,)
         obs = [o for o in rep.induction.obligations if o.check in checks]

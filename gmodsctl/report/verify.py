@@ -85,7 +85,9 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
         state = "found a counterexample" if b.counterexample else \
             f"no counterexample; complete to depth {b.complete_depth} of {b.depth}" + \
             (" (time budget reached)" if b.timed_out else "")
-        out.append(f"  bounded model checking: {b.shapes} traces, {b.seconds:.2f} s, {state}")
+        what = "engine check (bounded model checking of the engine that runs, after the " \
+            "proof of the rules)" if b.engine_check else "bounded model checking"
+        out.append(f"  {what}: {b.shapes} traces, {b.seconds:.2f} s, {state}")
     cx = rep.bmc.counterexample if rep.bmc else None
     if cx is not None:
         out.append(f"  counterexample (semantics {cx.semantics}; values as z3 chose them):")
@@ -146,7 +148,7 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
         "bmc": None if rep.bmc is None else {
             "traces": rep.bmc.shapes, "complete_depth": rep.bmc.complete_depth,
             "depth": rep.bmc.depth, "seconds": rep.bmc.seconds,
-            "timed_out": rep.bmc.timed_out},
+            "timed_out": rep.bmc.timed_out, "engine_check": rep.bmc.engine_check},
         "counterexample": None if cx is None else {
             "constraint": cx.constraint, "instance": cx.instance, "key": cx.key,
             "operations": len(cx.steps), "trace": cx_trace, "replay": replay},

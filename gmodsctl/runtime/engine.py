@@ -450,7 +450,7 @@ class GoalEngine:
         if changed_here and not g1.children and g1.state is State.ACTIVE:
             res.affected.append(g1.id)
         if sem.propagation == "recursive" and sem.require_parent_key and \
-                sem.respect_trigger_keys and self.fast_path and self.symbolic is None:
+                sem.respect_trigger_keys and self.fast_path:
             self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
         else:
             self._propagate_generic(g1, waves, res)
@@ -461,7 +461,9 @@ class GoalEngine:
 
     fast_path = True
     """Use the specialised corrected-reading propagation (bound to the generic rules by
-    tests/runtime/test_differential.py); False forces the generic rule functions."""
+    tests/runtime/test_differential.py, and run by the bounded model checker on symbolic
+    values, so `verify` checks the code `run` executes); False forces the generic rule
+    functions."""
 
     def _propagate_generic(self, g1: Instance,
                            waves: dict[str, rules.Wave[str | None, bool]],

@@ -77,7 +77,8 @@ class Wave(Generic[V, B]):
     origin_value: V     # value(p, k)
     grand_has: B        # parent(g1) has k (Eq. 5.7 as printed reads its value)
     grand_value: V
-    level: int          # 1 for the children of g1
+    first: B            # this edge leaves g1 itself; deeper edges all look alike: no rule
+    #                     can depend on how deep below g1 it is (docs/verifier.md)
 
 
 def origin_wave(alg: Alg, *, applies: B, new: V, has: B, value: V, grand_has: B,
@@ -85,7 +86,7 @@ def origin_wave(alg: Alg, *, applies: B, new: V, has: B, value: V, grand_has: B,
     """The wave leaving the modified goal g1 for its children."""
     return Wave(changed=applies, value=value, has=has, carry=alg.lit(False),
                 origin_changed=applies, origin_value=new, grand_has=grand_has,
-                grand_value=grand_value, level=1)
+                grand_value=grand_value, first=alg.lit(True))
 
 
 def propagate(alg: Alg, sem: Semantics, wave: Wave[V, B], *, has: B, trig_has: B,
@@ -113,13 +114,13 @@ def propagate(alg: Alg, sem: Semantics, wave: Wave[V, B], *, has: B, trig_has: B
         new_value = alg.ite(changed, alg.ite(wave.has, wave.value, wave.origin_value), value)
     else:
         changed = alg.and_(wave.changed, has, wave.has, not_trig)
-        if sem.propagation == "children" and wave.level > 1:
-            changed = alg.lit(False)
+        if sem.propagation == "children":
+            changed = alg.and_(changed, wave.first)
         new_value = alg.ite(changed, wave.value, value)
     carry = alg.ite_b(has, changed, alg.ite_b(wave.has, wave.changed, wave.carry))
     nxt = Wave(changed=changed, value=new_value, has=has, carry=carry,
                origin_changed=wave.origin_changed, origin_value=wave.origin_value,
-               grand_has=wave.grand_has, grand_value=wave.grand_value, level=wave.level + 1)
+               grand_has=wave.grand_has, grand_value=wave.grand_value, first=alg.lit(False))
     return changed, new_value, nxt
 
 

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gmodsctl.runtime import Engine, Refused
@@ -33,6 +33,84 @@ def test_fast_path_equals_generic_rules(ops: list[tuple[str, int, int, dict[str,
             try:
                 r = e.modify(target, values)
                 results.append((r.changed, sorted(r.explicit), r.affected))
+            except Refused as err:
+                results.append(("refused", err.reason))
+        assert results[0] == results[1]
+        assert fast.snapshot() == slow.snapshot()
+
+
+KEYS3 = ("k1", "k2", "k3")
+
+
+@st.composite
+def deep_models(draw: st.DrawFn) -> object:
+    """A random goal tree at least 8 levels deep (a spine with side branches), several
+    keys per goal, and a trigger at every depth: each goal's keys come from its parent or
+    its trigger (C5.1 by soundness)."""
+    from gmodsctl.parse import parse_model
+
+    depth = draw(st.integers(8, 11))
+    lines = ["model deep", "goal L0(k1, k2, k3) and {"]
+    triggers: list[str] = []
+    parent_keys = set(KEYS3)
+
+    def keys_of(pool: set[str], extra: set[str]) -> list[str]:
+        return [k for k in KEYS3 if k in pool | extra and draw(st.booleans())]
+
+    closers = []
+    for level in range(1, depth + 1):
+        side = f"S{level}"
+        trig_keys = set(draw(st.lists(st.sampled_from(KEYS3), max_size=2, unique=True)))
+        sk = keys_of(parent_keys, trig_keys)
+        lines.append(f"goal {side}" + (f"({', '.join(sk)})" if sk else ""))
+        triggers.append(f"trigger t{level}({', '.join(sorted(trig_keys))}) : "
+                        f"L{level - 1} -> {side}" if trig_keys else
+                        f"trigger t{level} : L{level - 1} -> {side}")
+        spine = keys_of(parent_keys, set()) or [k for k in KEYS3 if k in parent_keys][:1]
+        decomp = " and {" if level < depth else ""
+        lines.append(f"goal L{level}" + (f"({', '.join(spine)})" if spine else "") + decomp)
+        if level < depth:
+            closers.append("}")
+        parent_keys = set(spine)
+    lines += closers + ["}"] + triggers
+    return parse_model("\n".join(lines) + "\n")
+
+
+@settings(max_examples=60, deadline=None)
+@given(deep_models(), st.lists(st.tuples(st.sampled_from(["event", "modify", "achieve"]),
+                                         st.integers(0, 99), st.integers(0, 99),
+                                         st.dictionaries(st.sampled_from(KEYS3),
+                                                         st.sampled_from(["x", "y", "a"]),
+                                                         max_size=3)),
+                               min_size=1, max_size=20))
+def test_fast_path_equals_generic_rules_on_deep_trees(
+        model: object, ops: list[tuple[str, int, int, dict[str, str]]]) -> None:
+    """Depth >= 8 with triggers at every depth: a fast path that skips nodes some levels
+    below the modified goal, or mishandles trigger-supplied keys deep down, differs."""
+    fast, slow = Engine(model), Engine(model)  # type: ignore[arg-type]
+    slow.fast_path = False
+    for e in (fast, slow):
+        start(e)
+    assert max(len(i.ancestors_or_self()) for i in fast.instances.values()) >= 9
+    for kind, i, j, values in ops:
+        results = []
+        for e in (fast, slow):
+            insts = list(e.instances)
+            target = insts[(i * 7 + j) % len(insts)] if kind != "modify" else \
+                insts[i % min(len(insts), 3)]
+            try:
+                if kind == "event":
+                    spec = e.instances[target].spec
+                    trigs = e.model.triggers_from.get(spec, ())
+                    if not trigs:
+                        raise Refused("no trigger")
+                    t = trigs[j % len(trigs)]
+                    r = e.event(t.event, {k: values.get(k, "e") for k in t.keys}, target)
+                elif kind == "modify":
+                    r = e.modify(target, values)
+                else:
+                    r = e.achieve(insts[-1 - (j % len(insts))])
+                results.append((r.changed, sorted(r.explicit), sorted(r.affected)))
             except Refused as err:
                 results.append(("refused", err.reason))
         assert results[0] == results[1]

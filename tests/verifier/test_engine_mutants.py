@@ -1,0 +1,197 @@
+"""Seeded bugs in the code `run` executes - the fast propagation path, instantiation,
+trigger application - and in the prover's verdicts. Default `verify` (the induction plus
+its engine check) must catch every one, and never print PROVED beside a counterexample.
+docs/verifier.md's mutant table lists which test catches which bug."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+import z3
+
+from gmodsctl.parse import parse_model
+from gmodsctl.runtime.engine import GoalEngine
+from gmodsctl.runtime.instance import Instance
+from gmodsctl.semantics.readings import CORRECTED
+from verifier.run import Options, verify_model
+from verifier.z3api import Prover, Verdict
+
+CHAIN = parse_model("""model chain
+goal L0(k) and {
+    goal L1(k) and {
+        goal L2(k) and {
+            goal L3(k) and {
+                goal L4(k)
+            }
+        }
+    }
+}
+""")
+
+BRANCH = parse_model("""model branch
+goal Root(k) and {
+    goal A and {
+        goal Src
+    }
+    goal B(k) and {
+        goal C(k)
+    }
+}
+trigger t(k) : Src -> B
+""")
+
+
+def verdicts(model: object) -> dict[str, Verdict]:
+    rep = verify_model(model, "<m>", CORRECTED, Options(czm=False))  # type: ignore[arg-type]
+    return {s.constraint: s.verdict for s in rep.summaries}
+
+
+def caught(model: object) -> bool:
+    v = verdicts(model)
+    return Verdict.VIOLATED in v.values() and all(
+        x is not Verdict.PROVED for c, x in v.items() if c != "C5.1")
+
+
+def test_unmodified_engine_is_proved_with_the_engine_check() -> None:
+    for m in (CHAIN, BRANCH):
+        rep = verify_model(m, "<m>", CORRECTED, Options(czm=False))
+        assert rep.bmc is not None and rep.bmc.engine_check
+        assert rep.bmc.counterexample is None
+        assert all(s.verdict is Verdict.PROVED for s in rep.summaries)
+
+
+def _skipping_fast_path(self: GoalEngine, g1: Instance, changed: dict[str, str],
+                        res: object) -> None:
+    """The corrected fast path, but nodes three or more levels below g1 are skipped."""
+    stack: list[tuple[Instance, dict[str, str], int]] = [
+        (c, changed, 1) for c in reversed(g1.children)]
+    while stack:
+        node, incoming, level = stack.pop()
+        if level >= 3:
+            continue
+        out = {k: v for k, v in incoming.items() if k in node.values and k not in node.trig}
+        if not out:
+            continue
+        node.values.update(out)
+        res.changed[node.id] = out  # type: ignore[attr-defined]
+        stack.extend((c, out, level + 1) for c in reversed(node.children))
+
+
+def test_fast_path_that_skips_deep_nodes_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _skipping_fast_path)
+    assert caught(CHAIN)
+
+
+def test_new_instance_ignoring_its_trigger_value_is_caught(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    real = GoalEngine._new
+
+    def ignore_first(self: GoalEngine, spec: str, parent: Instance | None,
+                     trig: dict[str, str], trigger: str) -> Instance:
+        inst = real(self, spec, parent, trig, trigger)
+        keys = self.model.goal(spec).keys
+        if keys and parent is not None and keys[0] in trig and keys[0] in parent.values:
+            inst.values[keys[0]] = inst.init[keys[0]] = parent.values[keys[0]]
+        return inst
+
+    monkeypatch.setattr(GoalEngine, "_new", ignore_first)
+    assert caught(BRANCH)
+
+
+def test_new_instance_inheriting_from_the_root_is_caught(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    real = GoalEngine._new
+
+    def from_root(self: GoalEngine, spec: str, parent: Instance | None,
+                  trig: dict[str, str], trigger: str) -> Instance:
+        inst = real(self, spec, parent, trig, trigger)
+        root = self.root
+        for node in _subtree(inst):
+            if root is not None and node is not root:
+                for k in node.values:
+                    if k not in node.trig and k in root.values:
+                        node.values[k] = node.init[k] = root.values[k]
+        return inst
+
+    monkeypatch.setattr(GoalEngine, "_new", from_root)
+    assert caught(BRANCH)
+
+
+def _subtree(inst: Instance) -> Iterator[Instance]:
+    yield from inst.subtree()
+
+
+def test_a_counterexample_beside_a_proof_is_a_loud_verifier_bug(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _skipping_fast_path)
+    rep = verify_model(CHAIN, "<m>", CORRECTED, Options(czm=False))
+    bad = [s for s in rep.summaries if s.verdict is Verdict.VIOLATED]
+    assert bad and "bug in gmodsctl" in bad[0].detail
+    assert not any(o.verdict is Verdict.PROVED for o in rep.induction.obligations)
+
+
+# ---- a real z3 unknown ------------------------------------------------------------------
+def hard() -> tuple[list[object], object]:
+    x, y = z3.Reals("x y")
+    bounds = [x >= 0, x <= 1, y >= 0, y <= 1]
+    goal = x * x * x * y * y - 3 * x * y * y * x + 2 * x * x * y * y * y - 0.000001 >= -1
+    return bounds, goal  # type: ignore[return-value]
+
+
+def test_a_real_solver_timeout_is_unknown_never_proved() -> None:
+    """z3 itself answers unknown (1 ms for a nonlinear goal): the prover says unknown."""
+    hyps, goal = hard()
+    out = Prover(timeout_ms=1).prove(hyps, goal, check_vacuity=False)  # type: ignore[arg-type]
+    assert out.verdict is Verdict.UNKNOWN, out
+    assert Prover(timeout_ms=1).satisfiable(*hyps, z3.Not(goal)).verdict is Verdict.UNKNOWN
+
+
+def test_a_prover_that_maps_unknown_to_proved_is_caught(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    real = Prover._check
+
+    def optimistic(self: Prover, *fs: object) -> tuple[object, object]:
+        r, extra = real(self, *fs)
+        return (z3.unsat, None) if r == z3.unknown else (r, extra)
+
+    monkeypatch.setattr(Prover, "_check", optimistic)
+    hyps, goal = hard()
+    out = Prover(timeout_ms=1).prove(hyps, goal, check_vacuity=False)  # type: ignore[arg-type]
+    assert out.verdict is Verdict.PROVED  # what test_a_real_solver_timeout_... rejects
+
+
+# ---- C5.1: an extra key on an untriggered child ---------------------------------------
+EXTRA = parse_model("""model extra
+goal Root(k) and {
+    goal Child(k, j)
+}
+""")
+
+
+def test_c51_rejects_an_extra_key_on_an_untriggered_child() -> None:
+    """A C5.1 check that accepts Child's key j (Root lacks it, no trigger supplies it)
+    fails this test: both check and verify's C5.1 must name it."""
+    from gmodsctl.check import check_model
+    from verifier.spec import c51_obligations
+
+    diags = [d for d in check_model(EXTRA) if d.code == "C5.1"]
+    assert len(diags) == 1 and "'j'" in diags[0].message
+    bad = [o for o in c51_obligations(EXTRA, CORRECTED.c51) if o.verdict is not Verdict.PROVED]
+    assert len(bad) == 1 and "j" in bad[0].detail
+    rep = verify_model(EXTRA, "<m>", CORRECTED, Options(czm=False))
+    assert rep.summaries[0].constraint == "C5.1"
+    assert rep.summaries[0].verdict is Verdict.VIOLATED
+
+
+def test_deep_differential_sees_the_skipping_fast_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    """What tests/runtime/test_differential.py's deep trees compare, on the chain."""
+    from gmodsctl.runtime import Engine
+
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _skipping_fast_path)
+    fast, slow = Engine(CHAIN), Engine(CHAIN)
+    slow.fast_path = False
+    for e in (fast, slow):
+        e.start({"k": "a"})
+        e.modify("L0[1]", {"k": "b"})
+    assert fast.snapshot() != slow.snapshot()
