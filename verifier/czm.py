@@ -9,12 +9,26 @@ z3 can prove of the body for an arbitrary assignment; `num(s)` is any real.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
+
+import z3
 
 from gmodsctl.model import Model, Role
 from gmodsctl.model import expr as E
 from verifier.z3api import Arith, Prover, Verdict, eval_real
+
+NUMERIC = z3.Concat(
+    z3.Option(z3.Union(z3.Re("+"), z3.Re("-"))),
+    z3.Union(z3.Concat(z3.Plus(z3.Range("0", "9")),
+                       z3.Option(z3.Concat(z3.Re("."), z3.Star(z3.Range("0", "9"))))),
+             z3.Concat(z3.Re("."), z3.Plus(z3.Range("0", "9")))),
+    z3.Option(z3.Concat(z3.Union(z3.Re("e"), z3.Re("E")),
+                        z3.Option(z3.Union(z3.Re("+"), z3.Re("-"))),
+                        z3.Range("0", "9"), z3.Option(z3.Range("0", "9")))))
+"""Strings that certainly spell a finite float: digits, a point, an exponent of at most
+two digits (|value| < 1e100 for at most ~100 digits - finite)."""
 
 
 @dataclass
@@ -60,8 +74,14 @@ class CzmChecker:
             case E.Default(expr=E.Index(table=t, key=k), default=d):
                 key = self.ev(k, c, side, guard)
                 return self.lookup(t, key, side, guard, self.ev(d, c, side, guard))
+            case E.Default(expr=E.Ref(path=path) as x, default=d) if len(path) >= 2 and \
+                    path[-1] != "spec" and (path[0] == "goal" or path[0] in c.bound):
+                # `goal.k ? d`: d exactly where the goal's spec lacks k (as the runtime)
+                present = self.has_key(path, c)
+                return a.ite(present, self.ev(x, c, side, guard),
+                             self.ev(d, c, side, a.and_(guard, a.not_(present))))
             case E.Default(expr=x, default=d):
-                return self.ev(x, c, side, guard)  # goal keys always present in the model
+                return self.ev(x, c, side, guard)
             case E.Neg(operand=o):
                 return -self.ev(o, c, side, guard)
             case E.Not(operand=o):
@@ -123,15 +143,37 @@ class CzmChecker:
         bound = c.bound[head]
         key = ".".join(path[1:])
         if key not in bound:
-            bound[key] = a.string(f"{head}.{key}")
+            s = a.string(f"{head}.{key}")
+            bound[key] = s
+            goals = self.assignment_goals()
+            if key == "goal.spec":
+                self.hyps.append(a.or_(*[s == a.str_(g) for g in goals]) if goals
+                                 else a.boolv(True))
+            elif key.startswith("goal."):
+                self.hyps.append(self.domain(s, key[5:], goals))
         return bound[key]
+
+    def assignment_goals(self) -> list[str]:
+        """The goals an assignment can be to: those some role achieves."""
+        return sorted({g for r in self.m.roles for g in r.achieves if g in self.m.goal_index})
+
+    def has_key(self, path: tuple[str, ...], c: _Ctx) -> Any:
+        """The goal read by ``path`` has the key: its spec is one of those declaring it."""
+        a = self.a
+        key = path[-1]
+        goals = c.goals if path[0] == "goal" else self.assignment_goals()
+        spec = self.ref((*path[:-1], "spec"), c)
+        having = [g for g in goals if key in self.m.goal(g).keys]
+        return a.or_(*[spec == a.str_(g) for g in having]) if having else a.boolv(False)
 
     def domain(self, s: Any, key: str, goals: list[str]) -> Any:
         a = self.a
         values: set[str] = set()
         for g in goals:
             p = self.m.goal(g).param(key) if g in self.m.goal_index else None
-            if p is None or p.domain is None:
+            if p is None:
+                continue  # a goal without the key: read through `?` (has_key)
+            if p.domain is None:
                 return a.boolv(True)
             values |= set(p.domain)
         return a.or_(*[s == a.str_(v) for v in sorted(values)]) if values else a.boolv(True)
@@ -156,7 +198,7 @@ class CzmChecker:
     def call(self, fn: str, xs: list[Any], side: list[Any], guard: Any) -> Any:
         a = self.a
         if fn == "num":
-            return a.real("num")
+            return self.num(xs[0], side, guard)
         if fn in ("min", "max"):
             out = xs[0]
             for x in xs[1:]:
@@ -170,8 +212,55 @@ class CzmChecker:
             self.hyps.append(a.implies(xs[0] >= 0, a.and_(*facts)))
             return r
         if fn == "pow":
-            return a.real("pow")
+            return self.pow(xs[0], xs[1], side, guard)
         raise ValueError(fn)
+
+    def num(self, s: Any, side: list[Any], guard: Any) -> Any:
+        """num(s) as the runtime computes it (czm/scalar.py): a number is itself; a string
+        must spell a finite number, or the expression is undefined there. A string z3
+        does not know is defined only where it matches NUMERIC (a conservative spelling
+        of finite numbers: a string it rejects may still parse, never the reverse)."""
+        a = self.a
+        if not z3.is_string(s):
+            return s
+        if z3.is_string_value(s):
+            text = s.as_string()
+            try:
+                value = float(text)
+            except ValueError:
+                value = math.nan
+            if not math.isfinite(value):
+                side.append((f"num({text!r}): not a finite number", a.implies(guard, False)))
+                return a.real("num")
+            return a.num(value)
+        side.append(("num(...) of a string that may not spell a number",
+                     a.implies(guard, z3.InRe(s, NUMERIC))))
+        return a.real("num")
+
+    def pow(self, x: Any, y: Any, side: list[Any], guard: Any) -> Any:
+        """pow(x, y) as math.pow computes it: undefined for 0 to a negative power, a
+        negative base to a non-integer power, and a result too large for a float (here
+        conservatively: |x| > 1 with y > 1, beyond |x| <= 10 and y <= 300). Its value
+        is known where it is simple and bounded by true facts elsewhere."""
+        a = self.a
+        ok = a.and_(a.not_(a.and_(x == 0, y < 0)), a.not_(a.and_(x < 0, a.not_(z3.IsInt(y)))),
+                    a.or_(a.and_(x >= -1, x <= 1), y <= 1,
+                          a.and_(x >= -10, x <= 10, y <= 300)))
+        side.append(("pow: 0 to a negative power, a negative base to a fractional power, "
+                     "or an overflow", a.implies(guard, ok)))
+        if z3.is_rational_value(y) and y.denominator_as_long() == 1 and \
+                0 <= y.numerator_as_long() <= 8:
+            out = a.num(1.0)
+            for _ in range(y.numerator_as_long()):
+                out = out * x
+            return out
+        r = a.real("pow")
+        self.hyps += [a.implies(y == 0, r == 1), a.implies(x == 1, r == 1),
+                      a.implies(a.and_(x == 0, y > 0), r == 0),
+                      a.implies(x > 0, r > 0),
+                      a.implies(a.and_(x >= 0, x <= 1, y >= 0), r <= 1),
+                      a.implies(a.and_(x >= 1, y >= 0), r >= 1)]
+        return r
 
     def sum(self, var: str, body: E.Expr, c: _Ctx, side: list[Any], guard: Any) -> Any:
         a = self.a
@@ -183,14 +272,16 @@ class CzmChecker:
         side.extend(inner)
         del c.bound[var]
         s = a.real(f"sum({var} in assignments)")
+        # the body's facts (domains of a.goal keys, sqrt/pow facts) are true of fresh
+        # variables: they stay, so the side conditions from inside the body can use them
         if self.p.prove(list(saved) + local, b >= 0, check_vacuity=False).verdict \
                 is Verdict.PROVED:
-            self.hyps = saved + [s >= 0]
+            self.hyps = saved + local + [s >= 0]
         elif self.p.prove(list(saved) + local, b <= 0, check_vacuity=False).verdict \
                 is Verdict.PROVED:
-            self.hyps = saved + [s <= 0]
+            self.hyps = saved + local + [s <= 0]
         else:
-            self.hyps = saved
+            self.hyps = saved + local
         c.shown[f"sum({var} in assignments: ...)"] = s
         return s
 

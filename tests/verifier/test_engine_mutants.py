@@ -133,18 +133,19 @@ def test_a_counterexample_beside_a_proof_is_a_loud_verifier_bug(
 
 # ---- a real z3 unknown ------------------------------------------------------------------
 def hard() -> tuple[list[object], object]:
-    x, y = z3.Reals("x y")
-    bounds = [x >= 0, x <= 1, y >= 0, y <= 1]
-    goal = x * x * x * y * y - 3 * x * y * y * x + 2 * x * x * y * y * y - 0.000001 >= -1
-    return bounds, goal  # type: ignore[return-value]
+    """x ** x is outside what z3 decides: it answers unknown at once, whatever the
+    machine's load (a timeout would make the test depend on it)."""
+    x = z3.Real("x")
+    return [x > 1], x ** x != 3
 
 
-def test_a_real_solver_timeout_is_unknown_never_proved() -> None:
-    """z3 itself answers unknown (1 ms for a nonlinear goal): the prover says unknown."""
+def test_a_real_solver_unknown_is_unknown_never_proved() -> None:
+    """z3 itself answers unknown; the prover says unknown, in both of its queries."""
     hyps, goal = hard()
-    out = Prover(timeout_ms=1).prove(hyps, goal, check_vacuity=False)  # type: ignore[arg-type]
-    assert out.verdict is Verdict.UNKNOWN, out
-    assert Prover(timeout_ms=1).satisfiable(*hyps, z3.Not(goal)).verdict is Verdict.UNKNOWN
+    out = Prover().prove(hyps, goal, check_vacuity=True)  # type: ignore[arg-type]
+    assert out.verdict is Verdict.UNKNOWN and out.reason, out
+    sat = Prover().satisfiable(*hyps, z3.Not(goal))  # type: ignore[arg-type]
+    assert sat.verdict is Verdict.UNKNOWN
 
 
 def test_a_prover_that_maps_unknown_to_proved_is_caught(
@@ -157,8 +158,8 @@ def test_a_prover_that_maps_unknown_to_proved_is_caught(
 
     monkeypatch.setattr(Prover, "_check", optimistic)
     hyps, goal = hard()
-    out = Prover(timeout_ms=1).prove(hyps, goal, check_vacuity=False)  # type: ignore[arg-type]
-    assert out.verdict is Verdict.PROVED  # what test_a_real_solver_timeout_... rejects
+    out = Prover().prove(hyps, goal)  # type: ignore[arg-type]
+    assert out.verdict is Verdict.PROVED  # what test_a_real_solver_unknown_... rejects
 
 
 # ---- C5.1: an extra key on an untriggered child ---------------------------------------
