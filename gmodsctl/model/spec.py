@@ -7,7 +7,7 @@ triggers) are methods here, so every phase uses the same definitions.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Literal
 
@@ -43,10 +43,12 @@ class SpecGoal:
     children: tuple[str, ...] = ()
     span: Span = span_field()
     meta: Meta = ()
+    keys: tuple[str, ...] = field(init=False, repr=False, compare=False, default=())
+    """The parameter names, in order (computed once: the interpreter reads them on
+    every instantiation)."""
 
-    @property
-    def keys(self) -> tuple[str, ...]:
-        return tuple(p.name for p in self.params)
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "keys", tuple(p.name for p in self.params))
 
     def param(self, key: str) -> Param | None:
         for p in self.params:

@@ -54,6 +54,8 @@ def _item_span(item: Any) -> Span | None:
 
 def unquote(tok: str) -> str:
     """A string literal's value; escapes as in JSON."""
+    if "\\" not in tok:
+        return tok[1:-1]  # no escapes: the text between the quotes (json.loads agrees)
     try:
         value = json.loads(tok)
     except json.JSONDecodeError:

@@ -48,13 +48,49 @@ def constraint_terms(m: Model, g: Instance, alg: Any) -> list[tuple[str, str, An
     return out
 
 
+_VERDICTS: dict[tuple[bool, ...], tuple[bool, bool, bool, bool]] = {}
+"""C5.2-C5.5 per key on Python values, by the key's *equality signature*. On Python
+values the shared rules read a value only through ``alg.eq``, so their result is a
+function of which slots are present and which are equal: computed by the rules once per
+signature (at most 2^9), then looked up. Same verdicts, a fraction of the cost (the
+runtime checker runs after every step)."""
+
+
+def _key_verdicts(g: Instance, k: str, spec_keys: tuple[str, ...]) -> tuple[bool, ...]:
+    values, parent = g.values, g.parent
+    has, value = k in values, values.get(k)
+    p_val = parent.values.get(k) if parent is not None else None
+    t_val, m_val, init = g.trig.get(k), g.mod.get(k), g.init.get(k)
+    eq = PY.eq
+    sig = (has, k in spec_keys, p_val is not None, k in g.trig, k in g.mod,
+           eq(value, p_val), eq(value, t_val), eq(value, m_val), eq(value, init))
+    got = _VERDICTS.get(sig)
+    if got is None:
+        p_has, t_has, m_has = sig[2], sig[3], sig[4]
+        got = (rules.c52(PY, has=has, in_spec=sig[1]),
+               rules.c53(PY, has=has, value=value, parent_has=p_has, parent=p_val,
+                         trig_has=t_has, trig=t_val, mod_has=m_has, mod=m_val),
+               rules.c54(PY, has=has, value=value, trig_has=t_has, trig=t_val,
+                         mod_has=m_has),
+               rules.c55(PY, has=has, value=value, init=init, parent_has=p_has,
+                         parent=p_val, trig_has=t_has, mod_has=m_has, mod=m_val))
+        _VERDICTS[sig] = got
+    return got
+
+
 def check_instance(m: Model, g: Instance) -> list[Violation]:
     """C5.2-5.5 for every key of g, its spec, its creating trigger and mod(g)."""
     out: list[Violation] = []
     parent = g.parent
-    for c, k, ok in constraint_terms(m, g, PY):
-        if ok:
-            continue
+    spec_keys = m.goal(g.spec).keys
+    keys = g.values.keys() | set(spec_keys) | g.trig.keys()
+    failing: list[tuple[str, str]] = []
+    for k in keys:
+        v = _key_verdicts(g, k, spec_keys)
+        if not (v[0] and v[1] and v[2] and v[3]):
+            failing.extend((c, k) for c, ok in zip(rules.CONSTRAINTS, v, strict=True)
+                           if not ok)
+    for c, k in sorted(failing, key=lambda x: (x[1], x[0])):
         value, t_val, m_val = g.values.get(k), g.trig.get(k), g.mod.get(k)
         p_val = parent.values.get(k) if parent is not None else None
         if c == "C5.2":
@@ -92,8 +128,7 @@ def neighbourhood(instances: dict[str, Instance], ids: Iterable[str]) -> list[In
         seen[g.id] = g
         for c in g.children:
             seen[c.id] = c
-    order = {iid: n for n, iid in enumerate(instances)}
-    return sorted(seen.values(), key=lambda g: order[g.id])
+    return sorted(seen.values(), key=lambda g: g.seq)
 
 
 def _v(value: object) -> str:

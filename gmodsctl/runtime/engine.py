@@ -50,6 +50,12 @@ class StepResult:
     def touched(self) -> set[str]:
         return set(self.created) | set(self.states) | set(self.changed)
 
+    def value_touched(self) -> list[str]:
+        """The instances whose Constraint 5.2-5.5 slots (values, init, trigger values,
+        mod) the operation set: created or changed. A state change alone reads none of
+        them, so the runtime checker looks only here (and at their children)."""
+        return [*self.created, *self.changed]
+
 
 class GoalEngine:
     """Goal-side state and operations. :class:`Engine` adds the organization."""
@@ -88,7 +94,8 @@ class GoalEngine:
         for i in self.instances.values():          # parents come before their children
             c = Instance(i.id, i.spec, twin[id(i.parent)] if i.parent is not None else None,
                          i.state, dict(i.values), dict(i.init), dict(i.trig), i.trigger,
-                         dict(i.mod))
+                         dict(i.mod), seq=i.seq, live_kids=i.live_kids,
+                         failed_kids=i.failed_kids, achieved_kids=i.achieved_kids)
             twin[id(i)] = c
             new.instances[c.id] = c
         for i in self.instances.values():
@@ -161,11 +168,13 @@ class GoalEngine:
         else:
             state = State.ACTIVE
         inst = Instance(f"{spec}[{n}]", spec, parent, state, values, dict(values), dict(trig),
-                        trigger)
+                        trigger, seq=len(self.instances))
         self.instances[inst.id] = inst
         self.by_spec.setdefault(spec, []).append(inst)
         if parent is not None:
             parent.children.append(inst)
+            if inst.live:
+                parent.live_kids += 1
         else:
             self.root = inst
         if inst.live:
@@ -213,6 +222,13 @@ class GoalEngine:
             if not node.live:
                 continue
             node.state = state if node is inst else below
+            up = node.parent
+            if up is not None:
+                up.live_kids -= 1
+                if node.state is State.FAILED:
+                    up.failed_kids += 1
+                elif node.state is State.ACHIEVED:
+                    up.achieved_kids += 1
             self._result.states[node.id] = node.state
             self.triggered.pop(node.id, None)
             self._count(node, -1)
@@ -232,16 +248,15 @@ class GoalEngine:
         achieved. (Live descendants that could still trigger children are live children's
         subtrees: the trigger-scope rule keeps sources inside the parent.)"""
         decomposition = self.model.goal(g.spec).decomposition or "and"
-        kids = g.children
         if decomposition == "and":
-            if any(c.state is State.FAILED for c in kids):
+            if g.failed_kids:
                 return State.FAILED
-            if all(not c.live for c in kids):
+            if not g.live_kids:
                 return State.ACHIEVED
             return None
-        if any(c.state is State.ACHIEVED for c in kids):
+        if g.achieved_kids:
             return State.ACHIEVED
-        if all(not c.live for c in kids):
+        if not g.live_kids:
             return State.FAILED
         return None
 

@@ -35,6 +35,13 @@ class Instance:
     trigger: str
     mod: dict[str, str] = field(default_factory=dict)
     children: list[Instance] = field(default_factory=list)
+    seq: int = 0
+    """Creation order (reports sort by it without indexing every instance)."""
+    live_kids: int = 0
+    failed_kids: int = 0
+    achieved_kids: int = 0
+    """Children counts the engine keeps, so an AND/OR verdict costs O(1), not a scan of
+    every child on every completion (Function 3.3's children, by state)."""
 
     @property
     def live(self) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 from functools import cache
 from typing import Any
@@ -17,6 +18,8 @@ from gmodsctl.trace import ops as T
 
 def strip_comment(line: str) -> str:
     """The line without a trailing ``//`` comment (not inside a string)."""
+    if "//" not in line:
+        return line.strip()
     quoted = False
     i = 0
     while i < len(line):
@@ -163,8 +166,94 @@ def _parser() -> Lark:
                 propagate_positions=True)
 
 
+_ODD_SPACE = re.compile(r"[^\S \t\n]")
+_KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', grammar_text("trace.lark")))
+_ID = r"[A-Za-z_][A-Za-z0-9_]*"
+_INST = rf"{_ID}\[[0-9]+\]"
+_VAL = r'"(?:[^"\\\n]|\\.)*"|-?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?|' + _ID
+_KV = re.compile(rf"[ \t\f]*({_ID})[ \t\f]*=[ \t\f]*({_VAL})[ \t\f]*(?:,|$)")
+_FAST = {
+    "event": re.compile(rf"event[ \t\f]+({_ID})[ \t\f]*(?:\((.*)\))?[ \t\f]*by[ \t\f]+"
+                        rf"({_INST})"),
+    "modify": re.compile(rf"modify[ \t\f]+({_INST})[ \t\f]+(.+)"),
+    "achieve": re.compile(rf"achieve[ \t\f]+({_INST})"),
+    "fail": re.compile(rf"fail[ \t\f]+({_INST})"),
+    "start": re.compile(r"start(?:[ \t\f]+(.*))?"),
+    "model": re.compile(r'model[ \t\f]*("(?:[^"\\\n]|\\.)*")'),
+    "semantics": re.compile(r"semantics[ \t\f]+([A-Za-z_][A-Za-z0-9_-]*)"),
+}
+
+
+def _fast_kvs(text: str | None) -> tuple[tuple[str, str], ...] | None:
+    """``k=v, ...`` as the grammar reads it, or None (let the grammar decide)."""
+    if text is None or not text.strip():
+        return ()
+    out: list[tuple[str, str]] = []
+    pos = 0
+    while pos < len(text):
+        m = _KV.match(text, pos)
+        if m is None or m.end() == pos:
+            return None
+        key, raw = m.group(1), m.group(2)
+        if key in _KEYWORDS or (raw[0] not in '"-0123456789' and raw in _KEYWORDS):
+            return None
+        out.append((key, unquote(raw) if raw[0] == '"' else raw))
+        pos = m.end()
+        if text[pos - 1] == "," and not text[pos:].strip():
+            return None  # a trailing comma is a syntax error
+    return tuple(out)
+
+
+def _fast_line(line: str, n: int) -> T.Op | None:
+    """The hot operations of long traces, read without building a parse tree; None for
+    anything else (the grammar reads it, and reports errors). Bound to the grammar by
+    a differential test (tests/trace/test_fast_parse.py)."""
+    head = line.split(None, 1)[0] if line else ""
+    rx = _FAST.get(head)
+    m = rx.fullmatch(line) if rx is not None else None
+    if m is None:
+        return None
+    if head == "event":
+        if m.group(1) in _KEYWORDS:
+            return None
+        kv = _fast_kvs(m.group(2)) if m.group(2) is not None else ()
+        if kv is None or (m.group(2) is not None and not kv and m.group(2).strip()):
+            return None
+        return T.Event(m.group(1), kv, m.group(3), line=n, text=line)
+    if head == "modify":
+        kv = _fast_kvs(m.group(2))
+        return T.Modify(m.group(1), kv, line=n, text=line) if kv else None
+    if head == "model":
+        return T.ModelRef(unquote(m.group(1)), line=n, text=line)
+    if head == "semantics":
+        return T.SemanticsOp(m.group(1), line=n, text=line)
+    if head == "start":
+        kv = _fast_kvs(m.group(1))
+        return T.Start(kv, line=n, text=line) if kv is not None else None
+    cls = T.Achieve if head == "achieve" else T.Fail
+    return cls(m.group(1), line=n, text=line)
+
+
 def parse_trace(text: str, path: str = "<trace>") -> T.Trace:
-    """Parse a trace; raise :class:`ParseFailure` (with a span) on bad input."""
+    """Parse a trace; raise :class:`ParseFailure` (with a span) on bad input. Lines of
+    the common operations are read directly; a trace with any other line goes through
+    the grammar whole (same result, property-tested)."""
+    fast: list[T.Op] = []
+    text_n = text.replace("\r\n", "\n")
+    if _ODD_SPACE.search(text_n):
+        return _parse_with_grammar(text, path)  # the grammar's whitespace rules
+    for n, raw in enumerate(text_n.split("\n"), start=1):
+        line = strip_comment(raw)
+        if not line:
+            continue
+        op = _fast_line(line, n)
+        if op is None:
+            return _parse_with_grammar(text, path)
+        fast.append(op)
+    return T.Trace(path, tuple(fast))
+
+
+def _parse_with_grammar(text: str, path: str) -> T.Trace:
     parser = _parser()
     try:
         tree = parser.parse(text + "\n")

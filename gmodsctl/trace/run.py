@@ -101,9 +101,8 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
                 log.ok, log.error = False, f"refused: {refused.reason}"
                 last = None
             if log.ok and check_constraints and log.result is not None:
-                touched = log.result.touched() | {i for _, i in log.result.notified}
-                log.violations = check_instances(model, neighbourhood(engine.instances,
-                                                                      touched))
+                log.violations = check_instances(model, neighbourhood(
+                    engine.instances, log.result.value_touched()))
                 if log.violations:
                     log.ok = False
                     log.error = str(log.violations[0])

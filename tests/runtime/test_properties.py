@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from gmodsctl.parse import parse_model
 from gmodsctl.runtime import Engine, Refused
 from gmodsctl.runtime.constraints import check_instances
+from gmodsctl.runtime.instance import State
 from gmodsctl.semantics.readings import MUTANTS, semantics
 from tests.conftest import ROOT
 
@@ -131,3 +132,45 @@ def test_every_visible_mutant_breaks_a_constraint_somewhere() -> None:
         e.modify("Member[1]", {"k3": "n"})
         found = check_instances(e.model, e.instances.values())
         assert bool(found) == sem.visible, (name, found)
+
+
+@given(st.sampled_from([MODEL, IED]), OPS)
+def test_children_counts_equal_a_recount(model: object,
+                                         ops: list[tuple[str, int, int, dict[str, str]]]) -> None:
+    """The O(1) AND/OR verdict reads counts the engine keeps: they equal a recount of
+    every instance's children after every operation, and creation order is `seq`."""
+    e = Engine(model)  # type: ignore[arg-type]
+    start(e)
+    for op in ops:
+        try:
+            apply_random(e, op)
+        except Refused:
+            pass
+        for g in e.instances.values():
+            assert g.live_kids == sum(c.live for c in g.children), g.id
+            assert g.failed_kids == sum(c.state is State.FAILED for c in g.children), g.id
+            assert g.achieved_kids == sum(c.state is State.ACHIEVED for c in g.children), g.id
+        assert [g.seq for g in e.instances.values()] == list(range(len(e.instances)))
+
+
+@given(st.sampled_from(sorted(MUTANTS)), OPS)
+def test_signature_checker_equals_the_rules(name: str,
+                                            ops: list[tuple[str, int, int, dict[str, str]]]
+                                            ) -> None:
+    """The runtime checker's per-signature verdicts equal the shared rules evaluated on
+    the values themselves (``constraint_terms``), violations included (seeded readings
+    produce them)."""
+    from gmodsctl.runtime.constraints import check_instance, constraint_terms
+    from gmodsctl.semantics.algebra import PY
+
+    e = Engine(MODEL, semantics(name))
+    start(e)
+    for op in ops:
+        try:
+            apply_random(e, op)
+        except Refused:
+            pass
+        for g in e.instances.values():
+            want = [(c, k) for c, k, ok in constraint_terms(MODEL, g, PY) if not ok]
+            got = [(v.constraint, v.key) for v in check_instance(MODEL, g)]
+            assert got == want, g.id
