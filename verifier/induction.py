@@ -60,7 +60,7 @@ class KeyResult:
     witness: dict[str, str] = field(default_factory=dict)
 
 
-@dataclass
+@dataclass(slots=True)
 class Obligation:
     """edge x operation x check, with the keys it was decided on."""
 
@@ -78,12 +78,38 @@ class Obligation:
         return f"{self.parent or '(none)'} -> {self.spec}"
 
 
+Row = tuple[str, str, Verdict, str | None, str, str]
+"""(operation, check, verdict, key, detail, assumed) of one obligation of an edge."""
+
+
 @dataclass
 class InductionReport:
-    obligations: list[Obligation]
+    """Per spec edge, its obligations' rows. Edges with the same rows share one tuple, so
+    a model of 100k goals holds a few row tuples, not millions of obligation objects
+    (``obligations`` builds them on demand)."""
+
+    edges: list[tuple[str | None, str, tuple[Row, ...]]]
     queries: int
     seconds: float
     signatures: int
+    demoted: str = ""
+    """Set when the engine disagrees with the proved rules: every proved obligation is
+    then reported unknown, with this reason (verifier.run.summarise)."""
+
+    @property
+    def obligations(self) -> list[Obligation]:
+        out = []
+        for parent, spec, rows in self.edges:
+            for op, check, verdict, key, detail, assumed in rows:
+                if self.demoted and verdict is Verdict.PROVED:
+                    verdict, detail = Verdict.UNKNOWN, self.demoted
+                out.append(Obligation(parent, spec, op, check, verdict, key, detail,
+                                      assumed))
+        return out
+
+    @property
+    def count(self) -> int:
+        return sum(len(rows) for _, _, rows in self.edges)
 
 
 class _Window:
@@ -238,9 +264,12 @@ class Induction:
 
     def run(self) -> InductionReport:
         t0 = time.perf_counter()
-        out: list[Obligation] = []
+        shared: dict[tuple[Row, ...], tuple[Row, ...]] = {}
+        out: list[tuple[str | None, str, tuple[Row, ...]]] = []
         for parent, spec in self.edges():
-            out.extend(self.edge(parent, spec))
+            rows = tuple((o.operation, o.check, o.verdict, o.key, o.detail, o.assumed)
+                         for o in self.edge(parent, spec))
+            out.append((parent, spec, shared.setdefault(rows, rows)))
         return InductionReport(out, self.prover.queries, time.perf_counter() - t0,
                                len(self.memo))
 
@@ -328,11 +357,14 @@ def _witness(model: Any, w: _Window) -> dict[str, str]:
     return out
 
 
+_ASSUMED_CREATE = "C5.2(P); the creator patterns of g and P; nothing about g (it is new)"
+_ASSUMED_OTHER = ("C5.2(P); the creator patterns of g and P; C5.2-C5.5 and the init lemma "
+                  "at g before the operation")
+
+
 def _assumed(op: str, check: str) -> str:
-    base = "C5.2(P); the creator patterns of g and P"
-    if op == "create":
-        return base + "; nothing about g (it is new)"
-    return base + "; C5.2-C5.5 and the init lemma at g before the operation"
+    """One shared string per case (a model of 100k goals has millions of obligations)."""
+    return _ASSUMED_CREATE if op == "create" else _ASSUMED_OTHER
 
 
 __all__ = ["CHECKS", "OPERATIONS", "Induction", "InductionReport", "Obligation"]

@@ -10,13 +10,16 @@ from gmodsctl.model import Model
 from gmodsctl.semantics.readings import Semantics
 from verifier.bmc import Bmc, BmcReport
 from verifier.czm import CzmChecker, CzmObligation
-from verifier.induction import CHECKS, Induction, InductionReport
+from verifier.induction import CHECKS, Induction, InductionReport, Obligation
 from verifier.props import PropResult, check_property, confirm
 from verifier.spec import SpecObligation, c51_obligations
 from verifier.z3api import Prover, Verdict
 
 CONSTRAINTS = ("C5.1", "C5.2", "C5.3", "C5.4", "C5.5")
 ENGINE_DEPTH = 3
+ENGINE_CHECK_MAX_GOALS = 2_000
+"""Above this many spec goals the engine check is skipped (and said so): a start alone
+instantiates every untriggered goal, and each explored state holds a copy."""
 """Depth of the engine check: the bounded run that ``--bmc auto`` makes even when the
 induction proves everything (docs/verifier.md, "What the proof covers")."""
 
@@ -55,6 +58,7 @@ class FileReport:
     props: list[PropResult] = field(default_factory=list)
     constraints: bool = True
     """False when only properties were checked (``--property``)."""
+    notes: list[str] = field(default_factory=list)
 
     @property
     def violated(self) -> bool:
@@ -70,7 +74,7 @@ class FileReport:
 
     @property
     def obligation_count(self) -> int:
-        return len(self.c51) + len(self.induction.obligations) + len(self.czm)
+        return len(self.c51) + self.induction.count + len(self.czm)
 
 
 def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileReport:
@@ -84,10 +88,15 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     prover = Prover(int(opts.timeout_s * 1000))
     c51 = c51_obligations(m, sem.c51)
     ind = Induction(m, sem, prover).run()
-    inductive = all(o.verdict is Verdict.PROVED for o in ind.obligations)
+    inductive = all(row[2] is Verdict.PROVED for _, _, rows in ind.edges for row in rows)
     bmc = None
+    notes: list[str] = []
     if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
         bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s).run()
+    elif opts.bmc == "auto" and len(m.goals) > ENGINE_CHECK_MAX_GOALS:
+        notes.append(f"engine check skipped: the model has {len(m.goals):,} spec goals "
+                     f"(limit {ENGINE_CHECK_MAX_GOALS:,}; the engine's code is the same for "
+                     "every model, and is checked on smaller ones); --bmc always runs it")
     elif opts.bmc == "auto":
         # the induction proves the shared rules; this checks how the engine calls them
         # (instantiation, trigger application, the fast propagation path) on the model
@@ -95,7 +104,7 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
                   min(opts.bmc_budget_s, 10.0)).run()
         bmc.engine_check = True
     czm = CzmChecker(m, prover).run() if opts.czm else []
-    rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0)
+    rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0, notes=notes)
     rep.summaries = summarise(rep, inductive)
     rep.props = check_properties(m, sem, opts, tuple(p.name for p in m.properties))
     rep.seconds = time.perf_counter() - t0
@@ -120,6 +129,19 @@ def summarise(rep: FileReport, inductive: bool) -> list[Summary]:
     inductive; violated when bounded model checking found a replayable counterexample;
     otherwise unknown - never proved."""
     out: list[Summary] = []
+
+    def tally(checks: tuple[str, ...]) -> tuple[int, Obligation | None]:
+        """How many obligations check these, and the first that is not proved - read from
+        the rows (a large model has millions of obligations: none is built here)."""
+        n, first = 0, None
+        for parent, spec, rows in rep.induction.edges:
+            for op, check, verdict, key, detail, assumed in rows:
+                if check in checks:
+                    n += 1
+                    if first is None and verdict is not Verdict.PROVED:
+                        first = Obligation(parent, spec, op, check, verdict, key, detail,
+                                           assumed)
+        return n, first
     bad = [o for o in rep.c51 if o.verdict is not Verdict.PROVED]
     out.append(Summary("C5.1", Verdict.VIOLATED if bad else Verdict.PROVED, len(rep.c51),
                        f"{bad[0].subject}: {bad[0].detail}" if bad else ""))
@@ -128,43 +150,37 @@ def summarise(rep: FileReport, inductive: bool) -> list[Summary]:
         # the induction proved the rules, the engine (the code that runs) breaks them:
         # a gmodsctl bug. Nothing is reported proved.
         for c in CONSTRAINTS[1:] + ("lemmas",):
-            obs = [o for o in rep.induction.obligations
-                   if o.check in (("init", "source") if c == "lemmas" else (c,))]
+            n, _ = tally(("init", "source") if c == "lemmas" else (c,))
             if c == cx.constraint:
-                out.append(Summary(c, Verdict.VIOLATED, len(obs),
+                out.append(Summary(c, Verdict.VIOLATED, n,
                                    f"counterexample: {cx.instance}.{cx.key} after "
                                    f"{len(cx.steps)} operations - the induction proved the "
                                    "shared rules, but the engine that runs does not follow "
                                    "them: a bug in gmodsctl (please report it)"))
             else:
-                out.append(Summary(c, Verdict.UNKNOWN, len(obs),
+                out.append(Summary(c, Verdict.UNKNOWN, n,
                                    "the induction's proof does not cover the engine (see "
                                    "the counterexample)"))
-        for o in rep.induction.obligations:
-            if o.verdict is Verdict.PROVED:
-                o.verdict = Verdict.UNKNOWN
-                o.detail = "proved of the rules; the engine disagrees (counterexample)"
+        rep.induction.demoted = "proved of the rules; the engine disagrees (counterexample)"
         return out
     for c in CONSTRAINTS[1:] + ("lemmas",):
         checks = ("init", "source") if c == "lemmas" else (c,)
-        obs = [o for o in rep.induction.obligations if o.check in checks]
-        failing = [o for o in obs if o.verdict is not Verdict.PROVED]
+        n, f = tally(checks)
         if cx is not None and cx.constraint == c:
-            out.append(Summary(c, Verdict.VIOLATED, len(obs),
+            out.append(Summary(c, Verdict.VIOLATED, n,
                                f"counterexample: {cx.instance}.{cx.key} after "
                                f"{len(cx.steps)} operations"))
         elif inductive:
-            out.append(Summary(c, Verdict.PROVED, len(obs)))
+            out.append(Summary(c, Verdict.PROVED, n))
         else:
-            if failing:
-                f = failing[0]
+            if f is not None:
                 why = (f"not preserved by {f.operation} on {f.edge} (key {f.key})"
                        if f.verdict is Verdict.VIOLATED else f"{f.verdict.value}: {f.detail}")
             else:
                 why = "preserved on every edge, but the invariant as a whole is not inductive"
             if rep.bmc is not None and cx is None:
                 why += f"; no counterexample within depth {rep.bmc.complete_depth}"
-            out.append(Summary(c, Verdict.UNKNOWN, len(obs), why))
+            out.append(Summary(c, Verdict.UNKNOWN, n, why))
     return out
 
 

@@ -18,7 +18,10 @@ _TAG = {Verdict.PROVED: "PROVED", Verdict.VIOLATED: "VIOLATED", Verdict.UNKNOWN:
 
 
 def counts(rep: FileReport) -> dict[str, int]:
-    verdicts = [o.verdict for o in rep.c51] + [o.verdict for o in rep.induction.obligations] + \
+    demoted = bool(rep.induction.demoted)
+    verdicts = [o.verdict for o in rep.c51] + \
+        [Verdict.UNKNOWN if demoted and row[2] is Verdict.PROVED else row[2]
+         for _, _, rows in rep.induction.edges for row in rows] + \
         [o.verdict for o in rep.czm]
     return {v.value: sum(x is v for x in verdicts) for v in Verdict}
 
@@ -77,9 +80,11 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
                    f"and defined; {by_construction} rcf roles by construction)")
         for o in bad:
             out.append(f"      {o.verdict.value}: {o.subject}: {o.check}: {o.detail}")
+    for note in rep.notes:
+        out.append(f"  note: {note}")
     if rep.bmc is None:
-        out.append("  bounded model checking: not run (the invariant is inductive; "
-                   "--bmc always runs it)")
+        if not rep.notes:
+            out.append("  bounded model checking: not run (--bmc never)")
     else:
         b = rep.bmc
         state = "found a counterexample" if b.counterexample else \
@@ -149,6 +154,7 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
             "traces": rep.bmc.shapes, "complete_depth": rep.bmc.complete_depth,
             "depth": rep.bmc.depth, "seconds": rep.bmc.seconds,
             "timed_out": rep.bmc.timed_out, "engine_check": rep.bmc.engine_check},
+        "notes": rep.notes,
         "counterexample": None if cx is None else {
             "constraint": cx.constraint, "instance": cx.instance, "key": cx.key,
             "operations": len(cx.steps), "trace": cx_trace, "replay": replay},
