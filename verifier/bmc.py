@@ -93,6 +93,8 @@ class State:
     inputs: list[tuple[int, str, Any]]
     touched: set[str]
     facts: list[Any]
+    activated: bool = False
+    """The step made some instance active (an achievement that does not is useless)."""
 
 
 @dataclass
@@ -127,6 +129,16 @@ class Bmc:
         keys = {k for g in model.goals for k in g.keys}
         self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
                               if f"extra{i}" not in keys)
+        self.focus: str | None = None
+        """The one key this pass modifies and checks (None: all). The rules treat each
+        key on its own and no operation of the search lets a value decide which instances
+        exist or what state they are in (negative triggers are not generated, domains
+        are not modelled), so a violation at key k is reachable by a trace whose
+        modifications are all of k: one pass per key covers every trace, with a far
+        smaller branching (docs/verifier.md)."""
+        self.focus_keys: list[str | None] = [*sorted(keys)] if keys else [None]
+        if sem.modify_adds_keys:
+            self.focus_keys.append(self.extra_key)
 
     # ---- executing a shape ------------------------------------------------------------
     def execute(self, steps: list[Step]) -> State | None:
@@ -164,7 +176,9 @@ class Bmc:
             res = apply(e, _op(s, tuple(vals.items())))
         except Refused:
             return None
-        return State(e, alg, inputs, res.touched(), facts)
+        st = State(e, alg, inputs, res.touched(), facts)
+        st.activated = any(v.value == "active" for v in res.states.values())
+        return st
 
     def _spec_of(self, s: Step, e: Engine) -> str | None:
         if s.kind == "start":
@@ -198,12 +212,15 @@ class Bmc:
             yield Step("start", keys=root.keys, creates=1)
             return
         live = [i for i in e.instances.values() if i.live]
+        focus = self.focus
         for inst in live:
             for k in inst.values:
-                yield Step("modify", inst.id, keys=(k,))
-        if self.sem.modify_adds_keys:
+                if focus is None or k == focus:
+                    yield Step("modify", inst.id, keys=(k,))
+        if self.sem.modify_adds_keys and focus in (None, self.extra_key):
             for inst in live:
-                yield Step("modify", inst.id, keys=(self.extra_key,))
+                if self.extra_key not in inst.values:
+                    yield Step("modify", inst.id, keys=(self.extra_key,))
         for inst in live:
             if inst.state.value != "active":
                 continue
@@ -237,7 +254,7 @@ class Bmc:
                 continue
             settled = True
             for c, k, holds in constraint_terms(self.m, g, e.alg):
-                if holds is True:
+                if holds is True or (self.focus is not None and k != self.focus):
                     continue
                 if holds is False:
                     return None, c, g.id, k
@@ -271,7 +288,8 @@ class Bmc:
             return tuple(out)
 
         parent = part(g.parent.values) if g.parent is not None else None
-        return (g.spec, part(g.values), part(g.trig), part(g.mod), part(g.init), parent)
+        return (self.focus, g.spec, part(g.values), part(g.trig), part(g.mod), part(g.init),
+                parent)
 
     # ---- the search ---------------------------------------------------------------------
     def run(self) -> BmcReport:
@@ -281,13 +299,17 @@ class Bmc:
         complete = 0
         timed_out = False
         for d in range(1, self.depth + 1):
-            self.seen = {}
-            found, out_of_time = self._search([], self.initial(), d, deadline)
-            if found is not None:
-                return BmcReport(found, self.shapes, d - 1, self.depth,
-                                 time.perf_counter() - t0, False, self.unknown)
-            if out_of_time:
-                timed_out = True
+            for focus in self.focus_keys:  # every key at depth d before any at d + 1
+                self.focus = focus
+                self.seen = {}
+                found, out_of_time = self._search([], self.initial(), d, deadline)
+                if found is not None:
+                    return BmcReport(found, self.shapes, d - 1, self.depth,
+                                     time.perf_counter() - t0, False, self.unknown)
+                if out_of_time:
+                    timed_out = True
+                    break
+            if timed_out:
                 break
             complete = d
         return BmcReport(None, self.shapes, complete, self.depth, time.perf_counter() - t0,
@@ -317,6 +339,12 @@ class Bmc:
         for step in sorted(self.menu(state.engine), key=lambda s: s.creates):
             nxt = self.extend(state, step, len(prefix))
             if nxt is None:
+                continue
+            if step.kind == "achieve" and not nxt.activated:
+                # An achievement changes no value; it only ends instances (which removes
+                # operations: none of a later step's values depends on it) unless it
+                # activates one. Without it every later step is still enabled and sets the
+                # same values, so a trace with it violates only if one without it does.
                 continue
             found, out = self._search(prefix + [step], nxt, d, deadline)
             if found is not None or out:
