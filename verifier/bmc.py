@@ -107,19 +107,24 @@ class BmcReport:
     timed_out: bool
     unknown: int = 0
     notes: list[str] = field(default_factory=list)
+    max_traces: int | None = None
     engine_check: bool = False
     """Run after a successful induction, to check the engine against the rules."""
 
 
 class Bmc:
     def __init__(self, model: Model, sem: Semantics, prover: Prover, depth: int = 6,
-                 instances: int = 2, budget_s: float = 30.0) -> None:
+                 instances: int = 2, budget_s: float = 30.0,
+                 max_traces: int | None = None) -> None:
         self.m = model
         self.sem = sem
         self.prover = prover
         self.depth = depth
         self.bound = instances
         self.budget = budget_s
+        self.max_traces = max_traces
+        """The budget that does not depend on machine load (``--bmc-traces``); the
+        seconds are only an outer safety limit."""
         self.shapes = 0
         self.unknown = 0
         self.seen: dict[str, int] = {}
@@ -313,11 +318,12 @@ class Bmc:
                 break
             complete = d
         return BmcReport(None, self.shapes, complete, self.depth, time.perf_counter() - t0,
-                         timed_out, self.unknown)
+                         timed_out, self.unknown, max_traces=self.max_traces)
 
     def _search(self, prefix: list[Step], state: State, d: int, deadline: float
                 ) -> tuple[Counterexample | None, bool]:
-        if time.perf_counter() > deadline:
+        if time.perf_counter() > deadline or \
+                (self.max_traces is not None and self.shapes >= self.max_traces):
             return None, True
         if len(prefix) == d:
             self.shapes += 1

@@ -29,12 +29,13 @@ class Options:
     depth: int = 6
     instances: int = 2
     timeout_s: float = 10.0
-    bmc_budget_s: float = 30.0
+    bmc_budget_s: float = 60.0
     bmc: str = "auto"   # auto: only when the induction does not prove everything
     czm: bool = True
     properties: tuple[str, ...] | None = None
     """None: the constraints and every property; a tuple: only these properties."""
     max_states: int = 200_000
+    bmc_traces: int = 150_000
 
 
 @dataclass
@@ -92,7 +93,8 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     bmc = None
     notes: list[str] = []
     if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
-        bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s).run()
+        bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s,
+                  opts.bmc_traces).run()
     elif opts.bmc == "auto" and len(m.goals) > ENGINE_CHECK_MAX_GOALS:
         notes.append(f"engine check skipped: the model has {len(m.goals):,} spec goals "
                      f"(limit {ENGINE_CHECK_MAX_GOALS:,}; the engine's code is the same for "
@@ -101,7 +103,7 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
         # the induction proves the shared rules; this checks how the engine calls them
         # (instantiation, trigger application, the fast propagation path) on the model
         bmc = Bmc(m, sem, prover, min(opts.depth, ENGINE_DEPTH), opts.instances,
-                  min(opts.bmc_budget_s, 10.0)).run()
+                  min(opts.bmc_budget_s, 10.0), min(opts.bmc_traces, 20_000)).run()
         bmc.engine_check = True
     czm = CzmChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0, notes=notes)

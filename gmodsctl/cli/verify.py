@@ -32,8 +32,11 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Bounded model checking: instances per spec goal.")
 @click.option("--timeout", type=POSITIVE_SECONDS, default=10.0, show_default=True,
               help="Seconds per solver query (a timeout is unknown, never proved).")
-@click.option("--bmc-budget", type=POSITIVE_SECONDS, default=30.0, show_default=True,
-              help="Seconds for the bounded search per file.")
+@click.option("--bmc-budget", type=POSITIVE_SECONDS, default=60.0, show_default=True,
+              help="Seconds: the outer safety limit of each bounded search.")
+@click.option("--bmc-traces", type=click.IntRange(min=1), default=150_000, show_default=True,
+              help="Traces the bounded search may examine: its budget, the same on any "
+                   "machine.")
 @click.option("--bmc", "bmc_mode", type=click.Choice(["auto", "always", "never"]),
               default="auto", show_default=True,
               help="Bounded model checking: when the induction fails (auto), always, never.")
@@ -58,7 +61,7 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Write every property's counterexample or witness as DIR/NAME.trace.")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
-           bmc_budget: float, bmc_mode: str, cx_file: str | None, trace_file: str | None,
+           bmc_budget: float, bmc_traces: int, bmc_mode: str, cx_file: str | None, trace_file: str | None,
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
         roles: tuple[str, ...] = ()) -> None:
@@ -82,7 +85,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
-                   prop_names or None, max_states)
+                   prop_names or None, max_states, bmc_traces)
     if witness_dir is not None:
         check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
     if prop_names and len(files) > 1:

@@ -89,7 +89,8 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
         b = rep.bmc
         state = "found a counterexample" if b.counterexample else \
             f"no counterexample; complete to depth {b.complete_depth} of {b.depth}" + \
-            (" (time budget reached)" if b.timed_out else "")
+            ((f" (budget reached: {b.shapes:,} traces)" if b.shapes >= (b.max_traces or 0) > 0
+              else " (time limit reached)") if b.timed_out else "")
         what = "engine check (bounded model checking of the engine that runs, after the " \
             "proof of the rules)" if b.engine_check else "bounded model checking"
         out.append(f"  {what}: {b.shapes} traces, {b.seconds:.2f} s, {state}")
