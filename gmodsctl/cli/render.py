@@ -16,6 +16,7 @@ from gmodsctl.render.diagrams import (
     model_dot,
     model_mermaid,
 )
+from gmodsctl.trace import ops as T
 from gmodsctl.trace.run import resolve_model_path, run_trace
 
 
@@ -33,8 +34,14 @@ def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
            trace_file: str | None, step: int | None,
         role_model: tuple[str, ...] = ()) -> None:
     """Draw MODEL's goal model, or with --trace the instance tree at a step."""
+    if step is not None and trace_file is None:
+        raise UsageFailure("--step N needs --trace T (a goal model has no steps)")
     if trace_file is not None:
         trace = read_trace(trace_file)
+        n_steps = sum(not isinstance(op, T.ModelRef | T.SemanticsOp) for op in trace.ops)
+        if step is not None and not 0 <= step <= n_steps:
+            raise UsageFailure(f"--step {step} is out of range: {trace_file} has {n_steps} "
+                               f"steps (0-{n_steps})")
         mpath = Path(model_path) if model_path else resolve_model_path(trace)
         model = load_model(mpath, role_paths(role_model))
         report = run_trace(trace, model, until=step, keep_going=True)

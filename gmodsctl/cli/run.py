@@ -121,6 +121,9 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
     Exit 0 when every operation succeeded and every expect held, 1 otherwise, 2 on usage
     errors.
     """
+    if fmt == "json" and not show_state:
+        raise UsageFailure("--format json formats the final state: add --state (the step "
+                           "log's machine format is --log jsonl)")
     trace = read_trace(trace_file)
     try:
         mpath = resolve_model_path(trace, model_path)
@@ -150,4 +153,8 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
         ok = len(report.steps) - len(failures)
         click.echo(f"{len(report.steps)} steps: {ok} passed, {len(failures)} failed "
                    f"(semantics {sem.name})")
+    elif failures:
+        # no silent failure: whatever --log says, the first failure reaches stderr
+        f = failures[0]
+        click.echo(f"{trace_file}:{f.line}: step {f.step} failed: {f.error}", err=True)
     raise SystemExit(1 if failures else 0)

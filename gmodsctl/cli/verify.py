@@ -61,7 +61,8 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Write every property's counterexample or witness as DIR/NAME.trace.")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
-           bmc_budget: float, bmc_traces: int, bmc_mode: str, cx_file: str | None, trace_file: str | None,
+           bmc_budget: float, bmc_traces: int, bmc_mode: str, cx_file: str | None,
+           trace_file: str | None,
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
         roles: tuple[str, ...] = ()) -> None:

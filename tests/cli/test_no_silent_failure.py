@@ -1,0 +1,39 @@
+"""No silent failures (issue 14): a failing run says so on stderr whatever --log says; an
+option that does not apply, or a step out of range, is a usage error naming why."""
+
+from __future__ import annotations
+
+from click.testing import CliRunner
+
+from gmodsctl.cli import cli
+from tests.conftest import ROOT
+
+FIG = str(ROOT / "examples/errata/fig525.trace")
+IED = str(ROOT / "examples/ied/patrol-and-reassign.trace")
+
+
+def invoke(*args: str) -> tuple[int, str, str]:
+    r = CliRunner().invoke(cli, list(args))
+    return r.exit_code, r.stdout, r.stderr
+
+
+def test_failing_run_with_log_none_reports_on_stderr() -> None:
+    code, out, err = invoke("run", "--log", "none", "--semantics", "flat", FIG)
+    assert code == 1 and out == "" and "step 3 failed: C5.3 violated" in err
+    code, out, err = invoke("run", "--log", "jsonl", "--semantics", "flat", FIG)
+    assert code == 1 and "step 3 failed" in err
+
+
+def test_format_json_without_state_is_a_usage_error() -> None:
+    code, _, err = invoke("run", "--format", "json", FIG)
+    assert code == 2 and "--state" in err
+
+
+def test_render_step_out_of_range_or_without_trace() -> None:
+    for step in ("99", "-5"):
+        code, _, err = invoke("render", "--trace", IED, "--step", step)
+        assert code == 2 and "out of range" in err
+    code, _, err = invoke("render", str(ROOT / "specs/ied.gmods"), "--step", "3")
+    assert code == 2 and "--step N needs --trace" in err
+    code, out, _ = invoke("render", "--trace", IED, "--step", "3")
+    assert code == 0 and out.startswith("digraph")
