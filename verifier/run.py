@@ -179,7 +179,10 @@ def summarise(rep: FileReport, inductive: bool) -> list[Summary]:
                 why = (f"not preserved by {f.operation} on {f.edge} (key {f.key})"
                        if f.verdict is Verdict.VIOLATED else f"{f.verdict.value}: {f.detail}")
             else:
-                why = "preserved on every edge, but the invariant as a whole is not inductive"
+                others = sorted({row[1] for _, _, rows in rep.induction.edges for row in rows
+                                 if row[2] is not Verdict.PROVED})
+                why = (f"all {n} obligations preserved, but the invariant as a whole is not "
+                       f"inductive (not preserved: {', '.join(others)})")
             if rep.bmc is not None and cx is None:
                 why += f"; no counterexample within depth {rep.bmc.complete_depth}"
             out.append(Summary(c, Verdict.UNKNOWN, n, why))

@@ -17,7 +17,36 @@ _TAG = {Verdict.PROVED: "PROVED", Verdict.VIOLATED: "VIOLATED", Verdict.UNKNOWN:
         Verdict.VACUOUS: "VACUOUS"}
 
 
+def results(rep: FileReport) -> list[tuple[str, str]]:
+    """(name, verdict) of every row the report prints: C5.1-C5.5 and the lemmas (each
+    derived from its obligations and the joint invariant), the CzM row, each property.
+    Totals are counted from these rows, so text and JSON cannot disagree with them."""
+    out = [(s.constraint, s.verdict.value) for s in rep.summaries]
+    if rep.czm:
+        bad = [o for o in rep.czm if o.verdict is not Verdict.PROVED]
+        v = Verdict.VIOLATED if any(o.verdict is Verdict.VIOLATED for o in bad) else \
+            Verdict.UNKNOWN if bad else Verdict.PROVED
+        out.append(("CzM", v.value))
+    for r in rep.props:
+        out.append((f"property {r.prop.name}",
+                    {0: "proved" if r.verdict.value == "proved" else "holds", 1: "violated",
+                     3: "unknown"}[r.exit_code]))
+    return out
+
+
+def result_counts(rep: FileReport) -> dict[str, int]:
+    """Rows by verdict: proved, holds (properties that hold to a depth, are possible, or
+    fail as @expect says), violated, unknown."""
+    c = {"proved": 0, "holds": 0, "violated": 0, "unknown": 0}
+    for _, v in results(rep):
+        c[v if v in c else "unknown"] += 1
+    return c
+
+
 def counts(rep: FileReport) -> dict[str, int]:
+    """Obligations by verdict. An obligation is local - it assumes the whole invariant
+    before the operation - so "proved" here means *preserved*; a constraint is proved
+    only when every obligation of the invariant is (the rows say so)."""
     demoted = bool(rep.induction.demoted)
     verdicts = [o.verdict for o in rep.c51] + \
         [Verdict.UNKNOWN if demoted and row[2] is Verdict.PROVED else row[2]
@@ -115,11 +144,15 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
                        (f" (assumed: {cz.assumed})" if cz.assumed else "") +
                        (f" - {cz.detail}" if cz.detail else ""))
     out += property_lines(rep)
+    rc = result_counts(rep)
+    out.append("  results: " + ", ".join(f"{n} {v}" for v, n in rc.items() if n) +
+               f" (of {sum(rc.values())} rows)")
     c = counts(rep)
     total = sum(c.values())
     rate = total / rep.seconds if rep.seconds > 0 else 0.0
-    out.append(f"  {total} obligations: {c['proved']} proved, {c['violated']} violated, "
-               f"{c['unknown'] + c['vacuous']} unknown in {rep.seconds:.2f} s "
+    out.append(f"  {total} obligations (each assumes the invariant before its step): "
+               f"{c['proved']} preserved, {c['violated']} not preserved, "
+               f"{c['unknown'] + c['vacuous']} undecided in {rep.seconds:.2f} s "
                f"({rate:,.0f} obligations/s; {rep.induction.signatures} distinct window "
                f"formulas, {rep.induction.queries} solver queries)")
     return "\n".join(out)
@@ -134,14 +167,21 @@ def report_json(rep: FileReport, cx_trace: str | None, replay: str | None,
              for r in rep.props]
     if not rep.constraints:
         return {"path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
-                "summary": [], "counts": counts(rep), "obligations": [], "bmc": None,
+                "summary": [], "counts": result_counts(rep),
+                "obligation_counts": {"preserved": 0, "not_preserved": 0, "unknown": 0,
+                                      "vacuous": 0},
+                "obligations": [], "bmc": None,
                 "counterexample": None, "properties": props}
     return {
         "properties": props,
         "path": rep.path, "semantics": rep.semantics.name, "seconds": rep.seconds,
         "summary": [{"constraint": s.constraint, "verdict": s.verdict.value,
                      "obligations": s.obligations, "detail": s.detail} for s in rep.summaries],
-        "counts": counts(rep),
+        "counts": result_counts(rep),
+        "obligation_counts": {"preserved": counts(rep)["proved"],
+                              "not_preserved": counts(rep)["violated"],
+                              "unknown": counts(rep)["unknown"],
+                              "vacuous": counts(rep)["vacuous"]},
         "obligations": (
             [{"kind": "C5.1", "subject": o.subject, "verdict": o.verdict.value,
               "detail": o.detail, "line": o.line} for o in rep.c51] +
