@@ -40,6 +40,9 @@ class Problem:
     policy: Policy | None = None
     secondary_spec: str | None = None   # the "relay" goals of Eq. 4.29
     notes: list[str] = field(default_factory=list)
+    plan: list[dict[str, object]] = field(default_factory=list)
+    """A planning algorithm's whole plan as data (lookahead): goal, agent, role,
+    goodness, and whether the step is made now or needs what earlier steps give."""
 
     def score(self, agent: str, role: str, goal: str,
               extra: list[AssignmentView] | None = None) -> float:

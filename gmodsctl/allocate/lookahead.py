@@ -162,6 +162,8 @@ def lookahead(p: Problem, rng: random.Random) -> list[Proposal]:
     busy: set[str] = set()
     later = []
     for goal, a, r, g in plan.steps:
+        p.plan.append({"goal": goal, "agent": a, "role": r, "goodness": g,
+                       "now": a not in busy})
         if a in busy:
             later.append(f"{goal} -> {a}")
             continue

@@ -71,6 +71,7 @@ class Outcome:
     left: list[str]
     reasoning: list[str] = field(default_factory=list)
     search: dict[str, object] | None = None   # `exact`: nodes, gap, proved, pool agents
+    plan: list[dict[str, object]] = field(default_factory=list)
 
 
 def candidates_of(e: Engine, goals: list[str]) -> dict[str, list[Candidate]]:
@@ -112,7 +113,7 @@ def run_allocation(e: Engine, algorithm: str, seed: int, policy: str | None = No
                   "finished": stats.finished, "monotone": stats.monotone,
                   "pool_agents": stats.pool}
     return Outcome(algorithm, proposals, cands, problem.notes, objective, left, reasoning,
-                   search)
+                   search, problem.plan)
 
 
 def _objective(p: Problem, proposals: list[Proposal]) -> float:

@@ -58,8 +58,13 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
         click.echo(json.dumps({
             "algorithm": algorithm, "seed": seed, "objective": outcome.objective,
             "assignments": [{"agent": p.agent, "role": p.role, "goal": p.goal,
+                             "spec": engine.instances[p.goal].spec,
+                             "values": engine.instances[p.goal].values,
                              "goodness": p.goodness} for p in outcome.proposals],
-            "unassigned": outcome.left, "notes": outcome.notes, "search": outcome.search,
+            "unassigned": [{"goal": g, "spec": engine.instances[g].spec,
+                            "values": engine.instances[g].values} for g in outcome.left],
+            "plan": outcome.plan,
+            "notes": outcome.notes, "search": outcome.search,
             "candidates": {g: [{"agent": c.agent, "role": c.role, "goodness": c.goodness,
                                 "reason": c.reason} for c in cs]
                            for g, cs in outcome.candidates.items()} if explain else None,

@@ -55,6 +55,13 @@ def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int 
         raise SystemExit(130) from None
     for line in result.interest:
         click.echo(line)
+    from gmodsctl.experiments.cms import model_path as cms_model
+    from gmodsctl.experiments.runner import write_manifest
+
+    result.files.append(write_manifest(
+        Path(out), "cms", command, seed, cms_model(), {"section": section, "runs": runs,
+                                                       "papers": papers, "chunk": chunk},
+        list(result.files)))
     for f in result.files:
         click.echo(f"wrote {f}")
 
@@ -103,7 +110,12 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
                f"reassignment: {with_.turns} turns (ratio {with_.turns / without.turns:.3f}; "
                f"the thesis: 2590 and 1681, ratio {1681 / 2590:.3f})")
     click.echo("rooms searched: " + ", ".join(f"{a} {n}" for a, n in per_agent.items()))
-    for name in ("search.trace", "search-progress.png", "search-progress.svg", "search.json"):
+    from gmodsctl.experiments.runner import write_manifest
+
+    names = ["search.trace", "search-progress.png", "search-progress.svg", "search.json"]
+    write_manifest(d, "search", str(doc["command"]), None, spec, dict(params.__dict__),
+                   [d / n for n in names])
+    for name in [*names, "manifest.json"]:
         click.echo(f"wrote {d / name}")
 
 
@@ -197,5 +209,12 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
 
         os.replace(d / f"retrieval.{ext}.tmp", d / f"retrieval.{ext}")
     plt.close(f)
-    for name in ("retrieval.csv", "retrieval-cases.csv", "retrieval.png", "retrieval.svg"):
+    from gmodsctl.experiments.runner import write_manifest
+
+    names = ["retrieval.csv", "retrieval-cases.csv", "retrieval.png", "retrieval.svg"]
+    write_manifest(d, "retrieval", f"gmodsctl {' '.join(sys.argv[1:])}", seed,
+                   model_path().parent / "retrieval.gmods",
+                   {"runs": runs, "tasks": tasks, "omacs_phi": omacs_phi},
+                   [d / n for n in names])
+    for name in [*names, "manifest.json"]:
         click.echo(f"wrote {d / name}")

@@ -137,7 +137,7 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
     if log_fmt == "text":
         click.echo(render_log(report))
     elif log_fmt == "jsonl":
-        out = render_jsonl(report)
+        out = render_jsonl(report, sem.name)
         if out:
             click.echo(out)
     if show_state:

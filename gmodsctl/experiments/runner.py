@@ -47,6 +47,28 @@ def atomic_write(path: Path, data: bytes | str) -> None:
     os.replace(tmp, path)
 
 
+def write_manifest(out: Path, experiment: str, command: str, seed: int | None,
+                   model: Path, parameters: dict[str, object], files: list[Path]) -> Path:
+    """``manifest.json`` beside an experiment's results: what ran, on which model (by
+    hash), with which parameters, and what it wrote - each file with its sha256
+    (docs/schemas/experiment-manifest.schema.json). No clock time: the same command and
+    seed give the same manifest byte for byte."""
+    import hashlib
+    import json
+
+    from gmodsctl import __version__
+
+    digest = hashlib.sha256(model.read_bytes()).hexdigest()
+    doc = {"version": 1, "experiment": experiment, "command": command, "seed": seed,
+           "gmodsctl": __version__, "model": {"name": model.name, "sha256": digest},
+           "parameters": parameters,
+           "outputs": [{"file": f.name, "sha256": hashlib.sha256(f.read_bytes()).hexdigest()}
+                       for f in sorted(files, key=lambda p: p.name) if f.is_file()]}
+    path = out / "manifest.json"
+    atomic_write(path, json.dumps(doc, indent=2, sort_keys=False) + "\n")
+    return path
+
+
 class Progress:
     """A rich progress bar on a terminal; quiet, line-oriented progress in CI and logs."""
 

@@ -56,12 +56,26 @@ def render_log(report: RunReport) -> str:
     return "\n".join(lines)
 
 
+def _created(i: Instance, state: str) -> dict[str, Any]:
+    """A created instance as the step left it: its values at creation are init(g)
+    (Function 5.11; the log is rendered after the run, when values may have changed)."""
+    return {"id": i.id, "spec": i.spec, "parent": i.parent.id if i.parent else None,
+            "state": state, "values": dict(i.init)}
+
+
 def step_json(engine: Engine, s: StepLog) -> dict[str, Any]:
     r = s.result
+    insts = engine.instances
     return {
+        "record": "step",
         "step": s.step, "line": s.line, "op": s.op, "kind": s.kind, "ok": s.ok,
         "error": s.error,
         "created": r.created if r else [],
+        "instances": [_created(insts[i], r.states.get(i, insts[i].state).value)
+                      for i in r.created if i in insts] if r else [],
+        "assigned": [{"agent": a, "role": ro, "goal": g} for a, ro, g in s.assigned],
+        "unassigned": [{"agent": a, "role": ro, "goal": g} for a, ro, g in s.unassigned],
+        "notifications": [{"agent": a, "goal": g} for a, g in r.notified] if r else [],
         "changed": r.changed if r else {},
         "affected": r.affected if r else [],
         "notified": [list(x) for x in r.notified] if r else [],
@@ -72,9 +86,23 @@ def step_json(engine: Engine, s: StepLog) -> dict[str, Any]:
     }
 
 
-def render_jsonl(report: RunReport) -> str:
-    return "\n".join(json.dumps(step_json(report.engine, s), ensure_ascii=False)
-                     for s in report.steps)
+def summary_json(report: RunReport, semantics: str) -> dict[str, Any]:
+    fails = report.failures
+    first = fails[0] if fails else None
+    return {"record": "summary", "trace": report.trace.path, "semantics": semantics,
+            "steps": len(report.steps), "passed": len(report.steps) - len(fails),
+            "failed": len(fails),
+            "first_failure": None if first is None else {
+                "step": first.step, "line": first.line, "op": first.op,
+                "error": first.error}}
+
+
+def render_jsonl(report: RunReport, semantics: str = "corrected") -> str:
+    """One record per step, then a summary record (docs/schemas/run-log.schema.json)."""
+    lines = [json.dumps(step_json(report.engine, s), ensure_ascii=False)
+             for s in report.steps]
+    lines.append(json.dumps(summary_json(report, semantics), ensure_ascii=False))
+    return "\n".join(lines)
 
 
 def state_tree(engine: Engine) -> str:

@@ -32,6 +32,9 @@ class StepLog:
     error: str | None = None
     result: StepResult | None = None
     violations: list[Violation] = field(default_factory=list)
+    assigned: list[tuple[str, str, str]] = field(default_factory=list)
+    unassigned: list[tuple[str, str, str]] = field(default_factory=list)
+    """(agent, role, goal) assignments the step made or ended."""
 
 
 @dataclass
@@ -67,6 +70,11 @@ def resolve_model_path(trace: T.Trace, override: str | None = None) -> Path:
     return p
 
 
+_ORG_OPS = (T.Assign, T.Unassign, T.Allocate, T.RemoveAgent, T.Achieve, T.Fail, T.Remove,
+            T.SetValue, T.AddAgent)
+"""Operations that can make or end assignments (the log records which, as data)."""
+
+
 def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
               keep_going: bool = False, until: int | None = None,
               check_constraints: bool = True, lenient: bool = False,
@@ -94,9 +102,15 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
             except Refused as refused:
                 log.result = StepResult(messages=[f"refused as expected: {refused.reason}"])
         else:
+            before = dict(engine.org._all) if isinstance(op, _ORG_OPS) else None
             try:
                 log.result = apply(engine, op)
                 last = log.result
+                if before is not None:
+                    after = engine.org._all
+                    log.assigned = [(a.agent, a.role, a.goal) for a in after if a not in before]
+                    log.unassigned = [(a.agent, a.role, a.goal) for a in before
+                                      if a not in after]
             except Refused as refused:
                 log.ok, log.error = False, f"refused: {refused.reason}"
                 last = None

@@ -52,7 +52,13 @@ def test_jsonl_state_until(tmp_path: Path) -> None:
     f = write(tmp_path, START + 'event formed by LeadForm[1]\nmodify GoTo[1] level="LOW"\n')
     code, out = invoke("run", "--log", "jsonl", str(f))
     rows = [json.loads(line) for line in out.splitlines()]
+    assert rows[-1]["record"] == "summary" and rows[-1]["failed"] == 0
+    rows = rows[:-1]
     assert code == 0 and [r["step"] for r in rows] == [1, 2, 3]
+    assert rows[0]["instances"][0] == {"id": "GoTo[1]", "spec": "GoTo", "parent": None,
+                                       "state": "active", "values": {
+                                           "points": "p", "location": "l",
+                                           "level": "MEDIUM", "formation": "WEDGE"}}
     assert rows[2]["changed"]["LeadMove[1]"] == {"level": "LOW"}
     assert rows[2]["affected"][0] == "LeadForm[1]"
     code, out = invoke("run", "--log", "none", "--until", "1", "--state", "--format", "json",
