@@ -45,12 +45,24 @@ def sim(model_path: str, trace_file: str | None, start_values: str | None,
     prior = jpath.read_text(encoding="utf-8") if resume and jpath.exists() else ""
     if resume and not prior:
         raise UsageFailure(f"no journal to resume at {jpath}")
-    jpath.write_text("", encoding="utf-8")
-    session = Session(model, model_path, sem, jpath)
+    if not resume and jpath.exists() and jpath.read_text(encoding="utf-8").strip():
+        # never truncate an earlier session's journal: it may be the only copy of its work
+        aside = _aside(jpath)
+        jpath.replace(aside)
+        n = sum(1 for line in aside.read_text(encoding="utf-8").splitlines() if line.strip())
+        click.echo(f"an earlier journal at {jpath} holds {n} operations: moved it to {aside} "
+                   f"(resume it with: gmodsctl sim {model_path} --journal {aside} --resume)",
+                   err=True)
+    session = Session(model, model_path, sem, None)  # no journaling while replaying it
     if prior:
         for line in prior.splitlines():
             session.execute(line)
+    session.journal = jpath
+    if prior:
+        session._rewrite_journal()  # atomic: a kill now leaves the old or the new journal
         click.echo(f"resumed {len(session.ops)} operations from {jpath}")
+    else:
+        jpath.write_text("", encoding="utf-8")
     if trace is not None:
         click.echo(session.load_ops(trace).text)
     if start_values is not None:
@@ -69,3 +81,11 @@ def sim(model_path: str, trace_file: str | None, start_values: str | None,
 
     hist = Path(history_file) if history_file else Path.home() / ".gmodsctl_history"
     raise SystemExit(run_repl(session, hist, echo=click.echo))
+
+
+def _aside(path: Path) -> Path:
+    """The first free ``NAME.1``, ``NAME.2``, ... beside ``path``."""
+    n = 1
+    while path.with_name(f"{path.name}.{n}").exists():
+        n += 1
+    return path.with_name(f"{path.name}.{n}")

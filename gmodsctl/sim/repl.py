@@ -65,6 +65,18 @@ class SimCompleter(Completer):
         return []
 
 
+def _leave(session: Session, prompt: PromptSession[str], echo: Any) -> int:
+    """Before leaving, offer to save unsaved work (the journal keeps it either way)."""
+    if session.dirty:
+        try:
+            answer = prompt.prompt("save this session before leaving? file (empty: no): ")
+        except (EOFError, KeyboardInterrupt):
+            answer = ""
+        if answer.strip():
+            echo(session.execute(f"save {answer.strip()}").text)
+    return 0
+
+
 def run_repl(session: Session, history_file: Path | None, input: Any = None,
              output: Any = None, echo: Any = print) -> int:
     history = FileHistory(str(history_file)) if history_file is not None else InMemoryHistory()
@@ -78,17 +90,20 @@ def run_repl(session: Session, history_file: Path | None, input: Any = None,
         except KeyboardInterrupt:
             continue  # Ctrl-C cancels the line
         except EOFError:
-            if session.dirty:
-                try:
-                    answer = prompt.prompt("save this session before leaving? file (empty: "
-                                           "no): ")
-                except (EOFError, KeyboardInterrupt):
-                    answer = ""
-                if answer.strip():
-                    echo(session.execute(f"save {answer.strip()}").text)
-            return 0
+            return _leave(session, prompt, echo)
         if line.strip() in ("quit", "exit"):
-            return 0
+            return _leave(session, prompt, echo)  # quit and Ctrl-D behave alike
+        words = line.split()
+        if words and words[0] == "load" and session.dirty and "--discard" not in words:
+            try:
+                answer = prompt.prompt(f"{len(session.ops) - session.saved_len} unsaved "
+                                       "operations would be replaced; load anyway? [y/N] ")
+            except (EOFError, KeyboardInterrupt):
+                answer = ""
+            if answer.strip().lower() not in ("y", "yes"):
+                echo("not loaded (save first, or answer y)")
+                continue
+            line = line.rstrip() + " --discard"
         reply = session.execute(line)
         if reply.text:
             echo(reply.text)

@@ -45,7 +45,8 @@ COMMANDS = {
     "undo": "undo [n]                        undo the last n operations",
     "redo": "redo [n]                        redo undone operations",
     "save": "save FILE.trace                 the session as a replayable trace",
-    "load": "load FILE.trace                 replace the session by a trace",
+    "load": "load FILE.trace [--discard]     replace the session by a trace (asks over "
+            "unsaved work)",
     "history": "history                         the operations so far",
     "help": "help [cmd]                      this list, or one command",
     "quit": "quit                            leave (Ctrl-D)",
@@ -270,6 +271,14 @@ class Session:
         return Reply(f"saved {len(self.ops)} operations to {path}")
 
     def cmd_load(self, arg: str) -> Reply:
+        """Replace the session by a trace; over unsaved work only with ``--discard``
+        (the REPL asks first)."""
+        words = arg.split()
+        discard = "--discard" in words
+        arg = " ".join(w for w in words if w != "--discard")
+        if self.dirty and not discard:
+            return Reply(f"{len(self.ops) - self.saved_len} unsaved operations would be "
+                         f"replaced: save them first, or `load {arg} --discard`", ok=False)
         try:
             text = Path(arg).read_text(encoding="utf-8")
             trace = parse_trace(text, arg)
