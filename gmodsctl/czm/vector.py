@@ -4,10 +4,10 @@ agents, or many experiment runs, at once (issue 6's CMS runs).
 Agent values are float arrays; goal keys are object arrays of strings; ``sums`` gives the
 value of each `sum(...)` node as an array (the caller maintains them incrementally, as in
 :mod:`gmodsctl.czm.scoring`); ``count`` the number of assignments. Booleans are bool
-arrays; strings may be numpy unicode arrays (fast) or object arrays. A missing table key
-without `?` raises, as the scalar evaluator does; a division by zero gives NaN in that
-element (both branches of an `if` are computed) and :func:`checked` raises when one
-reaches the result.
+arrays; strings may be numpy unicode arrays (fast) or object arrays. Evaluation is lazy
+exactly where the scalar evaluator is (masked `if`, `and`, `or`, `?`), so both raise the
+same errors for the same expression and environment (property-tested over the whole
+language, tests/czm/test_one_semantics.py).
 """
 
 from __future__ import annotations
@@ -40,7 +40,16 @@ class VecEnv:
     locals: dict[str, Arr] = field(default_factory=dict)
 
 
-def evaluate_vec(e: E.Expr, env: VecEnv) -> Arr:
+def evaluate_vec(e: E.Expr, env: VecEnv, live: Arr | None = None) -> Arr:
+    """The value of ``e`` for every element; ``live`` marks the elements whose value is
+    used (None: all). Exactly the scalar evaluator's laziness: `if` evaluates each branch
+    only for the elements that take it, `and`/`or` their right side only where the left
+    does not decide, `?` its default only where the left side is missing - so a partial
+    operation (division by zero, sqrt of a negative, pow outside its domain, num of a
+    non-number, a missing table key) raises exactly when the scalar evaluator would for
+    some live element, and never for an element whose value is discarded."""
+    if live is None:
+        live = np.ones(env.n, dtype=bool)
     match e:
         case E.Num(value=v):
             return np.full(env.n, v, dtype=float)
@@ -49,31 +58,33 @@ def evaluate_vec(e: E.Expr, env: VecEnv) -> Arr:
         case E.Ref(path=path):
             return _ref(path, env)
         case E.Index(table=t, key=k):
-            return _lookup(env, t, evaluate_vec(k, env), None)
-        case E.Default(expr=E.Index(table=t, key=k), default=d):
-            return _lookup(env, t, evaluate_vec(k, env), evaluate_vec(d, env))
+            return _lookup(env, t, evaluate_vec(k, env, live), None, live)
         case E.Default(expr=x, default=d):
-            try:
-                return evaluate_vec(x, env)
-            except Missing:
-                return evaluate_vec(d, env)
+            return _default(x, d, env, live)
         case E.Neg(operand=o):
-            return -evaluate_vec(o, env)
+            return -np.asarray(evaluate_vec(o, env, live), dtype=float)
         case E.Not(operand=o):
-            return ~evaluate_vec(o, env).astype(bool)
+            return ~np.asarray(evaluate_vec(o, env, live)).astype(bool)
+        case E.Binary(op="and", left=lft, right=r):
+            a = np.asarray(evaluate_vec(lft, env, live)).astype(bool)
+            return a & np.asarray(evaluate_vec(r, env, live & a)).astype(bool)
+        case E.Binary(op="or", left=lft, right=r):
+            a = np.asarray(evaluate_vec(lft, env, live)).astype(bool)
+            return a | np.asarray(evaluate_vec(r, env, live & ~a)).astype(bool)
         case E.Binary(op=op, left=lft, right=r):
-            return _binary(op, evaluate_vec(lft, env), evaluate_vec(r, env))
+            return _binary(op, evaluate_vec(lft, env, live), evaluate_vec(r, env, live), live)
         case E.Call(fn=fn, args=args):
-            return _call(fn, [evaluate_vec(a, env) for a in args])
+            return _call(fn, [evaluate_vec(a, env, live) for a in args], live)
         case E.If(cond=c, then=t, orelse=o):
-            cond = evaluate_vec(c, env).astype(bool)
-            return np.where(cond, evaluate_vec(t, env), evaluate_vec(o, env))
+            cond = np.asarray(evaluate_vec(c, env, live)).astype(bool)
+            return np.where(cond, evaluate_vec(t, env, live & cond),
+                            evaluate_vec(o, env, live & ~cond))
         case E.Let(bindings=bs, body=b):
             saved = dict(env.locals)
             try:
                 for name, value in bs:
-                    env.locals[name] = evaluate_vec(value, env)
-                return evaluate_vec(b, env)
+                    env.locals[name] = evaluate_vec(value, env, live)
+                return evaluate_vec(b, env, live)
             finally:
                 env.locals = saved
         case E.Sum():
@@ -87,6 +98,31 @@ def evaluate_vec(e: E.Expr, env: VecEnv) -> Arr:
     raise EvalError(f"cannot evaluate {e!r}")
 
 
+def _default(x: E.Expr, d: E.Expr, env: VecEnv, live: Arr) -> Arr:
+    """``x ? d``: d for the elements where x reads something missing. A goal key or role
+    characteristic is missing for all elements alike; a table key per element, so a
+    table lookup fills in d where its key is absent (as the scalar `?` per agent)."""
+    if isinstance(x, E.Index):
+        key = evaluate_vec(x.key, env, live)
+        return _lookup(env, x.table, key, lambda where: evaluate_vec(d, env, where), live)
+    try:
+        return evaluate_vec(x, env, live)
+    except Missing:
+        pass
+    # some element's x is missing: decide element by element (rare; exact)
+    out: list[Any] = [None] * env.n
+    fallback = np.zeros(env.n, dtype=bool)
+    for i in np.flatnonzero(live):
+        one = np.zeros(env.n, dtype=bool)
+        one[i] = True
+        try:
+            out[i] = np.asarray(evaluate_vec(x, env, one))[i]
+        except Missing:
+            fallback[i] = True
+    dv = evaluate_vec(d, env, fallback) if fallback.any() else np.zeros(env.n)
+    vals = [dv[i] if fallback[i] else (out[i] if out[i] is not None else 0.0)
+            for i in range(env.n)]
+    return np.asarray(vals, dtype=object if any(isinstance(v, str) for v in vals) else float)
 def _ref(path: tuple[str, ...], env: VecEnv) -> Arr:
     head = path[0]
     if len(path) == 1:
@@ -114,41 +150,41 @@ def _ref(path: tuple[str, ...], env: VecEnv) -> Arr:
     raise EvalError(f"unknown name '{'.'.join(path)}'")
 
 
-def _lookup(env: VecEnv, table: str, key: Arr, default: Arr | None) -> Arr:
+def _lookup(env: VecEnv, table: str, key: Arr, default: Callable[[Arr], Arr] | None,
+            live: Arr) -> Arr:
     t = env.model.table_index.get(table)
     if t is None:
         raise EvalError(f"unknown table '{table}'")
-    mapping = dict(t.entries)
     keys = np.asarray(key)
-    values = list(mapping.values())
+    values = [v for _, v in t.entries]
     numeric = all(not isinstance(v, str) for v in values)
-    out = np.empty(keys.shape, dtype=float if numeric else object)
+    out = np.zeros(keys.shape, dtype=float) if numeric else np.full(keys.shape, "", dtype=object)
     covered = np.zeros(keys.shape, dtype=bool)
-    for k, v in mapping.items():  # a few table keys: one vectorised comparison each
-        mask = keys == k
+    for k, v in t.entries:  # a few table keys: one vectorised comparison each
+        mask = np.asarray(keys == k, dtype=bool) & ~covered
         out[mask] = v
         covered |= mask
-    if not covered.all():
+    missing = ~covered & live
+    if missing.any():
         if default is None:
-            raise Missing(f"table '{table}' has no key {keys[~covered].flat[0]!r}")
-        out[~covered] = np.asarray(default)[~covered]
+            raise Missing(f"table '{table}' has no key {keys[missing].flat[0]!r}")
+        dv = np.asarray(default(missing))
+        if dv.dtype == object and out.dtype != object:
+            out = out.astype(object)
+        out[missing] = dv[missing]
     return out
 
 
-def _binary(op: str, a: Arr, b: Arr) -> Arr:
-    if op == "and":
-        return a.astype(bool) & b.astype(bool)
-    if op == "or":
-        return a.astype(bool) | b.astype(bool)
+def _binary(op: str, a: Arr, b: Arr, live: Arr) -> Arr:
     if op == "==":
         return np.asarray(a == b, dtype=bool)
     if op == "!=":
         return np.asarray(a != b, dtype=bool)
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if op == "/":
-        # NaN where the divisor is 0: an `if` may discard that element; a NaN that
-        # reaches the result is the caller's division by zero (see `checked`)
-        out = np.full(np.broadcast(x, y).shape, np.nan)
+        if np.any((y == 0) & live):
+            raise EvalError("division by zero")
+        out = np.zeros(np.broadcast(x, y).shape)
         np.divide(x, y, out=out, where=y != 0)
         return out
     return {"+": np.add, "-": np.subtract, "*": np.multiply, "<": np.less,
@@ -156,19 +192,33 @@ def _binary(op: str, a: Arr, b: Arr) -> Arr:
 
 
 def checked(result: Arr) -> Arr:
-    """A goodness or PMF value: NaN anywhere means a division by zero was selected."""
-    arr = np.asarray(result, dtype=float)
-    if np.isnan(arr).any():
-        raise EvalError("division by zero")
-    return arr
+    """A goodness or PMF value as floats (every partial operation already raised for the
+    elements whose value is used)."""
+    return np.asarray(result, dtype=float)
 
 
-def _call(fn: str, xs: list[Arr]) -> Arr:
+def _num_of(v: Any) -> float:
+    """num(v) of one element, as the scalar evaluator computes it."""
+    import math
+
+    if isinstance(v, float | int | np.floating | np.integer) and not isinstance(v, bool):
+        return float(v)
+    try:
+        value = float(str(v))
+    except ValueError:
+        raise EvalError(f"num({v!r}): not a number") from None
+    if not math.isfinite(value):
+        raise EvalError(f"num({v!r}): not a finite number")
+    return value
+
+
+def _call(fn: str, xs: list[Arr], live: Arr) -> Arr:
     if fn == "num":
-        try:
-            return np.asarray([float(v) for v in np.asarray(xs[0], dtype=object)], dtype=float)
-        except ValueError:
-            raise EvalError("num(...): not a number") from None
+        raw = np.asarray(xs[0], dtype=object)
+        out = np.zeros(raw.shape, dtype=float)
+        for i in np.flatnonzero(live):
+            out[i] = _num_of(raw[i])
+        return out
     ys = [np.asarray(x, dtype=float) for x in xs]
     if fn == "min":
         return np.minimum.reduce(ys)
@@ -177,15 +227,20 @@ def _call(fn: str, xs: list[Arr]) -> Arr:
     if fn == "abs":
         return np.abs(ys[0])
     if fn == "sqrt":
-        if np.any(ys[0] < 0):
+        if np.any((ys[0] < 0) & live):
             raise EvalError("sqrt of a negative number")
-        return np.sqrt(ys[0])
+        return np.sqrt(np.where(ys[0] < 0, 0.0, ys[0]))
     if fn == "pow":
-        with np.errstate(over="raise", invalid="raise"):
+        import math
+
+        x, y = ys
+        out = np.zeros(np.broadcast(x, y).shape)
+        for i in np.flatnonzero(live):  # math.pow element by element: its errors exactly
             try:
-                return np.power(ys[0], ys[1])
-            except FloatingPointError as err:
+                out[i] = math.pow(float(x[i]), float(y[i]))
+            except (OverflowError, ValueError) as err:
                 raise EvalError(f"pow: {err}") from None
+        return out
     raise EvalError(f"unknown function '{fn}'")
 
 
