@@ -153,7 +153,7 @@ def test_same_identifier_names_both_goals() -> None:
     assert d.code == "at3-name" and "'Be-Holon'" in d.message and "'Be Holon'" in d.message
 
 
-def test_a_role_achieving_an_unknown_goal_is_located(tmp_path: Path) -> None:
+def test_a_role_achieving_an_unknown_goal_is_located() -> None:
     role = ROLE.read_bytes().replace(b'name="Ship Order"', b'name="Ship Orders"')
     with pytest.raises(At3Failure) as err:
         read_at3((GOAL.read_bytes(), str(GOAL)), [(role, "r.role")])
@@ -171,7 +171,7 @@ def test_entity_expansion_is_refused() -> None:
     assert err.value.diagnostics[0].code == "at3-xml"
 
 
-def test_commands_accept_goal_files(tmp_path: Path) -> None:
+def test_commands_accept_goal_files() -> None:
     runner = CliRunner()
     shown = runner.invoke(cli, ["show", "--format", "gmods", str(GOAL)])
     assert shown.exit_code == 0 and "goal ShipOrder(" in shown.output

@@ -57,7 +57,7 @@ def test_mutated_models(tmp_path: Path, text: str) -> None:
 
 @FAST
 @given(mutated(TRACES))
-def test_mutated_traces(tmp_path: Path, text: str) -> None:
+def test_mutated_traces(text: str) -> None:
     # the traces' model lines are relative to their folders: run them from a copy there
     for src in TRACES:
         if src.read_text(encoding="utf-8")[:40] == text[:40]:

@@ -87,7 +87,7 @@ def test_resume_keeps_finished_paper_counts(tmp_path: Path) -> None:
     assert again.rows[: len(first.rows)] == first.rows
 
 
-def test_vector_path_agrees_with_scalar_goodness_on_the_same_runs(setup443: Setup) -> None:
+def test_vector_path_agrees_with_scalar_goodness_on_the_same_runs() -> None:
     """The experiment's final review qualities (vectorised, from the model) equal the
     scalar goodness of each reviewer's papers, recomputed from the same assignments."""
     from gmodsctl.czm.goodness import goodness

@@ -99,8 +99,11 @@ def test_proved_models_never_violate_at_run_time(m: Model, ops: list) -> None:  
                                         "overwrite-trigger-keys", "no-mod-record"]))
 def test_every_bounded_counterexample_replays(m: Model, bug: str) -> None:
     sem = semantics(bug)
-    cx = Bmc(m, sem, Prover(), depth=3, instances=1, budget_s=5).run().counterexample
+    rep = Bmc(m, sem, Prover(), depth=3, instances=1, budget_s=30).run()
+    cx = rep.counterexample
     if cx is None:
+        # no counterexample is a result only when the search finished its bound
+        assert not rep.timed_out and rep.complete_depth == 3
         return
     report = run_trace(parse_trace(cx.trace_text("m.gmods", 3), "cx.trace"), m, sem)
     found = report.first_violation

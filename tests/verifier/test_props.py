@@ -253,7 +253,7 @@ def test_trace_parse_of_expect_property() -> None:
     assert t.ops[-1] == T.Expect("property", "P")
 
 
-def test_failing_expect_names_the_binding(tmp_path: Path) -> None:
+def test_failing_expect_names_the_binding() -> None:
     r = check(IED, "NoSharedSector")
     assert r.replay is not None and "a = PatrolArea[1], b = PatrolArea[2]" in r.replay
 
