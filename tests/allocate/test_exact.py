@@ -28,7 +28,7 @@ def retrieval_problem(distances: list[int], relays: int,
     return p
 
 
-def objective(p: Problem, props: list) -> float:  # type: ignore[type-arg]
+def objective(p: Problem, props: list) -> float:
     value, _ = czm_objective(p, [(x.agent, x.role) for x in props], [x.goal for x in props])
     return value
 

@@ -57,8 +57,8 @@ def at3_models(draw: st.DrawFn) -> Model:
         stack.extend(reversed(children[g]))
     goals = []
     for g in order:
-        ks = draw(st.lists(st.sampled_from(keys), unique=True)) if keys else []
-        params = tuple(Param(k, None, meta=draw(_meta(k, PARAM_META))) for k in ks)
+        gks: list[str] = draw(st.lists(st.sampled_from(keys), unique=True)) if keys else []
+        params = tuple(Param(k, None, meta=draw(_meta(k, PARAM_META))) for k in gks)
         decomp = draw(st.sampled_from(["and", "or"])) if children[g] else None
         goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g]),  # type: ignore[arg-type]
                               meta=draw(_meta(g, GOAL_META))))
@@ -75,8 +75,8 @@ def at3_models(draw: st.DrawFn) -> Model:
             for k in ks:
                 if draw(st.booleans()):
                     meta.append((f"type_{k}", draw(idents)))
-            triggers.append(Trigger(ev, ks, src, draw(st.sampled_from(names)), draw(st.booleans()),
-                                    meta=tuple(meta)))
+            triggers.append(Trigger(ev, tuple(ks), src, draw(st.sampled_from(names)),
+                                    draw(st.booleans()), meta=tuple(meta)))
     precedes = []
     for before in order:
         for after in draw(st.lists(st.sampled_from(names), max_size=1)):

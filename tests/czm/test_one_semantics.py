@@ -151,6 +151,7 @@ def test_scalar_equals_vectorised(e: E.Expr, rows: list[tuple[float, float, floa
 @pytest.mark.parametrize("bug", ["eager-if", "eager-and", "numpy-pow"])
 def test_seeded_bugs_break_the_property(bug: str, monkeypatch: pytest.MonkeyPatch) -> None:
     real = V.evaluate_vec
+    probe: E.Expr
     if bug == "eager-if":
         def ev(e: E.Expr, env: V.VecEnv, live: Any = None) -> Any:
             if isinstance(e, E.If):

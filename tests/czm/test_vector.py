@@ -37,7 +37,8 @@ def test_reviewer_goodness_scalar_equals_vector(rows: list[tuple[float, float, f
                                goal, others).value)
     n = len(rows)
     (sum_node,) = list(cacheable_sums(PMF.body))
-    table = dict(CMS.table_index["paper_workload"].entries)
+    table: dict[object, float] = {k: float(v) for k, v in
+                                  CMS.table_index["paper_workload"].entries}
     base = VecEnv(CMS, n, agent={"review": np.array([r[0] for r in rows]),
                                  "stress": np.array([r[1] for r in rows]),
                                  "incentive": np.array([r[2] for r in rows])},

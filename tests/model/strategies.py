@@ -21,7 +21,7 @@ numbers = st.one_of(st.integers(0, 1000).map(float),
                     st.floats(0, 1e6, allow_nan=False, allow_infinity=False))
 signed = st.one_of(st.integers(-1000, 1000).map(float),
                    st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False))
-texts = st.text(st.characters(blacklist_categories=("Cs",)), max_size=12)
+texts = st.text(st.characters(blacklist_categories=["Cs"]), max_size=12)
 
 
 def exprs(max_leaves: int = 12) -> st.SearchStrategy[E.Expr]:
@@ -82,7 +82,7 @@ def models(draw: st.DrawFn) -> Model:
                        for k in draw(st.lists(st.sampled_from(keys), unique=True))
                        ) if keys else ()
         decomp = draw(st.sampled_from([None, "and", "or"]))
-        goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g]),
+        goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g]),  # type: ignore[arg-type]
                               meta=draw(metas)))
     goal_st = st.sampled_from(goal_names)
     triggers = draw(st.lists(st.builds(

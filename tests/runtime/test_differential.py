@@ -28,7 +28,7 @@ def test_fast_path_equals_generic_rules(ops: list[tuple[str, int, int, dict[str,
     assert fast.snapshot() == slow.snapshot()
     for i, values in mods:
         target = list(fast.instances)[i % len(fast.instances)]
-        results = []
+        results: list[object] = []
         for e in (fast, slow):
             try:
                 r = e.modify(target, values)
@@ -93,7 +93,7 @@ def test_fast_path_equals_generic_rules_on_deep_trees(
         start(e)
     assert max(len(i.ancestors_or_self()) for i in fast.instances.values()) >= 9
     for kind, i, j, values in ops:
-        results = []
+        results: list[object] = []
         for e in (fast, slow):
             insts = list(e.instances)
             target = insts[(i * 7 + j) % len(insts)] if kind != "modify" else \

@@ -79,7 +79,7 @@ def _under(j: int, p: int, parents: list[int | None]) -> bool:
 
 @settings(max_examples=40)
 @given(valid_models(), OPS)
-def test_proved_models_never_violate_at_run_time(m: Model, ops: list) -> None:  # type: ignore[type-arg]
+def test_proved_models_never_violate_at_run_time(m: Model, ops: list) -> None:
     rep = Induction(m, CORRECTED, Prover()).run()
     assert all(o.verdict is Verdict.PROVED for o in rep.obligations)
     e = Engine(m)

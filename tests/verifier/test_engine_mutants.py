@@ -142,9 +142,9 @@ def hard() -> tuple[list[object], object]:
 def test_a_real_solver_unknown_is_unknown_never_proved() -> None:
     """z3 itself answers unknown; the prover says unknown, in both of its queries."""
     hyps, goal = hard()
-    out = Prover().prove(hyps, goal, check_vacuity=True)  # type: ignore[arg-type]
+    out = Prover().prove(hyps, goal, check_vacuity=True)
     assert out.verdict is Verdict.UNKNOWN and out.reason, out
-    sat = Prover().satisfiable(*hyps, z3.Not(goal))  # type: ignore[arg-type]
+    sat = Prover().satisfiable(*hyps, z3.Not(goal))
     assert sat.verdict is Verdict.UNKNOWN
 
 
@@ -158,7 +158,7 @@ def test_a_prover_that_maps_unknown_to_proved_is_caught(
 
     monkeypatch.setattr(Prover, "_check", optimistic)
     hyps, goal = hard()
-    out = Prover().prove(hyps, goal)  # type: ignore[arg-type]
+    out = Prover().prove(hyps, goal)
     assert out.verdict is Verdict.PROVED  # what test_a_real_solver_unknown_... rejects
 
 

@@ -184,7 +184,7 @@ def test_mutant_never_read_as_always(monkeypatch: pytest.MonkeyPatch) -> None:
     real = RP.state_holds
 
     def as_always(prop: object, engine: object, vacuity: object = None) -> bool:
-        p = prop  # type: ignore[assignment]
+        p = prop
         if p.kind == "never":  # type: ignore[attr-defined]
             assert p.body is not None  # type: ignore[attr-defined]
             return RP.Evaluator(engine, vacuity).holds(p.body)  # type: ignore[arg-type,attr-defined]

@@ -13,7 +13,7 @@ from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import run_trace
 from tests.conftest import ROOT
 from verifier.bmc import Bmc
-from verifier.induction import Induction
+from verifier.induction import Induction, Obligation
 from verifier.z3api import Prover, Verdict
 
 FIG = parse_model_file(ROOT / "examples/errata/fig525.gmods")
@@ -21,7 +21,7 @@ VISIBLE = [s for s in MUTANTS.values() if s.visible]
 INVISIBLE = [s for s in MUTANTS.values() if not s.visible]
 
 
-def induction_failures(model: object, sem: Semantics) -> list[object]:
+def induction_failures(model: object, sem: Semantics) -> list[Obligation]:
     rep = Induction(model, sem, Prover()).run()  # type: ignore[arg-type]
     return [o for o in rep.obligations if o.verdict is not Verdict.PROVED]
 
