@@ -188,3 +188,12 @@ def test_seeded_bugs_break_the_property(bug: str, monkeypatch: pytest.MonkeyPatc
     err = info.value
     leaves = list(err.exceptions) if isinstance(err, ExceptionGroup) else [err]
     assert all(isinstance(x, AssertionError) for x in leaves), leaves
+
+
+@pytest.mark.slow
+@settings(max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(numbers(4), booleans(3)), ENVS)
+def test_scalar_equals_vectorised_deep(e: E.Expr,
+                                       rows: list[tuple[float, float, float, str]]) -> None:
+    """The same property, ten times the examples and one level deeper (CI's slow run)."""
+    agree(e, rows)

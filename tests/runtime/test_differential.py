@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -115,3 +116,17 @@ def test_fast_path_equals_generic_rules_on_deep_trees(
                 results.append(("refused", err.reason))
         assert results[0] == results[1]
         assert fast.snapshot() == slow.snapshot()
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None)
+@given(deep_models(), st.lists(st.tuples(st.sampled_from(["event", "modify", "achieve"]),
+                                         st.integers(0, 99), st.integers(0, 99),
+                                         st.dictionaries(st.sampled_from(KEYS3),
+                                                         st.sampled_from(["x", "y", "a"]),
+                                                         max_size=3)),
+                               min_size=1, max_size=40))
+def test_fast_path_on_deep_trees_long(model: object,
+                                      ops: list[tuple[str, int, int, dict[str, str]]]) -> None:
+    """The deep-tree differential test with longer traces (CI's slow run)."""
+    test_fast_path_equals_generic_rules_on_deep_trees.hypothesis.inner_test(model, ops)  # type: ignore[attr-defined]
