@@ -136,7 +136,7 @@ def agree(e: E.Expr, rows: list[tuple[float, float, float, str]]) -> None:
                                            zip(whole[1], each, strict=True)), (e, rows)
 
 
-PROPERTY = settings(max_examples=300, deadline=None,
+PROPERTY = settings(max_examples=300, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
