@@ -18,6 +18,9 @@ BOOL, NUM, VALUE, INST, SPEC, AGENTS, BAD = (
 DOMAINS = ("goals", "leaves")
 PROPERTY_FUNCTIONS = {"parent": INST, "assigned": AGENTS, "capable": BOOL}
 EXPECTS = ("violated",)
+MAX_BOUND = 4
+"""At most this many variables bound at once (listed or nested): a quantifier ranges over
+every instance, so k variables cost n^k evaluations per state."""
 
 
 class PropChecker:
@@ -48,6 +51,12 @@ class PropChecker:
                     p.detail_span))
             return self.out
         assert p.body is not None
+        deepest = _bound_depth(p.body)
+        if deepest > MAX_BOUND:
+            self.out.append(diag("limit", f"{self.where} binds {deepest} variables at once; "
+                                 f"the limit is {MAX_BOUND} (each ranges over every instance)",
+                                 p.detail_span, "split it into several properties"))
+            return self.out
         self.expect(p.body, BOOL, {})
         return self.out
 
@@ -187,6 +196,19 @@ class PropChecker:
                               "parameter values compare only with == and !="
                               if t == VALUE else None)
         return BOOL if op in ("<", "<=", ">", ">=") else NUM
+
+
+def _bound_depth(body: E.Expr) -> int:
+    """The most variables bound at once anywhere in the body (iterative)."""
+    best = 0
+    stack: list[tuple[E.Expr, int]] = [(body, 0)]
+    while stack:
+        node, n = stack.pop()
+        if isinstance(node, E.Quant):
+            n += len(node.vars)
+            best = max(best, n)
+        stack.extend((c, n) for c in E.children(node))
+    return best
 
 
 def _form(x: E.Expr) -> str:

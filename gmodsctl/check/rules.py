@@ -29,7 +29,8 @@ RULES: dict[str, Rule] = {r.code: r for r in [
     Rule("encoding", E, "the file is not valid UTF-8 text", "save the file as UTF-8"),
     Rule("empty", E, "the file holds no model", "start the file with `model NAME`"),
     Rule("limit", E, "a declaration beyond a size limit: an agent range of more than 100,000 "
-         "agents (docs/language.md, Limits)", "declare fewer agents"),
+         "agents, a property binding more than 4 variables at once (docs/language.md, "
+         "Limits)", "declare fewer agents; split the property"),
     Rule("nesting", E, "goals or expressions nested deeper than the limit (256)",
          "flatten the tree or split the expression with `let`"),
     # names

@@ -454,6 +454,7 @@ def _check_expression_depth(m: Model) -> None:
         if r.goodness is not None:
             exprs.append(r.goodness)
         exprs.extend(g.when for g in r.gains if g.when is not None)
+    exprs.extend(p.body for p in m.properties if p.body is not None)
     for e in exprs:
         stack = [(e, 1)]
         while stack:

@@ -68,3 +68,22 @@ def test_device_files_are_refused() -> None:
     for command in ("check", "verify", "show"):
         exit_code, out = invoke(command, "/dev/zero")
         assert exit_code == 2 and "not a regular file" in out
+
+
+DEEP_NOT = "model d\ngoal R and { goal A }\nproperty P : always " + "not " * 3000 + \
+    "A is active\n"
+DEEP_QUANT = "model d\ngoal R and { goal A }\nproperty P : always " + \
+    " ".join(f"forall v{i} in goals:" for i in range(400)) + " A is active\n"
+WIDE_QUANT = "model d\ngoal R and { goal A }\nproperty P : always forall " + \
+    ", ".join(f"v{i}" for i in range(60)) + " in goals: A is active\n"
+
+
+@pytest.mark.parametrize("text,code", [(DEEP_NOT, "nesting"), (DEEP_QUANT, "nesting"),
+                                       (WIDE_QUANT, "limit")])
+@pytest.mark.parametrize("command", ["check", "verify"])
+def test_hostile_properties_are_located(tmp_path: Path, text: str, code: str,
+                                        command: str) -> None:
+    f = tmp_path / "p.gmods"
+    f.write_text(text)
+    exit_code, out = invoke(command, str(f))
+    assert exit_code == 1 and f"[{code}]" in out, out
