@@ -5,23 +5,22 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import networkx as nx
-
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model, Role
+from gmodsctl.model.graphs import Digraph
 from gmodsctl.report.diagnostics import Diagnostic
 
 
 def check_czm(m: Model) -> Iterator[Diagnostic]:
     pmfs = m.pmf_index
-    graph = nx.DiGraph()
+    graph = Digraph()
     for p in m.pmfs:
         graph.add_node(p.name)
         for u in p.utilizes:
             if u in pmfs:
                 graph.add_edge(p.name, u)
     cyclic: set[str] = set()
-    for comp in nx.strongly_connected_components(graph):
+    for comp in graph.components():
         if len(comp) > 1 or any(graph.has_edge(n, n) for n in comp):
             cyclic |= comp
             first = min(comp, key=lambda n: pmfs[n].span)

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import networkx as nx
-
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model
+from gmodsctl.model.graphs import Digraph
 from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.diagnostics import Diagnostic
 
@@ -101,7 +100,7 @@ def check_triggers(m: Model) -> Iterator[Diagnostic]:
 
 def check_precedes(m: Model) -> Iterator[Diagnostic]:
     goals = m.goal_index
-    graph = nx.DiGraph()
+    graph = Digraph()
     for p in m.precedes:
         if p.before not in goals or p.after not in goals:
             continue
@@ -110,16 +109,16 @@ def check_precedes(m: Model) -> Iterator[Diagnostic]:
             yield diag("precedes-ancestor", f"'{p.before}' precedes '{p.after}', but one is "
                        f"the other or its ancestor", p.span)
             continue
-        graph.add_edge(p.before, p.after, span=p.span)
+        graph.add_edge(p.before, p.after, p.span)
     reported: set[frozenset[str]] = set()
-    for comp in nx.strongly_connected_components(graph):
+    for comp in graph.components():
         if len(comp) < 2 or frozenset(comp) in reported:
             continue
         reported.add(frozenset(comp))
-        cycle = nx.find_cycle(graph.subgraph(comp))
+        cycle = graph.cycle_in(comp)
         names = " -> ".join([cycle[0][0], *(v for _, v in cycle)])
-        yield diag("precedes-cycle", f"precedes cycle: {names}",
-                   graph.edges[cycle[0]]["span"])
+        span = graph.succ[cycle[0][0]][cycle[0][1]]
+        yield diag("precedes-cycle", f"precedes cycle: {names}", span)  # type: ignore[arg-type]
 
 
 def check_reachability(m: Model) -> Iterator[Diagnostic]:

@@ -12,9 +12,58 @@ import click
 from gmodsctl import __version__
 from gmodsctl.cli.common import UsageFailure
 
+COMMANDS: dict[str, tuple[str, str, str]] = {
+    "check": ("gmodsctl.cli.check", "check",
+              "Lint .gmods and agentTool III .goal files (directories are searched for both)."),
+    "show": ("gmodsctl.cli.show", "show", "Print the parsed model of PATH."),
+    "import": ("gmodsctl.cli.at3", "import_",
+               "Translate an agentTool III goal model (and role models) into a .gmods model."),
+    "export": ("gmodsctl.cli.at3", "export",
+               "Write a model as agentTool III .goal and .role files (the GMoDS 2.1 runtime "
+               "reads them)."),
+    "run": ("gmodsctl.cli.run", "run", "Run TRACE on the instance-model interpreter."),
+    "verify": ("gmodsctl.cli.verify", "verify",
+               "Verify .gmods models (directories are searched for *.gmods)."),
+    "allocate": ("gmodsctl.cli.allocate", "allocate",
+                 "Assign the unassigned active leaf goals of MODEL to agents."),
+    "sim": ("gmodsctl.cli.sim", "sim",
+            "Simulate MODEL interactively: the trace operations plus show, agents, "
+            "assignments, events, check, verify, undo, redo, save, load, history and help."),
+    "render": ("gmodsctl.cli.render", "render",
+               "Draw MODEL's goal model, or with --trace the instance tree at a step."),
+    "experiment": ("gmodsctl.cli.experiment", "experiment",
+                   "Reproduce the thesis's evaluations (docs/experiments.md)."),
+}
+"""name -> (module, attribute, one-line help). Commands are imported when they run, so
+`gmodsctl --version` or `check` never loads z3, numpy or matplotlib (a test binds the
+help lines to the commands' own docstrings)."""
+
 
 class _Group(click.Group):
-    """Turns any unexpected exception into one line and exit 2 (``--debug`` shows it)."""
+    """Turns any unexpected exception into one line and exit 2 (``--debug`` shows it);
+    imports a command only when it is used."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*COMMANDS, *self.commands})
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name in self.commands:
+            return self.commands[name]
+        if name not in COMMANDS:
+            return None
+        module, attr, _ = COMMANDS[name]
+        import importlib
+
+        cmd = getattr(importlib.import_module(module), attr)
+        self.commands[name] = cmd
+        return cmd
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = [(n, COMMANDS[n][2] if n in COMMANDS else
+                 self.commands[n].get_short_help_str(limit=formatter.width))
+                for n in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -45,24 +94,6 @@ def cli(ctx: click.Context, debug: bool) -> None:
     """Goal models of adaptive multiagent organizations: check, verify, run, allocate."""
     ctx.ensure_object(dict)
     ctx.obj["debug"] = debug
-
-
-def _register() -> None:
-    from gmodsctl.cli import at3, check, show
-
-    cli.add_command(check.check)
-    cli.add_command(show.show)
-    cli.add_command(at3.import_)
-    cli.add_command(at3.export)
-    for mod in ("run", "verify", "allocate", "sim", "render", "experiment"):
-        try:
-            module = __import__(f"gmodsctl.cli.{mod}", fromlist=[mod])
-        except ImportError:
-            continue
-        cli.add_command(getattr(module, mod))
-
-
-_register()
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -24,7 +24,7 @@ from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
-from gmodsctl.parse.grammars import grammar_text
+from gmodsctl.parse.grammars import cache_file, grammar_text
 
 MAX_GOAL_DEPTH = 256
 MAX_EXPR_DEPTH = 256
@@ -417,8 +417,9 @@ for _name, _op in [("implies", "=>"), ("or_", "or"), ("and_", "and"), ("eq", "==
 
 @cache
 def _parser() -> Lark:
-    return Lark(grammar_text("gmods.lark"), parser="lalr", transformer=_Build(),
-                maybe_placeholders=True, cache=False)
+    text = grammar_text("gmods.lark")
+    return Lark(text, parser="lalr", transformer=_Build(), maybe_placeholders=True,
+                cache=cache_file("gmods.lark", text))
 
 
 @cache

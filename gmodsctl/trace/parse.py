@@ -12,7 +12,7 @@ from lark.exceptions import UnexpectedInput
 
 from gmodsctl.parse.errors import ParseFailure, failure_from_lark
 from gmodsctl.parse.gmods import unquote
-from gmodsctl.parse.grammars import grammar_text
+from gmodsctl.parse.grammars import cache_file, grammar_text
 from gmodsctl.trace import ops as T
 
 
@@ -162,8 +162,9 @@ class _Build(Transformer[Token, Any]):
 
 @cache
 def _parser() -> Lark:
-    return Lark(grammar_text("trace.lark"), parser="lalr", maybe_placeholders=True,
-                propagate_positions=True)
+    text = grammar_text("trace.lark")
+    return Lark(text, parser="lalr", maybe_placeholders=True, propagate_positions=True,
+                cache=cache_file("trace.lark", text))
 
 
 _ODD_SPACE = re.compile(r"[^\S \t\n]")

@@ -1,0 +1,39 @@
+"""Startup cost (issue 15, item 4): `gmodsctl --version` and `gmodsctl check
+specs/ied.gmods` beside `python -c pass`, best of 7 runs each, with the grammar cache warm.
+Targets: --version <= 5x, check <= 8x the bare interpreter.
+
+Run: python benchmarks/startup.py
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+EXE = str(Path(sys.executable).with_name("gmodsctl"))
+
+
+def best(cmd: list[str], runs: int = 7) -> float:
+    out = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       check=False)
+        out.append(time.perf_counter() - t0)
+    return min(out)
+
+
+def main() -> None:
+    bare = best([sys.executable, "-c", "pass"])
+    print(f"python -c pass               {bare * 1000:7.1f} ms")
+    for label, cmd in (("gmodsctl --version", [EXE, "--version"]),
+                       ("gmodsctl check specs/ied.gmods", [EXE, "check", "specs/ied.gmods"])):
+        t = best(cmd)
+        print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
+
+
+if __name__ == "__main__":
+    main()

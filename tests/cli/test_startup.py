@@ -1,0 +1,48 @@
+"""Instant startup (issue 15): commands import only what they use, the help lines are the
+commands' own, and the grammar cache never needs a writable home."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from gmodsctl.cli import COMMANDS, cli
+from tests.conftest import ROOT
+
+HEAVY = ("z3", "numpy", "matplotlib", "networkx", "dask", "prompt_toolkit")
+
+
+def test_version_and_check_import_nothing_heavy() -> None:
+    for args in (["--version"], ["check", "specs/ied.gmods"], ["--help"]):
+        code = (f"import sys\nfrom gmodsctl.cli import main\ntry:\n    main({args!r})\n"
+                "except SystemExit:\n    pass\nprint('MODULES', *sorted(sys.modules))")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             check=True, cwd=ROOT).stdout
+        mods = set(out.split("MODULES")[-1].split())
+        loaded = {m.split(".")[0] for m in mods} & set(HEAVY)
+        assert not loaded, (args, loaded)
+
+
+def test_help_lines_are_the_commands_own() -> None:
+    for name, (_, _, line) in COMMANDS.items():
+        cmd = cli.get_command(None, name)  # type: ignore[arg-type]
+        assert cmd is not None and cmd.name == name
+        assert cmd.get_short_help_str(limit=500) == line, name
+
+
+def test_read_only_home_still_works(tmp_path: Path) -> None:
+    home = tmp_path / "home"
+    home.mkdir()
+    home.chmod(0o500)
+    env = {k: v for k, v in os.environ.items() if k != "XDG_CACHE_HOME"}
+    env["HOME"] = str(home)
+    try:
+        r = subprocess.run([sys.executable, "-m", "gmodsctl.cli", "check", "specs/ied.gmods"],
+                           capture_output=True, text=True, cwd=ROOT, env=env)
+        if os.geteuid() != 0:  # root can write anyway; the run must still succeed
+            assert not (home / ".cache").exists()
+        assert r.returncode == 0 and "0 errors" in r.stdout, r.stderr
+    finally:
+        home.chmod(0o700)
