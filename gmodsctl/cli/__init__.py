@@ -33,6 +33,8 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
                "Draw MODEL's goal model, or with --trace the instance tree at a step."),
     "experiment": ("gmodsctl.cli.experiment", "experiment",
                    "Reproduce the thesis's evaluations (docs/experiments.md)."),
+    "completion": ("gmodsctl.cli.completion", "completion",
+                   "Print the completion script for SHELL (bash, zsh or fish)."),
 }
 """name -> (module, attribute, one-line help). Commands are imported when they run, so
 `gmodsctl --version` or `check` never loads z3, numpy or matplotlib (a test binds the

@@ -46,3 +46,20 @@ def test_read_only_home_still_works(tmp_path: Path) -> None:
         assert r.returncode == 0 and "0 errors" in r.stdout, r.stderr
     finally:
         home.chmod(0o700)
+
+
+def test_shell_completion_scripts_and_answers() -> None:
+    from click.testing import CliRunner
+
+    for shell in ("bash", "zsh", "fish"):
+        r = CliRunner().invoke(cli, ["completion", shell])
+        assert r.exit_code == 0 and "_GMODSCTL_COMPLETE" in r.output
+    env = {**os.environ, "_GMODSCTL_COMPLETE": "bash_complete", "COMP_WORDS": "gmodsctl ver",
+           "COMP_CWORD": "1"}
+    out = subprocess.run([str(Path(sys.executable).with_name("gmodsctl"))], env=env,
+                         capture_output=True, text=True, cwd=ROOT).stdout
+    assert "plain,verify" in out.splitlines()
+    env["COMP_WORDS"], env["COMP_CWORD"] = "gmodsctl verify --prop", "2"
+    out = subprocess.run([str(Path(sys.executable).with_name("gmodsctl"))], env=env,
+                         capture_output=True, text=True, cwd=ROOT).stdout
+    assert "plain,--property" in out.splitlines()
