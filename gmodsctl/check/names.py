@@ -7,6 +7,7 @@ from collections.abc import Iterable, Iterator
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
+from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.diagnostics import Diagnostic
 
 
@@ -66,8 +67,12 @@ def _references(m: Model) -> Iterator[Diagnostic]:
     pmfs = m.pmf_index
     types = m.agent_type_index
 
+    known = {"goal": list(goals), "capability": sorted(caps), "attribute": list(attrs),
+             "pmf": list(pmfs), "characteristic": sorted(chars), "agent type": list(types)}
+
     def unknown(kind: str, name: str, span: Span, where: str) -> Diagnostic:
-        return diag("unknown-name", f"unknown {kind} '{name}' in {where}", span)
+        return diag("unknown-name", f"unknown {kind} '{name}' in {where}"
+                    f"{did_you_mean(name, known.get(kind, []))}", span)
 
     for t in m.triggers:
         where = f"trigger '{t.event}'"
@@ -90,16 +95,16 @@ def _references(m: Model) -> Iterator[Diagnostic]:
         where = f"role '{r.name}'"
         for g in r.achieves:
             if g not in goals:
-                yield unknown("goal", g, r.span, where)
+                yield unknown("goal", g, r.span_of("achieves", g), where)
         for c in r.requires:
             if c not in caps:
-                yield unknown("capability", c, r.span, where)
+                yield unknown("capability", c, r.span_of("requires", c), where)
         for a in r.needs:
             if a not in attrs:
-                yield unknown("attribute", a, r.span, where)
+                yield unknown("attribute", a, r.span_of("needs", a), where)
         for u in r.uses:
             if u not in pmfs:
-                yield unknown("pmf", u, r.span, where)
+                yield unknown("pmf", u, r.span_of("uses", u), where)
         for ch, _ in r.contains:
             if ch not in chars:
                 yield unknown("characteristic", ch, r.span, where)

@@ -24,6 +24,9 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
 
 
 def read_trace(path: str) -> Trace:
+    if Path(path).suffix in (".gmods", ".goal", ".role"):
+        raise UsageFailure(f"{path} is a model file, not a trace: `gmodsctl check {path}` or "
+                           f"`gmodsctl sim {path}` use it")
     try:
         data = Path(path).read_bytes()
     except OSError as err:
@@ -44,6 +47,9 @@ def read_trace(path: str) -> Trace:
 def load_model(path: Path, roles: list[Path] | None = None) -> Model:
     """A model file (``.gmods``, or an agentTool III ``.goal`` with its ``.role`` files),
     or its one diagnostic on stderr and exit 1."""
+    if path.suffix == ".trace":
+        raise UsageFailure(f"{path} is a trace file, not a model: `gmodsctl run {path}` runs "
+                           "it (and names its model)")
     check_model_file(path)
     try:
         data = path.read_bytes()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from gmodsctl.model.expr import Expr
@@ -94,6 +94,16 @@ class Role:
     gains: tuple[Gain, ...] = ()
     span: Span = span_field()
     meta: Meta = ()
+    name_spans: tuple[tuple[str, str, Span], ...] = field(default=(), compare=False,
+                                                           repr=False)
+    """(clause, name, span) of every name in achieves/requires/needs/uses: diagnostics
+    point at the name, not at the role."""
+
+    def span_of(self, clause: str, name: str) -> Span:
+        for c, n, s in self.name_spans:
+            if c == clause and n == name:
+                return s
+        return self.span
 
 
 @dataclass(frozen=True, slots=True)

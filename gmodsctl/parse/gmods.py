@@ -107,6 +107,7 @@ class _Clause:
     kind: str
     items: list[Any] = field(default_factory=list)
     span: Span = NO_SPAN
+    name_spans: list[tuple[str, Span]] = field(default_factory=list)
 
 
 class _Build(Transformer[Token, Any]):
@@ -237,16 +238,20 @@ class _Build(Transformer[Token, Any]):
                                   "contains": (), "gains": ()}
         goodness = None
         spans: dict[str, Span] = {}
+        name_spans: list[tuple[str, str, Span]] = []
         for cl in clauses:
             if cl.kind == "goodness":
                 goodness = cl.items[0]
             else:
                 fields[cl.kind] = fields[cl.kind] + tuple(cl.items)
+                name_spans += [(cl.kind, n, s) for n, s in cl.name_spans]
             spans.setdefault(cl.kind, cl.span)
-        return Role(str(name), goodness=goodness, span=span_of(kw, name), meta=meta, **fields)
+        return Role(str(name), goodness=goodness, span=span_of(kw, name), meta=meta,
+                    name_spans=tuple(name_spans), **fields)
 
     def _names(self, kind: str, c: list[Token]) -> _Clause:
-        return _Clause(kind, [str(t) for t in c], span_of(*c))
+        return _Clause(kind, [str(t) for t in c], span_of(*c),
+                       [(str(t), tok_span(t)) for t in c])
 
     def achieves(self, c: list[Token]) -> _Clause:
         return self._names("achieves", c)

@@ -37,3 +37,21 @@ def test_render_step_out_of_range_or_without_trace() -> None:
     assert code == 2 and "--step N needs --trace" in err
     code, out, _ = invoke("render", "--trace", IED, "--step", "3")
     assert code == 0 and out.startswith("digraph")
+
+
+def test_a_trace_where_a_model_goes_and_back() -> None:
+    code, _, err = invoke("show", IED)
+    assert code == 2 and "is a trace file" in err and "gmodsctl run" in err
+    code, _, err = invoke("run", str(ROOT / "specs/ied.gmods"))
+    assert code == 2 and "is a model file" in err
+
+
+def test_unknown_names_in_roles_point_at_the_name_with_a_suggestion(tmp_path: object) -> None:
+    from pathlib import Path
+
+    f = Path(str(tmp_path)) / "u.gmods"
+    f.write_text("model u\ngoal Root and {\n    goal CheckMembership\n}\ncapability c\n"
+                 "role Clerk {\n    achieves CheckMembershp\n    requires c\n}\n")
+    code, out, _ = invoke("check", str(f))
+    assert code == 1 and ":7:14: error[unknown-name]" in out
+    assert "did you mean 'CheckMembership'?" in out
