@@ -1,0 +1,14 @@
+# pre-commit hooks for repositories that keep GMoDS models (README, "pre-commit").
+- id: gmodsctl-check
+  name: gmodsctl check
+  description: Lint .gmods and agentTool III .goal models (compiler-grade diagnostics).
+  entry: gmodsctl check --strict
+  language: python
+  files: \.(gmods|goal)$
+- id: gmodsctl-verify
+  name: gmodsctl verify
+  description: Prove Constraints 5.1-5.5 and the models' properties (slower; run on push).
+  entry: gmodsctl verify
+  language: python
+  files: \.gmods$
+  stages: [pre-push, manual]
