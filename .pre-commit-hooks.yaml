@@ -5,6 +5,12 @@
   entry: gmodsctl check --strict
   language: python
   files: \.(gmods|goal)$
+- id: gmodsctl-fmt
+  name: gmodsctl fmt
+  description: Lay out .gmods and .trace files canonically (comments and order kept).
+  entry: gmodsctl fmt
+  language: python
+  files: \.(gmods|trace)$
 - id: gmodsctl-verify
   name: gmodsctl verify
   description: Prove Constraints 5.1-5.5 and the models' properties (slower; run on push).

@@ -33,6 +33,9 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
                "Draw MODEL's goal model, or with --trace the instance tree at a step."),
     "experiment": ("gmodsctl.cli.experiment", "experiment",
                    "Reproduce the thesis's evaluations (docs/experiments.md)."),
+    "fmt": ("gmodsctl.cli.fmt", "fmt",
+            "Lay out .gmods and .trace files canonically, keeping every comment and the "
+            "order."),
     "completion": ("gmodsctl.cli.completion", "completion",
                    "Print the completion script for SHELL (bash, zsh or fish)."),
 }

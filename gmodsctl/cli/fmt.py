@@ -1,0 +1,81 @@
+"""``gmodsctl fmt``: lay out models and traces canonically, keeping comments and order."""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import click
+
+from gmodsctl.cli.common import UsageFailure
+
+
+def _files(paths: tuple[str, ...]) -> list[Path]:
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out += sorted(x for x in p.rglob("*") if x.suffix in (".gmods", ".trace"))
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise UsageFailure(f"no such file or directory: {p}")
+    return out
+
+
+def _syntax_error(text: str, f: Path) -> str | None:
+    """Where the file does not parse, or None."""
+    from gmodsctl.parse.errors import ParseFailure
+
+    try:
+        if f.suffix == ".trace":
+            from gmodsctl.trace.parse import parse_trace
+
+            parse_trace(text, str(f))
+        else:
+            from gmodsctl.parse import parse_model
+
+            parse_model(text)
+    except ParseFailure as err:
+        return f"line {err.span.line}, column {err.span.col}: {err}"
+    return None
+
+
+@click.command()
+@click.argument("paths", nargs=-1, required=True, type=click.Path())
+@click.option("--check", "check_only", is_flag=True,
+              help="Change nothing; exit 1 when a file would change.")
+@click.option("--diff", "show_diff", is_flag=True, help="Print what would change.")
+def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
+    """Lay out .gmods and .trace files canonically, keeping every comment and the order."""
+    from gmodsctl.cli.at3 import write_atomically
+    from gmodsctl.format import format_text
+
+    changed = []
+    skipped = 0
+    for f in _files(paths):
+        try:
+            text = f.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            click.echo(f"gmodsctl: skipped {f}: {getattr(err, 'reason', err)} (not UTF-8 "
+                       "text)", err=True)
+            skipped += 1
+            continue
+        problem = _syntax_error(text, f)
+        if problem is not None:
+            click.echo(f"gmodsctl: skipped {f}: {problem} (fix it first: a file that does "
+                       "not parse is not formatted)", err=True)
+            skipped += 1
+            continue
+        new = format_text(text, str(f))
+        if new == text:
+            continue
+        changed.append(f)
+        if show_diff:
+            click.echo("".join(difflib.unified_diff(text.splitlines(True), new.splitlines(True),
+                                                    str(f), f"{f} (formatted)")), nl=False)
+        if not check_only and not show_diff:
+            write_atomically(f, new)
+    verb = "would change" if check_only or show_diff else "formatted"
+    click.echo(f"{len(changed)} file(s) {verb}" + (": " + ", ".join(map(str, changed))
+                                                   if changed else ""), err=True)
+    raise SystemExit(1 if changed and check_only else 2 if skipped else 0)
