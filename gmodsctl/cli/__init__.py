@@ -81,6 +81,8 @@ class _Group(click.Group):
         except KeyboardInterrupt:
             click.echo("gmodsctl: interrupted", err=True)
             ctx.exit(130)
+        except BrokenPipeError:
+            raise  # the reader left (`| head`): not a bug; main() ends quietly
         except Exception as err:  # noqa: BLE001 - the last line of defence
             if ctx.obj and ctx.obj.get("debug"):
                 traceback.print_exc()
@@ -102,4 +104,11 @@ def cli(ctx: click.Context, debug: bool) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="gmodsctl")
+    try:
+        cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="gmodsctl")
+    except BrokenPipeError:
+        import os
+
+        # the reader of our output went away: stop writing, exit as `head` expects
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(141)

@@ -11,56 +11,12 @@ one final newline. Spacing inside a line is the author's: aligned columns stay a
 
 from __future__ import annotations
 
+from gmodsctl.parse.lexical import segments as _segments
+
 INDENT = "    "
 _ENDS = ("=", ":", ",", "=>", "(", "+", "-", "*", "/", "?", "[")
 _END_WORDS = ("and", "or", "not", "then", "else", "in", "if", "let")
 _STARTS = ("in ", "else", "then", "and ", "or ", "=>", "+", "-", "*", "/", ")", "?", "]", ",")
-
-
-def _segments(line: str, in_block: bool) -> tuple[list[tuple[str, str]], bool]:
-    """The line as (kind, text) pieces: code, string, comment; and whether a block
-    comment is still open at its end."""
-    out: list[tuple[str, str]] = []
-    i, n = 0, len(line)
-    code = ""
-    while i < n:
-        if in_block:
-            j = line.find("*/", i)
-            if j < 0:
-                out.append(("comment", line[i:]))
-                return _flush(out, code), True
-            out.append(("comment", line[i:j + 2]))
-            i, in_block = j + 2, False
-            continue
-        ch = line[i]
-        if ch == '"':
-            j = i + 1
-            while j < n and line[j] != '"':
-                j += 2 if line[j] == "\\" else 1
-            out = _flush(out, code)
-            code = ""
-            out.append(("string", line[i:j + 1]))
-            i = j + 1
-            continue
-        if line.startswith("//", i):
-            out = _flush(out, code)
-            code = ""
-            out.append(("comment", line[i:]))
-            return out, False
-        if line.startswith("/*", i):
-            out = _flush(out, code)
-            code = ""
-            in_block = True
-            continue
-        code += ch
-        i += 1
-    return _flush(out, code), in_block
-
-
-def _flush(out: list[tuple[str, str]], code: str) -> list[tuple[str, str]]:
-    if code:
-        out.append(("code", code))
-    return out
 
 
 def format_model(text: str) -> str:

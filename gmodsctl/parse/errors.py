@@ -84,6 +84,14 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFai
             span = Span(tok.line or line, tok.column or col,
                         tok.end_line or line, tok.end_column or col + 1)
         expected = _expected_words(parser, err.accepts or err.expected)
+        if "'}'" in expected:
+            opened = unclosed_brace(text)
+            if opened is not None:
+                ol, oc, what = opened
+                return ParseFailure(
+                    f"{what} opened at line {ol} is never closed: found {found} at line "
+                    f"{span.line}", Span(ol, oc, ol, oc + 1),
+                    f"add '}}' before line {span.line}")
         return ParseFailure(f"unexpected {found}; expected {expected}", span)
     if isinstance(err, UnexpectedCharacters):
         pos = err.pos_in_stream if err.pos_in_stream is not None else -1
@@ -97,6 +105,39 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFai
         return ParseFailure(f"unexpected end of file; expected {expected}",
                             Span(line, col, line, col + 1))
     return ParseFailure(str(err), Span(line, col, line, col + 1))
+
+
+def unclosed_brace(text: str) -> tuple[int, int, str] | None:
+    """A '{' the whole file leaves open, by indentation: a '}' closes the innermost open
+    brace whose line is indented as the '}' is (else the innermost), so the block a '}'
+    skipped is the one never closed. (line, column, what), or None when every brace is
+    closed (the error is then something else)."""
+    from gmodsctl.parse.lexical import segments
+
+    stack: list[tuple[int, int, int, str]] = []   # (line, col, indent, line text)
+    unclosed: list[tuple[int, int, int, str]] = []
+    in_block = False
+    for n, raw in enumerate(text.split("\n"), start=1):
+        indent = len(raw) - len(raw.lstrip(" \t"))
+        segs, in_block = segments(raw, in_block)
+        col = 0
+        for kind, piece in segs:
+            if kind == "code":
+                for i, ch in enumerate(piece):
+                    if ch == "{":
+                        stack.append((n, col + i + 1, indent, raw.strip()))
+                    elif ch == "}" and stack:
+                        match = next((k for k in range(len(stack) - 1, -1, -1)
+                                      if stack[k][2] == indent), len(stack) - 1)
+                        unclosed += stack[match + 1:]
+                        del stack[match:]
+            col += len(piece)
+    left = unclosed or stack
+    if not left:
+        return None
+    line, c, _, src = left[-1]
+    head = src.split("{")[0].strip()
+    return line, c, f"the '{{' of `{head}`" if head else "a '{'"
 
 
 def _end_position(text: str) -> tuple[int, int]:

@@ -55,3 +55,34 @@ def test_unknown_names_in_roles_point_at_the_name_with_a_suggestion(tmp_path: ob
     code, out, _ = invoke("check", str(f))
     assert code == 1 and ":7:14: error[unknown-name]" in out
     assert "did you mean 'CheckMembership'?" in out
+
+
+def test_an_unclosed_brace_is_reported_where_it_was_opened(tmp_path: object) -> None:
+    from pathlib import Path
+
+    f = Path(str(tmp_path)) / "u.gmods"
+    f.write_text("model m\ngoal Root and {\n    goal A and {\n        goal B\n    goal C\n}\n"
+                 "trigger go : A -> C\n")
+    code, out, _ = invoke("check", str(f))
+    assert code == 1 and ":3:16: error[syntax]: the '{' of `goal A and` opened at line 3 " \
+        "is never closed" in out
+
+
+def test_output_into_a_closed_pipe_is_not_an_internal_error() -> None:
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).with_name("gmodsctl"))
+    big = Path(str(ROOT)) / "tests" / ".pipe.gmods"
+    big.write_text("model big\ngoal Root and {\n" + "".join(f"    goal G{i}\n"
+                                                          for i in range(20000)) + "}\n")
+    p = subprocess.Popen([exe, "show", "--format", "gmods", str(big)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.read(10)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.wait()
+    big.unlink()
+    assert p.returncode in (0, 141) and "internal error" not in err and "Traceback" not in err, err
