@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from gmodsctl.czm.scalar import EvalError, Missing
+from gmodsctl.czm.scalar import _call as scalar_call
 from gmodsctl.model import expr as E
 from gmodsctl.model.spec import Model
 
@@ -198,18 +199,10 @@ def checked(result: Arr) -> Arr:
 
 
 def _num_of(v: Any) -> float:
-    """num(v) of one element, as the scalar evaluator computes it."""
-    import math
-
-    if isinstance(v, float | int | np.floating | np.integer) and not isinstance(v, bool):
-        return float(v)
-    try:
-        value = float(str(v))
-    except ValueError:
-        raise EvalError(f"num({v!r}): not a number") from None
-    if not math.isfinite(value):
-        raise EvalError(f"num({v!r}): not a finite number")
-    return value
+    """num(v) of one element: the scalar evaluator's own num (one definition)."""
+    if isinstance(v, np.floating | np.integer):
+        v = float(v)
+    return float(scalar_call("num", [v]))
 
 
 def _call(fn: str, xs: list[Arr], live: Arr) -> Arr:
