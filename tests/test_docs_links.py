@@ -34,3 +34,14 @@ def test_relative_links_resolve_to_committed_files() -> None:
                                                       rel not in tracked_dirs):
                 bad.append(f"{f.relative_to(ROOT)}: {m.group(1)}")
     assert not bad, bad
+
+
+def test_readme_model_sketch_checks() -> None:
+    """The model in README's "A model, in short" parses and has no check errors."""
+    from gmodsctl.check.lint import lint_text
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = text[text.index("A model, in short"):].split("```")[1]
+    result = lint_text(block, "README.md")
+    assert result.model is not None and result.model.properties
+    assert result.errors == 0, result.diagnostics
