@@ -7,9 +7,9 @@ import json
 import click
 
 from gmodsctl.allocate import ALGORITHMS
-from gmodsctl.allocate.session import run_allocation, task_space
 from gmodsctl.cli.common import UsageFailure, role_paths, roles_option
 from gmodsctl.cli.run import load_model, read_trace
+from gmodsctl.runtime.allocation import run_allocation, task_space
 from gmodsctl.runtime.engine import Refused
 from gmodsctl.trace.run import run_trace
 

@@ -50,7 +50,7 @@ def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
     if fmt == "json":
         click.echo(render_json(names, diags))
     elif fmt == "sarif":
-        click.echo(render_sarif(names, diags))
+        click.echo(render_sarif(names, diags, RULES))
     elif fmt == "github":
         text = render_github(diags)
         if text:

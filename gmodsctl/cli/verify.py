@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from gmodsctl.check.rules import RULES
 from gmodsctl.cli.common import (
     POSITIVE_SECONDS,
     UsageFailure,
@@ -139,7 +140,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     elif fmt == "sarif":
         from gmodsctl.report.formats import render_sarif
 
-        click.echo(render_sarif(names, diags))
+        click.echo(render_sarif(names, diags, RULES))
     elif fmt == "github":
         from gmodsctl.report.formats import render_github
 

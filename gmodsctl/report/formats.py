@@ -8,11 +8,10 @@ column, end_line, end_column, message, hint}]}``.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
 
 from gmodsctl import __version__
-from gmodsctl.check.rules import RULES
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 SARIF_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
@@ -36,7 +35,21 @@ def render_json(files: Sequence[str], diags: Sequence[Diagnostic]) -> str:
 _LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.NOTE: "note"}
 
 
-def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic]) -> str:
+class RuleInfo(Protocol):
+    """What SARIF says of a rule (``gmodsctl.check.rules.Rule`` is one; the renderer is
+    given the catalogue, so the report layer does not import the checker)."""
+
+    @property
+    def summary(self) -> str: ...
+    @property
+    def fix(self) -> str: ...
+    @property
+    def severity(self) -> Severity: ...
+
+
+def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic],
+                 catalogue: Mapping[str, RuleInfo] | None = None) -> str:
+    RULES: Mapping[str, RuleInfo] = catalogue or {}
     used = sorted({d.code for d in diags})
     rules = [{"id": code,
               "shortDescription": {"text": RULES[code].summary if code in RULES else code},
