@@ -19,16 +19,17 @@ from gmodsctl.trace.run import run_trace
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
               help="Allocate in the state a trace leaves (else: the model's task space).")
 @click.option("--algorithm", type=click.Choice(list(ALGORITHMS)), default="greedy",
-              show_default=True)
+              show_default=True, help="The allocation algorithm (docs/allocation.md).")
 @click.option("--policy", default=None, metavar="POLICY",
               help="A problem-specific rule: one-task-per-agent, or distinct-by:KEY.")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of every random choice (same seed, same allocation).")
 @click.option("--without", "lost", default="", metavar="A,B,...",
               help="Allocate as if these agents were lost (a robust property's breaking "
                    "set).")
 @click.option("--explain", is_flag=True, help="Candidates, scores and why each choice won.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True)
+              show_default=True, help="json: docs/schemas/allocate.schema.json.")
 @roles_option
 def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: str | None,
              seed: int, explain: bool, fmt: str, lost: str = "",

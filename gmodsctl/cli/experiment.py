@@ -28,17 +28,20 @@ def _range(text: str) -> tuple[int, int]:
 
 @experiment.command()
 @click.option("--section", type=click.Choice(["4.4.3", "4.4.4"]), default="4.4.3",
-              show_default=True)
+              show_default=True, help="§4.4.3 (equal reviewers) or §4.4.4 (Table 4.2's).")
 @click.option("--runs", type=int, default=200, show_default=True,
               help="Runs per paper count (the thesis: 10,000).")
-@click.option("--papers", default="40:120", show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True)
+@click.option("--papers", default="40:120", show_default=True,
+              help="Paper counts LO:HI, one experiment each.")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of every random choice (same seed, same bytes).")
+@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True,
+              help="Folder for the CSV, plots and manifest.json.")
 @click.option("--workers", type=int, default=None, help="Local processes (default: cores).")
 @click.option("--scheduler", default=None, help="A Dask scheduler, e.g. tcp://host:8786.")
 @click.option("--resume", is_flag=True, help="Keep finished paper counts of an earlier run.")
 @click.option("--chunk", type=int, default=500, show_default=True, help="Runs per unit.")
-@click.option("--no-plots", is_flag=True)
+@click.option("--no-plots", is_flag=True, help="Write the CSV only.")
 def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int | None,
         scheduler: str | None, resume: bool, chunk: int, no_plots: bool) -> None:
     """The CMS evaluation of §4.4 (Figs. 4.4-4.9)."""
@@ -67,7 +70,8 @@ def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int 
 
 
 @experiment.command()
-@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True)
+@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True,
+              help="Folder for the results and manifest.json.")
 @click.option("--move", type=int, default=10, show_default=True,
               help="Turns for a step between neighbouring rooms.")
 @click.option("--search", "search_cost", type=int, default=60, show_default=True,
@@ -124,8 +128,10 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
               help="Runs per task count (the thesis: 1,000).")
 @click.option("--tasks", default="5:30", show_default=True,
               help="LOW:HIGH retrieval tasks, in steps of 5 (the thesis: 5:50).")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of every random choice (same seed, same bytes).")
+@click.option("-o", "--output", "out", type=click.Path(), default="results", show_default=True,
+              help="Folder for the results and manifest.json.")
 @click.option("--workers", type=int, default=None, help="Local processes (default: cores).")
 @click.option("--scheduler", default=None, help="A Dask scheduler, e.g. tcp://host:8786.")
 @click.option("--omacs-phi", type=click.Choice(["whole", "batch"]), default="whole",

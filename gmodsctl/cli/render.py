@@ -23,7 +23,8 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
 @click.command()
 @click.argument("model_path", metavar="[MODEL]", required=False, type=click.Path())
 @click.option("--format", "fmt", type=click.Choice(["dot", "mermaid", "svg", "png"]),
-              default="dot", show_default=True)
+              default="dot", show_default=True,
+              help="dot and mermaid are text; svg and png need Graphviz and -o FILE.")
 @click.option("-o", "--output", type=click.Path(), default=None, help="File (default stdout).")
 @click.option("--roles", is_flag=True, help="Add the role model (Figs. 4.3, 5.8).")
 @click.option("--trace", "trace_file", type=click.Path(), default=None,

@@ -19,7 +19,8 @@ from gmodsctl.sim.session import Session
               help="Start from a trace (a counterexample opens at its failing step).")
 @click.option("--start", "start_values", default=None, metavar="k=v,...",
               help="Start the model with these root values.")
-@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default=None)
+@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default=None,
+              help="Reading of the semantics (default: the trace's, else corrected).")
 @click.option("--journal", type=click.Path(), default=None,
               help="Journal file (default: MODEL's name + .sim-journal in the current "
                    "folder).")

@@ -63,3 +63,24 @@ def test_shell_completion_scripts_and_answers() -> None:
     out = subprocess.run([str(Path(sys.executable).with_name("gmodsctl"))], env=env,
                          capture_output=True, text=True, cwd=ROOT).stdout
     assert "plain,--property" in out.splitlines()
+
+
+def test_every_command_and_option_says_what_it_does() -> None:
+    import click
+
+    missing = []
+
+    def walk(cmd: click.Command, path: str) -> None:
+        if not (cmd.help or "").strip():
+            missing.append(path)
+        if isinstance(cmd, click.Group):
+            for n in cmd.list_commands(None):  # type: ignore[arg-type]
+                sub = cmd.get_command(None, n)  # type: ignore[arg-type]
+                assert sub is not None
+                walk(sub, f"{path} {n}")
+        for p in cmd.params:
+            if isinstance(p, click.Option) and not p.help and "--help" not in p.opts:
+                missing.append(f"{path} {p.opts[0]}")
+
+    walk(cli, "gmodsctl")
+    assert not missing, missing
