@@ -106,7 +106,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         _check_names(model, prop_names)
         rep = verify_model(model, str(f), sem, opts)
         prop_traces = _write_property_traces(rep, Path(f), sem.name, cx_file, witness_dir,
-                                             fmt == "text")
+                                             fmt == "text", len(files) > 1)
         cx = rep.bmc.counterexample if rep.bmc else None
         cx_text = replay = None
         if cx is not None:
@@ -161,7 +161,7 @@ def _check_names(model: object, names: tuple[str, ...]) -> None:
 
 
 def _write_property_traces(rep: object, model_path: Path, sem: str, cx_file: str | None,
-                           witness_dir: str | None, quiet: bool
+                           witness_dir: str | None, quiet: bool, many: bool = False
                            ) -> dict[str, tuple[str | None, str | None]]:
     """Each property's trace text, and where it was written: ``--counterexample FILE``
     takes the one trace when one property was selected; ``--witness-dir`` takes all."""
@@ -177,7 +177,9 @@ def _write_property_traces(rep: object, model_path: Path, sem: str, cx_file: str
             continue
         target: Path | None = None
         if witness_dir is not None:
-            target = Path(witness_dir) / f"{r.prop.name}.trace"
+            # several models may share property names: DIR/MODEL.NAME.trace then
+            name = f"{model_path.stem}.{r.prop.name}" if many else r.prop.name
+            target = Path(witness_dir) / f"{name}.trace"
         elif cx_file is not None and only:
             target = Path(cx_file)
         where = target or model_path.parent / f"{r.prop.name}.trace"
