@@ -366,6 +366,11 @@ class _Build(Transformer[Token, Any]):
     def is_(self, c: list[Any]) -> E.Is:
         return E.Is(c[0], str(c[1]), span_of(c[0], c[1]), tok_span(c[1]))
 
+    def is_not(self, c: list[Any]) -> E.Not:
+        """``x is not STATE``: sugar for ``not (x is STATE)``."""
+        inner = E.Is(c[0], str(c[1]), span_of(c[0], c[1]), tok_span(c[1]))
+        return E.Not(inner, inner.span)
+
     def quant(self, c: list[Any]) -> E.Quant:
         kind, *names, domain, body = c
         return E.Quant(str(kind), tuple(str(n) for n in names), str(domain), body,

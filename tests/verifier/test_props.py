@@ -282,3 +282,11 @@ def test_allocate_without_the_breaking_set() -> None:
     assert res.exit_code == 0 and "unassigned: Command[1]" in res.output
     res = CliRunner().invoke(cli, ["allocate", spec])
     assert "unassigned: Command[1]" not in res.output
+
+
+def test_is_not_is_sugar_for_not_is() -> None:
+    m = with_props(SMALL, "property A1 : always R is not removed",
+                   "property A2 : always not (R is removed)")
+    a1, a2 = m.properties
+    assert a1.body == a2.body
+    assert check(m, "A1").verdict is check(m, "A2").verdict
