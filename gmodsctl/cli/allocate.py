@@ -34,7 +34,11 @@ from gmodsctl.trace.run import run_trace
 def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: str | None,
              seed: int, explain: bool, fmt: str, lost: str = "",
         roles: tuple[str, ...] = ()) -> None:
-    """Assign the unassigned active leaf goals of MODEL to agents."""
+    """Assign the unassigned active leaf goals of MODEL to agents.
+
+    Exit 0: allocated (goals no agent can take are listed); 1: the model does not parse;
+    2: usage errors (an unknown agent, a trace that fails).
+    """
     from pathlib import Path
 
     model = load_model(Path(model_path), role_paths(roles))

@@ -11,7 +11,10 @@ SHELLS = ("bash", "zsh", "fish")
 @click.command()
 @click.argument("shell", type=click.Choice(SHELLS))
 def completion(shell: str) -> None:
-    """Print the completion script for SHELL (bash, zsh or fish)."""
+    """Print the completion script for SHELL (bash, zsh or fish).
+
+    Exit 0: printed; 2: an unknown shell.
+    """
     from click.shell_completion import get_completion_class
 
     from gmodsctl.cli import cli

@@ -12,7 +12,10 @@ from gmodsctl.cli.common import UsageFailure
 
 @click.group()
 def experiment() -> None:
-    """Reproduce the thesis's evaluations (docs/experiments.md)."""
+    """Reproduce the thesis's evaluations (docs/experiments.md).
+
+    Exit 0: results written; 2: usage errors; 130: interrupted (finished parts are kept).
+    """
 
 
 def _range(text: str) -> tuple[int, int]:

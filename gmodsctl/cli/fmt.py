@@ -46,7 +46,11 @@ def _syntax_error(text: str, f: Path) -> str | None:
               help="Change nothing; exit 1 when a file would change.")
 @click.option("--diff", "show_diff", is_flag=True, help="Print what would change.")
 def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
-    """Lay out .gmods and .trace files canonically, keeping every comment and the order."""
+    """Lay out .gmods and .trace files canonically, keeping every comment and the order.
+
+    Exit 0: formatted (or nothing to do); 1: with --check, a file would change; 2: a file
+    was skipped (not UTF-8, or it does not parse) or a usage error.
+    """
     from gmodsctl.cli.at3 import write_atomically
     from gmodsctl.format import format_text
 

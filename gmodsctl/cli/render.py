@@ -34,7 +34,11 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
 def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
            trace_file: str | None, step: int | None,
         role_model: tuple[str, ...] = ()) -> None:
-    """Draw MODEL's goal model, or with --trace the instance tree at a step."""
+    """Draw MODEL's goal model, or with --trace the instance tree at a step.
+
+    Exit 0: drawn; 1: the model does not parse; 2: usage errors (no Graphviz for svg/png,
+    --step out of range).
+    """
     if step is not None and trace_file is None:
         raise UsageFailure("--step N needs --trace T (a goal model has no steps)")
     if trace_file is not None:

@@ -17,7 +17,10 @@ from gmodsctl.report.show import model_json, model_tree
               show_default=True, help="Tree, JSON, or canonical .gmods text.")
 @roles_option
 def show(path: str, fmt: str, roles: tuple[str, ...] = ()) -> None:
-    """Print the parsed model of PATH."""
+    """Print the parsed model of PATH.
+
+    Exit 0: printed; 1: the file does not parse; 2: usage errors.
+    """
     model = load_model(Path(path), role_paths(roles))
     if fmt == "json":
         click.echo(model_json(model))

@@ -35,8 +35,10 @@ def sim(model_path: str, trace_file: str | None, start_values: str | None,
     """Simulate MODEL interactively: the trace operations plus show, agents, assignments,
     events, check, verify, undo, redo, save, load, history and help.
 
-    With stdin not a terminal, commands are read as a script: no prompts, exit code as
-    `gmodsctl run` (1 if any operation was refused or any expect failed).
+    With stdin not a terminal, commands are read as a script: no prompts.
+
+    Exit 0: the session ended; 1: the model has errors, or (script) an operation was
+    refused or an expect failed; 2: usage errors.
     """
     model = load_model(Path(model_path), role_paths(roles))
     require_clean(model, Path(model_path))

@@ -84,3 +84,9 @@ def test_every_command_and_option_says_what_it_does() -> None:
 
     walk(cli, "gmodsctl")
     assert not missing, missing
+
+
+def test_every_command_lists_its_exit_codes() -> None:
+    for name in COMMANDS:
+        cmd = cli.get_command(None, name)  # type: ignore[arg-type]
+        assert cmd is not None and "Exit" in (cmd.help or ""), name
