@@ -182,17 +182,25 @@ class CzmChecker:
         a = self.a
         t = self.m.table_index[table]
         entries = [(k, v) for k, v in t.entries]
+
+        def is_key(k: Any) -> Any:
+            """key == k, or false when they are of different kinds (a number never
+            equals a string key, as at run time)."""
+            kt = a.str_(k) if isinstance(k, str) else a.num(k)
+            return key == kt if key.sort() == kt.sort() else a.boolv(False)
+
+        strings = any(isinstance(v, str) for _, v in entries)
         if default is None:
-            present = a.or_(*[key == (a.str_(k) if isinstance(k, str) else a.num(k))
-                              for k, _ in entries]) if entries else a.boolv(False)
+            present = a.or_(*[is_key(k) for k, _ in entries]) if entries else a.boolv(False)
             side.append((f"key missing from table {table}", a.implies(guard, present)))
-            out: Any = a.real(f"{table}[?]")
+            out: Any = a.string(f"{table}[?]") if strings else a.real(f"{table}[?]")
         else:
             out = default
         for k, v in reversed(entries):
-            kt = a.str_(k) if isinstance(k, str) else a.num(k)
             vt = a.str_(v) if isinstance(v, str) else a.num(v)
-            out = a.ite(key == kt, vt, out)
+            if vt.sort() != out.sort():
+                continue  # a value of another kind than the rest: check's expr-type
+            out = a.ite(is_key(k), vt, out)
         return out
 
     def call(self, fn: str, xs: list[Any], side: list[Any], guard: Any) -> Any:

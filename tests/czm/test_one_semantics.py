@@ -197,3 +197,44 @@ def test_scalar_equals_vectorised_deep(e: E.Expr,
                                        rows: list[tuple[float, float, float, str]]) -> None:
     """The same property, ten times the examples and one level deeper (CI's slow run)."""
     agree(e, rows)
+
+
+# ---- the z3 evaluator: the same definedness ---------------------------------------------------
+def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str) -> bool:
+    """verify's CzM evaluator on one concrete environment: no side condition (division,
+    sqrt, pow, num, table key) can fail on the path the expression takes."""
+    import z3
+
+    from verifier.czm import CzmChecker, _Ctx
+    from verifier.z3api import Prover
+
+    ch = CzmChecker(MODEL, Prover())
+    ch.hyps = []
+    c = _Ctx(None, ["G"])
+    c.agent = {"x": ch.a.num(x), "y": ch.a.num(y), "z": ch.a.num(z)}
+    c.goal_vars = {"k": z3.StringVal(k), "spec": z3.StringVal("G")}
+    side: list[Any] = []
+    ch.ev(e, c, side, ch.a.boolv(True))
+    s = z3.Solver()
+    s.add(*[z3.BoolVal(h) if isinstance(h, bool) else h for h in ch.hyps])
+    conds = [z3.BoolVal(f) if isinstance(f, bool) else f for _, f in side]
+    s.add(z3.Not(z3.And(*conds)) if conds else z3.BoolVal(False))
+    return bool(s.check() == z3.unsat)
+
+
+def no_default(e: E.Expr) -> bool:
+    """`?` around a compound expression depends on evaluation order in the scalar
+    evaluator (which error comes first); the z3 encoding has no order, so those are
+    compared by the scalar == vectorised property only."""
+    return not any(isinstance(n, E.Default) and not isinstance(n.expr, E.Index)
+                   for n in E.walk(e))
+
+
+@settings(max_examples=200, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(numbers(2), booleans(1)).filter(no_default),
+       st.tuples(st.sampled_from(SMALL), st.sampled_from(SMALL), st.sampled_from(SMALL),
+                 st.sampled_from(KEYS)))
+def test_scalar_and_z3_agree_on_definedness(e: E.Expr,
+                                            row: tuple[float, float, float, str]) -> None:
+    assert z3_defined(e, *row) == (scalar(e, *row)[0] == "value"), (e, row)
