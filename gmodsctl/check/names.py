@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 
-from gmodsctl.check.rules import diag
+from gmodsctl.check.rules import diag, replace_name
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.model.suggest import did_you_mean
@@ -71,8 +71,9 @@ def _references(m: Model) -> Iterator[Diagnostic]:
              "pmf": list(pmfs), "characteristic": sorted(chars), "agent type": list(types)}
 
     def unknown(kind: str, name: str, span: Span, where: str) -> Diagnostic:
+        pool = known.get(kind, [])
         return diag("unknown-name", f"unknown {kind} '{name}' in {where}"
-                    f"{did_you_mean(name, known.get(kind, []))}", span)
+                    f"{did_you_mean(name, pool)}", span, fixes=replace_name(name, span, pool))
 
     for t in m.triggers:
         where = f"trigger '{t.event}'"

@@ -4,10 +4,12 @@ examples in tests/models/invalid/ (scripts/gen_rules_doc.py)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from gmodsctl.model.span import NO_SPAN, Span
-from gmodsctl.report.diagnostics import Diagnostic, Severity
+from gmodsctl.model.suggest import closest
+from gmodsctl.report.diagnostics import Diagnostic, Edit, Fix, Severity
 
 E, W = Severity.ERROR, Severity.WARNING
 
@@ -105,6 +107,17 @@ RULES: dict[str, Rule] = {r.code: r for r in [
 ]}
 
 
-def diag(code: str, message: str, span: Span = NO_SPAN, hint: str | None = None) -> Diagnostic:
+def diag(code: str, message: str, span: Span = NO_SPAN, hint: str | None = None,
+         fixes: tuple[Fix, ...] = ()) -> Diagnostic:
     rule = RULES[code]
-    return Diagnostic(code, rule.severity, message, span, hint if hint is not None else rule.fix)
+    return Diagnostic(code, rule.severity, message, span, hint if hint is not None else rule.fix,
+                      fixes=fixes)
+
+
+def replace_name(name: str, span: Span, candidates: Iterable[str]) -> tuple[Fix, ...]:
+    """The "did you mean" as a quick fix, when ``span`` covers exactly the name (a span
+    on an enclosing clause would replace too much)."""
+    best = closest(name, candidates)
+    if best is None or span.line != span.end_line or span.end_col - span.col != len(name):
+        return ()
+    return (Fix(f"replace '{name}' with '{best}'", (Edit(span, best),)),)

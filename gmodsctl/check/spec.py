@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from gmodsctl.check.rules import diag
+from gmodsctl.check.rules import diag, replace_name
 from gmodsctl.model import Model
 from gmodsctl.model.graphs import Digraph
+from gmodsctl.model.span import Span
+from gmodsctl.model.spec import Trigger
 from gmodsctl.model.suggest import did_you_mean
-from gmodsctl.report.diagnostics import Diagnostic
+from gmodsctl.report.diagnostics import Diagnostic, Edit, Fix
 
 
 def check_params(m: Model) -> Iterator[Diagnostic]:
@@ -39,14 +41,16 @@ def check_params(m: Model) -> Iterator[Diagnostic]:
                 yield diag("C5.1", f"key '{p.name}' of goal '{t.target}' has no source when "
                            f"trigger '{t.event}' creates it: neither the trigger nor parent "
                            f"'{target.parent}' carries it", t.span,
-                           f"add '{p.name}' to the keys of trigger '{t.event}'")
-        for k in t.keys:
+                           f"add '{p.name}' to the keys of trigger '{t.event}'",
+                           fixes=_add_key(t, p.name))
+        for i, k in enumerate(t.keys):
             if k not in target.keys:
+                at = t.key_spans[i] if i < len(t.key_spans) else t.span
                 yield diag("trigger-key-ignored", f"trigger '{t.event}' carries key '{k}', "
                            f"which goal '{t.target}' does not have: the new instance ignores "
                            f"it{did_you_mean(k, target.keys)}", t.span,
                            f"rename it to a key of '{t.target}', add it to the goal, or drop "
-                           "it from the trigger")
+                           "it from the trigger", fixes=replace_name(k, at, target.keys))
     for g in m.goals:
         if g.parent is None or g.parent not in goals or goals.get(g.name) is not g:
             continue
@@ -147,3 +151,16 @@ def check_reachability(m: Model) -> Iterator[Diagnostic]:
             if parent_ok:
                 yield diag("unreachable", f"goal '{g.name}' can never be instantiated: {why}",
                            g.span)
+
+
+def _add_key(t: Trigger, key: str) -> tuple[Fix, ...]:
+    """Quick fix for a key with no source: carry it on the trigger."""
+    if t.key_spans:
+        end = t.key_spans[-1]
+        edit = Edit(Span(end.end_line, end.end_col, end.end_line, end.end_col), f", {key}")
+    elif t.event_span.line:
+        e = t.event_span
+        edit = Edit(Span(e.end_line, e.end_col, e.end_line, e.end_col), f"({key})")
+    else:
+        return ()
+    return (Fix(f"add '{key}' to the keys of trigger '{t.event}'", (edit,)),)

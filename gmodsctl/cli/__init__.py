@@ -36,6 +36,8 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "fmt": ("gmodsctl.cli.fmt", "fmt",
             "Lay out .gmods and .trace files canonically, keeping every comment and the "
             "order."),
+    "lsp": ("gmodsctl.cli.lsp", "lsp",
+            "Run the language server on stdio (editors start it; docs/editors.md)."),
     "completion": ("gmodsctl.cli.completion", "completion",
                    "Print the completion script for SHELL (bash, zsh or fish)."),
 }

@@ -73,6 +73,9 @@ class Trigger:
     source_span: Span = span_field()
     target_span: Span = span_field()
     meta: Meta = ()
+    event_span: Span = span_field()
+    key_spans: tuple[Span, ...] = field(default=(), compare=False, hash=False, repr=False)
+    """Where the event name and each key are written: quick fixes edit them."""
 
     @property
     def arrow(self) -> str:

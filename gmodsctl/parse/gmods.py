@@ -167,17 +167,20 @@ class _Build(Transformer[Token, Any]):
     def trigger(self, c: list[Any]) -> Trigger:
         meta, c = _split_meta(c)
         kw, event = c[0], c[1]
+        key_toks: list[Token]
         if len(c) == 6:
-            keys = c[2]
+            key_toks = c[2]
             source, arrow, target = c[3], c[4], c[5]
         else:
-            keys = ()
+            key_toks = []
             source, arrow, target = c[2], c[3], c[4]
-        return Trigger(str(event), keys, str(source), str(target), str(arrow) == "->",
-                       span_of(kw, target), tok_span(source), tok_span(target), meta)
+        return Trigger(str(event), tuple(str(k) for k in key_toks), str(source), str(target),
+                       str(arrow) == "->", span_of(kw, target), tok_span(source),
+                       tok_span(target), meta, tok_span(event),
+                       tuple(tok_span(k) for k in key_toks))
 
-    def trigger_keys(self, c: list[Token | None]) -> tuple[str, ...]:
-        return tuple(str(t) for t in c if t is not None)
+    def trigger_keys(self, c: list[Token | None]) -> list[Token]:
+        return [t for t in c if t is not None]
 
     def precedes(self, c: list[Token]) -> list[Precedes]:
         before = c[0]

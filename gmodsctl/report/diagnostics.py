@@ -3,7 +3,7 @@ anything; they only format a list of these."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from gmodsctl.model.span import NO_SPAN, Span
@@ -16,6 +16,22 @@ class Severity(StrEnum):
 
 
 @dataclass(frozen=True, slots=True)
+class Edit:
+    """Replace the text at ``span`` (empty span: insert at its start) with ``text``."""
+
+    span: Span
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class Fix:
+    """A hint made mechanical: the editor offers it as a quick fix (``gmodsctl lsp``)."""
+
+    title: str
+    edits: tuple[Edit, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class Diagnostic:
     code: str
     severity: Severity
@@ -23,6 +39,7 @@ class Diagnostic:
     span: Span = NO_SPAN
     hint: str | None = None
     file: str = ""
+    fixes: tuple[Fix, ...] = field(default=(), compare=False)
 
     def at(self, file: str) -> Diagnostic:
         return replace(self, file=file)

@@ -1,0 +1,1 @@
+"""The language server (``gmodsctl lsp``): analyses of open documents, and the protocol."""

@@ -1,0 +1,409 @@
+"""What the language server knows about one ``.gmods`` document: its diagnostics (the
+same library call as ``check``), hover, definitions, references, outline, completion,
+rename and quick fixes. Pure functions of the text: the server only converts types.
+
+Positions are 1-based line and column (the model's spans); the server converts from
+LSP's 0-based ones.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from gmodsctl.check.lint import Config, LintResult, lint_text
+from gmodsctl.model import Model
+from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_text
+from gmodsctl.model.span import Span
+from gmodsctl.parse.symbols import Occurrence, SymbolIndex, build_index
+from gmodsctl.report.diagnostics import Diagnostic
+
+KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", "capability",
+            "attribute", "quality", "quantity", "unbounded", "higher", "lower",
+            "characteristic", "table", "pmf", "moderates", "utilizes", "role", "achieves",
+            "requires", "needs", "uses", "contains", "goodness", "gains", "when", "agenttype",
+            "possesses", "has", "agent", "agents", "property", "always", "never", "possible",
+            "robust", "against", "loss", "of", "if", "then", "else", "let", "not", "is",
+            "forall", "exists", "sum", "count")
+"""Every keyword of grammar/gmods.lark (a test keeps this list and the grammar equal)."""
+
+IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@dataclass(frozen=True)
+class Symbol:
+    """An outline entry (document symbols): the goal tree, then the organization."""
+
+    name: str
+    kind: str
+    span: Span
+    detail: str = ""
+    children: tuple[Symbol, ...] = ()
+
+
+@dataclass(frozen=True)
+class Completion:
+    label: str
+    kind: str
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class TextEdit:
+    span: Span
+    text: str
+
+
+class RenameError(ValueError):
+    """The rename cannot be done (no symbol there, or a bad new name)."""
+
+
+@dataclass
+class ModelDoc:
+    text: str
+    path: str = "<input>"
+    config: Config | None = None
+    _lint: LintResult | None = field(default=None, repr=False)
+
+    @property
+    def lint(self) -> LintResult:
+        if self._lint is None:
+            self._lint = lint_text(self.text, self.path, self.config)
+        return self._lint
+
+    @property
+    def diagnostics(self) -> list[Diagnostic]:
+        return self.lint.diagnostics
+
+    @property
+    def model(self) -> Model | None:
+        return self.lint.model
+
+    @cached_property
+    def index(self) -> SymbolIndex | None:
+        return build_index(self.text) if self.model is not None else None
+
+    @cached_property
+    def lines(self) -> list[str]:
+        return self.text.split("\n")
+
+
+# ---- navigation --------------------------------------------------------------------
+def symbol_at(doc: ModelDoc, line: int, col: int) -> Occurrence | None:
+    return doc.index.at(line, col) if doc.index is not None else None
+
+
+def definition(doc: ModelDoc, line: int, col: int) -> list[Span]:
+    occ = symbol_at(doc, line, col)
+    if occ is None or doc.index is None:
+        return []
+    return [o.span for o in doc.index.same(occ) if o.definition]
+
+
+def references(doc: ModelDoc, line: int, col: int, include_declaration: bool = True
+               ) -> list[Span]:
+    occ = symbol_at(doc, line, col)
+    if occ is None or doc.index is None:
+        return []
+    return [o.span for o in doc.index.same(occ) if include_declaration or not o.definition]
+
+
+def rename(doc: ModelDoc, line: int, col: int, new: str) -> tuple[Occurrence, list[TextEdit]]:
+    """Every edit of this file that renames the symbol under the cursor. A key or an event
+    is one symbol by name across the model (Def. 5.4), so all of its uses change."""
+    occ = symbol_at(doc, line, col)
+    if occ is None or doc.index is None:
+        raise RenameError("no goal, role, key, event or other name here")
+    if occ.kind == "model":
+        raise RenameError("the model's name is not renamed from here")
+    if not IDENT.match(new) or new in KEYWORDS:
+        raise RenameError(f"'{new}' is not a name (a letter or '_', then letters, digits or "
+                          "'_'; not a keyword)")
+    if new != occ.name and doc.index.definitions(occ.kind, new):
+        raise RenameError(f"there is already a {occ.kind} named '{new}'")
+    return occ, [TextEdit(o.span, new) for o in doc.index.same(occ)]
+
+
+# ---- outline -----------------------------------------------------------------------
+def document_symbols(doc: ModelDoc) -> list[Symbol]:
+    m, ix = doc.model, doc.index
+    if m is None or ix is None:
+        return []
+    where = {(o.kind, o.name): o.span for o in ix.occurrences if o.definition}
+
+    def goal(name: str) -> Symbol:
+        g = m.goal(name)
+        detail = " ".join(x for x in (g.decomposition or "",
+                                      f"({', '.join(g.keys)})" if g.keys else "") if x)
+        keys = tuple(Symbol(p.name, "key", p.span) for p in g.params)
+        kids = tuple(goal(c) for c in g.children)
+        return Symbol(name, "goal", where.get(("goal", name), g.span), detail, keys + kids)
+
+    out: list[Symbol] = [goal(g.name) for g in m.goals if g.parent is None]
+    out += [Symbol(t.event, "event", t.event_span or t.span, f"{t.source} {t.arrow} {t.target}")
+            for t in m.triggers]
+    for kind, names in (("capability", [c.name for c in m.capabilities]),
+                        ("attribute", [a.name for a in m.attributes]),
+                        ("characteristic", [c.name for c in m.characteristics]),
+                        ("table", [t.name for t in m.tables]),
+                        ("pmf", [p.name for p in m.pmfs]),
+                        ("role", [r.name for r in m.roles]),
+                        ("agenttype", [t.name for t in m.agent_types]),
+                        ("agent", [a.name for a in m.agents]),
+                        ("property", [p.name for p in m.properties])):
+        out += [Symbol(n, kind, where.get((kind, n), Span(1, 1, 1, 1))) for n in names]
+    return out
+
+
+# ---- hover -------------------------------------------------------------------------
+def hover(doc: ModelDoc, line: int, col: int) -> tuple[Span, str] | None:
+    """Markdown for the name under the cursor, from the model (not from the text)."""
+    occ = symbol_at(doc, line, col)
+    m = doc.model
+    if occ is None or m is None:
+        return None
+    describe = _HOVER.get(occ.kind)
+    text = describe(m, occ) if describe is not None else None
+    return (occ.span, text) if text else None
+
+
+def key_sources(m: Model, goal: str, key: str) -> str:
+    """Where an instance of ``goal`` gets ``key`` (Constraint 5.1's sources)."""
+    g = m.goal_index[goal]
+    parent = m.goal_index.get(g.parent) if g.parent else None
+    from_parent = parent is not None and key in parent.keys
+    by = [t.event for t in m.triggers_to.get(goal, ()) if key in t.keys]
+    parts = ([f"parent `{g.parent}`"] if from_parent else []) + [f"trigger `{e}`" for e in by]
+    if not parts:
+        return "**no source** (C5.1)" if m.is_triggered(goal) or parent else "the start values"
+    return " and ".join(parts) + (" (both)" if from_parent and by else "")
+
+
+def _goal(m: Model, occ: Occurrence) -> str | None:
+    g = m.goal_index.get(occ.name)
+    if g is None:
+        return None
+    what = "leaf goal" if not g.children else f"{g.decomposition or 'and'} goal"
+    lines = [f"**{what} `{g.name}`**" + (f" — child of `{g.parent}`" if g.parent else
+                                         " — the root")]
+    if g.keys:
+        lines.append("\nkeys:")
+        for p in g.params:
+            dom = f" in {{{', '.join(fmt_literal(v) for v in p.domain)}}}" if p.domain else ""
+            lines.append(f"- `{p.name}`{dom} — from {key_sources(m, g.name, p.name)}")
+    ins = m.triggers_to.get(g.name, ()) + tuple(t for t in m.triggers
+                                                 if not t.positive and t.target == g.name)
+    if ins:
+        lines.append("\ntriggers in: " + ", ".join(
+            f"`{t.event}` {t.arrow} from `{t.source}`" for t in ins))
+    outs = m.triggers_from.get(g.name, ())
+    if outs:
+        lines.append("\ntriggers out: " + ", ".join(
+            f"`{t.event}`({', '.join(t.keys)}) {t.arrow} `{t.target}`" for t in outs))
+    before = [p.before for p in m.precedes if p.after == g.name]
+    after = [p.after for p in m.precedes if p.before == g.name]
+    if before:
+        lines.append("\npreceded by: " + ", ".join(f"`{b}`" for b in before))
+    if after:
+        lines.append("\nprecedes: " + ", ".join(f"`{a}`" for a in after))
+    roles = [r.name for r in m.roles_achieving(g.name)]
+    if not g.children:
+        lines.append("\nachieved by: " + (", ".join(f"`{r}`" for r in roles) or
+                                          "no role (`achievable`)"))
+    return "\n".join(lines)
+
+
+def _role(m: Model, occ: Occurrence) -> str | None:
+    r = m.role_index.get(occ.name)
+    if r is None:
+        return None
+    lines = [f"**role `{r.name}`**"]
+    for label, names in (("achieves", r.achieves), ("requires", r.requires),
+                         ("needs", r.needs), ("uses", r.uses)):
+        if names:
+            lines.append(f"- {label}: " + ", ".join(f"`{n}`" for n in names))
+    if r.contains:
+        lines.append("- contains: " + ", ".join(f"`{n}` = {fmt_number(v)}"
+                                                for n, v in r.contains))
+    if r.goodness is not None:
+        lines.append(f"\ngoodness (Def. 4.12):\n```gmods\n{expr_text(r.goodness)}\n```")
+    else:
+        lines.append("\ngoodness: the OMACS default (Def. 4.12)")
+    return "\n".join(lines)
+
+
+def _holders(m: Model, name: str, clause: str) -> list[str]:
+    out = [f"agent type `{t.name}`" for t in m.agent_types
+           if name in dict(getattr(t, clause))]
+    out += [f"agent `{a.name}`" for a in m.agents if name in dict(getattr(a, clause))]
+    return out
+
+
+def _capability(m: Model, occ: Occurrence) -> str | None:
+    roles = [f"`{r.name}`" for r in m.roles if occ.name in r.requires]
+    have = _holders(m, occ.name, "possesses")
+    return "\n".join([f"**capability `{occ.name}`**",
+                      f"- required by: {', '.join(roles) or 'no role'}",
+                      f"- possessed by: {', '.join(have) or 'no agent'}"])
+
+
+def _attribute(m: Model, occ: Occurrence) -> str | None:
+    a = m.attribute_index.get(occ.name)
+    kind = f"{a.kind}, {a.better} is better" if a is not None else "characteristic"
+    roles = [f"`{r.name}`" for r in m.roles if occ.name in r.needs]
+    pmfs = [f"`{p.name}`" for p in m.pmfs if p.moderates == occ.name]
+    have = _holders(m, occ.name, "has")
+    lines = [f"**{occ.kind} `{occ.name}`** ({kind})", f"- needed by: {', '.join(roles) or '-'}"]
+    if pmfs:
+        lines.append(f"- moderated by: {', '.join(pmfs)}")
+    lines.append(f"- had by: {', '.join(have) or 'no agent'}")
+    return "\n".join(lines)
+
+
+def _key(m: Model, occ: Occurrence) -> str | None:
+    goals = [g.name for g in m.goals if occ.name in g.keys]
+    lines = [f"**key `{occ.name}`** (a goal parameter, Def. 5.4)"]
+    lines += [f"- `{g}`: from {key_sources(m, g, occ.name)}" for g in goals]
+    trig = sorted({t.event for t in m.triggers if occ.name in t.keys})
+    if trig:
+        lines.append("- carried by: " + ", ".join(f"`{t}`" for t in trig))
+    return "\n".join(lines)
+
+
+def _event(m: Model, occ: Occurrence) -> str | None:
+    ts = [t for t in m.triggers if t.event == occ.name]
+    if not ts:
+        return None
+    return "\n".join([f"**event `{occ.name}`**"] + [
+        f"- `{t.source}` {t.arrow} `{t.target}`" + (f" with ({', '.join(t.keys)})"
+                                                    if t.keys else "") for t in ts])
+
+
+def _table(m: Model, occ: Occurrence) -> str | None:
+    t = m.table_index.get(occ.name)
+    if t is None:
+        return None
+    shown = ", ".join(f"{fmt_literal(k)}: {fmt_literal(v)}" for k, v in t.entries[:8])
+    more = f", ... ({len(t.entries)} entries)" if len(t.entries) > 8 else ""
+    return f"**table `{t.name}`**\n\n`{{{shown}{more}}}`"
+
+
+def _pmf(m: Model, occ: Occurrence) -> str | None:
+    p = m.pmf_index.get(occ.name)
+    if p is None:
+        return None
+    uses = f" utilizes {', '.join(p.utilizes)}" if p.utilizes else ""
+    return (f"**pmf `{p.name}`** moderates `{p.moderates}`{uses} (Def. 4.1)\n"
+            f"```gmods\n{expr_text(p.body)}\n```")
+
+
+def _agenttype(m: Model, occ: Occurrence) -> str | None:
+    t = m.agent_type_index.get(occ.name)
+    if t is None:
+        return None
+    agents = [f"`{a.name}`" for a in m.agents if a.type == t.name]
+    vals = ", ".join(f"{n} = {fmt_number(v)}" for n, v in t.possesses + t.has)
+    return f"**agent type `{t.name}`**: {vals or 'no values'}\n- agents: {', '.join(agents)}"
+
+
+def _agent(m: Model, occ: Occurrence) -> str | None:
+    a = next((a for a in m.agents if a.name == occ.name), None)
+    if a is None:
+        return None
+    pos = ", ".join(f"{k} = {fmt_number(v)}" for k, v in sorted(m.agent_possesses(a).items()))
+    has = ", ".join(f"{k} = {fmt_number(v)}" for k, v in sorted(m.agent_has(a).items()))
+    kind = f" : `{a.type}`" if a.type else ""
+    return f"**agent `{a.name}`**{kind}\n- possesses: {pos or '-'}\n- has: {has or '-'}"
+
+
+def _property(m: Model, occ: Occurrence) -> str | None:
+    p = next((p for p in m.properties if p.name == occ.name), None)
+    if p is None:
+        return None
+    return f"```gmods\n{property_text(p)}\n```\nchecked by `gmodsctl verify --property {p.name}`"
+
+
+def _variable(m: Model, occ: Occurrence) -> str | None:
+    return f"**variable `{occ.name}`** (bound at line {occ.scope.split(':')[0]})" \
+        if occ.scope else None
+
+
+_HOVER = {"goal": _goal, "role": _role, "capability": _capability, "attribute": _attribute,
+          "characteristic": _attribute, "key": _key, "event": _event, "table": _table,
+          "pmf": _pmf, "agenttype": _agenttype, "agent": _agent, "property": _property,
+          "variable": _variable}
+
+
+# ---- completion --------------------------------------------------------------------
+_CLAUSE_KINDS = {"achieves": "goal", "requires": "capability", "needs": "attribute",
+                 "uses": "pmf", "utilizes": "pmf", "moderates": "attribute",
+                 "precedes": "goal", "possesses": "capability", "has": "attribute"}
+
+
+def completion(doc: ModelDoc, line: int, col: int, last_good: ModelDoc | None = None
+               ) -> list[Completion]:
+    """Keywords and names in scope at the cursor. The text being typed seldom parses, so
+    names come from the last version that did (``last_good``)."""
+    src = doc if doc.model is not None else (last_good or doc)
+    m = src.model
+    before = doc.lines[line - 1][:col - 1] if 0 < line <= len(doc.lines) else ""
+    if m is None:
+        return [Completion(k, "keyword") for k in KEYWORDS]
+    names = _names(m)
+    if before.rstrip().endswith("agent.") or re.search(r"\bagent\.\w*$", before):
+        return [Completion(n, k) for k in ("capability", "attribute", "characteristic")
+                for n in names[k]]
+    if re.search(r"\bgoal\.\w*$", before):
+        goals = _achieved_here(doc, line, m) or [g.name for g in m.goals]
+        keys = dict.fromkeys(k for g in goals for k in m.goal_index[g].keys)
+        return [Completion("spec", "key", "the spec goal's name")] + [
+            Completion(k, "key", f"key of {', '.join(g for g in goals if k in m.params(g))}")
+            for k in keys]
+    if re.search(r"\btrigger\s+\w+\s*\([^)]*$", before):
+        return [Completion(k, "key") for k in sorted({k for g in m.goals for k in g.keys})]
+    if re.search(r"(->|-x)\s*\w*$", before) or re.search(r"\btrigger\b[^:]*:\s*\w*$", before):
+        return [Completion(g, "goal") for g in names["goal"]]
+    if re.search(r"\bagents?\b.*:\s*\w*$", before):
+        return [Completion(t, "agenttype") for t in names["agenttype"]]
+    clause = re.findall(r"\b(" + "|".join(_CLAUSE_KINDS) + r")\b", before)
+    if clause and re.search(r"(\b" + clause[-1] + r"\b|,)\s*\w*$", before):
+        kind = _CLAUSE_KINDS[clause[-1]]
+        pool = names[kind] + (names["characteristic"] if kind == "attribute" else [])
+        return [Completion(n, kind) for n in pool]
+    out = [Completion(k, "keyword") for k in KEYWORDS]
+    for kind, pool in names.items():
+        out += [Completion(n, kind) for n in pool]
+    return out
+
+
+def _names(m: Model) -> dict[str, list[str]]:
+    return {"goal": [g.name for g in m.goals], "capability": sorted(m.capability_names),
+            "attribute": list(m.attribute_index), "characteristic": sorted(
+                m.characteristic_names), "pmf": list(m.pmf_index), "table": list(m.table_index),
+            "role": list(m.role_index), "agenttype": list(m.agent_type_index),
+            "agent": [a.name for a in m.agents]}
+
+
+def _achieved_here(doc: ModelDoc, line: int, m: Model) -> list[str]:
+    """The goals the role around ``line`` achieves (the keys a goodness may read)."""
+    for n in range(min(line, len(doc.lines)), 0, -1):
+        found = re.match(r"\s*(?:@\w+\([^)]*\)\s*)*role\s+(\w+)", doc.lines[n - 1])
+        if found:
+            r = m.role_index.get(found.group(1))
+            return [g for g in r.achieves if g in m.goal_index] if r is not None else []
+        if re.match(r"\s*(goal|pmf|agenttype|agents?|property|trigger)\b", doc.lines[n - 1]):
+            return []
+    return []
+
+
+# ---- quick fixes -------------------------------------------------------------------
+def code_actions(doc: ModelDoc, span: Span) -> list[tuple[str, Diagnostic, list[TextEdit]]]:
+    """The fixes of the diagnostics on the lines of ``span`` (Diagnostic.fixes)."""
+    out: list[tuple[str, Diagnostic, list[TextEdit]]] = []
+    for d in doc.diagnostics:
+        if d.span.line < span.line or d.span.line > span.end_line:
+            continue
+        for f in d.fixes:
+            out.append((f.title, d, [TextEdit(e.span, e.text) for e in f.edits]))
+    return out

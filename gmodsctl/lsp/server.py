@@ -1,0 +1,389 @@
+"""``gmodsctl lsp``: the Language Server Protocol over stdio (pygls).
+
+A thin layer: every answer comes from :mod:`gmodsctl.lsp.model_doc` or
+:mod:`gmodsctl.lsp.trace_doc`, which are pure functions of the documents; this module
+converts positions and types and keeps the open documents (docs/editors.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+from urllib.parse import unquote, urlparse
+from urllib.request import pathname2url
+
+from lsprotocol import types as L
+from pygls.lsp.server import LanguageServer
+
+from gmodsctl import __version__
+from gmodsctl.check.lint import config_for, lint_text
+from gmodsctl.format import format_text
+from gmodsctl.lsp import model_doc as MD
+from gmodsctl.lsp import trace_doc as TD
+from gmodsctl.model import Model
+from gmodsctl.model.span import Span
+from gmodsctl.parse.symbols import Occurrence
+from gmodsctl.report.diagnostics import Diagnostic, Severity
+
+_SEVERITY = {Severity.ERROR: L.DiagnosticSeverity.Error,
+             Severity.WARNING: L.DiagnosticSeverity.Warning,
+             Severity.NOTE: L.DiagnosticSeverity.Information}
+_SYMBOL_KIND = {"goal": L.SymbolKind.Class, "key": L.SymbolKind.Field,
+                "event": L.SymbolKind.Event, "capability": L.SymbolKind.Interface,
+                "attribute": L.SymbolKind.Property, "characteristic": L.SymbolKind.Property,
+                "table": L.SymbolKind.Array, "pmf": L.SymbolKind.Function,
+                "role": L.SymbolKind.Module, "agenttype": L.SymbolKind.Struct,
+                "agent": L.SymbolKind.Object, "property": L.SymbolKind.Boolean,
+                "model": L.SymbolKind.File, "variable": L.SymbolKind.Variable}
+_COMPLETION_KIND = {"keyword": L.CompletionItemKind.Keyword, "goal": L.CompletionItemKind.Class,
+                    "key": L.CompletionItemKind.Field, "event": L.CompletionItemKind.Event,
+                    "instance": L.CompletionItemKind.Value, "role": L.CompletionItemKind.Module,
+                    "agent": L.CompletionItemKind.Variable, "pmf": L.CompletionItemKind.Function}
+_WORKSPACE_LIMIT = 2000
+"""At most this many ``.gmods`` files are read for workspace symbols."""
+
+
+def path_of(uri: str) -> Path:
+    parsed = urlparse(uri)
+    return Path(unquote(parsed.path)) if parsed.scheme in ("file", "") else Path(parsed.path)
+
+
+def uri_of(path: Path) -> str:
+    return "file://" + pathname2url(str(path.resolve()))
+
+
+def to_range(s: Span) -> L.Range:
+    if s.line <= 0:
+        return L.Range(L.Position(0, 0), L.Position(0, 0))
+    return L.Range(L.Position(s.line - 1, max(s.col - 1, 0)),
+                   L.Position(max(s.end_line - 1, 0), max(s.end_col - 1, 0)))
+
+
+def to_diagnostic(d: Diagnostic) -> L.Diagnostic:
+    message = d.message + (f"\nhint: {d.hint}" if d.hint else "")
+    return L.Diagnostic(to_range(d.span), message, severity=_SEVERITY[d.severity], code=d.code,
+                        source="gmodsctl")
+
+
+class GmodsServer(LanguageServer):
+    """Keeps one analysis per open document and version, and the last model of each
+    ``.gmods`` that parsed (completion while typing needs names from it)."""
+
+    def __init__(self) -> None:
+        super().__init__("gmodsctl", __version__)
+        self.models: dict[str, MD.ModelDoc] = {}
+        self.last_good: dict[str, MD.ModelDoc] = {}
+        self.traces: dict[str, TD.TraceDoc] = {}
+
+    def text(self, uri: str) -> str:
+        return self.workspace.get_text_document(uri).source
+
+    def is_trace(self, uri: str) -> bool:
+        return uri.endswith(".trace")
+
+    def model_doc(self, uri: str) -> MD.ModelDoc:
+        text = self.text(uri)
+        doc = self.models.get(uri)
+        if doc is None or doc.text != text:
+            path = path_of(uri)
+            doc = MD.ModelDoc(text, str(path), _config(path))
+            self.models[uri] = doc
+            if doc.model is not None:
+                self.last_good[uri] = doc
+        return doc
+
+    def trace_doc(self, uri: str) -> TD.TraceDoc:
+        text = self.text(uri)
+        doc = self.traces.get(uri)
+        if doc is None or doc.text != text:
+            doc = TD.TraceDoc(text, str(path_of(uri)), self.load_model)
+            self.traces[uri] = doc
+        return doc
+
+    def load_model(self, path: Path) -> Model | Diagnostic:
+        """A trace's model: the editor's buffer when it is open, else the file."""
+        uri = uri_of(path)
+        if uri in self.workspace.text_documents:
+            lint = self.model_doc(uri).lint
+        else:
+            try:
+                lint = lint_text(path.read_text(encoding="utf-8"), str(path))
+            except (OSError, UnicodeDecodeError) as err:
+                return Diagnostic("trace-model", Severity.ERROR, f"cannot read it: {err}")
+        if lint.model is None:
+            first = lint.diagnostics[0] if lint.diagnostics else None
+            why = f"line {first.span.line}: {first.message}" if first else "does not parse"
+            return Diagnostic("trace-model", Severity.ERROR, why)
+        return lint.model
+
+    def publish(self, uri: str) -> None:
+        if self.is_trace(uri):
+            found = self.trace_doc(uri).diagnostics
+        else:
+            found = self.model_doc(uri).diagnostics
+            for t in list(self.traces):  # traces on this model see the new version
+                if t in self.workspace.text_documents:
+                    self.traces.pop(t, None)
+                    self.publish_trace(t)
+        self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
+            uri, [to_diagnostic(d) for d in found]))
+
+    def publish_trace(self, uri: str) -> None:
+        self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
+            uri, [to_diagnostic(d) for d in self.trace_doc(uri).diagnostics]))
+
+
+def _config(path: Path) -> Any:
+    try:
+        return config_for(path.resolve().parent)
+    except OSError:
+        return None
+
+
+def _pos(p: L.Position) -> tuple[int, int]:
+    return p.line + 1, p.character + 1
+
+
+server = GmodsServer()
+
+
+@server.feature(L.TEXT_DOCUMENT_DID_OPEN)
+def did_open(ls: GmodsServer, params: L.DidOpenTextDocumentParams) -> None:
+    ls.publish(params.text_document.uri)
+
+
+@server.feature(L.TEXT_DOCUMENT_DID_CHANGE)
+def did_change(ls: GmodsServer, params: L.DidChangeTextDocumentParams) -> None:
+    ls.publish(params.text_document.uri)
+
+
+@server.feature(L.TEXT_DOCUMENT_DID_SAVE)
+def did_save(ls: GmodsServer, params: L.DidSaveTextDocumentParams) -> None:
+    ls.publish(params.text_document.uri)
+
+
+@server.feature(L.TEXT_DOCUMENT_DID_CLOSE)
+def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
+    uri = params.text_document.uri
+    ls.models.pop(uri, None)
+    ls.traces.pop(uri, None)
+    ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
+
+
+@server.feature(L.TEXT_DOCUMENT_HOVER)
+def hover(ls: GmodsServer, params: L.HoverParams) -> L.Hover | None:
+    uri = params.text_document.uri
+    line, col = _pos(params.position)
+    found = (TD.hover(ls.trace_doc(uri), line, col) if ls.is_trace(uri)
+             else MD.hover(ls.model_doc(uri), line, col))
+    if found is None:
+        return None
+    span, text = found
+    return L.Hover(L.MarkupContent(L.MarkupKind.Markdown, text), to_range(span))
+
+
+def _model_uri_of_trace(ls: GmodsServer, uri: str) -> str | None:
+    path = ls.trace_doc(uri).model_path
+    return uri_of(path) if path is not None else None
+
+
+def _trace_target(ls: GmodsServer, uri: str, line: int, col: int
+                  ) -> tuple[str, Occurrence] | None:
+    """A name in a trace, as the symbol of its model it stands for."""
+    occ = ls.trace_doc(uri).symbol_at(line, col, instance=False)
+    muri = _model_uri_of_trace(ls, uri)
+    if occ is None or muri is None or occ.kind == "instance":
+        return None
+    doc = ls.model_doc(muri) if muri in ls.workspace.text_documents else _disk_doc(muri)
+    if doc is None or doc.index is None:
+        return None
+    ls.models.setdefault(muri, doc)
+    defs = doc.index.definitions(occ.kind, occ.name)
+    return (muri, defs[0]) if defs else None
+
+
+def _disk_doc(uri: str) -> MD.ModelDoc | None:
+    path = path_of(uri)
+    try:
+        return MD.ModelDoc(path.read_text(encoding="utf-8"), str(path))
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+@server.feature(L.TEXT_DOCUMENT_DEFINITION)
+def definition(ls: GmodsServer, params: L.DefinitionParams) -> list[L.Location]:
+    uri = params.text_document.uri
+    line, col = _pos(params.position)
+    if ls.is_trace(uri):
+        found = _trace_target(ls, uri, line, col)
+        return [L.Location(found[0], to_range(found[1].span))] if found else []
+    return [L.Location(uri, to_range(s)) for s in MD.definition(ls.model_doc(uri), line, col)]
+
+
+def _trace_occurrences(ls: GmodsServer, model_uri: str, occ: Occurrence
+                       ) -> list[tuple[str, Span]]:
+    """The open traces' names of the symbol ``occ`` of the model at ``model_uri``."""
+    out: list[tuple[str, Span]] = []
+    if occ.kind not in ("goal", "event", "key", "agent", "role", "property", "capability",
+                        "attribute", "agenttype"):
+        return out
+    for uri in list(ls.workspace.text_documents):
+        if not ls.is_trace(uri) or _model_uri_of_trace(ls, uri) != model_uri:
+            continue
+        out += [(uri, o.span) for o in ls.trace_doc(uri).symbols
+                if o.kind == occ.kind and o.name == occ.name]
+    return out
+
+
+@server.feature(L.TEXT_DOCUMENT_REFERENCES)
+def references(ls: GmodsServer, params: L.ReferenceParams) -> list[L.Location]:
+    uri = params.text_document.uri
+    line, col = _pos(params.position)
+    if ls.is_trace(uri):
+        found = _trace_target(ls, uri, line, col)
+        if found is None:
+            return []
+        uri, occ = found
+        line, col = occ.span.line, occ.span.col
+    doc = ls.model_doc(uri) if uri in ls.workspace.text_documents else ls.models[uri]
+    occ_here = MD.symbol_at(doc, line, col)
+    out = [L.Location(uri, to_range(s)) for s in
+           MD.references(doc, line, col, params.context.include_declaration)]
+    if occ_here is not None:
+        out += [L.Location(u, to_range(s)) for u, s in _trace_occurrences(ls, uri, occ_here)]
+    return out
+
+
+@server.feature(L.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+def document_symbols(ls: GmodsServer, params: L.DocumentSymbolParams) -> list[L.DocumentSymbol]:
+    uri = params.text_document.uri
+    if ls.is_trace(uri):
+        return []
+
+    def conv(s: MD.Symbol) -> L.DocumentSymbol:
+        r = to_range(s.span)
+        return L.DocumentSymbol(s.name, _SYMBOL_KIND.get(s.kind, L.SymbolKind.Variable), r, r,
+                                detail=s.detail or None,
+                                children=[conv(c) for c in s.children] or None)
+
+    return [conv(s) for s in MD.document_symbols(ls.model_doc(uri))]
+
+
+@server.feature(L.WORKSPACE_SYMBOL)
+def workspace_symbols(ls: GmodsServer, params: L.WorkspaceSymbolParams
+                      ) -> list[L.WorkspaceSymbol]:
+    """Declarations in the open models and the ``.gmods`` files of the workspace folders."""
+    docs: dict[str, MD.ModelDoc] = {}
+    for uri in ls.workspace.text_documents:
+        if uri.endswith(".gmods"):
+            docs[uri] = ls.model_doc(uri)
+    seen = 0
+    for folder in ls.workspace.folders.values():
+        for path in sorted(path_of(folder.uri).rglob("*.gmods")):
+            seen += 1
+            if seen > _WORKSPACE_LIMIT:
+                break
+            uri = uri_of(path)
+            if uri not in docs:
+                found = _disk_doc(uri)
+                if found is not None:
+                    docs[uri] = found
+    query = params.query.lower()
+    out: list[L.WorkspaceSymbol] = []
+    for uri, doc in docs.items():
+        if doc.index is None:
+            continue
+        for o in doc.index.occurrences:
+            if o.definition and o.kind != "variable" and query in o.name.lower():
+                out.append(L.WorkspaceSymbol(
+                    name=o.name, kind=_SYMBOL_KIND.get(o.kind, L.SymbolKind.Variable),
+                    location=L.Location(uri, to_range(o.span)), container_name=o.scope))
+    return out
+
+
+@server.feature(L.TEXT_DOCUMENT_COMPLETION,
+                L.CompletionOptions(trigger_characters=[".", "(", ",", " ", "["]))
+def completion(ls: GmodsServer, params: L.CompletionParams) -> L.CompletionList:
+    uri = params.text_document.uri
+    line, col = _pos(params.position)
+    if ls.is_trace(uri):
+        pairs = TD.completion(ls.trace_doc(uri), line, col)
+    else:
+        items = MD.completion(ls.model_doc(uri), line, col, ls.last_good.get(uri))
+        pairs = [(c.label, c.kind) for c in items]
+    seen: set[tuple[str, str]] = set()
+    out = []
+    for label, kind in pairs:
+        if (label, kind) in seen:
+            continue
+        seen.add((label, kind))
+        out.append(L.CompletionItem(label, kind=_COMPLETION_KIND.get(
+            kind, L.CompletionItemKind.Reference), detail=kind))
+    return L.CompletionList(is_incomplete=False, items=out)
+
+
+@server.feature(L.TEXT_DOCUMENT_PREPARE_RENAME)
+def prepare_rename(ls: GmodsServer, params: L.PrepareRenameParams) -> L.Range | None:
+    uri = params.text_document.uri
+    if ls.is_trace(uri):
+        return None
+    occ = MD.symbol_at(ls.model_doc(uri), *_pos(params.position))
+    return to_range(occ.span) if occ is not None and occ.kind != "model" else None
+
+
+@server.feature(L.TEXT_DOCUMENT_RENAME)
+def rename(ls: GmodsServer, params: L.RenameParams) -> L.WorkspaceEdit:
+    """Renames in the model and in the open traces that run on it."""
+    uri = params.text_document.uri
+    line, col = _pos(params.position)
+    if ls.is_trace(uri):
+        found = _trace_target(ls, uri, line, col)
+        if found is None:
+            raise ValueError("rename a name from the model, or put the cursor on a goal, "
+                             "event, key, agent or role the model declares")
+        uri, target = found
+        line, col = target.span.line, target.span.col
+    doc = ls.model_doc(uri) if uri in ls.workspace.text_documents else ls.models[uri]
+    try:
+        occ, edits = MD.rename(doc, line, col, params.new_name)
+    except MD.RenameError as err:
+        raise ValueError(str(err)) from None
+    changes: dict[str, list[L.TextEdit]] = {uri: [L.TextEdit(to_range(e.span), e.text)
+                                                  for e in edits]}
+    for turi, span in _trace_occurrences(ls, uri, occ):
+        changes.setdefault(turi, []).append(L.TextEdit(to_range(span), params.new_name))
+    return L.WorkspaceEdit(changes=changes)
+
+
+@server.feature(L.TEXT_DOCUMENT_FORMATTING)
+def formatting(ls: GmodsServer, params: L.DocumentFormattingParams) -> list[L.TextEdit]:
+    """The whole document, formatted as ``gmodsctl fmt`` would (whitespace only, so it is
+    safe on text that does not parse yet)."""
+    uri = params.text_document.uri
+    text = ls.text(uri)
+    new = format_text(text, str(path_of(uri)))
+    if new == text:
+        return []
+    lines = text.split("\n")
+    end = L.Position(len(lines) - 1, len(lines[-1]))
+    return [L.TextEdit(L.Range(L.Position(0, 0), end), new)]
+
+
+@server.feature(L.TEXT_DOCUMENT_CODE_ACTION)
+def code_actions(ls: GmodsServer, params: L.CodeActionParams) -> list[L.CodeAction]:
+    uri = params.text_document.uri
+    if ls.is_trace(uri):
+        return []
+    r = params.range
+    span = Span(r.start.line + 1, r.start.character + 1, r.end.line + 1, r.end.character + 1)
+    out = []
+    for title, d, edits in MD.code_actions(ls.model_doc(uri), span):
+        out.append(L.CodeAction(title, kind=L.CodeActionKind.QuickFix,
+                                diagnostics=[to_diagnostic(d)], is_preferred=len(d.fixes) == 1,
+                                edit=L.WorkspaceEdit(changes={uri: [
+                                    L.TextEdit(to_range(e.span), e.text) for e in edits]})))
+    return out
+
+
+def serve() -> None:
+    server.start_io()

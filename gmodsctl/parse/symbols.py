@@ -1,0 +1,334 @@
+"""Where every name of a model occurs: the symbol index behind hover, go to definition,
+find references and rename (``gmodsctl lsp``).
+
+Built from the same grammar as the model, so the index and the parser cannot disagree
+on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark tree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any, TypeGuard
+
+from lark import Token, Tree
+from lark.exceptions import LarkError
+
+from gmodsctl.model.span import Span
+
+KINDS = ("model", "goal", "key", "event", "capability", "attribute", "characteristic",
+         "table", "pmf", "role", "agenttype", "agent", "property", "variable")
+"""What a name can denote. Keys are identified by name across the model: a key flows
+from parent to child and along triggers by its name (Def. 5.4), so one key name is one
+symbol."""
+
+_CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "leaves"})
+
+
+@dataclass(frozen=True, slots=True)
+class Occurrence:
+    kind: str
+    name: str
+    span: Span
+    definition: bool = False
+    scope: str | None = None
+    """The goal a key or event belongs to; the binder of a variable (``line:col``)."""
+
+    def contains(self, line: int, col: int) -> bool:
+        """1-based line and column; the end column is exclusive but a cursor just after
+        a name still counts as on it (as editors expect)."""
+        s = self.span
+        return s.line == line and s.col <= col <= s.end_col
+
+
+@dataclass(frozen=True)
+class SymbolIndex:
+    occurrences: tuple[Occurrence, ...] = ()
+    goal_parent: tuple[tuple[str, str | None], ...] = ()
+    _by_name: dict[tuple[str, str], list[Occurrence]] = field(
+        default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for o in self.occurrences:
+            self._by_name.setdefault(self.key(o), []).append(o)
+
+    @staticmethod
+    def key(o: Occurrence) -> tuple[str, str]:
+        return (o.kind, o.name if o.kind != "variable" else f"{o.name}@{o.scope}")
+
+    def at(self, line: int, col: int) -> Occurrence | None:
+        for o in self.occurrences:
+            if o.contains(line, col):
+                return o
+        return None
+
+    def same(self, o: Occurrence) -> list[Occurrence]:
+        """Every occurrence of the symbol ``o`` names, definitions first."""
+        found = self._by_name.get(self.key(o), [])
+        return sorted(found, key=lambda x: (not x.definition, x.span))
+
+    def definitions(self, kind: str, name: str) -> list[Occurrence]:
+        return [o for o in self._by_name.get((kind, name), []) if o.definition]
+
+    def of_kind(self, kind: str) -> Iterator[Occurrence]:
+        return (o for o in self.occurrences if o.kind == kind and o.definition)
+
+
+def _tok(t: Any) -> TypeGuard[Token]:
+    return isinstance(t, Token)
+
+
+def _span(t: Token) -> Span:
+    return Span(t.line or 0, t.column or 0, t.end_line or 0, t.end_column or 0)
+
+
+class _Walk:
+    """Collects occurrences; names in expressions are classified once all declarations
+    are known (a goodness may name an attribute declared further down)."""
+
+    def __init__(self) -> None:
+        self.out: list[Occurrence] = []
+        self.pending: list[tuple[str, Any, str | None]] = []
+        """(kind hint, NAME token, scope) of names resolved after the walk."""
+        self.parents: list[tuple[str, str | None]] = []
+
+    def add(self, kind: str, tok: Any, definition: bool = False,
+            scope: str | None = None) -> None:
+        self.out.append(Occurrence(kind, str(tok), _span(tok), definition, scope))
+
+    # ---- declarations --------------------------------------------------------------
+    def statement(self, t: Tree[Any]) -> None:
+        kids = [c for c in t.children if c is not None]
+        body = [c for c in kids if not (isinstance(c, Tree) and c.data == "annotations")]
+        d = t.data
+        if d == "model_decl":
+            self.add("model", body[1], True)
+        elif d == "goal":
+            self.goal(t, None)
+        elif d == "trigger":
+            self.trigger(body)
+        elif d == "precedes":
+            for n in body:
+                if _tok(n):
+                    self.add("goal", n)
+        elif d in ("capability_decl", "attribute_decl", "characteristic_decl"):
+            kind = d.split("_")[0]
+            for n in body[1:]:
+                if _tok(n) and n.type == "NAME":
+                    self.add(kind, n, True)
+        elif d == "table_decl":
+            self.add("table", body[1], True)
+        elif d == "pmf_decl":
+            self.add("pmf", body[1], True)
+            self.add("attribute", body[2], False)
+            for c in body[3:]:
+                if isinstance(c, Tree) and c.data == "utilizes":
+                    for n in c.children:
+                        if _tok(n):
+                            self.add("pmf", n)
+                elif isinstance(c, Tree):
+                    self.expr(c, {}, None)
+        elif d == "role_decl":
+            self.role(body)
+        elif d == "agenttype_decl":
+            self.add("agenttype", body[1], True)
+            for c in body[2:]:
+                if isinstance(c, Tree):
+                    self.agent_clause(c)
+        elif d in ("agent_decl", "agents_decl"):
+            self.agent(body)
+        elif d == "property_decl":
+            self.add("property", body[1], True)
+            for c in body[2:]:
+                if isinstance(c, Tree):
+                    self.property_body(c)
+
+    def goal(self, t: Tree[Any], parent: str | None) -> None:
+        kids = [c for c in t.children if c is not None]
+        name = next(c for c in kids if _tok(c) and c.type == "NAME")
+        self.add("goal", name, True, parent)
+        self.parents.append((str(name), parent))
+        for c in kids:
+            if not isinstance(c, Tree):
+                continue
+            if c.data == "params":
+                for p in c.children:
+                    if isinstance(p, Tree):
+                        first = next(x for x in p.children if _tok(x) and x.type == "NAME")
+                        self.add("key", first, True, str(name))
+            elif c.data == "goal_body":
+                for g in c.children:
+                    if isinstance(g, Tree) and g.data == "goal":
+                        self.goal(g, str(name))
+
+    def trigger(self, body: list[Any]) -> None:
+        names = [c for c in body if _tok(c) and c.type == "NAME"]
+        keys = next((c for c in body if isinstance(c, Tree) and c.data == "trigger_keys"), None)
+        event, source, target = names[0], names[-2], names[-1]
+        self.add("event", event, True, str(source))
+        if keys is not None:
+            for k in keys.children:
+                if _tok(k):
+                    self.add("key", k, False, str(target))
+        self.add("goal", source)
+        self.add("goal", target)
+
+    _ROLE_CLAUSE = {"achieves": "goal", "requires": "capability", "needs": "attribute",
+                    "uses": "pmf"}
+
+    def role(self, body: list[Any]) -> None:
+        self.add("role", body[1], True)
+        role = str(body[1])
+        for c in body[2:]:
+            if not isinstance(c, Tree):
+                continue
+            if c.data in self._ROLE_CLAUSE:
+                for n in c.children:
+                    if _tok(n):
+                        self.add(self._ROLE_CLAUSE[c.data], n)
+            elif c.data == "contains":
+                for a in c.children:
+                    if isinstance(a, Tree):
+                        self.pending.append(("valued", a.children[0], None))
+            elif c.data == "goodness":
+                self.expr(c.children[0], {}, role)
+            elif c.data == "gains":
+                for g in c.children:
+                    if isinstance(g, Tree):
+                        self.pending.append(("valued", g.children[0], None))
+                        for e in g.children[2:]:
+                            if isinstance(e, Tree):
+                                self.expr(e, {}, role)
+
+    def agent_clause(self, c: Tree[Any]) -> None:
+        for a in c.children:
+            if isinstance(a, Tree) and a.data == "assignment":
+                hint = "capability" if c.data == "possesses" else "valued"
+                self.pending.append((hint, a.children[0], None))
+
+    def agent(self, body: list[Any]) -> None:
+        for c in body[1:]:
+            if _tok(c) and c.type == "NAME":
+                self.add("agent", c, True)
+            elif isinstance(c, Tree) and c.data == "agent_type":
+                self.add("agenttype", c.children[0])
+            elif isinstance(c, Tree) and c.data == "agent_body":
+                for clause in c.children:
+                    if isinstance(clause, Tree):
+                        self.agent_clause(clause)
+
+    def property_body(self, c: Tree[Any]) -> None:
+        if c.data == "robust_capability":
+            names = [n for n in c.children if _tok(n) and n.type == "NAME"]
+            if names:
+                self.add("capability", names[-1])
+        elif c.data == "temporal":
+            for e in c.children:
+                if isinstance(e, Tree):
+                    self.expr(e, {}, None)
+
+    # ---- expressions ---------------------------------------------------------------
+    def bind(self, tok: Any, env: dict[str, str], domain: str | None) -> dict[str, str]:
+        scope = f"{tok.line}:{tok.column}"
+        self.add("variable", tok, True, scope)
+        new = dict(env)
+        new[str(tok)] = scope
+        if domain is not None:
+            new[f"{tok}#domain"] = domain
+        return new
+
+    def expr(self, t: Any, env: dict[str, str], role: str | None) -> None:
+        if not isinstance(t, Tree):
+            return
+        d = t.data
+        kids = [c for c in t.children if c is not None]
+        if d == "ref":
+            self.ref([k for k in kids if _tok(k)], env)
+        elif d == "index":
+            self.pending.append(("table", kids[0], None))
+            self.expr(kids[1], env, role)
+        elif d == "call":
+            for a in kids[1:]:
+                self.expr(a, env, role)
+        elif d in ("is_", "is_not"):
+            self.expr(kids[0], env, role)
+        elif d == "let_expr":
+            inner = env
+            for b in kids[:-1]:
+                if isinstance(b, Tree) and b.data == "binding":
+                    self.expr(b.children[1], inner, role)
+                    inner = self.bind(b.children[0], inner, None)
+            self.expr(kids[-1], inner, role)
+        elif d == "quant":
+            names = [k for k in kids if _tok(k) and k.type == "NAME"]
+            domain = names[-1]
+            if str(domain) not in _CONTEXT_NAMES:
+                self.add("goal", domain)
+            inner = env
+            for v in names[:-1]:
+                inner = self.bind(v, inner, str(domain))
+            self.expr(kids[-1], inner, role)
+        elif d == "sum_":
+            var, coll = kids[0], kids[1]
+            inner = self.bind(var, env, str(coll))
+            self.expr(kids[2], inner, role)
+        else:
+            for c in kids:
+                self.expr(c, env, role)
+
+    def ref(self, names: list[Token], env: dict[str, str]) -> None:
+        head = str(names[0])
+        if head in env:
+            self.add("variable", names[0], False, env[head])
+            rest = names[1:]
+            if rest and str(rest[0]) == "goal":
+                rest = rest[1:]
+            if rest and str(rest[0]) != "spec":
+                self.add("key", rest[0])
+            return
+        if head == "agent" and len(names) > 1:
+            self.pending.append(("valued", names[1], None))
+        elif head == "goal" and len(names) > 1 and str(names[1]) != "spec":
+            self.add("key", names[1])
+        elif len(names) == 1 and head not in _CONTEXT_NAMES:
+            self.pending.append(("goal?", names[0], None))
+
+    def resolve(self) -> None:
+        """Names whose kind depends on the declarations: ``agent.X`` is a capability,
+        attribute or characteristic; a bare name in a property is a goal."""
+        declared: dict[str, set[str]] = {}
+        for o in self.out:
+            if o.definition:
+                declared.setdefault(o.kind, set()).add(o.name)
+        for hint, tok, scope in self.pending:
+            name = str(tok)
+            if hint == "valued":
+                kind = next((k for k in ("attribute", "characteristic", "capability")
+                             if name in declared.get(k, set())), "attribute")
+            elif hint == "goal?":
+                if name not in declared.get("goal", set()):
+                    continue
+                kind = "goal"
+            else:
+                kind = hint
+            self.add(kind, tok, False, scope)
+
+
+def build_index(text: str) -> SymbolIndex | None:
+    """The symbol index of ``.gmods`` text, or None when it does not parse."""
+    from gmodsctl.parse.gmods import bare_parser
+
+    try:
+        tree = bare_parser().parse(text)
+    except LarkError:
+        return None
+    walk = _Walk()
+    try:
+        for st in tree.children:
+            if isinstance(st, Tree):
+                walk.statement(st)
+    except RecursionError:  # nesting beyond what parse_model accepts: no index
+        return None
+    walk.resolve()
+    walk.out.sort(key=lambda o: o.span)
+    return SymbolIndex(tuple(walk.out), tuple(walk.parents))
