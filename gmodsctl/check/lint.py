@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -77,13 +78,15 @@ def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
     return text.removeprefix("\ufeff"), None
 
 
-def parse_text(text: str) -> tuple[Model | None, Diagnostic | None]:
-    """Text -> model, or the one diagnostic that says why not."""
+def parse_text(text: str, parse: Callable[[str], Model] | None = None
+               ) -> tuple[Model | None, Diagnostic | None]:
+    """Text -> model, or the one diagnostic that says why not. ``parse`` is
+    ``parse_model`` unless the caller keeps an IncrementalParser (the language server)."""
     if not _has_content(text):
         return None, diag("empty", "the file is empty: it holds no model", Span(1, 1, 1, 2),
                           "start the file with `model NAME`")
     try:
-        m = parse_model(text)
+        m = (parse or parse_model)(text)
     except TooDeep as f:
         return None, diag("nesting", f.message, f.span, f.hint)
     except LimitExceeded as f:
@@ -143,8 +146,9 @@ def config_for(folder: Path) -> Config:
     return Config()
 
 
-def lint_text(text: str, path: str = "<input>", config: Config | None = None) -> LintResult:
-    m, problem = parse_text(text)
+def lint_text(text: str, path: str = "<input>", config: Config | None = None,
+              parse: Callable[[str], Model] | None = None) -> LintResult:
+    m, problem = parse_text(text, parse)
     if problem is not None:
         return LintResult(path, [problem.at(path)], None, text)
     assert m is not None

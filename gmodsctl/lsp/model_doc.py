@@ -16,6 +16,7 @@ from gmodsctl.check.lint import Config, LintResult, lint_text
 from gmodsctl.model import Model
 from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_text
 from gmodsctl.model.span import Span
+from gmodsctl.parse.gmods import IncrementalParser
 from gmodsctl.parse.symbols import Occurrence, SymbolIndex, build_index
 from gmodsctl.report.diagnostics import Diagnostic
 
@@ -64,12 +65,15 @@ class ModelDoc:
     text: str
     path: str = "<input>"
     config: Config | None = None
+    parser: IncrementalParser | None = field(default=None, repr=False)
+    """The document's parser across versions (re-parses only the edited declarations)."""
     _lint: LintResult | None = field(default=None, repr=False)
 
     @property
     def lint(self) -> LintResult:
         if self._lint is None:
-            self._lint = lint_text(self.text, self.path, self.config)
+            parse = self.parser.parse if self.parser is not None else None
+            self._lint = lint_text(self.text, self.path, self.config, parse)
         return self._lint
 
     @property

@@ -22,6 +22,7 @@ from gmodsctl.lsp import model_doc as MD
 from gmodsctl.lsp import trace_doc as TD
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
+from gmodsctl.parse.gmods import IncrementalParser
 from gmodsctl.parse.symbols import Occurrence
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
@@ -74,6 +75,7 @@ class GmodsServer(LanguageServer):
         self.models: dict[str, MD.ModelDoc] = {}
         self.last_good: dict[str, MD.ModelDoc] = {}
         self.traces: dict[str, TD.TraceDoc] = {}
+        self.parsers: dict[str, IncrementalParser] = {}
 
     def text(self, uri: str) -> str:
         return self.workspace.get_text_document(uri).source
@@ -86,7 +88,8 @@ class GmodsServer(LanguageServer):
         doc = self.models.get(uri)
         if doc is None or doc.text != text:
             path = path_of(uri)
-            doc = MD.ModelDoc(text, str(path), _config(path))
+            doc = MD.ModelDoc(text, str(path), _config(path),
+                              self.parsers.setdefault(uri, IncrementalParser()))
             self.models[uri] = doc
             if doc.model is not None:
                 self.last_good[uri] = doc
@@ -167,6 +170,7 @@ def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
     uri = params.text_document.uri
     ls.models.pop(uri, None)
     ls.traces.pop(uri, None)
+    ls.parsers.pop(uri, None)
     ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
 
 

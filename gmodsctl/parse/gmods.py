@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -25,6 +26,7 @@ from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import cache_file, grammar_text
+from gmodsctl.parse.lexical import segments
 
 MAX_GOAL_DEPTH = 256
 MAX_EXPR_DEPTH = 256
@@ -115,6 +117,9 @@ class _Build(Transformer[Token, Any]):
 
     # ---- statements ---------------------------------------------------------------
     def start(self, c: list[Any]) -> list[Any]:
+        return c
+
+    def statements(self, c: list[Any]) -> list[Any]:
         return c
 
     def model_decl(self, c: list[Any]) -> tuple[str, str, Span, Meta]:
@@ -460,6 +465,80 @@ def parse_model(text: str) -> Model:
     model = _assemble(statements)
     _check_expression_depth(model)
     return model
+
+
+@cache
+def _chunk_parser() -> Lark:
+    text = grammar_text("gmods.lark")
+    return Lark(text, parser="lalr", transformer=_Build(), maybe_placeholders=True,
+                start=["start", "statements"], cache=cache_file("gmods.lark-chunks", text))
+
+
+_CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"
+                          r"role|agenttype|agents?|property|title)\b)")
+
+
+def split_chunks(text: str) -> list[tuple[int, str]] | None:
+    """The text cut before each line that starts, at column 0 and outside a block
+    comment, a top-level declaration (its annotations stay with it): (first line, text)
+    pieces whose concatenation is ``text``. None when there is nothing to cut."""
+    lines = text.split("\n")
+    cuts = [0]
+    in_block = False
+    only_annotations = False
+    for i, line in enumerate(lines):
+        starts = not in_block and i > 0 and _CHUNK_START.match(line) is not None
+        if starts and not only_annotations:
+            cuts.append(i)
+        if not in_block and line.strip():
+            code = line.lstrip()
+            if not code.startswith("//"):
+                only_annotations = code.startswith("@") and (starts or only_annotations)
+        if "/*" in line or in_block:
+            in_block = segments(line, in_block)[1]
+    if len(cuts) < 2:
+        return None
+    cuts.append(len(lines))
+    return [(cuts[k] + 1, "\n".join(lines[cuts[k]:cuts[k + 1]]) +
+             ("\n" if k + 2 < len(cuts) else "")) for k in range(len(cuts) - 1)]
+
+
+class IncrementalParser:
+    """``parse_model`` that remembers the parsed top-level declarations of the previous
+    text: an editor re-parses only what an edit touched (``gmodsctl lsp``). The result
+    equals ``parse_model``'s, spans included (property-tested); when any piece does not
+    parse, the whole text is parsed again so that the error is exactly the CLI's."""
+
+    def __init__(self) -> None:
+        self._memo: dict[tuple[int, str], list[Any]] = {}
+
+    def parse(self, text: str) -> Model:
+        chunks = split_chunks(text)
+        if chunks is None:
+            return parse_model(text)
+        parser = _chunk_parser()
+        memo: dict[tuple[int, str], list[Any]] = {}
+        statements: list[Any] = []
+        was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            for i, (line, chunk) in enumerate(chunks):
+                got: Any = self._memo.get((line, chunk))
+                if got is None:
+                    got = parser.parse("\n" * (line - 1) + chunk,
+                                       start="start" if i == 0 else "statements")
+                memo[(line, chunk)] = got
+                statements.extend(got)
+        except (UnexpectedInput, VisitError, RecursionError):
+            self._memo = {}
+            return parse_model(text)
+        finally:
+            if was_enabled:
+                gc.enable()
+        self._memo = memo
+        model = _assemble(statements)
+        _check_expression_depth(model)
+        return model
 
 
 def _check_expression_depth(m: Model) -> None:

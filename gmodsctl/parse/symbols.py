@@ -7,6 +7,7 @@ on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, TypeGuard
@@ -22,6 +23,7 @@ KINDS = ("model", "goal", "key", "event", "capability", "attribute", "characteri
 from parent to child and along triggers by its name (Def. 5.4), so one key name is one
 symbol."""
 
+IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "leaves"})
 
 
@@ -118,6 +120,9 @@ class _Walk:
                     self.add(kind, n, True)
         elif d == "table_decl":
             self.add("table", body[1], True)
+            for e in body[2:]:
+                if isinstance(e, Tree):
+                    self.strings(e)
         elif d == "pmf_decl":
             self.add("pmf", body[1], True)
             self.add("attribute", body[2], False)
@@ -242,7 +247,9 @@ class _Walk:
             return
         d = t.data
         kids = [c for c in t.children if c is not None]
-        if d == "ref":
+        if d == "string":
+            self.strings(t)
+        elif d == "ref":
             self.ref([k for k in kids if _tok(k)], env)
         elif d == "index":
             self.pending.append(("table", kids[0], None))
@@ -276,6 +283,15 @@ class _Walk:
             for c in kids:
                 self.expr(c, env, role)
 
+    def strings(self, t: Tree[Any]) -> None:
+        """A string that is a goal's name stands for its spec (``goal.spec == "Patrol"``,
+        table keys): renaming the goal renames it."""
+        for tok in t.scan_values(lambda v: _tok(v) and v.type == "STRING"):
+            if len(tok) > 2 and IDENT.match(tok[1:-1]):
+                inner = Token("NAME", tok[1:-1], line=tok.line, column=(tok.column or 0) + 1,
+                              end_line=tok.end_line, end_column=(tok.end_column or 0) - 1)
+                self.pending.append(("goal-string", inner, None))
+
     def ref(self, names: list[Token], env: dict[str, str]) -> None:
         head = str(names[0])
         if head in env:
@@ -305,6 +321,10 @@ class _Walk:
             if hint == "valued":
                 kind = next((k for k in ("attribute", "characteristic", "capability")
                              if name in declared.get(k, set())), "attribute")
+            elif hint == "goal-string":
+                if name not in declared.get("goal", set()):
+                    continue
+                kind = "goal"
             elif hint == "goal?":
                 if name not in declared.get("goal", set()):
                     continue

@@ -1,0 +1,115 @@
+"""Language-server latency: how long after a change to a 1,000-goal model its diagnostics
+arrive, measured over the real protocol (``gmodsctl lsp`` as a subprocess, JSON-RPC on
+stdio), median and worst of 20 edits; and, beside it, the in-process ``lint_text``.
+
+Target (issue 15): diagnostics within 100 ms of a change on a 1,000-goal file.
+Run: python benchmarks/lsp_latency.py [goals]
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from lint_scale import generate  # noqa: E402
+
+from gmodsctl.check.lint import lint_text  # noqa: E402
+
+
+class Client:
+    """The smallest LSP client: Content-Length framed JSON-RPC over a pipe."""
+
+    def __init__(self) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-m", "gmodsctl.cli", "lsp"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.next_id = 0
+
+    def send(self, method: str, params: Any, request: bool = False) -> int | None:
+        msg: dict[str, Any] = {"jsonrpc": "2.0", "method": method, "params": params}
+        if request:
+            self.next_id += 1
+            msg["id"] = self.next_id
+        body = json.dumps(msg).encode()
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+        self.proc.stdin.flush()
+        return msg.get("id")
+
+    def read(self) -> dict[str, Any]:
+        assert self.proc.stdout is not None
+        length = 0
+        while True:
+            line = self.proc.stdout.readline()
+            if line in (b"\r\n", b""):
+                break
+            if line.lower().startswith(b"content-length:"):
+                length = int(line.split(b":")[1])
+        return json.loads(self.proc.stdout.read(length))
+
+    def until(self, method: str | None = None, id_: int | None = None) -> dict[str, Any]:
+        while True:
+            msg = self.read()
+            if method is not None and msg.get("method") == method:
+                return msg
+            if id_ is not None and msg.get("id") == id_ and "method" not in msg:
+                return msg
+
+
+def main(goals: int) -> None:
+    text = generate(goals)
+    n = text.count("goal ")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "big.gmods"
+        path.write_text(text)
+        uri = path.as_uri()
+        c = Client()
+        rid = c.send("initialize", {"processId": None, "rootUri": None, "capabilities": {}},
+                     True)
+        c.until(id_=rid)
+        c.send("initialized", {})
+        c.send("textDocument/didOpen", {"textDocument": {
+            "uri": uri, "languageId": "gmods", "version": 1, "text": text}})
+        c.until("textDocument/publishDiagnostics")
+        figures = []
+        edits = (("a role (outside the goal tree)", "achieves Lead0", "achieves Laed0"),
+                 ("a goal in the tree", "goal Task0_1(mission, spot)",
+                  "goal Task0_1(mission, spott)"))
+        version = 1
+        for label, old, typo in edits:
+            waits = []
+            for k in range(20):
+                # alternate a typo (diagnostics) and its fix (none)
+                version += 1
+                new = text.replace(old, typo) if k % 2 == 0 else text
+                t0 = time.perf_counter()
+                c.send("textDocument/didChange", {
+                    "textDocument": {"uri": uri, "version": version},
+                    "contentChanges": [{"text": new}]})
+                msg = c.until("textDocument/publishDiagnostics")
+                waits.append(time.perf_counter() - t0)
+                assert (len(msg["params"]["diagnostics"]) > 0) == (k % 2 == 0), msg
+            figures.append((label, waits))
+        rid = c.send("shutdown", None, True)
+        c.until(id_=rid)
+        c.send("exit", None)
+        c.proc.wait(timeout=10)
+    t0 = time.perf_counter()
+    lint_text(text)
+    inproc = time.perf_counter() - t0
+    print(f"{n} goals, {text.count(chr(10))} lines; lint_text in process "
+          f"{inproc * 1000:.1f} ms")
+    for label, waits in figures:
+        print(f"  edit in {label}: change -> diagnostics median "
+              f"{statistics.median(waits) * 1000:.1f} ms, worst {max(waits) * 1000:.1f} ms "
+              "(target 100 ms)")
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000)

@@ -1,0 +1,71 @@
+"""The language server's IncrementalParser gives exactly parse_model's result: the same
+model, spans and diagnostics, or the same error, after any edit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gmodsctl.check import check_model
+from gmodsctl.parse import ParseFailure, parse_model
+from gmodsctl.parse.gmods import IncrementalParser, split_chunks
+
+ROOT = Path(__file__).resolve().parents[2]
+TEXTS = [p.read_text() for p in sorted(ROOT.glob("specs/*.gmods"))]
+TEXTS.append("model m\n/* goal X\ngoal Y */\n@label(\"a\")\n@id(\"1\")\ngoal A(k)\n"
+             "trigger t(k) : A -> A\n")
+
+
+def _outcome(parse: object, text: str) -> object:
+    try:
+        m = parse(text)  # type: ignore[operator]
+    except ParseFailure as f:
+        return ("error", f.message, f.span)
+    spans = [(g.name, g.span) for g in m.goals] + [(t.event, t.span, t.key_spans)
+                                                   for t in m.triggers]
+    spans += [(r.name, r.span, r.name_spans) for r in m.roles]
+    diags = [(d.code, d.span, d.message) for d in check_model(m)]
+    return (m, spans, diags)
+
+
+def test_chunks_cover_the_text_and_keep_annotations() -> None:
+    for text in TEXTS:
+        chunks = split_chunks(text)
+        assert chunks is not None and "".join(c for _, c in chunks) == text
+    chunks = split_chunks(TEXTS[-1])
+    assert chunks is not None
+    assert [c.split("\n")[0] for _, c in chunks] == [
+        "model m", '@label("a")', "trigger t(k) : A -> A"]
+
+
+EDIT = st.tuples(st.sampled_from(range(len(TEXTS))), st.integers(0, 10**6),
+                 st.sampled_from(["delete-line", "duplicate-line", "insert", "delete-char",
+                                  "newline"]),
+                 st.sampled_from(["x", "{", "}", "(", ",", " ", "goal Z", "\n", "//", "/*",
+                                  '"', "@a(\"q\")", "trigger"]))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(EDIT, min_size=1, max_size=4))
+def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -> None:
+    parser = IncrementalParser()
+    text = TEXTS[edits[0][0]]
+    parser.parse(text)
+    for _, pos, kind, piece in edits:
+        lines = text.split("\n")
+        i = pos % len(lines)
+        if kind == "delete-line":
+            del lines[i]
+        elif kind == "duplicate-line":
+            lines.insert(i, lines[i])
+        elif kind == "newline":
+            lines.insert(i, "")
+        text = "\n".join(lines)
+        at = pos % (len(text) + 1)
+        if kind == "insert":
+            text = text[:at] + piece + text[at:]
+        elif kind == "delete-char":
+            text = text[:at] + text[at + 1:]
+        assert _outcome(parser.parse, text) == _outcome(parse_model, text)
