@@ -1,5 +1,7 @@
 """Startup cost (issue 15, item 4): `gmodsctl --version` and `gmodsctl check
 specs/ied.gmods` beside `python -c pass`, best of 7 runs each, with the grammar cache warm.
+`check` twice: with the result cache (the file unchanged since the last check: pre-commit,
+CI re-runs, an editor's save) and without it (GMODSCTL_NO_RESULT_CACHE=1: a parse and every rule).
 Targets: --version <= 5x, check <= 8x the bare interpreter.
 
 Run: python benchmarks/startup.py
@@ -7,6 +9,7 @@ Run: python benchmarks/startup.py
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -16,12 +19,12 @@ ROOT = Path(__file__).resolve().parent.parent
 EXE = str(Path(sys.executable).with_name("gmodsctl"))
 
 
-def best(cmd: list[str], runs: int = 7) -> float:
+def best(cmd: list[str], runs: int = 7, env: dict[str, str] | None = None) -> float:
     out = []
     for _ in range(runs):
         t0 = time.perf_counter()
         subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       check=False)
+                       check=False, env={**os.environ, **(env or {})})
         out.append(time.perf_counter() - t0)
     return min(out)
 
@@ -29,9 +32,12 @@ def best(cmd: list[str], runs: int = 7) -> float:
 def main() -> None:
     bare = best([sys.executable, "-c", "pass"])
     print(f"python -c pass               {bare * 1000:7.1f} ms")
-    for label, cmd in (("gmodsctl --version", [EXE, "--version"]),
-                       ("gmodsctl check specs/ied.gmods", [EXE, "check", "specs/ied.gmods"])):
-        t = best(cmd)
+    check = [EXE, "check", "specs/ied.gmods"]
+    for label, cmd, env in (("gmodsctl --version", [EXE, "--version"], {}),
+                            ("check ied (result cached)", check, {}),
+                            ("check ied (no result cache)", check,
+                             {"GMODSCTL_NO_RESULT_CACHE": "1"})):
+        t = best(cmd, env=env)
         print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
 
 

@@ -6,56 +6,18 @@ Never raises on bad input: every failure becomes exactly one file-level diagnost
 from __future__ import annotations
 
 import re
-import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
 
-from gmodsctl.at3 import At3Failure, load_at3
-from gmodsctl.check import check_model
+from gmodsctl.check.checkers import check_model
+from gmodsctl.check.results import Config, LintResult, config_for
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse import LimitExceeded, ParseFailure, TooDeep, parse_model
-from gmodsctl.report.diagnostics import Diagnostic, Severity
+from gmodsctl.report.diagnostics import Diagnostic
 
 _IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
-
-
-@dataclass
-class LintResult:
-    path: str
-    diagnostics: list[Diagnostic]
-    model: Model | None = None
-    text: str = ""
-    suppressed: int = 0
-
-    @property
-    def errors(self) -> int:
-        return sum(d.severity is Severity.ERROR for d in self.diagnostics)
-
-    @property
-    def warnings(self) -> int:
-        return sum(d.severity is Severity.WARNING for d in self.diagnostics)
-
-
-@dataclass(frozen=True)
-class Config:
-    """Rule selection: ``disable`` switches rules off, ``enable`` switches on the rules
-    that are off by default (docs/rules.md)."""
-
-    disable: frozenset[str] = field(default_factory=frozenset)
-    enable: frozenset[str] = field(default_factory=frozenset)
-
-    def active(self, code: str) -> bool:
-        rule = RULES.get(code)
-        on = rule is None or rule.default or code in self.enable or "all" in self.enable
-        return on and code not in self.disable
-
-    def merged(self, enable: frozenset[str], disable: frozenset[str]) -> Config:
-        """Command-line selection over the file's: the command line wins."""
-        return Config((self.disable - enable) | disable, (self.enable - disable) | enable)
 
 
 def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
@@ -126,26 +88,6 @@ def suppressions(text: str) -> dict[int, set[str]]:
     return out
 
 
-@cache
-def config_for(folder: Path) -> Config:
-    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``."""
-    for d in (folder, *folder.parents):
-        py = d / "pyproject.toml"
-        if py.is_file():
-            try:
-                data = tomllib.loads(py.read_text(encoding="utf-8"))
-            except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
-                return Config()
-            tool = data.get("tool", {}).get("gmodsctl")
-            if isinstance(tool, dict):
-                disable, enable = tool.get("disable", []), tool.get("enable", [])
-                return Config(frozenset(str(c) for c in disable)
-                              if isinstance(disable, list) else frozenset(),
-                              frozenset(str(c) for c in enable)
-                              if isinstance(enable, list) else frozenset())
-    return Config()
-
-
 def lint_text(text: str, path: str = "<input>", config: Config | None = None,
               parse: Callable[[str], Model] | None = None) -> LintResult:
     m, problem = parse_text(text, parse)
@@ -195,6 +137,8 @@ def lint_at3(path: Path, roles: list[Path] | None = None,
              config: Config | None = None) -> LintResult:
     """An agentTool III ``.goal`` model (and its ``.role`` files): import problems, or the
     imported model's diagnostics at the XML's lines. Raises OSError like lint_file."""
+    from gmodsctl.at3 import At3Failure, load_at3  # only for .goal files (XML readers)
+
     data = path.read_bytes()
     text = data.decode("utf-8", errors="replace")
     if config is None:

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import click
 
-from gmodsctl.check.lint import LintResult, config_for, lint_at3, lint_file
+from gmodsctl.check import cache
+from gmodsctl.check.results import LintResult, config_for
 from gmodsctl.check.rules import RULES
 from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_option, use_colour
 from gmodsctl.model.suggest import did_you_mean
@@ -22,9 +23,13 @@ from gmodsctl.report.text import render_diagnostic, summary_line
               help="Run a rule that is off by default (repeatable; `all` for every rule).")
 @click.option("--disable", "disable", multiple=True, metavar="CODE",
               help="Switch a rule off (repeatable).")
+@click.option("--no-cache", "no_cache", is_flag=True,
+              help="Check every file afresh (by default an unchanged .gmods file gets its "
+              "cached diagnostics; docs/cli.md).")
 @roles_option
 def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
-          enable: tuple[str, ...], disable: tuple[str, ...], roles: tuple[str, ...]) -> None:
+          enable: tuple[str, ...], disable: tuple[str, ...], roles: tuple[str, ...],
+          no_cache: bool = False) -> None:
     """Lint .gmods and agentTool III .goal files (directories are searched for both).
 
     Exit 0: no errors; 1: errors (or warnings with --strict); 2: usage errors.
@@ -40,9 +45,19 @@ def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
             config = config_for(f.resolve().parent).merged(frozenset(enable),
                                                             frozenset(disable))
             if f.suffix == ".goal":
+                from gmodsctl.check.lint import lint_at3
+
                 results.append(lint_at3(f, role_paths(roles), config))
-            else:
-                results.append(lint_file(f, config))
+                continue
+            data = f.read_bytes()
+            found = None if no_cache else cache.lookup(data, f, config)
+            if found is None:
+                from gmodsctl.check.lint import lint_bytes  # the parser, on a cache miss
+
+                found = lint_bytes(data, str(f), config)
+                if not no_cache:
+                    cache.store(data, f, config, found)
+            results.append(found)
         except OSError as err:
             raise UsageFailure(f"cannot open {f}: {err.strerror or err}") from None
     diags = [d for r in results for d in r.diagnostics]

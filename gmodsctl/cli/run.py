@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from gmodsctl.at3 import At3Failure, load_at3
-from gmodsctl.check import check_model
+from gmodsctl.check.checkers import check_model
 from gmodsctl.check.lint import LintResult, apply_config, config_for, decode, parse_text
 from gmodsctl.check.rules import diag
 from gmodsctl.cli.common import UsageFailure, check_model_file, role_paths, roles_option

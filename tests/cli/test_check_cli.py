@@ -140,12 +140,14 @@ def test_show_bad_file(tmp_path: Path) -> None:
 
 
 def test_internal_error_is_one_line(monkeypatch: pytest.MonkeyPatch, in_root: Path) -> None:
-    import gmodsctl.cli.check as mod
+    import gmodsctl.check.cache as cache
+    import gmodsctl.check.lint as mod
 
     def boom(*_: object, **__: object) -> None:
         raise RuntimeError("kaboom")
 
-    monkeypatch.setattr(mod, "lint_file", boom)
+    monkeypatch.setattr(mod, "lint_bytes", boom)
+    monkeypatch.setattr(cache, "lookup", lambda *_: None)
     code, out = invoke("check", "specs/ied.gmods")
     assert code == 2 and "internal error" in out and "Traceback" not in out
     assert str(ROOT)  # debug shows the traceback

@@ -8,7 +8,7 @@ from pathlib import Path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gmodsctl.check import check_model
+from gmodsctl.check.checkers import check_model
 from gmodsctl.parse import ParseFailure, parse_model
 from gmodsctl.parse.gmods import IncrementalParser, split_chunks
 

@@ -173,7 +173,7 @@ goal Root(k) and {
 def test_c51_rejects_an_extra_key_on_an_untriggered_child() -> None:
     """A C5.1 check that accepts Child's key j (Root lacks it, no trigger supplies it)
     fails this test: both check and verify's C5.1 must name it."""
-    from gmodsctl.check import check_model
+    from gmodsctl.check.checkers import check_model
     from verifier.spec import c51_obligations
 
     diags = [d for d in check_model(EXTRA) if d.code == "C5.1"]

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gmodsctl.check import check_model
+from gmodsctl.check.checkers import check_model
 from gmodsctl.cli import cli
 from gmodsctl.model import Model
 from gmodsctl.parse import parse_model, parse_model_file

@@ -1,0 +1,78 @@
+"""The result cache of `check`: a hit prints exactly what a fresh check prints, and any
+change to the file, the rule selection or the cache entry itself is a miss."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from gmodsctl.check import cache
+from gmodsctl.check.results import Config
+from gmodsctl.cli import cli
+
+ROOT = Path(__file__).resolve().parents[2]
+FILES = sorted([*ROOT.glob("specs/*.gmods"), *ROOT.glob("tests/models/invalid/*.gmods")])
+
+
+def _check(tmp: Path, *args: str) -> tuple[int, str]:
+    env = {"XDG_CACHE_HOME": str(tmp / "cache"), "GMODSCTL_NO_RESULT_CACHE": ""}
+    r = CliRunner().invoke(cli, ["check", *args], env=env)
+    return r.exit_code, r.output
+
+
+@pytest.fixture(autouse=True)
+def _cache_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("GMODSCTL_NO_CACHE", raising=False)
+    monkeypatch.delenv("GMODSCTL_NO_RESULT_CACHE", raising=False)
+
+
+@pytest.mark.parametrize("fmt", ["text", "json", "sarif", "github"])
+def test_a_hit_prints_what_a_fresh_check_prints(tmp_path: Path, fmt: str) -> None:
+    args = ["--format", fmt, *map(str, FILES)]
+    fresh = _check(tmp_path, "--no-cache", *args)
+    assert not (tmp_path / "cache/gmodsctl/check").exists()  # --no-cache writes nothing
+    first = _check(tmp_path, *args)
+    entries = list((tmp_path / "cache/gmodsctl/check").glob("*.json"))
+    assert len(entries) == len(FILES)
+    second = _check(tmp_path, *args)
+    assert fresh == first == second
+    assert fresh[0] == 1  # the invalid models do fail
+
+
+def test_changes_are_misses(tmp_path: Path) -> None:
+    model = tmp_path / "m.gmods"
+    shutil.copy(ROOT / "specs/ied.gmods", model)
+    assert _check(tmp_path, str(model))[0] == 0
+    model.write_text(model.read_text().replace("achieves PatrolArea", "achieves PatrolAera", 1))
+    code, out = _check(tmp_path, str(model))
+    assert code == 1 and "unknown-name" in out
+    code, out = _check(tmp_path, "--disable", "unknown-name", "--disable", "no-role",
+                       str(model))
+    assert code == 0 and "unknown-name" not in out
+    # a corrupt entry is ignored, not believed
+    for entry in (tmp_path / "cache/gmodsctl/check").glob("*.json"):
+        entry.write_text('{"diagnostics": [{"code": 1}]')
+    code, out = _check(tmp_path, str(model))
+    assert code == 1 and "unknown-name" in out
+
+
+def test_an_unwritable_cache_still_checks(tmp_path: Path) -> None:
+    (tmp_path / "cache").write_text("a file where the cache folder would be")
+    model = tmp_path / "m.gmods"
+    model.write_text("model m\ngoal A\nrole R { achieves B }\n")
+    for _ in range(2):
+        code, out = _check(tmp_path, str(model))
+        assert code == 1 and "unknown goal 'B'" in out
+
+
+def test_the_key_covers_bytes_selection_and_kind() -> None:
+    p = Path("a.gmods")
+    k = cache.key(b"model m\n", p, Config())
+    assert k != cache.key(b"model n\n", p, Config())
+    assert k != cache.key(b"model m\n", p, Config(disable=frozenset({"no-role"})))
+    assert k != cache.key(b"model m\n", p, Config(enable=frozenset({"C5.1-literal"})))
+    assert k == cache.key(b"model m\n", Path("elsewhere/b.gmods"), Config())
+    assert cache.lookup(b"model m\n", Path("m.goal"), Config()) is None  # never cached
