@@ -15,6 +15,57 @@ from gmodsctl import __version__
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 SARIF_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
+DEFAULT_DOCS = "https://github.com/gmodsctl/gmodsctl/blob/main/docs"
+"""Used when the installed package names no ``Documentation`` URL (pyproject.toml's
+``[project.urls]`` is where a fork or mirror sets its own)."""
+
+
+def docs_url() -> str:
+    """The project's documentation: ``GMODSCTL_DOCS_URL``, else the package metadata's
+    ``Project-URL: Documentation``, else :data:`DEFAULT_DOCS` (SARIF's informationUri and
+    every rule's helpUri start with it; both must be absolute URIs)."""
+    import os
+
+    env = os.environ.get("GMODSCTL_DOCS_URL")
+    if env:
+        return env.rstrip("/")
+    try:
+        from importlib.metadata import PackageNotFoundError, metadata
+
+        for entry in metadata("gmodsctl").get_all("Project-URL") or []:
+            label, _, url = entry.partition(",")
+            if label.strip().lower() == "documentation" and url.strip():
+                return url.strip().rstrip("/")
+    except (ImportError, PackageNotFoundError):
+        pass
+    return DEFAULT_DOCS
+
+
+def rule_anchor(code: str) -> str:
+    """The anchor of ``## CODE`` in docs/rules.md, as GitHub and most renderers make it."""
+    return "".join(c for c in code.lower() if c.isalnum() or c in "-_")
+
+
+def _help_uri(docs: str, code: str, is_rule: bool) -> str:
+    """A check rule's section of docs/rules.md; a property's docs/properties.md; the
+    verifier's own results docs/verifier.md."""
+    if is_rule:
+        return f"{docs}/rules.md#{rule_anchor(code)}"
+    return f"{docs}/properties.md" if code.startswith("property/") else f"{docs}/verifier.md"
+
+
+def artifact_uri(path: str) -> str:
+    """A file as a SARIF artifact URI: relative paths stay relative (the checkout's root is
+    the base, as code scanning expects); absolute ones become ``file://`` URIs."""
+    from pathlib import PurePosixPath, PureWindowsPath
+    from urllib.parse import quote
+
+    if PureWindowsPath(path).is_absolute() and not path.startswith("/"):
+        return PureWindowsPath(path).as_uri()
+    posix = path.replace("\\", "/")
+    if PurePosixPath(posix).is_absolute():
+        return PurePosixPath(posix).as_uri()
+    return quote(posix)
 
 
 def diagnostic_json(d: Diagnostic) -> dict[str, Any]:
@@ -51,9 +102,11 @@ def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic],
                  catalogue: Mapping[str, RuleInfo] | None = None) -> str:
     RULES: Mapping[str, RuleInfo] = catalogue or {}
     used = sorted({d.code for d in diags})
+    docs = docs_url()
     rules = [{"id": code,
               "shortDescription": {"text": RULES[code].summary if code in RULES else code},
               "help": {"text": RULES[code].fix if code in RULES else ""},
+              "helpUri": _help_uri(docs, code, code in RULES),
               "defaultConfiguration": {"level": _LEVEL[RULES[code].severity]
                                        if code in RULES else "error"}}
              for code in used]
@@ -65,7 +118,7 @@ def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic],
             region = {"startLine": d.span.line, "startColumn": max(d.span.col, 1),
                       "endLine": max(d.span.end_line, d.span.line),
                       "endColumn": max(d.span.end_col, 1)}
-        loc: dict[str, Any] = {"artifactLocation": {"uri": d.file.replace("\\", "/")}}
+        loc: dict[str, Any] = {"artifactLocation": {"uri": artifact_uri(d.file)}}
         if region:
             loc["region"] = region
         msg = d.message + (f" (hint: {d.hint})" if d.hint else "")
@@ -74,9 +127,9 @@ def render_sarif(files: Sequence[str], diags: Sequence[Diagnostic],
                         "locations": [{"physicalLocation": loc}]})
     doc = {"$schema": SARIF_SCHEMA, "version": "2.1.0",
            "runs": [{"tool": {"driver": {"name": "gmodsctl", "version": __version__,
-                                         "informationUri": "https://example.invalid/gmodsctl",
+                                         "informationUri": docs,
                                          "rules": rules}},
-                     "artifacts": [{"location": {"uri": f.replace("\\", "/")}} for f in files],
+                     "artifacts": [{"location": {"uri": artifact_uri(f)}} for f in files],
                      "results": results}]}
     return json.dumps(doc, indent=2, ensure_ascii=False)
 
