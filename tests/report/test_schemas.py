@@ -32,7 +32,8 @@ def test_every_schema_is_valid_and_named_after_its_command() -> None:
     names = sorted(p.name for p in SCHEMAS.glob("*.schema.json"))
     assert names == ["allocate.schema.json", "check.schema.json",
                      "experiment-manifest.schema.json", "run-log.schema.json",
-                     "run-state.schema.json", "verify.schema.json"]
+                     "run-state.schema.json", "sarif-2.1.0-subset.schema.json",
+                     "verify.schema.json"]
     for n in names:
         schema(n.removesuffix(".schema.json"))
 
