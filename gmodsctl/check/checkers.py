@@ -8,6 +8,7 @@ from gmodsctl.check.czm import check_coverage, check_czm
 from gmodsctl.check.exprs import check_exprs
 from gmodsctl.check.names import check_names
 from gmodsctl.check.props import check_properties
+from gmodsctl.check.ranges import check_ranges
 from gmodsctl.check.rules import RULES, Rule
 from gmodsctl.check.spec import check_params, check_precedes, check_reachability, check_triggers
 from gmodsctl.model import Model
@@ -25,6 +26,7 @@ CHECKERS: tuple[Checker, ...] = (
     check_exprs,
     check_coverage,
     check_properties,
+    check_ranges,
 )
 
 

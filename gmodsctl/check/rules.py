@@ -102,6 +102,15 @@ RULES: dict[str, Rule] = {r.code: r for r in [
     # organization coverage
     Rule("no-role", W, "a leaf goal no role achieves", "add a role that achieves it"),
     Rule("unplayable-role", W, "a role no agent can play", "give some agent what it requires"),
+    Rule("goodness-range", W, "a goodness is outside [0, 1] for some agent in the declared "
+         "ranges (Def. 4.12): interval analysis, then a concrete example (verify proves it)",
+         "bound it with min/max, or fix the ranges it reads"),
+    Rule("pmf-range", W, "a PMF gives a value outside the range of the attribute it "
+         "moderates for some agent in the declared ranges (Def. 4.1)",
+         "bound it, or declare the attribute's kind to match"),
+    Rule("div-zero", W, "a goodness or PMF divides by zero for some agent in the declared "
+         "ranges (a literal 0 divisor is expr-div-zero)",
+         "guard the division with `if`, or keep the divisor away from 0"),
     Rule("range", W, "a value outside its range: a quality attribute outside [0, 1], a "
          "quantity below 0, or a possesses score outside [0, 1]", "bring the value into range"),
 ]}

@@ -1,0 +1,269 @@
+"""Cheap range checks of goodness and PMFs (issue 15): an interval analysis
+(:mod:`gmodsctl.czm.interval`) says where a goodness may leave [0, 1] (Def. 4.12), a PMF
+may leave its attribute's range (Def. 4.1) or a divisor may be 0; a small grid of
+concrete agents, evaluated by the runtime's own evaluator, then looks for an example. A
+warning is given only with an example, so it is never a false alarm; no warning is not
+a proof (that is ``verify``'s CzM check, over every agent in the declared ranges).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from gmodsctl.check.rules import diag
+from gmodsctl.czm.goodness import goodness, pmf_value
+from gmodsctl.czm.interval import Interval, IntervalEnv, bound, hull
+from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView
+from gmodsctl.model import expr as E
+from gmodsctl.model.org import Role
+from gmodsctl.model.span import Span
+from gmodsctl.model.spec import Model
+from gmodsctl.report.diagnostics import Diagnostic
+
+MAX_CASES = 3000
+"""Concrete cases tried per role or PMF at most (the grid is cut deterministically)."""
+
+
+def _reads(e: E.Expr | None) -> Iterator[tuple[str, ...]]:
+    if e is None:
+        return
+    stack: list[object] = [e]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, E.Ref):
+            yield x.path
+        if hasattr(x, "__slots__"):
+            for name in x.__slots__:
+                v = getattr(x, name, None)
+                if isinstance(v, tuple):
+                    for item in v:
+                        stack.extend(item if isinstance(item, tuple) else (item,))
+                elif v is not None and not isinstance(v, str | float | int | Span):
+                    stack.append(v)
+
+
+def _interval(m: Model, name: str) -> Interval:
+    """The declared range of agent.X (what verify's CzM check assumes)."""
+    if name in m.capability_names:
+        return Interval(0.0, 1.0)
+    a = m.attribute_index.get(name)
+    if a is not None and a.kind == "quality":
+        return Interval(0.0, 1.0)
+    if a is not None and a.kind == "quantity":
+        return Interval(0.0, math.inf)
+    return Interval(-math.inf, math.inf)
+
+
+def _candidates(m: Model, name: str, required: bool) -> list[float]:
+    if name in m.capability_names:
+        return [1.0, 0.5, 0.01] if required else [1.0, 0.0, 0.5]
+    a = m.attribute_index.get(name)
+    if a is not None and a.kind == "quality":
+        return [0.0, 1.0, 0.5]
+    if a is not None and a.kind == "quantity":
+        return [0.0, 1.0, 10.0]
+    return [0.0, 1.0, -10.0, 10.0]
+
+
+def _numbers(values: tuple[str, ...] | tuple[float | str, ...]) -> Interval | None:
+    try:
+        xs = [float(v) for v in values]
+    except ValueError:
+        return None
+    xs = [x for x in xs if math.isfinite(x)]
+    return Interval(min(xs), max(xs)) if xs else None
+
+
+@dataclass
+class _Scope:
+    role: Role
+    goals: list[str]
+    pmfs: list[str]
+
+
+def _pmf_order(m: Model, names: tuple[str, ...]) -> list[str] | None:
+    """The PMFs ``names`` and all they utilize (Def. 4.8), utilized ones first; None on a
+    utilizes cycle (C4.9 reports it; evaluating would not end)."""
+    out: list[str] = []
+    state: dict[str, int] = {}
+
+    def visit(n: str) -> bool:
+        if state.get(n) == 2 or n not in m.pmf_index:
+            return True
+        if state.get(n) == 1:
+            return False
+        state[n] = 1
+        if not all(visit(u) for u in m.pmf_index[n].utilizes):
+            return False
+        state[n] = 2
+        out.append(n)
+        return True
+
+    return out if all(visit(n) for n in names) else None
+
+
+def _env(m: Model, s: _Scope) -> IntervalEnv:
+    agent = {n: _interval(m, n)
+             for n in [*m.capability_names, *m.attribute_index]}
+    keys: dict[str, Interval] = {}
+    for g in s.goals:
+        for p in m.goal(g).params:
+            got = _numbers(p.domain) if p.domain else None
+            if got is not None:
+                keys[p.name] = hull(keys[p.name], got) if p.name in keys else got
+    tables = {t.name: got for t in m.tables
+              if (got := _numbers(tuple(v for _, v in t.entries))) is not None}
+    env = IntervalEnv(agent, keys, tables)
+    pmfs: dict[str, Interval] = {}
+    for name in s.pmfs:  # utilized PMFs come first
+        pmf = m.pmf_index[name]
+        inner = IntervalEnv(agent, keys, tables, {u: pmfs[u] for u in pmf.utilizes
+                                                  if u in pmfs})
+        pmfs[name] = bound(pmf.body, inner)
+        env.divisors += inner.divisors
+    for name in s.pmfs:
+        if name in s.role.uses:
+            agent[m.pmf_index[name].moderates] = pmfs[name]
+    env.pmfs = pmfs
+    return env
+
+
+def _cases(m: Model, s: _Scope, exprs: list[E.Expr]) -> Iterator[tuple[
+        dict[str, float], dict[str, float], GoalView, list[AssignmentView], str]]:
+    """Concrete agents, goals and assignment lists: every combination of a few values of
+    what the expressions read, at most MAX_CASES."""
+    read_agent: list[str] = []
+    read_keys: list[str] = []
+    for e in exprs:
+        for path in _reads(e):
+            if path[0] == "agent" and len(path) == 2 and path[1] not in read_agent:
+                read_agent.append(path[1])
+            if len(path) >= 2 and path[-2] == "goal" and path[-1] != "spec" and \
+                    path[-1] not in read_keys:
+                read_keys.append(path[-1])
+    for x in s.role.requires + s.role.needs:
+        if x not in read_agent:
+            read_agent.append(x)
+    moderated = {m.pmf_index[p].moderates for p in s.role.uses if p in m.pmf_index}
+    axes = [_candidates(m, n, n in s.role.requires) for n in read_agent]
+    n = 0
+    for g in s.goals:
+        spec = m.goal(g)
+        key_axes = []
+        for k in spec.keys:
+            p = spec.param(k)
+            dom = list(p.domain[:4]) if p is not None and p.domain else ["0", "1", "10"]
+            key_axes.append(dom if k in read_keys else dom[:1])
+        for values in itertools.product(*key_axes):
+            goal = GoalView(g, dict(zip(spec.keys, values, strict=True)))
+            for agent_values in itertools.product(*axes):
+                for busy in (False, True):
+                    n += 1
+                    if n > MAX_CASES:
+                        return
+                    agent = dict(zip(read_agent, agent_values, strict=True))
+                    possesses = {k: v for k, v in agent.items() if k in m.capability_names}
+                    has = {k: v for k, v in agent.items() if k not in m.capability_names
+                           and k not in moderated}
+                    for x in s.role.needs:  # moderated attributes still need a value
+                        has.setdefault(x, 0.0)
+                    assignments = [AssignmentView(s.role.name, goal)] if busy else []
+                    shown = ", ".join(f"agent.{k} = {v:g}" for k, v in agent.items()
+                                      if k not in moderated)
+                    if len(s.goals) > 1 or spec.keys:
+                        args = ", ".join(f"{k}={v!r}" for k, v in goal.values.items())
+                        shown += f", goal {g}" + (f"({args})" if args else "")
+                    if busy:
+                        shown += ", one more assignment like it"
+                    yield possesses, has, goal, assignments, shown
+
+
+def _roles(m: Model) -> Iterator[Diagnostic]:
+    for r in m.roles:
+        if r.goodness is None:
+            continue
+        goals = [g for g in r.achieves if g in m.goal_index]
+        if not goals:
+            continue
+        order = _pmf_order(m, r.uses)
+        if order is None:
+            continue
+        s = _Scope(r, goals, order)
+        env = _env(m, s)
+        g = bound(r.goodness, env)
+        worth_range = not g.within(0.0, 1.0)
+        divisors = list(env.divisors)
+        if not worth_range and not divisors:
+            continue
+        exprs = [r.goodness, *(m.pmf_index[p].body for p in s.pmfs)]
+        for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+            try:
+                score = goodness(m, r, possesses, has, goal, assignments)
+            except EvalError as err:
+                if divisors and "division by zero" in str(err):
+                    yield diag("div-zero", f"role '{r.name}': goodness divides by zero "
+                               f"for {shown}", divisors[0].node.span,
+                               f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
+                               "guard it with `if` or add a constant")
+                    break
+                continue
+            if worth_range and not 0.0 <= score.value <= 1.0:
+                yield diag("goodness-range", f"goodness of role '{r.name}' is "
+                           f"{score.value:g}, outside [0, 1] (Def. 4.12), for {shown}",
+                           r.goodness.span, f"it can be anything in {g} by interval "
+                           "analysis; bound it (min/max) or fix the ranges it reads; "
+                           "`gmodsctl verify` proves a bound")
+                break
+
+
+def _pmfs(m: Model) -> Iterator[Diagnostic]:
+    for p in m.pmfs:
+        attr = m.attribute_index.get(p.moderates)
+        users = [r for r in m.roles if p.name in r.uses]
+        role = users[0] if users else Role(f"<{p.name}>", uses=(p.name,))
+        goals = [g for r in users for g in r.achieves if g in m.goal_index] or \
+            [g.name for g in m.goals[:1]]
+        if not goals:
+            continue
+        order = _pmf_order(m, (p.name,))
+        if order is None:
+            continue
+        s = _Scope(role, goals, order)
+        env = _env(m, s)
+        got = env.pmfs.get(p.name)
+        lo, hi = (0.0, 1.0) if attr is not None and attr.kind == "quality" else \
+            (0.0, math.inf) if attr is not None and attr.kind == "quantity" else \
+            (-math.inf, math.inf)
+        worth_range = got is not None and not got.within(lo, hi)
+        divisors = list(env.divisors)
+        if not worth_range and not divisors:
+            continue
+        exprs = [m.pmf_index[x].body for x in s.pmfs]
+        for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+            try:
+                value = pmf_value(m, p.name, role, possesses, has, goal, assignments, {})
+            except EvalError as err:
+                if divisors and "division by zero" in str(err):
+                    yield diag("div-zero", f"pmf '{p.name}' divides by zero for {shown}",
+                               divisors[0].node.span,
+                               f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
+                               "guard it with `if` or add a constant")
+                    break
+                continue
+            if worth_range and not lo <= value <= hi:
+                kind = attr.kind if attr is not None else "unbounded"
+                yield diag("pmf-range", f"pmf '{p.name}' gives {p.moderates} = {value:g}, "
+                           f"outside the range of a {kind} attribute, for {shown}",
+                           p.body.span, f"it can be anything in {got} by interval analysis; "
+                           "bound it or declare the attribute's kind to match")
+                break
+
+
+def check_ranges(m: Model) -> Iterator[Diagnostic]:
+    """``goodness-range``, ``pmf-range``, ``div-zero`` (warnings, each with an example)."""
+    if any(t for t in (m.roles, m.pmfs)):
+        yield from _roles(m)
+        yield from _pmfs(m)
