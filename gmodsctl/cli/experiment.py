@@ -45,17 +45,25 @@ def _range(text: str) -> tuple[int, int]:
 @click.option("--resume", is_flag=True, help="Keep finished paper counts of an earlier run.")
 @click.option("--chunk", type=int, default=500, show_default=True, help="Runs per unit.")
 @click.option("--no-plots", is_flag=True, help="Write the CSV only.")
+@click.option("--paper-mix", default="1:1:1", show_default=True, metavar="P:S:F",
+              help="Weights of poster, short and full papers (the thesis gives no mix).")
 def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int | None,
-        scheduler: str | None, resume: bool, chunk: int, no_plots: bool) -> None:
+        scheduler: str | None, resume: bool, chunk: int, no_plots: bool,
+        paper_mix: str = "1:1:1") -> None:
     """The CMS evaluation of §4.4 (Figs. 4.4-4.9)."""
+    from gmodsctl.experiments.cms import parse_mix
     from gmodsctl.experiments.cms_run import experiment as run
 
     if runs < 2 or chunk < 1:
         raise UsageFailure("--runs must be at least 2 and --chunk at least 1")
+    try:
+        mix = parse_mix(paper_mix)
+    except ValueError as err:
+        raise UsageFailure(str(err)) from None
     command = "gmodsctl " + " ".join(sys.argv[1:])
     try:
         result = run(section, _range(papers), runs, seed, Path(out), workers, scheduler,
-                     resume, chunk, command, click.echo, plots=not no_plots)
+                     resume, chunk, command, click.echo, plots=not no_plots, mix=mix)
     except KeyboardInterrupt:
         click.echo("interrupted: finished paper counts are kept (use --resume)", err=True)
         raise SystemExit(130) from None
@@ -66,7 +74,8 @@ def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int 
 
     result.files.append(write_manifest(
         Path(out), "cms", command, seed, cms_model(), {"section": section, "runs": runs,
-                                                       "papers": papers, "chunk": chunk},
+                                                       "papers": papers, "chunk": chunk,
+                                                       "paper_mix": paper_mix},
         list(result.files)))
     for f in result.files:
         click.echo(f"wrote {f}")
@@ -141,13 +150,24 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
               show_default=True,
               help="Eq. 4.29's Φ: the agents' whole assignment sets, or the new batch "
                    "alone (docs/allocation.md).")
+@click.option("--relays", type=float, default=0.5, show_default=True,
+              help="Relay tasks per retrieval task (the thesis does not say).")
+@click.option("--queueing", type=click.Choice(["serial", "concurrent"]), default="serial",
+              show_default=True,
+              help="serial: an agent's retrieval tasks one at a time; concurrent: all at "
+                   "once, slowed by the over-100 % workload term (Eq. 4.30's charge).")
+@click.option("--ties", type=click.Choice(["fixed", "fresh"]), default="fixed",
+              show_default=True,
+              help="Tie-breaking agent order: one per run, or a new one per allocation "
+                   "(both seeded).")
 def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
-              scheduler: str | None, omacs_phi: str) -> None:
+              scheduler: str | None, omacs_phi: str, relays: float = 0.5,
+              queueing: str = "serial", ties: str = "fixed") -> None:
     """The retrieval evaluation of §4.5 (Figs. 4.13-4.15)."""
     import math
 
     from gmodsctl import __version__
-    from gmodsctl.experiments.retrieval_run import unit
+    from gmodsctl.experiments.retrieval_run import RetrievalSetup, unit
     from gmodsctl.experiments.runner import atomic_write, combine, run_units
 
     try:
@@ -157,11 +177,14 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
         raise UsageFailure(f"--tasks takes LOW:HIGH, not {tasks!r}") from None
     if not counts or runs < 1:
         raise UsageFailure("give at least one task count and one run")
+    if relays < 0:
+        raise UsageFailure("--relays must be 0 or more")
+    setup = RetrievalSetup(relays, queueing, ties)
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     parts: dict[int, list[tuple[int, dict[str, tuple[int, float, float]]]]] = {}
     omacs = "brute-force-omacs" + ("-batch" if omacs_phi == "batch" else "")
-    units = [(n, r, seed, omacs) for n in counts for r in range(runs)]
+    units = [(n, r, seed, omacs, setup) for n in counts for r in range(runs)]
     run_units(unit, units, workers, scheduler,
               lambda u, res: parts.setdefault(u[0], []).append((u[1], res)))
     rows = []
@@ -182,12 +205,14 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     mhash = model_hash(model_path().parent / "retrieval.gmods")
     head = [f"# command: gmodsctl {' '.join(sys.argv[1:])}", f"# seed: {seed}",
             f"# gmodsctl: {__version__}", f"# model sha256: {mhash}",
-            f"# omacs: {omacs}", "tasks,allocator,mean_completion,sd,runs"]
+            f"# omacs: {omacs}",
+            f"# setup: relays {relays:g} per retrieval, queueing {queueing}, ties {ties}",
+            "tasks,allocator,mean_completion,sd,runs"]
     body = [f"{r[0]},{r[1]},{r[2]:.6f},{r[3]:.6f},{r[4]}" for r in rows if r[1] != "cases"]
     atomic_write(d / "retrieval.csv", "\n".join(head + body) + "\n")
     cases_lines = ["tasks,czm_worse,czm_equal,czm_better"] + \
         [f"{r[0]},{r[2]},{r[3]},{r[4]}" for r in rows if r[1] == "cases"]
-    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:5] + cases_lines) + "\n")
+    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:6] + cases_lines) + "\n")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -223,7 +248,8 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     names = ["retrieval.csv", "retrieval-cases.csv", "retrieval.png", "retrieval.svg"]
     write_manifest(d, "retrieval", f"gmodsctl {' '.join(sys.argv[1:])}", seed,
                    model_path().parent / "retrieval.gmods",
-                   {"runs": runs, "tasks": tasks, "omacs_phi": omacs_phi},
+                   {"runs": runs, "tasks": tasks, "omacs_phi": omacs_phi, "relays": relays,
+                    "queueing": queueing, "ties": ties},
                    [d / n for n in names])
     for name in [*names, "manifest.json"]:
         click.echo(f"wrote {d / name}")

@@ -166,17 +166,37 @@ def _bind(e: Any, var: str) -> Any:
     return e
 
 
+def parse_mix(text: str) -> tuple[float, float, float] | None:
+    """``poster:short:full`` weights (``1:1:1`` is the uniform mix, None)."""
+    parts = text.split(":")
+    try:
+        w = tuple(float(x) for x in parts)
+    except ValueError:
+        raise ValueError(f"--paper-mix takes POSTER:SHORT:FULL weights, not {text!r}") from None
+    if len(w) != 3 or min(w) < 0 or sum(w) <= 0:
+        raise ValueError(f"--paper-mix takes three weights >= 0, not all 0; got {text!r}")
+    if w[0] == w[1] == w[2]:
+        return None
+    total = sum(w)
+    return (w[0] / total, w[1] / total, w[2] / total)
+
+
 def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
-              setup: Setup | None = None, detail: dict[str, Any] | None = None
+              setup: Setup | None = None, detail: dict[str, Any] | None = None,
+              mix: tuple[float, float, float] | None = None
               ) -> dict[str, tuple[int, float, float]]:
     """One batch of runs: metric -> (count, sum, sum of squares). ``detail``, when given,
-    receives the runs' paper kinds, reviewers and final review qualities (tests)."""
+    receives the runs' paper kinds, reviewers and final review qualities (tests).
+    ``mix``: the poster/short/full probabilities (None: uniform, the first reading)."""
     setup = setup or Setup.load(section)
     rng = np.random.default_rng(seed)
     ev = Evaluator(setup, runs)
     n = ev.n
     quality = rng.uniform(*QUALITY, size=(runs, papers))
-    kinds = KINDS[rng.integers(0, 3, size=(runs, papers))]
+    if mix is None:
+        kinds = KINDS[rng.integers(0, 3, size=(runs, papers))]
+    else:
+        kinds = KINDS[rng.choice(3, size=(runs, papers), p=np.array(mix))]
     order_rank = np.argsort(rng.random((runs, n)), axis=1).argsort(axis=1)  # tie order
     sums = np.zeros((runs, n))
     count = np.zeros((runs, n))

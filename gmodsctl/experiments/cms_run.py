@@ -31,13 +31,14 @@ from gmodsctl.experiments.runner import (
 _SETUPS: dict[str, Setup] = {}
 
 
-def unit(section: str, papers: int, algorithm: str, chunk: int, runs: int, seed: int
-         ) -> Result:
+def unit(section: str, papers: int, algorithm: str, chunk: int, runs: int, seed: int,
+         mix: tuple[float, float, float] | None = None) -> Result:
     """One unit of work (module level: it runs in other processes and on Dask)."""
     if section not in _SETUPS:
         _SETUPS[section] = Setup.load(section)
     return run_chunk(section, papers, algorithm, runs,
-                     chunk_seed(seed, section, papers, algorithm, chunk), _SETUPS[section])
+                     chunk_seed(seed, section, papers, algorithm, chunk), _SETUPS[section],
+                     mix=mix)
 
 
 @dataclass
@@ -49,14 +50,16 @@ class CmsResult:
 
 def experiment(section: str, papers: tuple[int, int], runs: int, seed: int, out: Path,
                workers: int | None, scheduler: Any, resume: bool, chunk: int, command: str,
-               echo: Callable[[str], None], plots: bool = True) -> CmsResult:
+               echo: Callable[[str], None], plots: bool = True,
+               mix: tuple[float, float, float] | None = None) -> CmsResult:
     algorithms = SECTIONS[section]
     out.mkdir(parents=True, exist_ok=True)
     partial = out / "partial"
     partial.mkdir(exist_ok=True)
     mpath = model_path()
     prov = Provenance(command, seed, __version__, model_hash(mpath),
-                      {"experiment": "cms", "section": section, "runs": runs, "chunk": chunk})
+                      {"experiment": "cms", "section": section, "runs": runs, "chunk": chunk,
+                       **({"paper_mix": ":".join(f"{x:.6g}" for x in mix)} if mix else {})})
     counts = list(range(papers[0], papers[1] + 1))
     chunks = [(i, min(chunk, runs - i * chunk)) for i in range((runs + chunk - 1) // chunk)]
     done: dict[int, dict[str, Result]] = {}
@@ -70,13 +73,14 @@ def experiment(section: str, papers: tuple[int, int], runs: int, seed: int, out:
     todo = [p for p in counts if p not in done]
     if done:
         echo(f"resuming: {len(done)} paper counts already done")
-    units = [(section, p, a, ci, n, seed) for p in todo for a in algorithms for ci, n in chunks]
+    units = [(section, p, a, ci, n, seed, mix) for p in todo for a in algorithms
+             for ci, n in chunks]
     pending: dict[tuple[int, str], list[tuple[int, Result]]] = {}
     need = len(chunks)
     progress = Progress(len(todo), f"cms {section}", echo)
 
     def on_result(u: tuple[Any, ...], res: Result) -> None:
-        _, p, a, ci, _, _ = u
+        _, p, a, ci = u[:4]
         pending.setdefault((p, a), []).append((ci, res))
         if all(len(pending.get((p, x), [])) == need for x in algorithms):
             results = {x: combine(pending.pop((p, x))) for x in algorithms}

@@ -3,10 +3,11 @@ are allocated incrementally, by the OMACS brute force (Eqs. 4.28, 4.29), by the 
 optimum (Eq. 4.32, computed by `exact`, which equals `brute-force-czm`), and by the CzM
 optimum with six perfect agents (the lower-bound line of Fig. 4.14).
 
-Choices the thesis leaves open (docs/experiments.md): there are half as many relay tasks
-as retrieval tasks; every task appears at a uniform time in [1, 15]; a relay takes 2 time
-units and an agent may relay several at once; an agent works its retrieval tasks one at a
-time in the order it got them; a human's fatigue grows by Eq. 4.25 as it works (3 % x
+Choices the thesis leaves open (docs/experiments.md; the first three are options, see
+:class:`RetrievalSetup`): relay tasks per retrieval task (half as many); how a held
+retrieval waits (one at a time, in the order got); tie-breaking; every task appears at a
+uniform time in [1, 15]; a relay takes 2 time units and an agent may relay several at
+once; a human's fatigue grows by Eq. 4.25 as it works (3 % x
 distance x progress for a retrieval, 2 % per relay) and is what the PMFs read; robots
 never tire; workload is the PMF's sum over the agent's current tasks.
 """
@@ -27,6 +28,29 @@ RELAY_TIME = 2
 HORIZON = 15
 
 
+@dataclass(frozen=True)
+class RetrievalSetup:
+    """The setup choices the thesis leaves open, which decide Figs. 4.13-4.15's shape
+    (docs/experiments.md, sensitivity). Defaults are our first reading.
+
+    ``relays``: relay tasks per retrieval task (0.5: half as many).
+    ``queueing``: ``serial`` - an agent works its retrieval tasks one at a time in the
+    order it got them, so a second one waits for the whole first; ``concurrent`` - every
+    retrieval it holds progresses each time unit, slowed by Eq. 4.27's over-100 %
+    workload term (what Eq. 4.30 charges a queued task).
+    ``ties``: ``fixed`` - each run's allocations break ties in one seeded agent order;
+    ``fresh`` - every allocation draws a new seeded order."""
+
+    relays: float = 0.5
+    queueing: str = "serial"
+    ties: str = "fixed"
+
+    def __post_init__(self) -> None:
+        if self.relays < 0 or self.queueing not in ("serial", "concurrent") or \
+                self.ties not in ("fixed", "fresh"):
+            raise ValueError(f"bad retrieval setup {self}")
+
+
 @dataclass
 class Task:
     kind: str     # Retrieve | Relay
@@ -34,16 +58,17 @@ class Task:
     distance: int
 
 
-def tasks_for(n_retrieve: int, seed: int) -> list[Task]:
+def tasks_for(n_retrieve: int, seed: int, relays: float = 0.5) -> list[Task]:
     rng = random.Random(seed)
     out = [Task("Retrieve", rng.randint(1, HORIZON), rng.randint(1, 10))
            for _ in range(n_retrieve)]
-    out += [Task("Relay", rng.randint(1, HORIZON), 0) for _ in range(n_retrieve // 2)]
+    out += [Task("Relay", rng.randint(1, HORIZON), 0)
+            for _ in range(int(n_retrieve * relays + 1e-9))]
     return out
 
 
 def simulate(m: Model, tasks: list[Task], allocator: str, perfect: bool = False,
-             seed: int = 0) -> int:
+             seed: int = 0, setup: RetrievalSetup = RetrievalSetup()) -> int:
     """Completion time of all tasks."""
     e = Engine(m, reorganize=None, seed=seed)
     e.start({})
@@ -77,7 +102,9 @@ def simulate(m: Model, tasks: list[Task], allocator: str, perfect: bool = False,
         if ids:
             p = e.problem(ids)
             p.agents = [a for a in p.agents if a != "environment"]
-            for prop in allocate(allocator, p, seed):
+            tie_seed = seed if setup.ties == "fixed" else int.from_bytes(
+                hashlib.sha256(f"{seed}/t{t}".encode()).digest()[:8], "little")
+            for prop in allocate(allocator, p, tie_seed):
                 e.assign(prop.agent, prop.goal, prop.role)
                 queue[prop.agent].append(prop.goal)
         # one time unit of work
@@ -88,12 +115,12 @@ def simulate(m: Model, tasks: list[Task], allocator: str, perfect: bool = False,
             for g in relays:
                 remaining[g] -= 1
             retrieves = [g for g in goals if g.startswith("Retrieve")]
-            if retrieves:
-                g = retrieves[0]
+            working = retrieves[:1] if setup.queueing == "serial" else retrieves
+            human = agent in affected
+            fatigue = state.has["fatigue"] if human else 0.0
+            for g in working:
                 d = distance[g]
-                human = agent in affected
-                step = min(progress(d, state.possesses["retrieval"],
-                                    state.has["fatigue"] if human else 0.0,
+                step = min(progress(d, state.possesses["retrieval"], fatigue,
                                     load if human else 0.0), remaining[g])
                 remaining[g] -= step
                 if human:
@@ -146,8 +173,8 @@ def describe(p: RetrievalPoint) -> str:
 _MODEL: dict[str, Model] = {}
 
 
-def unit(n: int, run: int, seed: int, omacs: str = "brute-force-omacs"
-         ) -> dict[str, tuple[int, float, float]]:
+def unit(n: int, run: int, seed: int, omacs: str = "brute-force-omacs",
+         setup: RetrievalSetup = RetrievalSetup()) -> dict[str, tuple[int, float, float]]:
     """One run (module level, for worker processes): completion times by allocator.
     ``omacs``: the reading of Eq. 4.29's Φ (``brute-force-omacs``: the agents' whole sets;
     ``brute-force-omacs-batch``: the new combination alone)."""
@@ -158,10 +185,10 @@ def unit(n: int, run: int, seed: int, omacs: str = "brute-force-omacs"
         _MODEL["m"] = parse_model_file(model_path().parent / "retrieval.gmods")
     m = _MODEL["m"]
     s = int.from_bytes(hashlib.sha256(f"{seed}/{n}/{run}".encode()).digest()[:8], "little")
-    ts = tasks_for(n, s)
-    o = simulate(m, ts, omacs, seed=s)
-    c = simulate(m, ts, "exact", seed=s)
-    p = simulate(m, ts, "exact", perfect=True, seed=s)
+    ts = tasks_for(n, s, setup.relays)
+    o = simulate(m, ts, omacs, seed=s, setup=setup)
+    c = simulate(m, ts, "exact", seed=s, setup=setup)
+    p = simulate(m, ts, "exact", perfect=True, seed=s, setup=setup)
     return {"omacs": (1, o, o * o), "czm": (1, c, c * c), "perfect": (1, p, p * p),
             "czm_worse": (1, float(c > o), 0.0), "czm_equal": (1, float(c == o), 0.0),
             "czm_better": (1, float(c < o), 0.0)}

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from gmodsctl.experiments.cms import Setup, run_chunk
@@ -115,3 +116,23 @@ def test_vector_path_agrees_with_scalar_goodness_on_the_same_runs() -> None:
             assert abs(100 * q.value - float(quality[r, idx])) < 1e-9  # type: ignore[index]
             checked += 1
     assert checked > 100
+
+
+def test_paper_mix_option() -> None:
+    """--paper-mix (issue 17): weights of poster/short/full; 1:1:1 is the uniform draw
+    the committed results use, byte for byte."""
+    from gmodsctl.experiments.cms import parse_mix, run_chunk
+
+    assert parse_mix("1:1:1") is None and parse_mix("2:2:2") is None
+    assert parse_mix("0:1:0") == (0.0, 1.0, 0.0)
+    for bad in ("1:1", "a:b:c", "0:0:0", "-1:1:1"):
+        with pytest.raises(ValueError):
+            parse_mix(bad)
+    detail: dict[str, object] = {}
+    run_chunk("4.4.3", 50, "round-robin", 4, 7, detail=detail, mix=(0.0, 1.0, 0.0))
+    kinds = np.asarray(detail["kinds"])
+    assert {str(k) for k in kinds.ravel()} == {"short"}
+    a = run_chunk("4.4.3", 60, "round-robin", 6, 7)
+    b = run_chunk("4.4.3", 60, "round-robin", 6, 7, mix=None)
+    c = run_chunk("4.4.3", 60, "round-robin", 6, 7, mix=(0.0, 0.0, 1.0))
+    assert a == b and a != c

@@ -54,3 +54,32 @@ def test_the_two_readings_of_phi_differ_and_are_recorded(tmp_path: Path) -> None
                      if line.startswith("10,")}
     assert rows["whole"]["czm"] == rows["batch"]["czm"]
     assert rows["whole"]["omacs"] != rows["batch"]["omacs"]
+
+
+def test_setup_choices_change_the_run_and_are_recorded(tmp_path: Path) -> None:
+    """--relays, --queueing and --ties (issue 17): each is in the CSV header and the
+    manifest, and each changes what is simulated."""
+    from gmodsctl.experiments.retrieval_run import RetrievalSetup
+
+    assert sum(t.kind == "Relay" for t in tasks_for(10, 1, 2.0)) == 20
+    assert sum(t.kind == "Relay" for t in tasks_for(10, 1)) == 5
+    assert sum(t.kind == "Relay" for t in tasks_for(10, 1, 0.0)) == 0
+    ts = tasks_for(10, 3)
+    serial = simulate(M, ts, "exact", seed=3)
+    concurrent = simulate(M, ts, "exact", seed=3, setup=RetrievalSetup(queueing="concurrent"))
+    assert concurrent != serial
+    ties = {simulate(M, tasks_for(15, s), "brute-force-omacs", seed=s,
+                     setup=RetrievalSetup(ties=t)) for s in range(4) for t in ("fixed",)}
+    fresh = {simulate(M, tasks_for(15, s), "brute-force-omacs", seed=s,
+                      setup=RetrievalSetup(ties="fresh")) for s in range(4)}
+    assert ties != fresh
+    result = CliRunner().invoke(cli, ["experiment", "retrieval", "--runs", "1", "--tasks",
+                                      "5:5", "--workers", "1", "--relays", "2", "--queueing",
+                                      "concurrent", "--ties", "fresh", "-o", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    text = (tmp_path / "retrieval.csv").read_text()
+    assert "# setup: relays 2 per retrieval, queueing concurrent, ties fresh\n" in text
+    manifest = (tmp_path / "manifest.json").read_text()
+    assert '"queueing": "concurrent"' in manifest and '"relays": 2.0' in manifest
+    bad = CliRunner().invoke(cli, ["experiment", "retrieval", "--relays", "-1"])
+    assert bad.exit_code == 2 and "--relays" in bad.output
