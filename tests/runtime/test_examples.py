@@ -61,3 +61,24 @@ def test_recon_reaction_table_is_fig_5_28() -> None:
         table[agent] = (before, after) if follower else None
     assert table == {"red": None, "blue": (1100.0, 1000.0), "green": (1100.0, 1000.0),
                      "black": (1100.0, 1000.0)}
+
+
+def test_appendix_e_marks_what_the_log_marks() -> None:
+    """Appendix E: a leaf's `state` is its own modification (printed without *), its
+    other keys are inherited (*); each leaf modification affects only that leaf, and the
+    two Go To modifications (log lines 37 and 43) affect exactly the four Move leaves."""
+    report = run_file(ROOT / "examples/recon/appendix-e.trace")
+    mods = [s for s in report.steps if s.kind == "modify"]
+    assert len(mods) == 12 + 2
+    for s in mods[:12]:
+        assert s.result is not None and len(s.result.affected) == 1
+        [leaf] = s.result.affected
+        assert s.result.changed == {leaf: {"state": s.op.split('"')[1]}}
+        assert (leaf, "state") in s.result.explicit  # printed without *
+    for s, keys in zip(mods[12:], (["level"], ["location", "points"]), strict=True):
+        assert s.result is not None
+        assert sorted(s.result.affected) == ["AlphaMove[1]", "BetaMove[1]", "GammaMove[1]",
+                                             "LeadMove[1]"]
+        changed = s.result.changed["BetaMove[1]"]
+        assert "state" not in changed and set(keys) <= set(changed)  # its own state is kept
+        assert all(s.result.inherited("BetaMove[1]", k) for k in keys)  # printed with *
