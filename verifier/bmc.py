@@ -264,7 +264,7 @@ class Bmc:
                 if holds is False:
                     return None, c, g.id, k
                 out = self.prover.satisfiable(e.alg.not_(holds), *state.facts,
-                                              *self._distinct(e.alg))
+                                              *self._distinct(state.alg))
                 if out.verdict is Verdict.VIOLATED:
                     return out.model, c, g.id, k
                 if out.verdict is Verdict.UNKNOWN:

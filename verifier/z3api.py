@@ -15,6 +15,8 @@ from typing import Any
 
 import z3
 
+from gmodsctl.semantics.algebra import Algebra
+
 Term = Any  # a z3 expression (Value sort, Bool or Real)
 
 
@@ -271,9 +273,14 @@ def eval_real(model: Any, term: Term) -> str:
     if z3.is_string_value(v):
         return repr(v.as_string())
     if z3.is_algebraic_value(v):
-        return v.approx(6).as_decimal(6)
+        return str(v.approx(6).as_decimal(6))
     return str(v)
 
 
 def version() -> str:
     return str(z3.get_version_string())
+
+
+def _conforms(a: Z3Algebra) -> Algebra[Term, Any]:
+    """Static check only: the z3 algebra is an Algebra, as PyAlgebra is (mypy)."""
+    return a

@@ -32,4 +32,4 @@ def identifier(text: str) -> str:
         out = "_" + out
     if out in KEYWORDS:
         out += "_"
-    return out
+    return str(out)

@@ -149,3 +149,7 @@ def lint_at3(path: Path, roles: list[Path] | None = None,
         return LintResult(str(path), err.diagnostics, None, text)
     found = [d if d.file else d.at(str(path)) for d in check_model(m)]
     return apply_config(LintResult(str(path), found, m, text), config)
+
+
+__all__ = ["Config", "LintResult", "apply_config", "config_for", "decode", "lint_at3",
+           "lint_bytes", "lint_file", "lint_text", "parse_text", "suppressions"]

@@ -61,7 +61,7 @@ class _Group(click.Group):
         module, attr, _ = COMMANDS[name]
         import importlib
 
-        cmd = getattr(importlib.import_module(module), attr)
+        cmd: click.Command = getattr(importlib.import_module(module), attr)
         self.commands[name] = cmd
         return cmd
 

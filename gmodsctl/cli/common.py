@@ -34,7 +34,7 @@ def role_paths(roles: tuple[str, ...]) -> list[Path] | None:
     return [Path(r) for r in roles] if roles else None
 
 
-class _PositiveSeconds(click.ParamType):
+class _PositiveSeconds(click.ParamType):  # type: ignore[type-arg]
     """A finite number of seconds above zero (``nan``, ``inf`` and ``0`` are usage errors)."""
 
     name = "seconds"

@@ -99,7 +99,8 @@ class Evaluator:
         body = _bind(self.sum_node.body, self.sum_node.var)
         env = VecEnv(self.m, len(flat), agent={}, goal={"type": flat},
                      spec=self.spec[: len(flat)])
-        return checked(evaluate_vec(body, env)).reshape(np.shape(kinds))
+        out: np.ndarray = checked(evaluate_vec(body, env))
+        return out.reshape(np.shape(kinds))
 
     def goodness(self, sums: np.ndarray, kinds: np.ndarray) -> np.ndarray:
         """goodness(Reviewer, agent, a paper of kind ``kinds``, current assignments);
@@ -112,7 +113,8 @@ class Evaluator:
         workload = checked(evaluate_vec(self.pmf.body, env))
         env.agent = {**self.agent, self.pmf.moderates: workload}
         assert self.role.goodness is not None
-        return checked(evaluate_vec(self.role.goodness, env)).reshape(self.runs, self.n)
+        out: np.ndarray = checked(evaluate_vec(self.role.goodness, env))
+        return out.reshape(self.runs, self.n)
 
     def current_at(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray,
                    pick: np.ndarray) -> np.ndarray:
@@ -129,7 +131,8 @@ class Evaluator:
         workload = checked(evaluate_vec(self.pmf.body, env))
         env.agent = {**per, self.pmf.moderates: workload}
         assert self.role.goodness is not None
-        return checked(evaluate_vec(self.role.goodness, env))
+        out: np.ndarray = checked(evaluate_vec(self.role.goodness, env))
+        return out
 
     def current(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray) -> np.ndarray:
         """The quality each reviewer's current reviews have: goodness scored for its last

@@ -107,13 +107,13 @@ def run_units(fn: Callable[..., Result], units: list[Unit], workers: int | None,
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
 
-        client = Client(scheduler) if isinstance(scheduler, str) else Client(scheduler)
+        client = Client(scheduler)  # type: ignore[no-untyped-call]
         try:
             futures = {client.submit(fn, *u, pure=False): u for u in units}
-            for fut in dask_completed(list(futures)):
+            for fut in dask_completed(list(futures)):  # type: ignore[no-untyped-call]
                 on_result(futures[fut], fut.result())
         finally:
-            client.close()
+            client.close()  # type: ignore[no-untyped-call]
         return
     if workers == 1:
         for u in units:

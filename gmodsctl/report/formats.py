@@ -35,7 +35,7 @@ def docs_url() -> str:
         for entry in metadata("gmodsctl").get_all("Project-URL") or []:
             label, _, url = entry.partition(",")
             if label.strip().lower() == "documentation" and url.strip():
-                return url.strip().rstrip("/")
+                return str(url).strip().rstrip("/")
     except (ImportError, PackageNotFoundError):
         pass
     return DEFAULT_DOCS

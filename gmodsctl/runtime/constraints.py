@@ -10,7 +10,7 @@ from typing import Any
 from gmodsctl.model import Model
 from gmodsctl.runtime.instance import Instance
 from gmodsctl.semantics import rules
-from gmodsctl.semantics.algebra import PY
+from gmodsctl.semantics.algebra import PY, Algebra
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,8 @@ class Violation:
         return f"{self.constraint} violated at {self.instance}.{self.key}: {self.message}"
 
 
-def constraint_terms(m: Model, g: Instance, alg: Any) -> list[tuple[str, str, Any]]:
+def constraint_terms(m: Model, g: Instance, alg: Algebra[Any, Any]
+                     ) -> list[tuple[str, str, Any]]:
     """(constraint, key, holds) for every key of g: Python booleans with the Python
     algebra, z3 terms with the verifier's (bounded model checking)."""
     out: list[tuple[str, str, Any]] = []

@@ -17,7 +17,7 @@ from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.organization import Org, OrgMixin
 from gmodsctl.runtime.static import SpecFacts
 from gmodsctl.semantics import rules
-from gmodsctl.semantics.algebra import PY
+from gmodsctl.semantics.algebra import PY, Algebra
 from gmodsctl.semantics.readings import CORRECTED, Semantics
 
 
@@ -77,7 +77,8 @@ class GoalEngine:
         self.fresh_counter = 0
         self.symbolic_fresh = 0
         self._result = StepResult()
-        self.alg: Any = PY
+        self.alg: Algebra[Any, Any] = PY
+        """PY here; the BMC runs this same engine with verifier.z3api.Z3Algebra."""
         self.symbolic: Any = None
         """Set by the verifier's bounded model checker: values become z3 terms (from
         ``symbolic.value(name)``), flags stay concrete, and the same rules run on them."""

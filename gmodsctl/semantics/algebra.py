@@ -60,3 +60,8 @@ class PyAlgebra:
 
 
 PY = PyAlgebra()
+
+
+def _conforms(a: PyAlgebra) -> Algebra[Value, bool]:
+    """Static check only: the Python algebra is an Algebra (mypy)."""
+    return a

@@ -16,16 +16,14 @@ Every rule is about one key ``k`` of one instance goal ``g``:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Generic
+from typing import Generic
 
-from gmodsctl.semantics.algebra import B, V
+from gmodsctl.semantics.algebra import Algebra, B, V
 from gmodsctl.semantics.readings import Semantics
-
-Alg = Any  # an Algebra[V, B]; typed loosely so one body serves Python and z3
 
 
 # ---- instantiation (Constraints 5.1, 5.4) ---------------------------------------------
-def created_value(alg: Alg, sem: Semantics, *, trig_has: B, trig: V, parent_has: B,
+def created_value(alg: Algebra[V, B], sem: Semantics, *, trig_has: B, trig: V, parent_has: B,
                   parent: V, fresh: V) -> V:
     """A new instance's value for one of its keys: the creating trigger's value when the
     trigger carries the key (C5.4), else the parent's (inheritance, C5.1); ``fresh`` (a
@@ -36,7 +34,7 @@ def created_value(alg: Alg, sem: Semantics, *, trig_has: B, trig: V, parent_has:
 
 
 # ---- Eq. 5.6: the modified goal itself ----------------------------------------------
-def modify_applies(alg: Alg, sem: Semantics, *, has: B, in_p: B) -> B:
+def modify_applies(alg: Algebra[V, B], sem: Semantics, *, has: B, in_p: B) -> B:
     """k in keys(p) ∩ keys(params(g)) (Def. 5.8: modifications do not add keys)."""
     return in_p if sem.modify_adds_keys else alg.and_(in_p, has)
 
@@ -50,7 +48,7 @@ class Modified(Generic[V, B]):
     init: V
 
 
-def modify_self(alg: Alg, sem: Semantics, *, applies: B, new: V, has: B, value: V,
+def modify_self(alg: Algebra[V, B], sem: Semantics, *, applies: B, new: V, has: B, value: V,
                 mod_has: B, mod: V, init: V) -> Modified[V, B]:
     """Eq. 5.6, and mod(g) updated to the latest modification (Function 5.10)."""
     record = alg.and_(applies, alg.lit(sem.record_mod))
@@ -81,7 +79,7 @@ class Wave(Generic[V, B]):
     #                     can depend on how deep below g1 it is (docs/verifier.md)
 
 
-def origin_wave(alg: Alg, *, applies: B, new: V, has: B, value: V, grand_has: B,
+def origin_wave(alg: Algebra[V, B], *, applies: B, new: V, has: B, value: V, grand_has: B,
                 grand_value: V) -> Wave[V, B]:
     """The wave leaving the modified goal g1 for its children."""
     return Wave(changed=applies, value=value, has=has, carry=alg.lit(False),
@@ -89,7 +87,7 @@ def origin_wave(alg: Alg, *, applies: B, new: V, has: B, value: V, grand_has: B,
                 grand_value=grand_value, first=alg.lit(True))
 
 
-def propagate(alg: Alg, sem: Semantics, wave: Wave[V, B], *, has: B, trig_has: B,
+def propagate(alg: Algebra[V, B], sem: Semantics, wave: Wave[V, B], *, has: B, trig_has: B,
               value: V) -> tuple[B, V, Wave[V, B]]:
     """One edge of Eq. 5.7: (changed, new value, wave for the child's children).
 
@@ -125,12 +123,12 @@ def propagate(alg: Alg, sem: Semantics, wave: Wave[V, B], *, has: B, trig_has: B
 
 
 # ---- Constraints 5.2-5.5 ------------------------------------------------------------
-def c52(alg: Alg, *, has: B, in_spec: B) -> B:
+def c52(alg: Algebra[V, B], *, has: B, in_spec: B) -> B:
     """Constraint 5.2: g has key k iff spec(g) declares k."""
     return alg.iff(has, in_spec)
 
 
-def c53(alg: Alg, *, has: B, value: V, parent_has: B, parent: V, trig_has: B, trig: V,
+def c53(alg: Algebra[V, B], *, has: B, value: V, parent_has: B, parent: V, trig_has: B, trig: V,
         mod_has: B, mod: V) -> B:
     """Constraint 5.3: a value comes from the parent, the creating trigger or mod(g)."""
     return alg.implies(has, alg.or_(alg.and_(parent_has, alg.eq(value, parent)),
@@ -138,14 +136,14 @@ def c53(alg: Alg, *, has: B, value: V, parent_has: B, parent: V, trig_has: B, tr
                                     alg.and_(mod_has, alg.eq(value, mod))))
 
 
-def c54(alg: Alg, *, has: B, value: V, trig_has: B, trig: V, mod_has: B) -> B:
+def c54(alg: Algebra[V, B], *, has: B, value: V, trig_has: B, trig: V, mod_has: B) -> B:
     """Constraint 5.4: a key the creating trigger carries, and no modification of g has
     set, holds the trigger's value (a key g lacks cannot)."""
     return alg.implies(alg.and_(trig_has, alg.not_(mod_has)),
                        alg.and_(has, alg.eq(value, trig)))
 
 
-def c55(alg: Alg, *, has: B, value: V, init: V, parent_has: B, parent: V, trig_has: B,
+def c55(alg: Algebra[V, B], *, has: B, value: V, init: V, parent_has: B, parent: V, trig_has: B,
         mod_has: B, mod: V) -> B:
     """Constraint 5.5: a value that has changed since init(g) comes from mod(g) or, for a
     key the trigger did not carry, from the parent."""

@@ -195,8 +195,7 @@ def _expect_property(engine: Engine, name: str) -> str | None:
     what = {"never": "the state it rules out holds", "always": "its invariant is false",
             "possible": "its target state does not hold"}[prop.kind]
     assert prop.body is not None
-    who = Evaluator(engine).culprit(prop.body, prop.kind != "possible") \
-        if prop.kind == "always" else None
+    who = Evaluator(engine).culprit(prop.body, True) if prop.kind == "always" else None
     if prop.kind == "never" and isinstance(prop.body, E.Quant) and prop.body.kind == "exists":
         who = Evaluator(engine).culprit(
             E.Quant("forall", prop.body.vars, prop.body.domain, E.Not(prop.body.body)), True)

@@ -5,6 +5,7 @@ guard refuses to call a result optimal when goodness rises with load."""
 from __future__ import annotations
 
 import random
+from typing import Any
 
 import pytest
 from hypothesis import given, settings
@@ -28,7 +29,7 @@ def retrieval_problem(distances: list[int], relays: int,
     return p
 
 
-def objective(p: Problem, props: list) -> float:
+def objective(p: Problem, props: list[Any]) -> float:
     value, _ = czm_objective(p, [(x.agent, x.role) for x in props], [x.goal for x in props])
     return value
 

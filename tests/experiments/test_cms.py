@@ -64,7 +64,7 @@ def test_same_seed_same_bytes_across_workers_and_dask(tmp_path: Path) -> None:
     two = experiment(out=tmp_path / "two", workers=2, scheduler=None, **args)  # type: ignore[arg-type]
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,  # type: ignore[no-untyped-call]
                       dashboard_address=None) as cluster:
         dask = experiment(out=tmp_path / "dask", workers=None, scheduler=cluster, **args)  # type: ignore[arg-type]
     assert one.rows == two.rows == dask.rows

@@ -51,7 +51,7 @@ def test_idempotent_and_meaning_preserving(text: str) -> None:
 
 
 def _comments(text: str) -> list[str]:
-    from gmodsctl.format import _segments
+    from gmodsctl.parse.lexical import segments as _segments
 
     out, block = [], False
     for line in text.split("\n"):

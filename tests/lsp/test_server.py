@@ -19,7 +19,7 @@ from gmodsctl.lsp.server import uri_of
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest_lsp.fixture(config=ClientServerConfig(
+@pytest_lsp.fixture(config=ClientServerConfig(  # type: ignore[untyped-decorator]
     server_command=[sys.executable, "-m", "gmodsctl.cli", "lsp"]))
 async def client(lsp_client: LanguageClient) -> AsyncIterator[None]:
     await lsp_client.initialize_session(L.InitializeParams(

@@ -123,9 +123,10 @@ B precedes C""")
     assert e.instances["C[1]"].state is State.TRIGGERED  # A could still create B
     e.event("b", {"x": "1"}, "A[1]")
     e.achieve("A[1]")
-    assert e.instances["C[1]"].state is State.TRIGGERED  # B[1] is live
+    c = e.instances["C[1]"]
+    assert c.state is State.TRIGGERED  # B[1] is live
     e.achieve("B[1]")
-    assert e.instances["C[1]"].state is State.ACTIVE
+    assert e.instances["C[1]"].state.value == "active"
 
 
 def test_and_goal_with_failed_child_fails_and_obviates() -> None:

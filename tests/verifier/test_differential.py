@@ -4,6 +4,8 @@ bug, every bounded counterexample shows one when replayed."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -79,7 +81,7 @@ def _under(j: int, p: int, parents: list[int | None]) -> bool:
 
 @settings(max_examples=40)
 @given(valid_models(), OPS)
-def test_proved_models_never_violate_at_run_time(m: Model, ops: list) -> None:
+def test_proved_models_never_violate_at_run_time(m: Model, ops: list[Any]) -> None:
     rep = Induction(m, CORRECTED, Prover()).run()
     assert all(o.verdict is Verdict.PROVED for o in rep.obligations)
     e = Engine(m)
