@@ -5,6 +5,7 @@ the unassigned active leaf goals, the agents and the current assignments (a
 from __future__ import annotations
 
 import random
+from dataclasses import dataclass
 
 from gmodsctl.allocate.base import (
     Algorithm,
@@ -23,18 +24,45 @@ from gmodsctl.allocate.brute import brute_force_czm, brute_force_omacs, brute_fo
 from gmodsctl.allocate.exact import exact
 from gmodsctl.allocate.lookahead import lookahead
 
-ALGORITHMS: dict[str, Algorithm] = {
-    "random": random_choice,
-    "round-robin": round_robin,
-    "greedy": greedy,
-    "attributes-greedy": attributes_greedy,
-    "attributes-enhanced": attributes_enhanced,
-    "brute-force-omacs": brute_force_omacs,
-    "brute-force-omacs-batch": brute_force_omacs_batch,
-    "brute-force-czm": brute_force_czm,
-    "exact": exact,
-    "lookahead": lookahead,
-}
+
+@dataclass(frozen=True)
+class AlgorithmInfo:
+    """One allocation algorithm: everything about it is here, so adding one is one entry
+    (ARCHITECTURE.md, recipes). ``why`` completes "chosen by NAME: ..." in ``allocate
+    --explain``; ``experiments`` says whether ``gmodsctl experiment`` may run it (the CMS
+    experiment's vectorised choices are bound to these functions by a test)."""
+
+    name: str
+    run: Algorithm
+    why: str
+    source: str
+    experiments: bool = True
+
+
+REGISTRY: tuple[AlgorithmInfo, ...] = (
+    AlgorithmInfo("random", random_choice, "a random capable agent", "§4.4.2, D.2"),
+    AlgorithmInfo("round-robin", round_robin, "the capable agent with the fewest assignments",
+                  "§4.4.2, D.3"),
+    AlgorithmInfo("greedy", greedy, "the highest goodness / (assignments + 1), Eq. 4.21",
+                  "§4.4.2, D.4"),
+    AlgorithmInfo("attributes-greedy", attributes_greedy, "the highest goodness",
+                  "§4.4.2, D.4"),
+    AlgorithmInfo("attributes-enhanced", attributes_enhanced,
+                  "the highest marginal contribution, Eq. 4.20", "§4.4.2, D.5"),
+    AlgorithmInfo("brute-force-omacs", brute_force_omacs, "part of the best set by Eq. 4.29",
+                  "§4.5.2, Eqs. 4.28, 4.29"),
+    AlgorithmInfo("brute-force-omacs-batch", brute_force_omacs_batch,
+                  "part of the best new set by Eq. 4.29", "§4.5.2 (batch reading of Φ)"),
+    AlgorithmInfo("brute-force-czm", brute_force_czm, "part of the best set by Eq. 4.32",
+                  "§4.5.2, Eq. 4.32"),
+    AlgorithmInfo("exact", exact, "part of a provably best set by Eq. 4.32",
+                  "Eq. 4.32 (branch and bound / dynamic programme)"),
+    AlgorithmInfo("lookahead", lookahead, "the first step of a plan that covers every goal",
+                  "chapter 2 (capabilities agents gain)", experiments=False),
+)
+INFO: dict[str, AlgorithmInfo] = {a.name: a for a in REGISTRY}
+ALGORITHMS: dict[str, Algorithm] = {a.name: a.run for a in REGISTRY}
+"""Name -> function, derived from REGISTRY (the one place algorithms are listed)."""
 
 POLICIES: dict[str, Policy] = {"one-task-per-agent": one_task_per_agent}
 
@@ -54,4 +82,5 @@ def allocate(name: str, p: Problem, seed: int = 0) -> list[Proposal]:
     return ALGORITHMS[name](p, random.Random(seed))
 
 
-__all__ = ["ALGORITHMS", "POLICIES", "Problem", "Proposal", "allocate", "policy"]
+__all__ = ["ALGORITHMS", "INFO", "POLICIES", "REGISTRY", "AlgorithmInfo", "Problem", "Proposal",
+           "allocate", "policy"]

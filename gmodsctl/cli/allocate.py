@@ -112,15 +112,6 @@ def allocate(model_path: str, trace_file: str | None, algorithm: str, policy: st
 def _why(algorithm: str, search: dict[str, object] | None = None) -> str:
     if algorithm == "exact" and search is not None and not search["proved_optimal"]:
         return "part of the best set found by Eq. 4.32, not proved optimal"
-    return {
-        "random": "a random capable agent",
-        "round-robin": "the capable agent with the fewest assignments",
-        "greedy": "the highest goodness / (assignments + 1), Eq. 4.21",
-        "attributes-greedy": "the highest goodness",
-        "attributes-enhanced": "the highest marginal contribution, Eq. 4.20",
-        "brute-force-omacs": "part of the best set by Eq. 4.29",
-        "brute-force-omacs-batch": "part of the best new set by Eq. 4.29",
-        "brute-force-czm": "part of the best set by Eq. 4.32",
-        "exact": "part of a provably best set by Eq. 4.32",
-        "lookahead": "the first step of a plan that covers every goal",
-    }[algorithm]
+    from gmodsctl.allocate import INFO
+
+    return INFO[algorithm].why

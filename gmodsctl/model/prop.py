@@ -32,5 +32,6 @@ class Property:
     @property
     def expected(self) -> str | None:
         """``@expect("violated")``: a documented failing property (its verdict is shown
-        but does not fail ``verify``); the one annotation with a meaning."""
+        but does not fail ``verify``). The other annotation with a meaning is a goal's
+        ``@omacs("relay")`` (Eq. 4.29's relay tasks)."""
         return meta_get(self.meta, "expect")

@@ -10,6 +10,7 @@ from gmodsctl.allocate import ALGORITHMS, Problem, allocate
 from gmodsctl.czm.goodness import Score, goodness
 from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
 from gmodsctl.model import Model, Role
+from gmodsctl.model.span import meta_get
 from gmodsctl.runtime.instance import Instance, State
 
 
@@ -268,7 +269,10 @@ class OrgMixin:
         for x in self.org.assignments:
             if x.agent in scorer.ledgers:
                 scorer.add(x.agent, x.role, self.view(self.instances[x.goal]))
-        secondary = "Relay" if "Relay" in self.model.goal_index else None
+        # Eq. 4.29's relay tasks: the spec goal the model marks @omacs("relay") (model
+        # data, not a name the runtime knows; docs/allocation.md)
+        secondary = next((g.name for g in self.model.goals
+                          if meta_get(g.meta, "omacs") == "relay"), None)
         return Problem(
             goals=todo, views={g: self.view(self.instances[g]) for g in todo},
             agents=list(self.org.agents),
