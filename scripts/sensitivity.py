@@ -20,9 +20,10 @@ OUT = ROOT / "docs" / "results" / "sensitivity"
 EXE = str(Path(sys.executable).with_name("gmodsctl"))
 
 RETRIEVAL_RUNS = 60
-RETRIEVAL = [  # (relays per retrieval, queueing, ties)
-    (0.5, "serial", "fixed"), (2.0, "serial", "fixed"), (6.0, "serial", "fixed"),
-    (0.5, "concurrent", "fixed"), (2.0, "concurrent", "fixed"), (6.0, "concurrent", "fixed"),
+RETRIEVAL = [  # (relays per retrieval, queueing, ties); 6 relays per retrieval makes
+    # brute-force-omacs too slow for this study (over 25 min for one setting)
+    (0.5, "serial", "fixed"), (2.0, "serial", "fixed"),
+    (0.5, "concurrent", "fixed"), (2.0, "concurrent", "fixed"),
     (0.5, "serial", "fresh"), (2.0, "serial", "fresh"),
 ]
 CMS_RUNS = 200
@@ -37,14 +38,16 @@ def retrieval() -> None:
     rows = []
     for relays, queueing, ties in RETRIEVAL:
         d = OUT / "retrieval" / _name(relays, queueing, ties)
-        if d.exists():
-            shutil.rmtree(d)
-        d.mkdir(parents=True)
-        subprocess.run([EXE, "experiment", "retrieval", "--runs", str(RETRIEVAL_RUNS),
-                        "--tasks", "5:30", "--seed", "0", "--relays", str(relays),
-                        "--queueing", queueing, "--ties", ties,
-                        "-o", str(d.relative_to(ROOT))],
-                       cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        if (d / "retrieval-cases.csv").exists() and "--again" not in sys.argv:
+            pass  # done by an earlier run of this script (same seed: same numbers)
+        else:
+            shutil.rmtree(d, ignore_errors=True)
+            d.mkdir(parents=True)
+            subprocess.run([EXE, "experiment", "retrieval", "--runs", str(RETRIEVAL_RUNS),
+                            "--tasks", "5:30", "--seed", "0", "--relays", str(relays),
+                            "--queueing", queueing, "--ties", ties,
+                            "-o", str(d.relative_to(ROOT))],
+                           cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
         with open(d / "retrieval-cases.csv") as f:
             cases = list(csv.DictReader(line for line in f if not line.startswith("#")))
         with open(d / "retrieval.csv") as f:
@@ -69,7 +72,7 @@ def _plot_retrieval(rows: list[list[object]]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 4, figsize=(16, 6.5), dpi=100, sharey=True)
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), dpi=100, sharey=True)
     for ax, (relays, queueing, ties) in zip(axes.ravel(), RETRIEVAL, strict=True):
         mine = [r for r in rows if r[:3] == [relays, queueing, ties]]
         xs = [int(r[3]) for r in mine]  # type: ignore[call-overload]
@@ -100,7 +103,8 @@ def cms() -> None:
                                "-o", str(d.relative_to(ROOT))],
                               cwd=ROOT, check=True, capture_output=True, text=True)
         shutil.rmtree(d / "partial", ignore_errors=True)
-        interest = [x for x in done.stdout.splitlines() if not x.startswith("wrote ")]
+        interest = [x for x in done.stdout.splitlines()
+                    if not x.startswith(("wrote ", "cms 4.4"))]  # not the progress lines
         lines.append((mix, interest))
         print(f"cms mix {mix} done", flush=True)
     with open(OUT / "cms-summary.txt", "w") as f:
@@ -112,7 +116,7 @@ def cms() -> None:
 
 if __name__ == "__main__":
     OUT.mkdir(parents=True, exist_ok=True)
-    which = sys.argv[1:] or ["retrieval", "cms"]
+    which = [a for a in sys.argv[1:] if not a.startswith("--")] or ["retrieval", "cms"]
     if "cms" in which:
         cms()
     if "retrieval" in which:

@@ -362,21 +362,72 @@ _NAME = re.compile(r"[A-Za-z0-9_.·]+#\d+")
 
 
 def signature(e: Engine) -> str:
-    """The symbolic state up to renaming of its symbolic values: equal signatures have
-    the same futures, so the search visits each once per remaining depth."""
+    """The symbolic state up to renaming of its symbolic values, of instance numbers and
+    of the order of siblings: equal signatures are isomorphic states, with the same
+    futures up to that renaming (the engine treats siblings alike and numbers instances
+    per spec), so the search visits each once per remaining depth. Siblings are put in a
+    renaming-invariant order (their subtree's shape with symbolic values blanked) before
+    the values are renamed in visiting order; siblings of equal shape keep their creation
+    order, which can only miss a merge, never make one."""
     names: dict[str, str] = {}
+    m = e.model
 
-    def canon(m: re.Match[str]) -> str:
-        return names.setdefault(m.group(0), f"x{len(names)}")
+    def canon(x: re.Match[str]) -> str:
+        """x0, x1, ... in visiting order; an input of a key with a domain keeps that
+        domain (its domain fact comes with it: states that differ there are not merged)."""
+        got = names.get(x.group(0))
+        if got is None:
+            got = f"x{len(names)}"
+            parts = x.group(0).split("#")[0].split(".")
+            if len(parts) >= 3 and parts[1] in m.goal_index:
+                p = m.goal(parts[1]).param(parts[2])
+                if p is not None and p.domain:
+                    got += f"@{parts[1]}.{parts[2]}"
+            names[x.group(0)] = got
+        return got
 
-    parts = []
-    for i in e.instances.values():
-        vals = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.values.items()))
-        trig = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.trig.items()))
-        mod = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.mod.items()))
-        init = ";".join(f"{k}={_NAME.sub(canon, str(v))}" for k, v in sorted(i.init.items()))
-        parts.append(f"{i.id}<{i.parent.id if i.parent else ''}|{i.state.value}|{vals}|"
-                     f"{trig}|{mod}|{init}")
+    texts: dict[int, str] = {}
+
+    def text(v: Any) -> str:
+        """A value as text: z3's s-expression (its C printer; str() pretty-prints in
+        Python, 30x slower), once per term."""
+        if isinstance(v, str):
+            return v
+        got = texts.get(id(v))
+        if got is None:
+            got = texts[id(v)] = v.sexpr() if hasattr(v, "sexpr") else str(v)
+        return got
+
+    def fields(i: Any, sub: Any) -> str:
+        return "|".join(";".join(f"{k}={sub(text(v))}" for k, v in sorted(d.items()))
+                        for d in (i.values, i.trig, i.mod, i.init))
+
+    shapes: dict[int, str] = {}
+
+    def shape(i: Any) -> str:
+        got = shapes.get(id(i))
+        if got is None:
+            kids = sorted(shape(c) for c in i.children)
+            got = f"{i.spec}|{i.state.value}|{fields(i, lambda v: _NAME.sub('#', v))}" \
+                  f"({','.join(kids)})"
+            shapes[id(i)] = got
+        return got
+
+    parts: list[str] = []
+    seen: set[int] = set()
+
+    def emit(i: Any, depth: int) -> None:
+        seen.add(id(i))
+        parts.append(f"{depth}:{i.spec}|{i.state.value}|"
+                     f"{fields(i, lambda v: _NAME.sub(canon, v))}")
+        for c in sorted(i.children, key=shape):  # stable: equal shapes keep their order
+            emit(c, depth + 1)
+
+    if e.root is not None:
+        emit(e.root, 0)
+    for i in e.instances.values():  # anything not under the root (none expected)
+        if id(i) not in seen:
+            emit(i, -1)
     return "\n".join(parts)
 
 

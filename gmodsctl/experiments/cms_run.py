@@ -127,8 +127,8 @@ def points_of_interest(rows: list[tuple[int, str, str, float, float, float, int]
     for a in algorithms:
         s = _series(rows, "set_commonality", a)
         leave = next((p for p, mean, _, _ in s if mean < 99.0), None)
-        out.append(f"{a} leaves the ideal set (set commonality below 99 %) at "
-                   f"{leave if leave is not None else 'no paper count'} papers")
+        out.append(f"{a} leaves the ideal set (set commonality below 99 %) "
+                   + (f"at {leave} papers" if leave is not None else "at no paper count"))
     rr = {p: (mean, lo, hi) for p, mean, lo, hi in _series(rows, "set_commonality",
                                                             "round-robin")}
     ag = {p: (mean, lo, hi) for p, mean, lo, hi in _series(rows, "set_commonality",
@@ -136,7 +136,7 @@ def points_of_interest(rows: list[tuple[int, str, str, float, float, float, int]
     meet = next((p for p in sorted(ag) if p >= 70 and p in rr and
                  ag[p][1] <= rr[p][2] and rr[p][1] <= ag[p][2]), None)
     out.append("attributes-greedy meets round-robin (overlapping 95 % intervals, from 70 "
-               f"papers) at {meet if meet is not None else 'no paper count'} papers")
+               "papers) " + (f"at {meet} papers" if meet is not None else "at no paper count"))
     return out
 
 
