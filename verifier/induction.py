@@ -208,7 +208,10 @@ def _obligation(alg: Z3Algebra, sem: Semantics, op: str, k: str, *, in_g: bool, 
         p_after_has, p_after = mp.has, mp.value
         wave = rules.origin_wave(alg, applies=applies, new=new, has=mp.has, value=mp.value,
                                  grand_has=grand_has, grand_value=grand)
-        _, val, _ = rules.propagate(alg, sem, wave, has=w.has, trig_has=w.trig_has, value=w.val)
+        changed, val, _ = rules.propagate(alg, sem, wave, has=w.has, trig_has=w.trig_has,
+                                          value=w.val)
+        mod_has, mod = rules.propagated_mod(alg, sem, changed=changed, value=val,
+                                            mod_has=mod_has, mod=mod)
         goals = _invariant(alg, in_spec=in_g, has=has, val=val, init=init, trig_has=w.trig_has,
                            trig=w.trig, mod_has=mod_has, mod=mod, p_has=p_after_has,
                            p_val=p_after)
@@ -228,10 +231,12 @@ def _obligation(alg: Z3Algebra, sem: Semantics, op: str, k: str, *, in_g: bool, 
             grand_has=grand_has, grand_value=grand, first=first)
         _, p_val2, wave_g = rules.propagate(alg, sem, wave_in, has=w.p_has,
                                             trig_has=w.p_trig_has, value=w.p_val)
-        _, val2, _ = rules.propagate(alg, sem, wave_g, has=w.has, trig_has=w.trig_has,
-                                     value=w.val)
+        changed2, val2, _ = rules.propagate(alg, sem, wave_g, has=w.has, trig_has=w.trig_has,
+                                            value=w.val)
+        mod_has2, mod2 = rules.propagated_mod(alg, sem, changed=changed2, value=val2,
+                                              mod_has=mod_has, mod=mod)
         goals = _invariant(alg, in_spec=in_g, has=has, val=val2, init=init,
-                           trig_has=w.trig_has, trig=w.trig, mod_has=mod_has, mod=mod,
+                           trig_has=w.trig_has, trig=w.trig, mod_has=mod_has2, mod=mod2,
                            p_has=p_has, p_val=p_val2)
         for c, f in goals.items():
             combined[c] = alg.and_(combined.get(c, True), f)

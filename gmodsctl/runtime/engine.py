@@ -466,7 +466,7 @@ class GoalEngine:
         if changed_here and not g1.children and g1.state is State.ACTIVE:
             res.affected.append(g1.id)
         if sem.propagation == "recursive" and sem.require_parent_key and \
-                sem.respect_trigger_keys and self.fast_path:
+                sem.respect_trigger_keys and not sem.mod_on_propagation and self.fast_path:
             self._propagate_corrected(g1, {k: g1.values[k] for k in changed_here}, res)
         else:
             self._propagate_generic(g1, waves, res)
@@ -502,6 +502,12 @@ class GoalEngine:
                     keys_changed[k] = value
                     if k in node.trig or k in node.mod:
                         res.explicit.add((node.id, k))
+                    if sem.mod_on_propagation:
+                        mh, mv = rules.propagated_mod(alg, sem, changed=changed, value=value,
+                                                      mod_has=k in node.mod,
+                                                      mod=node.mod.get(k))
+                        if mh and mv is not None:
+                            node.mod[k] = mv
                 if not prune or changed:
                     out[k] = nxt
             if keys_changed:

@@ -25,6 +25,9 @@ class Semantics:
     modify_adds_keys: bool = False
     fresh_on_create: bool = False
     init_follows_modify: bool = False
+    mod_on_propagation: bool = False
+    """Record a propagated value in the descendant's mod(g) too (the proof's recursive
+    modify(g', p') read literally; docs/errata.md): C5.3-C5.5 then hold whatever arrives."""
     c51: Literal["formula", "prose"] = "formula"
     visible: bool = True
     """False for a bug that Constraints 5.2-5.5 cannot see (documented, not caught)."""
@@ -69,6 +72,11 @@ MUTANTS: dict[str, Semantics] = {s.name: s for s in (
               "trigger's and parent's", fresh_on_create=True),
     Semantics("init-overwritten", "modify overwrites init(g) (Function 5.11); invisible "
               "to C5.2-5.5: C5.5 becomes vacuous", init_follows_modify=True, visible=False),
+    Semantics("propagation-as-mod", "a propagated value is recorded as a modification of "
+              "each descendant (mod(g), Function 5.10): C5.3-C5.5's mod disjunct then holds "
+              "for every descendant, so the constraints no longer constrain propagation "
+              "(docs/errata.md); a reading, not a bug, with correct propagation",
+              mod_on_propagation=True, visible=False),
     LITERAL,
     FLAT,
 )}

@@ -122,6 +122,16 @@ def propagate(alg: Algebra[V, B], sem: Semantics, wave: Wave[V, B], *, has: B, t
     return changed, new_value, nxt
 
 
+def propagated_mod(alg: Algebra[V, B], sem: Semantics, *, changed: B, value: V, mod_has: B,
+                   mod: V) -> tuple[B, V]:
+    """mod(g) of a descendant after an edge of Eq. 5.7: unchanged (a propagated value is
+    justified by the parent, C5.3's first disjunct), or - under ``propagation-as-mod`` -
+    the propagated value recorded as if addressed to g."""
+    if not sem.mod_on_propagation:
+        return mod_has, mod
+    return alg.or_(mod_has, changed), alg.ite(changed, value, mod)
+
+
 # ---- Constraints 5.2-5.5 ------------------------------------------------------------
 def c52(alg: Algebra[V, B], *, has: B, in_spec: B) -> B:
     """Constraint 5.2: g has key k iff spec(g) declares k."""

@@ -138,3 +138,21 @@ def test_the_local_cache_changes_no_counterexample(sem: Semantics,
         with monkeypatch.context() as mp:
             mp.setattr(Bmc, "_local", lambda self, g: object())
             assert found(model) == cached
+
+
+def test_propagation_as_mod_makes_the_constraints_vacuous() -> None:
+    """docs/errata.md, `mod(g)` and propagation: read the proof's recursive modify(g', p')
+    as recording each propagated value in the descendant's mod(g), and C5.3-C5.5 hold
+    whatever arrives - a seeded bug that overwrites trigger-supplied keys, caught under
+    the corrected reading, is then PROVED by the induction and unseen by BMC."""
+    from dataclasses import replace
+
+    reading = MUTANTS["propagation-as-mod"]
+    assert induction_failures(FIG, reading) == []  # correct propagation: proved, as it is
+    bug = MUTANTS["overwrite-trigger-keys"]
+    assert induction_failures(FIG, bug) != []
+    hidden = replace(bug, name="overwrite-trigger-keys+propagation-as-mod",
+                     mod_on_propagation=True)
+    assert induction_failures(FIG, hidden) == []
+    assert Bmc(FIG, bug, Prover(), depth=3).run().counterexample is not None
+    assert Bmc(FIG, hidden, Prover(), depth=3).run().counterexample is None
