@@ -125,6 +125,14 @@ class ExpectRefused(Op):
     op: Op
 
 
+Operation = (Start | Assign | Unassign | Event | Achieve | Fail | Modify | Create | Remove
+             | AddAgent | RemoveAgent | SetValue | Allocate | Reorganize)
+"""The operations that change a run (not expectations, not header lines). A new one goes
+here, and mypy then shows every ``match`` that does not handle it (``assert_never``)."""
+OPERATIONS = (Start, Assign, Unassign, Event, Achieve, Fail, Modify, Create, Remove, AddAgent,
+              RemoveAgent, SetValue, Allocate, Reorganize)
+
+
 @dataclass(frozen=True)
 class Trace:
     path: str

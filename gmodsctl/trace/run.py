@@ -7,7 +7,7 @@ import operator
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, assert_never
 
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
@@ -135,6 +135,13 @@ def _kind(op: T.Op) -> str:
 
 def apply(engine: Engine, op: T.Op) -> StepResult:
     """One trace operation on the engine (the library API the REPL also uses)."""
+    if not isinstance(op, T.OPERATIONS):
+        raise Refused(f"'{op.text or type(op).__name__}' is not an operation")
+    return _apply(engine, op)
+
+
+def _apply(engine: Engine, op: T.Operation) -> StepResult:
+    """Every operation is handled: mypy checks the match is exhaustive (assert_never)."""
     match op:
         case T.Start(values=v):
             return engine.start(dict(v))
@@ -172,7 +179,7 @@ def apply(engine: Engine, op: T.Op) -> StepResult:
             res = StepResult()
             res.messages.append(f"reorganization {'with ' + alg if alg else 'off'}")
             return res
-    raise Refused(f"cannot apply {op!r}")
+    assert_never(op)
 
 
 def _expect_property(engine: Engine, name: str) -> str | None:
