@@ -3,7 +3,7 @@ the retrieval figures (relay tasks per retrieval, queueing, tie-breaking) and th
 points of interest (the paper-type mix). Writes docs/results/sensitivity/: the CSVs, one
 plot per study, and summary tables that docs/experiments.md quotes.
 
-Run: python scripts/sensitivity.py [retrieval|cms] ...  (about 10 minutes on 2 cores)
+Run: python scripts/sensitivity.py [retrieval|cms] ...  (about 40 minutes on 2 cores)
 Deterministic: every run's seed derives from --seed 0, the setting and the run number.
 """
 
