@@ -199,16 +199,19 @@ def _roles(m: Model) -> Iterator[Diagnostic]:
         if not worth_range and not divisors:
             continue
         exprs = [r.goodness, *(m.pmf_index[p].body for p in s.pmfs)]
+        want_div = bool(divisors)
         for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+            if not (worth_range or want_div):
+                break  # one example of each kind is enough
             try:
                 score = goodness(m, r, possesses, has, goal, assignments)
             except EvalError as err:
-                if divisors and "division by zero" in str(err):
+                if want_div and "division by zero" in str(err):
                     yield diag("div-zero", f"role '{r.name}': goodness divides by zero "
                                f"for {shown}", divisors[0].node.span,
                                f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
                                "guard it with `if` or add a constant")
-                    break
+                    want_div = False
                 continue
             if worth_range and not 0.0 <= score.value <= 1.0:
                 yield diag("goodness-range", f"goodness of role '{r.name}' is "
@@ -216,7 +219,7 @@ def _roles(m: Model) -> Iterator[Diagnostic]:
                            r.goodness.span, f"it can be anything in {g} by interval "
                            "analysis; bound it (min/max) or fix the ranges it reads; "
                            "`gmodsctl verify` proves a bound")
-                break
+                worth_range = False
 
 
 def _pmfs(m: Model) -> Iterator[Diagnostic]:
@@ -242,16 +245,19 @@ def _pmfs(m: Model) -> Iterator[Diagnostic]:
         if not worth_range and not divisors:
             continue
         exprs = [m.pmf_index[x].body for x in s.pmfs]
+        want_div = bool(divisors)
         for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+            if not (worth_range or want_div):
+                break
             try:
                 value = pmf_value(m, p.name, role, possesses, has, goal, assignments, {})
             except EvalError as err:
-                if divisors and "division by zero" in str(err):
+                if want_div and "division by zero" in str(err):
                     yield diag("div-zero", f"pmf '{p.name}' divides by zero for {shown}",
                                divisors[0].node.span,
                                f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
                                "guard it with `if` or add a constant")
-                    break
+                    want_div = False
                 continue
             if worth_range and not lo <= value <= hi:
                 kind = attr.kind if attr is not None else "unbounded"
@@ -259,7 +265,7 @@ def _pmfs(m: Model) -> Iterator[Diagnostic]:
                            f"outside the range of a {kind} attribute, for {shown}",
                            p.body.span, f"it can be anything in {got} by interval analysis; "
                            "bound it or declare the attribute's kind to match")
-                break
+                worth_range = False
 
 
 def check_ranges(m: Model) -> Iterator[Diagnostic]:
