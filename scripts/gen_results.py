@@ -20,6 +20,8 @@ RUNS = [
     ("cms-4.4.3", ["experiment", "cms", "--section", "4.4.3", "--runs", "200", "--seed", "0"]),
     ("cms-4.4.4", ["experiment", "cms", "--section", "4.4.4", "--runs", "200", "--seed", "0"]),
     ("search", ["experiment", "search"]),
+    ("search-interleaved", ["experiment", "search", "--deal", "interleaved", "--move", "21",
+                            "--search", "100"]),
     ("retrieval", ["experiment", "retrieval", "--runs", "20", "--tasks", "5:30",
                    "--seed", "0"]),
 ]

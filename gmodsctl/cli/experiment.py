@@ -90,26 +90,31 @@ def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int 
               help="Turns to search a room.")
 @click.option("--slow", type=int, default=2, show_default=True,
               help="How many times longer the slow agent takes.")
-def search(out: str, move: int, search_cost: int, slow: int) -> None:
+@click.option("--deal", type=click.Choice(["blocks", "interleaved"]), default="blocks",
+              show_default=True,
+              help="How the thirty rooms are dealt: ten adjacent rooms each, or round "
+                   "robin along the corridor (the reading that gives Figs. 5.17-5.19).")
+def search(out: str, move: int, search_cost: int, slow: int, deal: str = "blocks") -> None:
     """The search reassignment of §5.3.1.1 (Figs. 5.15-5.20)."""
     import json
     import os
 
     from gmodsctl import __version__
     from gmodsctl.experiments.runner import atomic_write
-    from gmodsctl.experiments.search import Params, plot, simulate, trace_text
+    from gmodsctl.experiments.search import Params, milestones, plot, simulate, trace_text
 
     if min(move, search_cost, slow) < 1:
         raise UsageFailure("--move, --search and --slow must be positive")
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
-    params = Params(move, search_cost, slow)
+    params = Params(move, search_cost, slow, deal=deal)
     without, with_ = simulate(params, False), simulate(params, True)
+    ms = milestones(without, with_, params)
     spec = Path(__file__).resolve().parent.parent.parent / "specs" / "search.gmods"
     if not spec.is_file():
         spec = Path("specs/search.gmods").resolve()
     rel = Path(os.path.relpath(spec, d.resolve())).as_posix()
-    atomic_write(d / "search.trace", trace_text(with_, rel))
+    atomic_write(d / "search.trace", trace_text(with_, rel, params))
     plot(without, with_, str(d / "search-progress.png"), str(d / "search-progress.svg"))
     per_agent = {a: sum(1 for x in with_.searched if x[1] == a)
                  for a in ("agent1", "agent2", "agent3")}
@@ -120,12 +125,22 @@ def search(out: str, move: int, search_cost: int, slow: int) -> None:
            "params": params.__dict__, "turns_without": without.turns,
            "turns_with": with_.turns, "ratio": with_.turns / without.turns,
            "rooms_per_agent_with": per_agent,
-           "thesis": {"turns_without": 2590, "turns_with": 1681, "ratio": 1681 / 2590}}
+           "milestones": {"slow_done_when_fast_did_five": ms.slow_done_at_half,
+                          "slow_left_when_fast_idle": ms.slow_left_when_idle,
+                          "slow_kept_after_reassignment": ms.slow_kept},
+           "thesis": {"turns_without": 2590, "turns_with": 1681, "ratio": 1681 / 2590,
+                      "milestones": {"slow_done_when_fast_did_five": 2,
+                                     "slow_left_when_fast_idle": 5,
+                                     "slow_kept_after_reassignment": 1}}}
     atomic_write(d / "search.json", json.dumps(doc, indent=2))
     click.echo(f"without intervention: {without.turns} turns; with the supervisor's "
                f"reassignment: {with_.turns} turns (ratio {with_.turns / without.turns:.3f}; "
                f"the thesis: 2590 and 1681, ratio {1681 / 2590:.3f})")
     click.echo("rooms searched: " + ", ".join(f"{a} {n}" for a, n in per_agent.items()))
+    click.echo(f"the slow agent: {ms.slow_done_at_half} rooms done when the others have "
+               f"done five (Fig. 5.17, the thesis 2), {ms.slow_left_when_idle} left when "
+               f"they go idle (Fig. 5.18, the thesis 5), {ms.slow_kept} kept after the "
+               "reassignment (Fig. 5.19, the thesis 1)")
     from gmodsctl.experiments.runner import write_manifest
 
     names = ["search.trace", "search-progress.png", "search-progress.svg", "search.json"]
