@@ -8,7 +8,8 @@ ours (documented in docs/experiments.md): a step between neighbouring rooms cost
 times as long for both. ``deal``: ``blocks`` - rooms dealt in corridor order (agent1 the
 nearest ten, agent3 the farthest); ``interleaved`` - dealt round robin along the corridor
 (L1 agent3, R1 agent2, L2 agent1, R2 agent3, ...), which reproduces the thesis's
-intermediate states for any costs (docs/experiments.md). An agent visits its rooms in corridor order."""
+intermediate states for any costs (docs/experiments.md). An agent visits its rooms in
+corridor order."""
 
 from __future__ import annotations
 
