@@ -252,6 +252,10 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     ax[1].set_title("completion time ± 1 s.d. (Figs. 4.14, 4.15)", fontsize=10)
     ax[1].set_xlabel("retrieval tasks")
     ax[1].legend(fontsize=8)
+    f.text(0.01, -0.04, f"{runs} runs per point (seed {seed}); left: runs in which CzM is "
+           "worse, equal, better than OMACS; right: mean completion time, bands ± 1 "
+           f"standard deviation; setup: {relays:g} relays per retrieval, queueing "
+           f"{queueing}, ties {ties}, Φ {omacs_phi}", fontsize=7, va="top")
     for ext in ("png", "svg"):
         f.savefig(d / f"retrieval.{ext}.tmp", format=ext, bbox_inches="tight")
         import os

@@ -119,25 +119,39 @@ def _series(rows: list[tuple[int, str, str, float, float, float, int]], metric: 
             a == algorithm]
 
 
-def points_of_interest(rows: list[tuple[int, str, str, float, float, float, int]],
-                       section: str) -> list[str]:
-    """Where the set-commonality curves separate (the text's 'points of interest')."""
-    out = []
-    algorithms = SECTIONS[section]
-    for a in algorithms:
+def interest_points(rows: list[tuple[int, str, str, float, float, float, int]],
+                    section: str) -> tuple[dict[str, int | None], int | None]:
+    """Where each algorithm leaves the ideal set (set commonality below 99 %), and where
+    attributes-greedy meets round robin (overlapping 95 % intervals, from 70 papers)."""
+    leave: dict[str, int | None] = {}
+    for a in SECTIONS[section]:
         s = _series(rows, "set_commonality", a)
-        leave = next((p for p, mean, _, _ in s if mean < 99.0), None)
-        out.append(f"{a} leaves the ideal set (set commonality below 99 %) "
-                   + (f"at {leave} papers" if leave is not None else "at no paper count"))
+        leave[a] = next((p for p, mean, _, _ in s if mean < 99.0), None)
     rr = {p: (mean, lo, hi) for p, mean, lo, hi in _series(rows, "set_commonality",
                                                             "round-robin")}
     ag = {p: (mean, lo, hi) for p, mean, lo, hi in _series(rows, "set_commonality",
                                                             "attributes-greedy")}
     meet = next((p for p in sorted(ag) if p >= 70 and p in rr and
                  ag[p][1] <= rr[p][2] and rr[p][1] <= ag[p][2]), None)
+    return leave, meet
+
+
+def points_of_interest(rows: list[tuple[int, str, str, float, float, float, int]],
+                       section: str) -> list[str]:
+    """Where the set-commonality curves separate (the text's 'points of interest')."""
+    leave, meet = interest_points(rows, section)
+    out = [f"{a} leaves the ideal set (set commonality below 99 %) "
+           + (f"at {p} papers" if p is not None else "at no paper count")
+           for a, p in leave.items()]
     out.append("attributes-greedy meets round-robin (overlapping 95 % intervals, from 70 "
                "papers) " + (f"at {meet} papers" if meet is not None else "at no paper count"))
     return out
+
+
+THESIS_POINTS = {"4.4.3": [(52, "round robin leaves (thesis)"),
+                           (70, "attributes leave (thesis)"),
+                           (94, "attributes-greedy meets round robin (thesis, 90-98)")]}
+"""§4.4.3's points of interest as the text states them (drawn on the plot)."""
 
 
 def plot(rows: list[tuple[int, str, str, float, float, float, int]], section: str,
@@ -153,19 +167,41 @@ def plot(rows: list[tuple[int, str, str, float, float, float, int]], section: st
                "set_commonality": ("Set commonality (%)", "Figs. 4.5 / 4.8"),
                "review_quality": ("Review quality (%)", "Figs. 4.6 / 4.9")}
     files = []
+    runs = rows[0][6] if rows else 0
+    leave, meet = interest_points(rows, section)
     for metric, (label, fig) in figures.items():
         f, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
         for a in SECTIONS[section]:
             s = _series(rows, metric, a)
             xs = [x[0] for x in s]
-            ax.plot(xs, [x[1] for x in s], label=a, linewidth=1.4)
-            ax.fill_between(xs, [x[2] for x in s], [x[3] for x in s], alpha=0.2)
+            line, = ax.plot(xs, [x[1] for x in s], label=a, linewidth=1.4)
+            ax.fill_between(xs, [x[2] for x in s], [x[3] for x in s], alpha=0.2,
+                            color=line.get_color())
+            p = leave.get(a)
+            if metric == "set_commonality" and p is not None:
+                y = next(x[1] for x in s if x[0] == p)
+                ax.plot([p], [y], marker="o", color=line.get_color(), markersize=5)
+                ax.annotate(f"{p}", (p, y), textcoords="offset points", xytext=(3, 4),
+                            fontsize=7, color=line.get_color())
+        if metric == "set_commonality":
+            if meet is not None:
+                ax.axvline(meet, color="black", linestyle="--", linewidth=0.8,
+                           label=f"attributes-greedy meets round robin ({meet})")
+            for x, what in THESIS_POINTS.get(section, []):
+                ax.axvline(x, color="grey", linestyle=":", linewidth=0.8)
+                ax.annotate(what, (x, ax.get_ylim()[0]), rotation=90, fontsize=6,
+                            color="grey", xytext=(2, 4), textcoords="offset points")
+        ax.text(0.0, -0.16, f"{runs} runs per point; bands: 95 % confidence intervals of "
+                "the mean; dots: where each algorithm leaves the ideal set (below 99 %)"
+                if metric == "set_commonality" else
+                f"{runs} runs per point; bands: 95 % confidence intervals of the mean",
+                transform=ax.transAxes, fontsize=7, va="top")
         ax.set_xlabel("submitted papers")
         ax.set_ylabel(label)
         ax.set_title(f"CMS section {section}: {label.split(' (')[0].lower()} ({fig})",
                      fontsize=10)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper right" if metric != "score_difference" else "best")
         meta = {"Description": " | ".join(prov.lines())}
         for ext in ("png", "svg"):
             buf = io.BytesIO()
