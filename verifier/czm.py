@@ -31,6 +31,11 @@ NUMERIC = z3.Concat(
 two digits (|value| < 1e100 for at most ~100 digits - finite)."""
 
 
+MISSING = "key missing"
+"""The reason of a side condition that ``?`` catches (a goal or table key that is not
+there); every other reason is an error ``?`` lets through."""
+
+
 @dataclass
 class CzmObligation:
     subject: str          # "role Reviewer" / "pmf workload_pmf"
@@ -68,20 +73,24 @@ class CzmChecker:
             case E.Str(value=s):
                 return a.str_(s)
             case E.Ref(path=path):
+                if len(path) >= 2 and path[-1] != "spec" and \
+                        (path[0] == "goal" or path[0] in c.bound):
+                    goals = c.goals if path[0] == "goal" else self.assignment_goals()
+                    if not all(path[-1] in self.m.goal(g).keys for g in goals
+                               if g in self.m.goal_index):
+                        side.append((f"{MISSING} '{path[-1]}' in {'.'.join(path[:-1])}",
+                                     a.implies(guard, self.has_key(path, c))))
                 return self.ref(path, c)
             case E.Index(table=t, key=k):
                 return self.lookup(t, self.ev(k, c, side, guard), side, guard, None)
-            case E.Default(expr=E.Index(table=t, key=k), default=d):
-                key = self.ev(k, c, side, guard)
-                return self.lookup(t, key, side, guard, self.ev(d, c, side, guard))
-            case E.Default(expr=E.Ref(path=path) as x, default=d) if len(path) >= 2 and \
+            case E.Default(expr=E.Ref(path=path), default=d) if len(path) >= 2 and \
                     path[-1] != "spec" and (path[0] == "goal" or path[0] in c.bound):
                 # `goal.k ? d`: d exactly where the goal's spec lacks k (as the runtime)
                 present = self.has_key(path, c)
-                return a.ite(present, self.ev(x, c, side, guard),
+                return a.ite(present, self.ref(path, c),  # read only where present
                              self.ev(d, c, side, a.and_(guard, a.not_(present))))
             case E.Default(expr=x, default=d):
-                return self.ev(x, c, side, guard)
+                return self.default(x, d, c, side, guard)
             case E.Neg(operand=o):
                 return -self.ev(o, c, side, guard)
             case E.Not(operand=o):
@@ -118,6 +127,30 @@ class CzmChecker:
                 self.hyps.append(n >= 0)
                 return n
         raise ValueError(f"cannot encode {e!r}")
+
+    def default(self, x: E.Expr, d: E.Expr, c: _Ctx, side: list[Any], guard: Any) -> Any:
+        """``x ? d`` as the runtime evaluates it: x left to right, and d exactly where the
+        *first* error x meets is a missing key (a goal or table key); any other first
+        error is the whole expression's. x's side conditions, in evaluation order, give
+        that first error: M = some missing-key condition fails while every condition
+        before it holds. (Conditions of branches not taken hold by their guards.)"""
+        a = self.a
+        inner: list[Any] = []
+        xv = self.ev(x, c, inner, guard)
+        oks = [f for _, f in inner]
+        firsts = []
+        for i, (why, f) in enumerate(inner):
+            if why.startswith(MISSING):
+                firsts.append(a.and_(*oks[:i], a.not_(f)))
+        if not firsts:  # nothing in x can be missing: the default is never taken
+            side.extend(inner)
+            return xv
+        missing = a.or_(*firsts)
+        others = [w for w, _ in inner if not w.startswith(MISSING)]
+        side.append((others[0] if others else f"{MISSING} (under ?)",
+                     a.implies(guard, a.or_(a.and_(*oks), missing))))
+        dv = self.ev(d, c, side, a.and_(guard, missing))
+        return a.ite(missing, dv, xv)
 
     def ref(self, path: tuple[str, ...], c: _Ctx) -> Any:
         a = self.a
@@ -192,7 +225,7 @@ class CzmChecker:
         strings = any(isinstance(v, str) for _, v in entries)
         if default is None:
             present = a.or_(*[is_key(k) for k, _ in entries]) if entries else a.boolv(False)
-            side.append((f"key missing from table {table}", a.implies(guard, present)))
+            side.append((f"{MISSING} from table {table}", a.implies(guard, present)))
             out: Any = a.string(f"{table}[?]") if strings else a.real(f"{table}[?]")
         else:
             out = default
@@ -257,17 +290,23 @@ class CzmChecker:
         side.append(("pow: 0 to a negative power, a negative base to a fractional power, "
                      "or an overflow", a.implies(guard, ok)))
         if z3.is_rational_value(y) and y.denominator_as_long() == 1 and \
-                0 <= y.numerator_as_long() <= 8:
+                -8 <= y.numerator_as_long() <= 8:
+            n = y.numerator_as_long()
             out = a.num(1.0)
-            for _ in range(y.numerator_as_long()):
+            for _ in range(abs(n)):
                 out = out * x
-            return out
+            if n >= 0:
+                return out
+            inv = a.real("pow")  # x to a negative integer power: 1 / x^|n| (x != 0)
+            self.hyps.append(a.implies(out != 0, inv * out == 1))
+            return inv
         r = a.real("pow")
         self.hyps += [a.implies(y == 0, r == 1), a.implies(x == 1, r == 1),
                       a.implies(a.and_(x == 0, y > 0), r == 0),
                       a.implies(x > 0, r > 0),
                       a.implies(a.and_(x >= 0, x <= 1, y >= 0), r <= 1),
-                      a.implies(a.and_(x >= 1, y >= 0), r >= 1)]
+                      a.implies(a.and_(x >= 1, y >= 0), r >= 1),
+                      a.implies(a.and_(x >= 1, y >= 0, y <= 1), r <= x)]
         return r
 
     def sum(self, var: str, body: E.Expr, c: _Ctx, side: list[Any], guard: Any) -> Any:

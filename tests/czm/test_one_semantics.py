@@ -222,17 +222,9 @@ def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str) -> bool:
     return bool(s.check() == z3.unsat)
 
 
-def no_default(e: E.Expr) -> bool:
-    """`?` around a compound expression depends on evaluation order in the scalar
-    evaluator (which error comes first); the z3 encoding has no order, so those are
-    compared by the scalar == vectorised property only."""
-    return not any(isinstance(n, E.Default) and not isinstance(n.expr, E.Index)
-                   for n in E.walk(e))
-
-
 @settings(max_examples=200, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
-@given(st.one_of(numbers(2), booleans(1)).filter(no_default),
+@given(st.one_of(numbers(2), booleans(1)),
        st.tuples(st.sampled_from(SMALL), st.sampled_from(SMALL), st.sampled_from(SMALL),
                  st.sampled_from(KEYS)))
 def test_scalar_and_z3_agree_on_definedness(e: E.Expr,
