@@ -248,6 +248,14 @@ class CzmChecker:
         if fn == "abs":
             return a.ite(xs[0] >= 0, xs[0], -xs[0])
         if fn == "sqrt":
+            xs[0] = z3.simplify(xs[0])
+        if fn == "sqrt" and z3.is_rational_value(xs[0]):
+            v = xs[0].numerator_as_long() / xs[0].denominator_as_long()
+            if v < 0:
+                side.append(("sqrt of a negative number", a.implies(guard, False)))
+                return a.real("sqrt")
+            return a.num(math.sqrt(v))
+        if fn == "sqrt":
             side.append(("sqrt of a negative number", a.implies(guard, xs[0] >= 0)))
             r, facts = a.sqrt(xs[0])
             self.hyps.append(a.implies(xs[0] >= 0, a.and_(*facts)))
@@ -284,6 +292,18 @@ class CzmChecker:
         conservatively: |x| > 1 with y > 1, beyond |x| <= 10 and y <= 300). Its value
         is known where it is simple and bounded by true facts elsewhere."""
         a = self.a
+        x, y = z3.simplify(x), z3.simplify(y)  # a constant, where the inputs are
+        if z3.is_rational_value(x) and z3.is_rational_value(y):
+            # both known (literals, or a concrete environment): what math.pow gives
+            xf = x.numerator_as_long() / x.denominator_as_long()
+            yf = y.numerator_as_long() / y.denominator_as_long()
+            try:
+                got = math.pow(xf, yf)
+            except (OverflowError, ValueError):
+                side.append(("pow: 0 to a negative power, a negative base to a fractional "
+                             "power, or an overflow", a.implies(guard, False)))
+                return a.real("pow")
+            return a.num(got)
         ok = a.and_(a.not_(a.and_(x == 0, y < 0)), a.not_(a.and_(x < 0, a.not_(z3.IsInt(y)))),
                     a.or_(a.and_(x >= -1, x <= 1), y <= 1,
                           a.and_(x >= -10, x <= 10, y <= 300)))

@@ -200,9 +200,12 @@ def test_scalar_equals_vectorised_deep(e: E.Expr,
 
 
 # ---- the z3 evaluator: the same definedness ---------------------------------------------------
-def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str) -> bool:
+def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str,
+               value: Any = None) -> bool:
     """verify's CzM evaluator on one concrete environment: no side condition (division,
-    sqrt, pow, num, table key) can fail on the path the expression takes."""
+    sqrt, pow, num, table key) can fail on the path the expression takes. With
+    ``value`` (the scalar evaluator's result), also: that value is the z3 term's (up to
+    1e-9 for reals; z3's abstractions of sqrt and pow only bound it)."""
     import z3
 
     from verifier.czm import CzmChecker, _Ctx
@@ -214,12 +217,24 @@ def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str) -> bool:
     c.agent = {"x": ch.a.num(x), "y": ch.a.num(y), "z": ch.a.num(z)}
     c.goal_vars = {"k": z3.StringVal(k), "spec": z3.StringVal("G")}
     side: list[Any] = []
-    ch.ev(e, c, side, ch.a.boolv(True))
+    term = ch.ev(e, c, side, ch.a.boolv(True))
+    hyps = [z3.BoolVal(h) if isinstance(h, bool) else h for h in ch.hyps]
     s = z3.Solver()
-    s.add(*[z3.BoolVal(h) if isinstance(h, bool) else h for h in ch.hyps])
+    s.add(*hyps)
     conds = [z3.BoolVal(f) if isinstance(f, bool) else f for _, f in side]
     s.add(z3.Not(z3.And(*conds)) if conds else z3.BoolVal(False))
-    return bool(s.check() == z3.unsat)
+    defined = bool(s.check() == z3.unsat)
+    if defined and value is not None and not isinstance(value, str):
+        same = z3.Solver()
+        same.add(*hyps, *conds)
+        if isinstance(value, bool):
+            same.add(term == z3.BoolVal(value))
+        elif isinstance(term, z3.ArithRef) and math.isfinite(value):
+            same.add(term >= value - 1e-9, term <= value + 1e-9)
+        else:
+            return defined
+        assert same.check() == z3.sat, f"z3 cannot give the scalar value {value!r}"
+    return defined
 
 
 @settings(max_examples=200, deadline=None, derandomize=True,
@@ -229,4 +244,6 @@ def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str) -> bool:
                  st.sampled_from(KEYS)))
 def test_scalar_and_z3_agree_on_definedness(e: E.Expr,
                                             row: tuple[float, float, float, str]) -> None:
-    assert z3_defined(e, *row) == (scalar(e, *row)[0] == "value"), (e, row)
+    got = scalar(e, *row)
+    assert z3_defined(e, *row, value=got[1] if got[0] == "value" else None) == \
+        (got[0] == "value"), (e, row)
