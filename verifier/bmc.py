@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -81,6 +81,23 @@ def _op(s: Step, kv: tuple[tuple[str, str], ...]) -> T.Op:
     if s.kind == "modify":
         return T.Modify(s.target, kv)
     return T.Achieve(s.target)
+
+
+class Symbolic:
+    """The engine's values as z3 terms (gmodsctl/runtime/values.py's extension point):
+    a fresh value is named by its place on the path; domains are facts of the inputs
+    (State.facts), not refusals."""
+
+    symbolic = True
+
+    def __init__(self, alg: Z3Algebra) -> None:
+        self.alg = alg
+
+    def fresh(self, spec: str, key: str, n: int) -> Any:
+        return self.alg.const(f"fresh.{spec}.{key}#{n}")
+
+    def check(self, model: Model, spec: str, values: Mapping[str, Any]) -> str | None:
+        return None
 
 
 @dataclass
@@ -158,7 +175,7 @@ class Bmc:
     def initial(self) -> State:
         alg = Z3Algebra()
         e = Engine(self.m, self.sem, reorganize=None, agents=False)
-        e.alg, e.symbolic = alg, alg
+        e.alg, e.values = alg, Symbolic(alg)
         return State(e, alg, [], set(), [])
 
     def extend(self, state: State, s: Step, i: int) -> State | None:

@@ -16,6 +16,7 @@ from gmodsctl.model import Model
 from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.organization import Org, OrgMixin
 from gmodsctl.runtime.static import SpecFacts
+from gmodsctl.runtime.values import CONCRETE, ValueDomain
 from gmodsctl.semantics import rules
 from gmodsctl.semantics.algebra import PY, Algebra
 from gmodsctl.semantics.readings import CORRECTED, Semantics
@@ -79,9 +80,9 @@ class GoalEngine:
         self._result = StepResult()
         self.alg: Algebra[Any, Any] = PY
         """PY here; the BMC runs this same engine with verifier.z3api.Z3Algebra."""
-        self.symbolic: Any = None
-        """Set by the verifier's bounded model checker: values become z3 terms (from
-        ``symbolic.value(name)``), flags stay concrete, and the same rules run on them."""
+        self.values: ValueDomain = CONCRETE
+        """How values are made and checked (runtime/values.py): concrete strings here; the
+        verifier's bounded model checker plugs in z3 terms, and the same rules run."""
 
     # ---- helpers ------------------------------------------------------------------------
     def fork(self) -> Any:
@@ -118,25 +119,14 @@ class GoalEngine:
             raise Refused(f"no instance {ref}")
         return inst
 
-    def _symbolic_fresh(self, spec: str, key: str) -> Any:
-        """A fresh symbolic value, named by its place on this execution path (the n-th
-        fresh value of the path), so equal paths build equal z3 terms."""
-        self.symbolic_fresh += 1
-        return self.symbolic.const(f"fresh.{spec}.{key}#{self.symbolic_fresh}")
-
     def _fresh(self) -> str:
         self.fresh_counter += 1
         return f"?fresh{self.fresh_counter}"
 
     def _check_domains(self, spec: str, values: Mapping[str, str]) -> None:
-        if self.symbolic is not None:
-            return  # symbolic values range over all values; domains are not modelled
-        g = self.model.goal(spec)
-        for k, v in values.items():
-            p = g.param(k)
-            if p is not None and p.domain is not None and v not in p.domain:
-                raise Refused(f"value {v!r} for {spec}.{k} is outside its domain "
-                              f"{{{', '.join(repr(x) for x in p.domain)}}}")
+        why = self.values.check(self.model, spec, values)
+        if why is not None:
+            raise Refused(why)
 
     def _count(self, inst: Instance, delta: int) -> None:
         if inst.spec not in self.facts.counted_specs:
@@ -155,7 +145,10 @@ class GoalEngine:
         values: dict[str, str] = {}
         for k in g.keys:
             parent_value = parent.values.get(k) if parent is not None else None
-            fresh = self._symbolic_fresh(spec, k) if self.symbolic is not None else None
+            fresh = None
+            if self.values.symbolic:  # named by its place on the path: equal paths, equal terms
+                self.symbolic_fresh += 1
+                fresh = self.values.fresh(spec, k, self.symbolic_fresh)
             v = rules.created_value(self.alg, self.sem, trig_has=k in trig, trig=trig.get(k),
                                     parent_has=parent_value is not None, parent=parent_value,
                                     fresh=fresh)
@@ -331,7 +324,7 @@ class GoalEngine:
                     raise Refused(f"trigger '{name}': no ancestor of {by} is a {parent_spec} "
                                   "(the model breaks the trigger-scope rule)")
                 plans.append((t.target, parent, tvals))
-            elif self.symbolic is None:
+            elif not self.values.symbolic:
                 tvals = {k: values[k] for k in t.keys}
                 cca = self.model.common_ancestor(t.source, t.target)
                 scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
