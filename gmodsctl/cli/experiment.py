@@ -179,11 +179,8 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
               scheduler: str | None, omacs_phi: str, relays: float = 0.5,
               queueing: str = "serial", ties: str = "fixed") -> None:
     """The retrieval evaluation of §4.5 (Figs. 4.13-4.15)."""
-    import math
-
-    from gmodsctl import __version__
-    from gmodsctl.experiments.retrieval_run import RetrievalSetup, unit
-    from gmodsctl.experiments.runner import atomic_write, combine, run_units
+    from gmodsctl.experiments.retrieval_run import RetrievalSetup
+    from gmodsctl.experiments.retrieval_run import experiment as run
 
     try:
         lo, _, hi = tasks.partition(":")
@@ -194,81 +191,8 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
         raise UsageFailure("give at least one task count and one run")
     if relays < 0:
         raise UsageFailure("--relays must be 0 or more")
-    setup = RetrievalSetup(relays, queueing, ties)
-    d = Path(out)
-    d.mkdir(parents=True, exist_ok=True)
-    parts: dict[int, list[tuple[int, dict[str, tuple[int, float, float]]]]] = {}
-    omacs = "brute-force-omacs" + ("-batch" if omacs_phi == "batch" else "")
-    units = [(n, r, seed, omacs, setup) for n in counts for r in range(runs)]
-    run_units(unit, units, workers, scheduler,
-              lambda u, res: parts.setdefault(u[0], []).append((u[1], res)))
-    rows = []
-    for n in counts:
-        agg = combine(parts[n])
-        for k in ("omacs", "czm", "perfect"):
-            c, s, ss = agg[k]
-            mean = s / c
-            sd = math.sqrt(max(ss / c - mean * mean, 0.0))
-            rows.append((n, k, mean, sd, c))
-        cases = tuple(int(agg[k][1]) for k in ("czm_worse", "czm_equal", "czm_better"))
-        click.echo(f"{n:>3} retrieval tasks: CzM worse/equal/better than OMACS in "
-                   f"{cases[0]}/{cases[1]}/{cases[2]} runs; mean completion OMACS "
-                   f"{rows[-3][2]:.1f}, CzM {rows[-2][2]:.1f}, perfect {rows[-1][2]:.1f}")
-        rows.append((n, "cases", *cases))  # type: ignore[arg-type]
-    from gmodsctl.experiments.cms import model_hash, model_path
-
-    mhash = model_hash(model_path().parent / "retrieval.gmods")
-    head = [f"# command: gmodsctl {' '.join(sys.argv[1:])}", f"# seed: {seed}",
-            f"# gmodsctl: {__version__}", f"# model sha256: {mhash}",
-            f"# omacs: {omacs}",
-            f"# setup: relays {relays:g} per retrieval, queueing {queueing}, ties {ties}",
-            "tasks,allocator,mean_completion,sd,runs"]
-    body = [f"{r[0]},{r[1]},{r[2]:.6f},{r[3]:.6f},{r[4]}" for r in rows if r[1] != "cases"]
-    atomic_write(d / "retrieval.csv", "\n".join(head + body) + "\n")
-    cases_lines = ["tasks,czm_worse,czm_equal,czm_better"] + \
-        [f"{r[0]},{r[2]},{r[3]},{r[4]}" for r in rows if r[1] == "cases"]
-    atomic_write(d / "retrieval-cases.csv", "\n".join(head[:6] + cases_lines) + "\n")
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    f, ax = plt.subplots(1, 2, figsize=(10, 3.8), dpi=110)
-    cs = [r for r in rows if r[1] == "cases"]
-    xs = [r[0] for r in cs]
-    ax[0].bar([x - 1.2 for x in xs], [r[2] for r in cs], width=1.2, label="CzM worse")
-    ax[0].bar(xs, [r[3] for r in cs], width=1.2, label="equal")
-    ax[0].bar([x + 1.2 for x in xs], [r[4] for r in cs], width=1.2, label="CzM better")
-    ax[0].set_title("cases (Fig. 4.13)", fontsize=10)
-    ax[0].set_xlabel("retrieval tasks")
-    ax[0].legend(fontsize=8)
-    for k in ("omacs", "czm", "perfect"):
-        series = [r for r in rows if r[1] == k]
-        ys = [r[2] for r in series]
-        sds = [r[3] for r in series]
-        ax[1].plot(xs, ys, label=k)
-        ax[1].fill_between(xs, [y - s for y, s in zip(ys, sds, strict=True)],
-                           [y + s for y, s in zip(ys, sds, strict=True)], alpha=0.15)
-    ax[1].set_title("completion time ± 1 s.d. (Figs. 4.14, 4.15)", fontsize=10)
-    ax[1].set_xlabel("retrieval tasks")
-    ax[1].legend(fontsize=8)
-    f.text(0.01, -0.04, f"{runs} runs per point (seed {seed}); left: runs in which CzM is "
-           "worse, equal, better than OMACS; right: mean completion time, bands ± 1 "
-           f"standard deviation; setup: {relays:g} relays per retrieval, queueing "
-           f"{queueing}, ties {ties}, Φ {omacs_phi}", fontsize=7, va="top")
-    for ext in ("png", "svg"):
-        f.savefig(d / f"retrieval.{ext}.tmp", format=ext, bbox_inches="tight")
-        import os
-
-        os.replace(d / f"retrieval.{ext}.tmp", d / f"retrieval.{ext}")
-    plt.close(f)
-    from gmodsctl.experiments.runner import write_manifest
-
-    names = ["retrieval.csv", "retrieval-cases.csv", "retrieval.png", "retrieval.svg"]
-    write_manifest(d, "retrieval", f"gmodsctl {' '.join(sys.argv[1:])}", seed,
-                   model_path().parent / "retrieval.gmods",
-                   {"runs": runs, "tasks": tasks, "omacs_phi": omacs_phi, "relays": relays,
-                    "queueing": queueing, "ties": ties},
-                   [d / n for n in names])
-    for name in [*names, "manifest.json"]:
-        click.echo(f"wrote {d / name}")
+    files = run(counts, runs, seed, Path(out), workers, scheduler, omacs_phi,
+                RetrievalSetup(relays, queueing, ties), f"gmodsctl {' '.join(sys.argv[1:])}",
+                tasks, click.echo)
+    for f in files:
+        click.echo(f"wrote {f}")
