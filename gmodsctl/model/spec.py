@@ -192,7 +192,16 @@ class Model:
     def event_triggers(self, event: str, source: str) -> tuple[Trigger, ...]:
         """Every trigger one occurrence of ``event`` raised by a ``source`` instance fires
         (positive and negative alike, as the GMoDS runtime does)."""
-        return tuple(t for t in self.triggers_from.get(source, ()) if t.event == event)
+        got = self._event_index.get((event, source))
+        if got is None:
+            got = tuple(t for t in self.triggers_from.get(source, ()) if t.event == event)
+            self._event_index[(event, source)] = got
+        return got
+
+    @cached_property
+    def _event_index(self) -> dict[tuple[str, str], tuple[Trigger, ...]]:
+        """event_triggers, memoised (the interpreter asks on every event)."""
+        return {}
 
     def event_keys(self, event: str, source: str) -> tuple[str, ...]:
         """The keys one occurrence of the event carries: the union of its triggers' keys,

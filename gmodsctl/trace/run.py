@@ -125,19 +125,27 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
     return report
 
 
+_KINDS: dict[type, str] = {
+    T.Start: "start", T.Assign: "assign", T.Unassign: "unassign", T.Event: "event",
+    T.Achieve: "achieve", T.Fail: "fail", T.Modify: "modify", T.Create: "create",
+    T.Remove: "remove", T.AddAgent: "add-agent", T.RemoveAgent: "remove-agent",
+    T.SetValue: "set", T.Allocate: "allocate", T.Reorganize: "reorganize",
+    T.Expect: "expect", T.ExpectRefused: "expect"}
+
+
+_OPERATION_TYPES = frozenset(T.OPERATIONS)
+"""The exact classes (a set lookup on every step; subclasses go through isinstance)."""
+
+
 def _kind(op: T.Op) -> str:
-    return {T.Start: "start", T.Assign: "assign", T.Unassign: "unassign", T.Event: "event",
-            T.Achieve: "achieve", T.Fail: "fail", T.Modify: "modify", T.Create: "create",
-            T.Remove: "remove", T.AddAgent: "add-agent", T.RemoveAgent: "remove-agent",
-            T.SetValue: "set", T.Allocate: "allocate", T.Reorganize: "reorganize",
-            T.Expect: "expect", T.ExpectRefused: "expect"}.get(type(op), type(op).__name__.lower())
+    return _KINDS.get(type(op)) or type(op).__name__.lower()
 
 
 def apply(engine: Engine, op: T.Op) -> StepResult:
     """One trace operation on the engine (the library API the REPL also uses)."""
-    if not isinstance(op, T.OPERATIONS):
+    if type(op) not in _OPERATION_TYPES and not isinstance(op, T.OPERATIONS):
         raise Refused(f"'{op.text or type(op).__name__}' is not an operation")
-    return _apply(engine, op)
+    return _apply(engine, op)  # type: ignore[arg-type]
 
 
 def _apply(engine: Engine, op: T.Operation) -> StepResult:
