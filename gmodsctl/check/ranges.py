@@ -25,6 +25,10 @@ from gmodsctl.report.diagnostics import Diagnostic
 
 MAX_CASES = 3000
 """Concrete cases tried per role or PMF at most (the grid is cut deterministically)."""
+MAX_TOTAL = 20_000
+"""Concrete cases tried per model at most, so that a model of many roles cannot make
+`check` slow: past it, the remaining searches are skipped (no warning, never a false
+one; docs/verifier.md)."""
 
 
 def _reads(e: E.Expr | None) -> Iterator[tuple[str, ...]]:
@@ -131,7 +135,12 @@ def _env(m: Model, s: _Scope) -> IntervalEnv:
     return env
 
 
-def _cases(m: Model, s: _Scope, exprs: list[E.Expr]) -> Iterator[tuple[
+@dataclass
+class _Budget:
+    left: int = MAX_TOTAL
+
+
+def _cases(m: Model, s: _Scope, exprs: list[E.Expr], budget: _Budget) -> Iterator[tuple[
         dict[str, float], dict[str, float], GoalView, list[AssignmentView], str]]:
     """Concrete agents, goals and assignment lists: every combination of a few values of
     what the expressions read, at most MAX_CASES."""
@@ -162,7 +171,8 @@ def _cases(m: Model, s: _Scope, exprs: list[E.Expr]) -> Iterator[tuple[
             for agent_values in itertools.product(*axes):
                 for busy in (False, True):
                     n += 1
-                    if n > MAX_CASES:
+                    budget.left -= 1
+                    if n > MAX_CASES or budget.left < 0:
                         return
                     agent = dict(zip(read_agent, agent_values, strict=True))
                     possesses = {k: v for k, v in agent.items() if k in m.capability_names}
@@ -181,7 +191,7 @@ def _cases(m: Model, s: _Scope, exprs: list[E.Expr]) -> Iterator[tuple[
                     yield possesses, has, goal, assignments, shown
 
 
-def _roles(m: Model) -> Iterator[Diagnostic]:
+def _roles(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
     for r in m.roles:
         if r.goodness is None:
             continue
@@ -200,7 +210,7 @@ def _roles(m: Model) -> Iterator[Diagnostic]:
             continue
         exprs = [r.goodness, *(m.pmf_index[p].body for p in s.pmfs)]
         want_div = bool(divisors)
-        for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+        for possesses, has, goal, assignments, shown in _cases(m, s, exprs, budget):
             if not (worth_range or want_div):
                 break  # one example of each kind is enough
             try:
@@ -222,7 +232,7 @@ def _roles(m: Model) -> Iterator[Diagnostic]:
                 worth_range = False
 
 
-def _pmfs(m: Model) -> Iterator[Diagnostic]:
+def _pmfs(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
     for p in m.pmfs:
         attr = m.attribute_index.get(p.moderates)
         users = [r for r in m.roles if p.name in r.uses]
@@ -246,7 +256,7 @@ def _pmfs(m: Model) -> Iterator[Diagnostic]:
             continue
         exprs = [m.pmf_index[x].body for x in s.pmfs]
         want_div = bool(divisors)
-        for possesses, has, goal, assignments, shown in _cases(m, s, exprs):
+        for possesses, has, goal, assignments, shown in _cases(m, s, exprs, budget):
             if not (worth_range or want_div):
                 break
             try:
@@ -271,5 +281,6 @@ def _pmfs(m: Model) -> Iterator[Diagnostic]:
 def check_ranges(m: Model) -> Iterator[Diagnostic]:
     """``goodness-range``, ``pmf-range``, ``div-zero`` (warnings, each with an example)."""
     if any(t for t in (m.roles, m.pmfs)):
-        yield from _roles(m)
-        yield from _pmfs(m)
+        budget = _Budget()
+        yield from _roles(m, budget)
+        yield from _pmfs(m, budget)

@@ -61,3 +61,24 @@ def test_bounded_expressions_are_silent() -> None:
                "if agent.n <= 1 then 1 else 1 / agent.n", "t[\"a\"]",
                "num(goal.d) / 5", "1 / (agent.n + 1)"):
         assert list(check_ranges(parse_model(_model(ok)))) == [], ok
+
+
+def test_the_search_is_bounded_per_model(monkeypatch: object) -> None:
+    """Many roles whose interval leaves [0, 1] without a concrete example cost at most
+    MAX_TOTAL runtime evaluations in all (a hostile model cannot make check slow)."""
+    import gmodsctl.check.ranges as R
+    from gmodsctl.czm.goodness import goodness as real
+
+    calls = 0
+
+    def counting(*args: object, **kw: object) -> object:
+        nonlocal calls
+        calls += 1
+        return real(*args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(R, "goodness", counting)  # type: ignore[attr-defined]
+    roles = "\n".join(f"role R{i} {{ achieves G requires c needs q, u "
+                      "goodness = agent.u - agent.u + agent.q }" for i in range(400))
+    m = parse_model(BASE + roles + "\n")
+    assert list(check_ranges(m)) == []
+    assert 0 < calls <= R.MAX_TOTAL
