@@ -19,7 +19,7 @@ from pathlib import Path
 import z3
 
 from gmodsctl.allocate.base import Problem
-from gmodsctl.allocate.exact import _Search, exact
+from gmodsctl.allocate.exact import Search, exact
 from gmodsctl.allocate.exact_dp import _agent_values
 from gmodsctl.parse import parse_model_file
 from gmodsctl.runtime import Engine
@@ -41,7 +41,7 @@ def problem(n_retrieve: int, n_relay: int, seed: int) -> Problem:
 
 
 def z3_optimum(p: Problem, timeout_s: float) -> tuple[float | None, float, int]:
-    s = _Search(p, random.Random(0), 1, True)
+    s = Search(p, random.Random(0), 1, True)
     kinds = sorted({s.kind[g] for g in s.goals})
     counts = [sum(1 for g in s.goals if s.kind[g] == k) for k in kinds]
     role_of = {(a, k): r for k in kinds for a, r in s.options[k]}

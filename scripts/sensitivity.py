@@ -15,6 +15,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from gmodsctl.experiments.figures import save_figure
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results" / "sensitivity"
 EXE = str(Path(sys.executable).with_name("gmodsctl"))
@@ -87,7 +89,7 @@ def _plot_retrieval(rows: list[list[object]]) -> None:
                  f"({RETRIEVAL_RUNS} runs per point, seed 0)", fontsize=11)
     fig.tight_layout()
     for ext in ("png", "svg"):
-        fig.savefig(OUT / f"retrieval.{ext}", bbox_inches="tight")
+        save_figure(fig, OUT / f"retrieval.{ext}")
     plt.close(fig)
 
 

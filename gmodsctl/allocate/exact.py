@@ -1,338 +1,70 @@
 """``exact``: a provably best assignment set for the CzM overall score (Eq. 4.32) - beyond
-the thesis, which judged 3 agents x 14 goals out of reach. Two methods: this module's
-branch and bound (used when some agents form a pool, below), and the dynamic programme of
-:mod:`gmodsctl.allocate.exact_dp` (used otherwise, when it applies).
+the thesis, which judged 3 agents x 14 goals out of reach. Three methods over one view of
+the problem (:class:`~gmodsctl.allocate.exact_search.Search`: goal kinds, agent
+signatures, Table 4.4's options, the pool; docs/allocation.md):
 
-The search space is brute force's (every goal gets one of the agents whose goodness for
-it, alone, is > 0; Table 4.4), searched goal by goal with (docs/allocation.md):
-
-- **Kinds.** Goals of one spec whose read keys (the goal keys any goodness or PMF reads)
-  are equal score alike; scores are memoised by (agent, role, kind, the agent's partial
-  set of kinds), and consecutive goals of one kind take agents in non-decreasing order.
-- **Agent symmetry.** Agents with equal capabilities, attributes and current assignments
-  and equal partial sets are interchangeable: only the first is tried.
-- **The pool.** An agent whose every score provably ignores its assignments (the
-  interpreter is pure and never read them; :meth:`Scorer.constant_score`) contributes
-  the same for a goal whatever else it holds, so the best pool agent per goal is known in
-  closed form and is not branched over.
-- **Dominance.** A searched agent takes a goal only if its goodness for it, given its
-  partial set, beats the pool's: otherwise moving the goal to the pool loses nothing.
-- **Bound.** The partial set's value plus, for every open goal, the best goodness any
-  agent has for it now (or the pool's).
-- **Ties.** Pool goals go to the least loaded of the equally good pool agents.
-
-Dominance and bound are exact when goodness does not increase as an agent takes more
-assignments (PMFs that add non-negative load, as in every shipped model). The search
-checks this on every score it computes and, if it ever sees goodness rise, says the
-result is not proved optimal (``ExactStats.monotone``). Reports nodes and the gap.
+- columns (:mod:`~gmodsctl.allocate.exact_columns`) when some agents form a pool: the
+  searched agents' pool-beating candidate sets, packed;
+- the dynamic programme (:mod:`~gmodsctl.allocate.exact_dp`) when there is no pool;
+- the branch and bound (:mod:`~gmodsctl.allocate.exact_search`) for everything else
+  (policies, too many columns, a programme that does not apply).
 """
 
 from __future__ import annotations
 
-import bisect
 import random
-from dataclasses import dataclass
+from collections.abc import Callable
 
-from gmodsctl.allocate import exact_dp
-from gmodsctl.allocate.base import Problem, Proposal, agent_order
-from gmodsctl.czm.scalar import AssignmentView, EvalError
-from gmodsctl.model import expr as E
+from gmodsctl.allocate import exact_columns, exact_dp
+from gmodsctl.allocate.base import Problem, Proposal
+from gmodsctl.allocate.exact_search import NODE_LIMIT, ExactStats, Search, read_keys
 
-NODE_LIMIT = 2_000_000
-"""Nodes before the search stops with the best set found and its gap: a count, not a
-clock, so the same seed gives the same assignments on any machine."""
-EPS = 1e-12
+__all__ = ["METHODS", "NODE_LIMIT", "ExactStats", "Search", "exact", "read_keys"]
 
-
-@dataclass
-class ExactStats:
-    nodes: int = 0
-    best: float = float("-inf")
-    bound: float = float("inf")
-    finished: bool = True
-    monotone: bool = True
-    pool: int = 0        # agents handled in closed form
-
-    @property
-    def proved(self) -> bool:
-        return self.finished and self.monotone
-
-    @property
-    def gap(self) -> float:
-        if self.proved:
-            return 0.0
-        if not self.monotone or self.best <= 0:
-            return float("inf")
-        return max(self.bound - self.best, 0.0) / self.best
+Method = Callable[[Search], list[tuple[str, str]] | None]
+METHODS: dict[str, tuple[str, Method]] = {
+    "columns": ("columns", exact_columns.solve),
+    "dp": ("dynamic programme", exact_dp.solve),
+    "search": ("branch and bound", lambda s: s.run()),
+}
+AUTO_SEARCH_NODES = 20_000
+"""With a pool, ``auto`` first gives the branch and bound this many nodes: it is the fastest
+method on small problems, and its choice among equal optima is the one every shipped
+result was made with (docs/allocation.md). Only a search that finishes is kept."""
 
 
-def read_keys(p: Problem) -> set[str]:
-    """Goal keys any goodness or PMF expression reads (others cannot change a score)."""
-    m = p.scorer.m
-    exprs = [r.goodness for r in m.roles if r.goodness is not None] + \
-        [f.body for f in m.pmfs] + [g.when for r in m.roles for g in r.gains if g.when]
-    keys: set[str] = set()
-    for e in exprs:
-        for node in E.walk(e):
-            if isinstance(node, E.Ref) and "goal" in node.path:
-                i = node.path.index("goal")
-                if i + 1 < len(node.path):
-                    keys.add(node.path[i + 1])
-    return keys
-
-
-class _Search:
-    def __init__(self, p: Problem, rng: random.Random, node_limit: int,
-                 use_pool: bool = True) -> None:
-        self.p = p
-        self.order = agent_order(p, rng)
-        self.rank = {a: i for i, a in enumerate(self.order)}
-        self.stats = ExactStats()
-        self.node_limit = node_limit
-        keys = None if p.policy is not None else read_keys(p)
-
-        def sig(values: dict[str, str] | object) -> tuple[tuple[str, str], ...]:
-            assert isinstance(values, dict)
-            return tuple(sorted((k, v) for k, v in values.items() if keys is None or k in keys))
-
-        # kinds of goals
-        kind_of: dict[tuple[str, tuple[tuple[str, str], ...]], int] = {}
-        self.kind: dict[str, int] = {}
-        self.rep: list[str] = []
-        for g in p.goals:
-            s = (p.views[g].spec, sig(dict(p.views[g].values)))
-            if s not in kind_of:
-                kind_of[s] = len(self.rep)
-                self.rep.append(g)
-            self.kind[g] = kind_of[s]
-        self.roles = sorted({r for g in p.goals for r in p.roles_for(g)})
-        self.role_id = {r: i for i, r in enumerate(self.roles)}
-        # agents with equal values and current assignments share memo entries
-        asigs: dict[object, int] = {}
-        self.asig: dict[str, int] = {}
-        for a in self.order:
-            led = p.scorer.ledgers[a]
-            s2 = (tuple(sorted(led.possesses.items())), tuple(sorted(led.has.items())),
-                  tuple(sorted((x.role, x.goal.spec, sig(dict(x.goal.values)))
-                               for x in led.assignments)))
-            self.asig[a] = asigs.setdefault(s2, len(asigs))
-        self.memo: dict[tuple[int, int, tuple[int, ...]], float] = {}
-        self.fmemo: dict[tuple[int, tuple[int, ...]], float] = {}
-        self.alone_agent: dict[int, str] = {}
-        for a in self.order:
-            self.alone_agent.setdefault(self.asig[a], a)
-
-        # Table 4.4: options per kind; the pool
-        nk = len(self.rep)
-        self.options: list[list[tuple[str, str]]] = [[] for _ in range(nk)]
-        for k, g in enumerate(self.rep):
-            for a in self.order:
-                for r in p.roles_for(g):
-                    if self.value(a, self.item(r, k), ()) > 0:
-                        self.options[k].append((a, r))
-        pool: set[str] = set()
-        if p.policy is None and use_pool:
-            for a in self.order:
-                mine = [(r, k) for k in range(nk) for (a2, r) in self.options[k] if a2 == a]
-                if mine and all(p.scorer.constant_score(a, r, p.views[self.rep[k]]) is not None
-                                for r, k in mine):
-                    pool.add(a)
-        self.stats.pool = len(pool)
-        self.pool_agents = pool
-        self.pool: list[tuple[float, str, str] | None] = []
-        self.tied: list[list[tuple[str, str]]] = []   # pool agents as good as the best
-        for k in range(nk):
-            best: tuple[float, str, str] | None = None
-            for a, r in self.options[k]:
-                if a in pool:
-                    v = self.value(a, self.item(r, k), ())
-                    if best is None or v > best[0] + EPS:
-                        best = (v, a, r)
-            self.pool.append(best)
-            self.tied.append([(a, r) for a, r in self.options[k] if a in pool and best
-                              and self.value(a, self.item(r, k), ()) >= best[0] - EPS])
-        self.searched = [[(a, r, self.item(r, k)) for a, r in self.options[k] if a not in pool]
-                         for k in range(nk)]
-        self.pool0 = [pv[0] if pv is not None else 0.0 for pv in self.pool]
-        self.goals = [g for g in p.goals if self.options[self.kind[g]]]
-        self.goals.sort(key=lambda g: (len(self.options[self.kind[g]]), self.kind[g],
-                                       p.goals.index(g)))
-        # open kinds after position i, for the bound
-        self.rest: list[dict[int, int]] = []
-        for i in range(len(self.goals) + 1):
-            counts: dict[int, int] = {}
-            for g in self.goals[i:]:
-                counts[self.kind[g]] = counts.get(self.kind[g], 0) + 1
-            self.rest.append(counts)
-        self.partial: dict[str, tuple[int, ...]] = {a: () for a in self.order}
-        self.contrib: dict[str, float] = {a: 0.0 for a in self.order}
-        self.pool_total = 0.0
-        self.chosen: dict[str, list[str]] = {}
-        self.choice: list[tuple[str, str]] = []
-        self.best_choice: list[tuple[str, str]] = []
-
-    def item(self, role: str, kind: int) -> int:
-        return self.role_id[role] * len(self.rep) + kind
-
-    def value(self, a: str, item: int, others: tuple[int, ...]) -> float:
-        """goodness of ``item`` for agent ``a`` holding ``others`` besides its current
-        assignments (Def. 4.1's relevant assignments)."""
-        key = (self.asig[a], item, others)
-        v = self.memo.get(key)
-        if v is None:
-            nk = len(self.rep)
-            role, kind = self.roles[item // nk], item % nk
-            extra = [AssignmentView(self.roles[o // nk], self.p.views[self.rep[o % nk]])
-                     for o in others]
-            try:
-                v = self.p.scorer.score(self.alone_agent[self.asig[a]], role,
-                                        self.p.views[self.rep[kind]], extra).value
-            except EvalError:
-                v = 0.0
-            self.memo[key] = v
-        return v
-
-    def agent_value(self, a: str, items: tuple[int, ...]) -> float:
-        """Eq. 4.32 restricted to one agent: each item scored with the agent's others."""
-        key = (self.asig[a], items)
-        f = self.fmemo.get(key)
-        if f is None:
-            f = sum(self.value(a, x, items[:i] + items[i + 1:]) for i, x in enumerate(items))
-            self.fmemo[key] = f
-        return f
-
-    def check_monotone(self, a: str, old: tuple[int, ...], new: tuple[int, ...]) -> None:
-        """Goodness must not rise when the agent takes one more goal."""
-        for i, x in enumerate(old):
-            before = self.value(a, x, old[:i] + old[i + 1:])
-            j = new.index(x)
-            after = self.value(a, x, new[:j] + new[j + 1:])
-            if after > before + 1e-9:
-                self.stats.monotone = False
-
-    def bound(self, i: int) -> float:
-        b = sum(self.contrib.values()) + self.pool_total
-        memo, asig, partial = self.memo, self.asig, self.partial
-        for k, n in self.rest[i].items():
-            best = self.pool0[k]
-            for a, _, it in self.searched[k]:
-                v = memo.get((asig[a], it, partial[a]))
-                if v is None:
-                    v = self.value(a, it, partial[a])
-                if v > best:
-                    best = v
-            b += n * best
-        return b
-
-    def run(self) -> list[tuple[str, str]]:
-        self.dfs(0)
-        if not self.stats.finished:
-            self.stats.bound = self.bound(0)
-        if self.stats.best == float("-inf"):
-            self.stats.best = 0.0
-        return self.spread(self.best_choice)
-
-    def spread(self, choice: list[tuple[str, str]]) -> list[tuple[str, str]]:
-        """Pool goals among equally good pool agents go to the least loaded (then the
-        first in the seeded order): the same objective, since their scores are constant."""
-        load = {a: len(self.p.scorer.ledgers[a].assignments) for a in self.order}
-        for a, _ in choice:
-            if a not in self.pool_agents:
-                load[a] += 1
-        out = []
-        for (a, r), g in zip(choice, self.goals, strict=False):
-            if a in self.pool_agents:
-                a, r = min(self.tied[self.kind[g]], key=lambda c: (load[c[0]], self.rank[c[0]]))
-                load[a] += 1
-            out.append((a, r))
-        return out
-
-    def dfs(self, i: int) -> None:
-        st = self.stats
-        st.nodes += 1
-        if st.nodes > self.node_limit:
-            st.finished = False
-            return
-        if i == len(self.goals):
-            v = sum(self.contrib.values()) + self.pool_total
-            if v > st.best + EPS:
-                st.best = v
-                self.best_choice = list(self.choice)
-            return
-        if self.bound(i) <= st.best + EPS:
-            return
-        g = self.goals[i]
-        k = self.kind[g]
-        n_agents = len(self.order)
-        same = i > 0 and self.kind[self.goals[i - 1]] == k
-        floor = self._rank(self.choice[i - 1]) if same else -1
-        pv = self.pool[k]
-        cands: list[tuple[float, int, str, str, tuple[int, ...], float]] = []
-        seen: set[tuple[int, tuple[int, ...], str]] = set()
-        for a, r, it in self.searched[k]:
-            if self.rank[a] < floor:
-                continue
-            s = (self.asig[a], self.partial[a], r)
-            if self.p.policy is None:
-                if s in seen:
-                    continue
-            elif not self.p.policy(self.p, a, g, self.chosen):
-                continue
-            v = self.value(a, it, self.partial[a])
-            if pv is not None and v <= pv[0] + EPS:
-                continue  # dominated by the pool
-            seen.add(s)
-            items = list(self.partial[a])
-            bisect.insort(items, it)
-            new = tuple(items)
-            f = self.agent_value(a, new)
-            cands.append((f - self.contrib[a], self.rank[a], a, r, new, f))
-        cands.sort(key=lambda c: (-c[0], c[1]))
-        if pv is not None:
-            # the pool as the last-ranked option
-            pos = next((j for j, c in enumerate(cands) if c[0] < pv[0]), len(cands))
-            cands.insert(pos, (pv[0], n_agents, pv[1], pv[2], (), 0.0))
-        for _, rk, a, r, new, f in cands:
-            if rk == n_agents:
-                self.pool_total += pv[0] if pv is not None else 0.0
-                self.choice.append((a, r))
-                self.dfs(i + 1)
-                self.choice.pop()
-                self.pool_total -= pv[0] if pv is not None else 0.0
-            else:
-                old, oldc = self.partial[a], self.contrib[a]
-                self.check_monotone(a, old, new)
-                self.partial[a], self.contrib[a] = new, f
-                self.chosen.setdefault(a, []).append(g)
-                self.choice.append((a, r))
-                self.dfs(i + 1)
-                self.choice.pop()
-                self.chosen[a].pop()
-                self.partial[a], self.contrib[a] = old, oldc
-            if not st.finished:
-                return
-
-    def _rank(self, choice: tuple[str, str]) -> int:
-        """Option order for goals of one kind: searched agents by rank, the pool last."""
-        a = choice[0]
-        return len(self.order) if a in self.pool_agents else self.rank[a]
+def _plan(s: Search, method: str, node_limit: int) -> list[tuple[str, int, bool]]:
+    """(method, node limit, keep only if finished) to try in order."""
+    if method == "auto":
+        if s.pool_agents:
+            return [("search", min(AUTO_SEARCH_NODES, node_limit), True),
+                    ("columns", node_limit, False), ("search", node_limit, False)]
+        return [("dp", node_limit, False), ("search", node_limit, False)]
+    if method not in METHODS:
+        raise ValueError(f"unknown exact method {method!r} (expected auto, "
+                         f"{', '.join(METHODS)})")
+    return [(method, node_limit, False)]
 
 
 def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
           use_pool: bool = True, method: str = "auto") -> list[Proposal]:
-    """``method``: ``auto`` - the branch and bound when some agents form a pool, else the
-    dynamic programme over kinds (:mod:`gmodsctl.allocate.exact_dp`) when it applies;
-    ``search`` or ``dp`` to force one (the differential tests). ``use_pool=False``
-    branches over every agent (the pool and dominance off)."""
-    s = _Search(p, rng, node_limit, use_pool)
+    """``method``: ``auto``, or ``columns``, ``dp`` or ``search`` to force one (the
+    differential tests; a forced method that does not apply raises ValueError).
+    ``use_pool=False`` branches over every agent (the pool and dominance off)."""
+    s = Search(p, rng, node_limit, use_pool)
     best: list[tuple[str, str]] | None = None
-    if method == "dp" or (method == "auto" and not s.pool_agents):
-        best = exact_dp.solve(s)
-        if best is None and method == "dp":
-            raise ValueError("the dynamic programme does not apply to this problem")
-    used = "dynamic programme" if best is not None else "branch and bound"
+    used, tried = "", []
+    for name, limit, must_finish in _plan(s, method, node_limit):
+        s.reset(limit)
+        used, solve = METHODS[name]
+        best = solve(s)
+        if best is not None and must_finish and not s.stats.finished:
+            tried.append(f"the {used} stopped at {limit:,} nodes")
+            best = None
+        if best is not None:
+            break
     if best is None:
-        best = s.run()
+        raise ValueError(f"the {used} does not apply to this problem")
     stats = s.stats
     out = [Proposal(a, r, g, p.score(a, r, g))
            for (a, r), g in zip(best, s.goals, strict=False)]
@@ -341,7 +73,9 @@ def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
     why = "" if stats.finished else f" (node limit {node_limit:,})"
     if not stats.monotone:
         why += " (goodness rose with load: not proved optimal)"
-    p.notes.append(f"exact ({used}): objective {stats.best:.6g}, {stats.nodes:,} nodes, "
-                   f"gap {stats.gap:.3g}, {stats.pool} pool agents" + why)
+    cols = f", {stats.columns:,} columns" if used == "columns" else ""
+    after = f" ({'; '.join(tried)})" if tried else ""
+    p.notes.append(f"exact ({used}){after}: objective {stats.best:.6g}, {stats.nodes:,} nodes"
+                   f"{cols}, gap {stats.gap:.3g}, {stats.pool} pool agents" + why)
     p.exact_stats = stats  # type: ignore[attr-defined]
     return out

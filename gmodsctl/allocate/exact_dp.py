@@ -19,22 +19,19 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gmodsctl.allocate.exact_search import Search
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.czm.scoring import cacheable_sums
 from gmodsctl.czm.vector import goodness_vec
 from gmodsctl.model import expr as E
 
-if TYPE_CHECKING:
-    from gmodsctl.allocate.exact import _Search
-
 MAX_TRANSITIONS = 3_000_000
 
 
-def _sum_nodes(search: _Search, role_name: str) -> tuple[list[E.Sum], bool]:
+def _sum_nodes(search: Search, role_name: str) -> tuple[list[E.Sum], bool]:
     """The role's `sum` nodes, and whether all of them are closed (cacheable)."""
     m = search.p.scorer.m
     role = m.role_index[role_name]
@@ -52,7 +49,7 @@ def _sum_nodes(search: _Search, role_name: str) -> tuple[list[E.Sum], bool]:
     return closed, len(closed) == len(every)
 
 
-def solve(search: _Search) -> list[tuple[str, str]] | None:
+def solve(search: Search) -> list[tuple[str, str]] | None:
     """The best choice per goal (in ``search.goals`` order), or None when the programme
     does not apply."""
     p = search.p
@@ -137,7 +134,7 @@ def solve(search: _Search) -> list[tuple[str, str]] | None:
     return [given[g] for g in search.goals]
 
 
-def _agent_values(search: _Search, a: str, kinds: list[int],
+def _agent_values(search: Search, a: str, kinds: list[int],
                   role_of: dict[tuple[str, int], str], X: np.ndarray) -> np.ndarray | None:
     """F_a(x) for every multiset x: Σ_k x_k goodness(kind k | the others in x), -inf where
     x holds a kind the agent cannot take."""
@@ -193,7 +190,7 @@ def _agent_values(search: _Search, a: str, kinds: list[int],
     return f
 
 
-def _agrees(search: _Search, a: str, kinds: list[int], role_of: dict[tuple[str, int], str],
+def _agrees(search: Search, a: str, kinds: list[int], role_of: dict[tuple[str, int], str],
             X: np.ndarray, f: np.ndarray) -> bool:
     """The vectorised F against the scalar evaluator on every singleton and the full set."""
     checks = [j for j in range(len(X)) if X[j].sum() == 1] + [len(X) - 1]

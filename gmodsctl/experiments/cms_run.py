@@ -18,6 +18,7 @@ from gmodsctl.experiments.cms import (
     model_path,
     run_chunk,
 )
+from gmodsctl.experiments.figures import figure_bytes
 from gmodsctl.experiments.runner import (
     Progress,
     Provenance,
@@ -156,7 +157,6 @@ THESIS_POINTS = {"4.4.3": [(52, "round robin leaves (thesis)"),
 
 def plot(rows: list[tuple[int, str, str, float, float, float, int]], section: str,
          out: Path, prov: Provenance) -> list[Path]:
-    import io
 
     import matplotlib
 
@@ -204,11 +204,8 @@ def plot(rows: list[tuple[int, str, str, float, float, float, int]], section: st
         ax.legend(fontsize=8, loc="upper right" if metric != "score_difference" else "best")
         meta = {"Description": " | ".join(prov.lines())}
         for ext in ("png", "svg"):
-            buf = io.BytesIO()
-            f.savefig(buf, format=ext, metadata=meta if ext == "png" else
-                      {"Description": meta["Description"]}, bbox_inches="tight")
             path = out / f"cms-{metric}.{ext}"
-            atomic_write(path, buf.getvalue())
+            atomic_write(path, figure_bytes(f, ext, meta["Description"]))
             files.append(path)
         plt.close(f)
     return files

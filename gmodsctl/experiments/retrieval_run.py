@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from gmodsctl.allocate import allocate
+from gmodsctl.experiments.figures import save_figure
 from gmodsctl.experiments.retrieval import progress
 from gmodsctl.model import Model
 from gmodsctl.runtime import Engine
@@ -253,7 +254,6 @@ def experiment(counts: list[int], runs: int, seed: int, d: Path, workers: int | 
 def plot(rows: list[tuple[Any, ...]], runs: int, seed: int, setup: RetrievalSetup,
          omacs_phi: str, d: Path) -> None:
     """Figs. 4.13 (cases) and 4.14/4.15 (completion time), with what they show."""
-    import os
 
     import matplotlib
 
@@ -284,6 +284,5 @@ def plot(rows: list[tuple[Any, ...]], runs: int, seed: int, setup: RetrievalSetu
            f"standard deviation; setup: {setup.relays:g} relays per retrieval, queueing "
            f"{setup.queueing}, ties {setup.ties}, Φ {omacs_phi}", fontsize=7, va="top")
     for ext in ("png", "svg"):
-        f.savefig(d / f"retrieval.{ext}.tmp", format=ext, bbox_inches="tight")
-        os.replace(d / f"retrieval.{ext}.tmp", d / f"retrieval.{ext}")
+        save_figure(f, d / f"retrieval.{ext}")
     plt.close(f)

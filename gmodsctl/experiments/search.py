@@ -14,6 +14,9 @@ corridor order."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
+
+from gmodsctl.experiments.figures import save_figure
 
 ROOMS_PER_SIDE = 15
 AGENTS = ("agent1", "agent2", "agent3")
@@ -163,6 +166,6 @@ def plot(without: Timeline, with_: Timeline, path_png: str, path_svg: str) -> No
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("rooms searched")
     axes[1].legend(fontsize=8)
-    f.savefig(path_png, bbox_inches="tight")
-    f.savefig(path_svg, bbox_inches="tight")
+    save_figure(f, Path(path_png))
+    save_figure(f, Path(path_svg))
     plt.close(f)
