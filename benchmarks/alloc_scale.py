@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _retrieval import problem, team
 
 from gmodsctl.allocate import Problem, allocate
 from gmodsctl.allocate.exact import exact
@@ -26,6 +27,7 @@ from gmodsctl.runtime import Engine
 ROOT = Path(__file__).resolve().parent.parent
 CMS = parse_model_file(ROOT / "specs/cms.gmods")
 RET = parse_model_file(ROOT / "specs/retrieval.gmods")
+TEAM = team()  # real distances allowed
 
 
 def evaluations() -> None:
@@ -94,15 +96,7 @@ def algorithms() -> None:
 
 def retrieval_problem(seed: int, real: bool) -> Problem:
     """14 retrievals (distance 1..10, integer or real) and 6 relays, the six agents."""
-    e = Engine(RET, reorganize=None)
-    e.start({})
-    rng = random.Random(seed)
-    for i in range(14):
-        d = f"{rng.uniform(1, 10):.3f}" if real else str(rng.randint(1, 10))
-        e.event("retrieve", {"task": f"r{i}", "distance": d}, "Initialize[1]")
-    for i in range(6):
-        e.event("relay", {"task": f"l{i}"}, "Initialize[1]")
-    return e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
+    return problem(TEAM, 14, 6, seed, real)
 
 
 def busy_humans(seed: int) -> Problem:

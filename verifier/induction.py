@@ -154,93 +154,155 @@ def _invariant(alg: Z3Algebra, *, in_spec: bool, has: Any, val: Any, init: Any, 
     }
 
 
-def _obligation(alg: Z3Algebra, sem: Semantics, op: str, k: str, *, in_g: bool, in_p: bool,
-                root: bool, g_creators: list[Creator], p_creators: list[Creator],
-                creator: Creator | None, in_pp: bool = False, in_above: bool = False
-                ) -> tuple[list[Any], dict[str, Any], _Window]:
-    """``in_pp``: the parent of P's spec has k; ``in_above``: some proper ancestor of P's
-    spec has k (where a modification reaching P from above can start)."""
+@dataclass(frozen=True)
+class Shape:
+    """What one window knows statically about key k: whether the instance's spec G and
+    its parent's spec P declare it, whether G is the root, the triggers that create G and
+    P, the creator of a ``create`` window, whether P's parent declares k (``in_pp``), and
+    whether some proper ancestor of P does (``in_above``: where a modification reaching P
+    from above can start)."""
+
+    in_g: bool
+    in_p: bool
+    root: bool
+    g_creators: list[Creator]
+    p_creators: list[Creator]
+    creator: Creator | None = None
+    in_pp: bool = False
+    in_above: bool = False
+
+
+Goals = dict[str, Any]
+
+
+def _obligation(alg: Z3Algebra, sem: Semantics, op: str, k: str, shape: Shape
+                ) -> tuple[list[Any], Goals, _Window]:
     """Hypotheses and the per-check goals of one (operation, key) window."""
-    w = _Window(alg, k)
-    hyps: list[Any] = []
-    p_has = False if root else w.p_has
-    if not root:
-        hyps.append(alg.iff(w.p_has, in_p))
-        hyps.append(_creator_constraint(alg, w.p_trig_has, p_creators, k, in_p))
-    if op == "create":
+    return _Obligation(alg, sem, k, shape).build(op)
+
+
+class _Obligation:
+    """One window's obligation, built in named steps: the hypotheses every operation shares
+    (P's keys and creators), then the operation's effect through the shared rules, then
+    the invariant (C5.1-C5.5) after it."""
+
+    def __init__(self, alg: Z3Algebra, sem: Semantics, k: str, shape: Shape) -> None:
+        self.alg, self.sem, self.k, self.shape = alg, sem, k, shape
+        self.w = _Window(alg, k)
+        self.hyps: list[Any] = []
+        self.p_has: Any = False if shape.root else self.w.p_has
+        if not shape.root:
+            self.hyps.append(alg.iff(self.w.p_has, shape.in_p))
+            self.hyps.append(_creator_constraint(alg, self.w.p_trig_has, shape.p_creators,
+                                                 k, shape.in_p))
+
+    def build(self, op: str) -> tuple[list[Any], Goals, _Window]:
+        if op == "create":
+            goals = self.create()
+        else:
+            self.assume_invariant_before()
+            if op == "modify-self":
+                goals = self.modify_self()
+            elif op == "modify-parent":
+                goals = self.modify_parent()
+            else:
+                goals = self.modify_ancestor()
+        return self.hyps, goals, self.w
+
+    def after(self, *, has: Any = None, val: Any, init: Any = None, mod_has: Any = None,
+              mod: Any = None, p_has: Any = None, p_val: Any = None) -> Goals:
+        """The invariant after the operation (unchanged parts default to the window's)."""
+        w = self.w
+        return _invariant(self.alg, in_spec=self.shape.in_g,
+                          has=w.has if has is None else has, val=val,
+                          init=w.init if init is None else init, trig_has=w.trig_has,
+                          trig=w.trig, mod_has=w.mod_has if mod_has is None else mod_has,
+                          mod=w.mod if mod is None else mod,
+                          p_has=self.p_has if p_has is None else p_has,
+                          p_val=w.p_val if p_val is None else p_val)
+
+    def create(self) -> Goals:
+        """A new instance takes the trigger's value, else inherits (Eqs. 5.6, 5.7)."""
+        alg, w, shape, k = self.alg, self.w, self.shape, self.k
+        creator = shape.creator
         assert creator is not None
         if creator.keys is None:
             trig_has: Any = w.trig_has
-            hyps.append(alg.implies(trig_has, in_g))
+            self.hyps.append(alg.implies(trig_has, shape.in_g))
             # a supervisor create refuses a key with no value given and none to inherit
-            hyps.append(alg.implies(alg.and_(in_g, alg.not_(trig_has)), p_has))
+            self.hyps.append(alg.implies(alg.and_(shape.in_g, alg.not_(trig_has)),
+                                         self.p_has))
         else:
             trig_has = k in creator.keys
         fresh = alg.value(f"fresh.{k}")
-        val = rules.created_value(alg, sem, trig_has=trig_has, trig=w.trig, parent_has=p_has,
-                                  parent=w.p_val, fresh=fresh)
-        goals = _invariant(alg, in_spec=in_g, has=in_g, val=val, init=val, trig_has=trig_has,
-                           trig=w.trig, mod_has=False, mod=w.mod, p_has=p_has, p_val=w.p_val)
-        return hyps, goals, w
-    before = _invariant(alg, in_spec=in_g, has=w.has, val=w.val, init=w.init,
-                        trig_has=w.trig_has, trig=w.trig, mod_has=w.mod_has, mod=w.mod,
-                        p_has=p_has, p_val=w.p_val)
-    hyps.extend(before.values())
-    hyps.append(_creator_constraint(alg, w.trig_has, g_creators, k, in_g))
-    in_mod = alg.boolean(f"k.in.p.{k}")
-    new = alg.value(f"p.{k}")
-    has, val, init, mod_has, mod = w.has, w.val, w.init, w.mod_has, w.mod
-    p_after_has, p_after = p_has, w.p_val
-    if op == "modify-self":
-        applies = rules.modify_applies(alg, sem, has=w.has, in_p=in_mod)
-        m = rules.modify_self(alg, sem, applies=applies, new=new, has=w.has, value=w.val,
-                              mod_has=w.mod_has, mod=w.mod, init=w.init)
-        has, val, init, mod_has, mod = m.has, m.value, m.init, m.mod_has, m.mod
-        goals = _invariant(alg, in_spec=in_g, has=has, val=val, init=init, trig_has=w.trig_has,
-                           trig=w.trig, mod_has=mod_has, mod=mod, p_has=p_has, p_val=w.p_val)
-        goals["init"] = alg.and_(goals["init"], alg.eq(init, w.init))
-        return hyps, goals, w
-    grand_has, grand = alg.boolean(f"grand.has.{k}"), alg.value(f"grand.{k}")
-    if op == "modify-parent":
-        applies = rules.modify_applies(alg, sem, has=w.p_has, in_p=in_mod)
-        mp = rules.modify_self(alg, sem, applies=applies, new=new, has=w.p_has, value=w.p_val,
-                               mod_has=w.p_mod_has, mod=w.p_mod, init=w.p_init)
-        p_after_has, p_after = mp.has, mp.value
-        wave = rules.origin_wave(alg, applies=applies, new=new, has=mp.has, value=mp.value,
-                                 grand_has=grand_has, grand_value=grand)
-        changed, val, _ = rules.propagate(alg, sem, wave, has=w.has, trig_has=w.trig_has,
-                                          value=w.val)
-        mod_has, mod = rules.propagated_mod(alg, sem, changed=changed, value=val,
-                                            mod_has=mod_has, mod=mod)
-        goals = _invariant(alg, in_spec=in_g, has=has, val=val, init=init, trig_has=w.trig_has,
-                           trig=w.trig, mod_has=mod_has, mod=mod, p_has=p_after_has,
-                           p_val=p_after)
-        return hyps, goals, w
-    # modify-ancestor: a wave of any shape reaches P - from g1 itself (P is a child of
-    # g1), or from deeper (P is further down). A wave carries no depth (Wave.first only
-    # tells the edge leaving g1 from every other), so these two cases are every depth.
-    combined: dict[str, Any] = {}
-    origin_changed = alg.boolean(f"origin.changed.{k}")
-    hyps.append(alg.implies(origin_changed, in_above))  # g1 has k
-    for first in (True, False):
-        changed_in = origin_changed if first else alg.boolean(f"wave.changed.{k}.deeper")
-        wave_in = rules.Wave(
-            changed=changed_in, value=new if first else alg.value(f"wave.{k}"),
-            has=in_pp, carry=alg.boolean(f"wave.carry.{k}"),
-            origin_changed=origin_changed, origin_value=new,
-            grand_has=grand_has, grand_value=grand, first=first)
-        _, p_val2, wave_g = rules.propagate(alg, sem, wave_in, has=w.p_has,
-                                            trig_has=w.p_trig_has, value=w.p_val)
-        changed2, val2, _ = rules.propagate(alg, sem, wave_g, has=w.has, trig_has=w.trig_has,
-                                            value=w.val)
-        mod_has2, mod2 = rules.propagated_mod(alg, sem, changed=changed2, value=val2,
-                                              mod_has=mod_has, mod=mod)
-        goals = _invariant(alg, in_spec=in_g, has=has, val=val2, init=init,
-                           trig_has=w.trig_has, trig=w.trig, mod_has=mod_has2, mod=mod2,
-                           p_has=p_has, p_val=p_val2)
-        for c, f in goals.items():
-            combined[c] = alg.and_(combined.get(c, True), f)
-    return hyps, combined, w
+        val = rules.created_value(alg, self.sem, trig_has=trig_has, trig=w.trig,
+                                  parent_has=self.p_has, parent=w.p_val, fresh=fresh)
+        return _invariant(alg, in_spec=shape.in_g, has=shape.in_g, val=val, init=val,
+                          trig_has=trig_has, trig=w.trig, mod_has=False, mod=w.mod,
+                          p_has=self.p_has, p_val=w.p_val)
+
+    def assume_invariant_before(self) -> None:
+        """The induction hypothesis: the invariant held before the modification."""
+        w = self.w
+        self.hyps.extend(self.after(val=w.val).values())
+        self.hyps.append(_creator_constraint(self.alg, w.trig_has, self.shape.g_creators,
+                                             self.k, self.shape.in_g))
+        self.in_mod = self.alg.boolean(f"k.in.p.{self.k}")
+        self.new = self.alg.value(f"p.{self.k}")
+        self.grand_has = self.alg.boolean(f"grand.has.{self.k}")
+        self.grand = self.alg.value(f"grand.{self.k}")
+
+    def modify_self(self) -> Goals:
+        """The instance itself is modified (Def. 5.8, Eq. 5.6); its init never changes."""
+        alg, w = self.alg, self.w
+        applies = rules.modify_applies(alg, self.sem, has=w.has, in_p=self.in_mod)
+        m = rules.modify_self(alg, self.sem, applies=applies, new=self.new, has=w.has,
+                              value=w.val, mod_has=w.mod_has, mod=w.mod, init=w.init)
+        goals = self.after(has=m.has, val=m.value, init=m.init, mod_has=m.mod_has, mod=m.mod)
+        goals["init"] = alg.and_(goals["init"], alg.eq(m.init, w.init))
+        return goals
+
+    def modify_parent(self) -> Goals:
+        """The parent is modified and the wave it starts reaches the instance (Eq. 5.7)."""
+        alg, w = self.alg, self.w
+        applies = rules.modify_applies(alg, self.sem, has=w.p_has, in_p=self.in_mod)
+        mp = rules.modify_self(alg, self.sem, applies=applies, new=self.new, has=w.p_has,
+                               value=w.p_val, mod_has=w.p_mod_has, mod=w.p_mod,
+                               init=w.p_init)
+        wave = rules.origin_wave(alg, applies=applies, new=self.new, has=mp.has,
+                                 value=mp.value, grand_has=self.grand_has,
+                                 grand_value=self.grand)
+        changed, val, _ = rules.propagate(alg, self.sem, wave, has=w.has,
+                                          trig_has=w.trig_has, value=w.val)
+        mod_has, mod = rules.propagated_mod(alg, self.sem, changed=changed, value=val,
+                                            mod_has=w.mod_has, mod=w.mod)
+        return self.after(val=val, mod_has=mod_has, mod=mod, p_has=mp.has, p_val=mp.value)
+
+    def modify_ancestor(self) -> Goals:
+        """A wave of any shape reaches P - from g1 itself (P is a child of g1), or from
+        deeper (P is further down). A wave carries no depth (Wave.first only tells the
+        edge leaving g1 from every other), so these two cases are every depth."""
+        alg, w, k = self.alg, self.w, self.k
+        combined: Goals = {}
+        origin_changed = alg.boolean(f"origin.changed.{k}")
+        self.hyps.append(alg.implies(origin_changed, self.shape.in_above))  # g1 has k
+        for first in (True, False):
+            changed_in = origin_changed if first else alg.boolean(f"wave.changed.{k}.deeper")
+            wave_in = rules.Wave(
+                changed=changed_in, value=self.new if first else alg.value(f"wave.{k}"),
+                has=self.shape.in_pp, carry=alg.boolean(f"wave.carry.{k}"),
+                origin_changed=origin_changed, origin_value=self.new,
+                grand_has=self.grand_has, grand_value=self.grand, first=first)
+            _, p_val2, wave_g = rules.propagate(alg, self.sem, wave_in, has=w.p_has,
+                                                trig_has=w.p_trig_has, value=w.p_val)
+            changed2, val2, _ = rules.propagate(alg, self.sem, wave_g, has=w.has,
+                                                trig_has=w.trig_has, value=w.val)
+            mod_has2, mod2 = rules.propagated_mod(alg, self.sem, changed=changed2, value=val2,
+                                                  mod_has=w.mod_has, mod=w.mod)
+            goals = self.after(val=val2, mod_has=mod_has2, mod=mod2, p_val=p_val2)
+            for c, f in goals.items():
+                combined[c] = alg.and_(combined.get(c, True), f)
+        return combined
 
 
 class Induction:
@@ -332,10 +394,10 @@ class Induction:
         if sig in self.memo:
             r = self.memo[sig]
             return KeyResult(k, r.outcome, r.failing, r.witness)
-        hyps, goals, w = _obligation(self.alg, self.sem, op, k, in_g=k in g_keys,
-                                     in_p=k in p_keys, root=parent is None, g_creators=g_cs,
-                                     p_creators=p_cs, creator=creator, in_pp=in_pp,
-                                     in_above=in_above)
+        shape = Shape(in_g=k in g_keys, in_p=k in p_keys, root=parent is None,
+                      g_creators=g_cs, p_creators=p_cs, creator=creator, in_pp=in_pp,
+                      in_above=in_above)
+        hyps, goals, w = _obligation(self.alg, self.sem, op, k, shape)
         outcome = self.prover.prove(hyps, self.alg.and_(*goals.values()))
         failing: tuple[str, ...] = ()
         witness: dict[str, str] = {}

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -52,86 +53,113 @@ def _sum_nodes(search: Search, role_name: str) -> tuple[list[E.Sum], bool]:
 def solve(search: Search) -> list[tuple[str, str]] | None:
     """The best choice per goal (in ``search.goals`` order), or None when the programme
     does not apply."""
-    p = search.p
-    if p.policy is not None or not search.goals:
+    if search.p.policy is not None or not search.goals:
         return None
-    kinds = sorted({search.kind[g] for g in search.goals})
-    counts = [sum(1 for g in search.goals if search.kind[g] == k) for k in kinds]
-    transitions = math.prod((c + 1) * (c + 2) // 2 for c in counts)
-    if transitions > MAX_TRANSITIONS:
+    lattice = _Lattice.build(search)
+    if lattice is None:
         return None
-    agents = [a for a in search.order if any(a == x for k in kinds
-                                             for x, _ in search.options[k])]
-    role_of: dict[tuple[str, int], str] = {}
-    for k in kinds:
-        for a, r in search.options[k]:
-            if (a, k) in role_of:
-                return None      # two roles for one kind: the multiset does not say which
-            role_of[(a, k)] = r
-    # the lattice of multisets x <= counts, in mixed radix: state j is sum_k x_k w_k
-    K = len(kinds)
-    X = np.array(list(itertools.product(*[range(c + 1) for c in counts])), dtype=np.int64)
-    X = X.reshape(-1, K)
-    weights = [math.prod(c + 1 for c in counts[j + 1:]) for j in range(K)]
-    n_states = len(X)
     F: dict[int, np.ndarray] = {}
-    for a in agents:
+    for a in lattice.agents:
         sig = search.asig[a]
         if sig not in F:
-            f = _agent_values(search, a, kinds, role_of, X)
+            f = _agent_values(search, a, lattice.kinds, lattice.role_of, lattice.X)
             if f is None:
                 return None
             F[sig] = f
-    # V for each level, from the last agent back
-    V = [np.empty(0)] * len(agents)
-    arg = [np.zeros(0, dtype=np.int64)] * len(agents)
-    V[-1] = F[search.asig[agents[-1]]].copy()
-
-    cache: dict[int, np.ndarray] = {}
-
-    def above(j: int) -> np.ndarray:
-        """The states s >= X[j]: j plus every y <= counts - X[j] (computed once)."""
-        if j in cache:
-            return cache[j]
-        out = np.array([j], dtype=np.int64)
-        for col in range(K):
-            steps = np.arange(counts[col] - X[j, col] + 1, dtype=np.int64) * weights[col]
-            out = np.add.outer(out, steps).ravel()
-        cache[j] = out
-        return out
-
-    search.stats.nodes = 0
-    for i in range(len(agents) - 2, -1, -1):
-        f, nxt = F[search.asig[agents[i]]], V[i + 1]
-        best = np.full(n_states, -np.inf)
-        choice = np.zeros(n_states, dtype=np.int64)
-        for jj in np.nonzero(np.isfinite(f))[0]:
-            j = int(jj)
-            s = above(j)
-            cand = f[j] + nxt[s - j]
-            better = cand > best[s] + 1e-12
-            best[s[better]] = cand[better]
-            choice[s[better]] = j
-            search.stats.nodes += len(s)
-        V[i], arg[i] = best, choice
+    V, arg = lattice.backward(search, [F[search.asig[a]] for a in lattice.agents])
     top = V[0][-1]
     if not np.isfinite(top):
         return None
-    # reconstruct: which multiset each agent takes
-    state = n_states - 1
-    taken: dict[str, np.ndarray] = {}
-    for i, a in enumerate(agents):
-        pick = int(arg[i][state]) if i < len(agents) - 1 else state
-        taken[a] = X[pick]
-        state -= pick
-    pools = {k: [g for g in search.goals if search.kind[g] == k] for k in kinds}
-    given: dict[str, tuple[str, str]] = {}
-    for a in agents:
-        for col, k in enumerate(kinds):
-            for _ in range(int(taken[a][col])):
-                given[pools[k].pop(0)] = (a, role_of[(a, k)])
     search.stats.best = float(top)
-    return [given[g] for g in search.goals]
+    return lattice.reconstruct(search, arg)
+
+
+@dataclass
+class _Lattice:
+    """The multisets x <= counts of the problem's kinds, in mixed radix: state j is
+    Σ_k x_k w_k; the agents that can take some kind, and each one's role per kind."""
+
+    kinds: list[int]
+    counts: list[int]
+    agents: list[str]
+    role_of: dict[tuple[str, int], str]
+    X: np.ndarray
+    weights: list[int]
+    cache: dict[int, np.ndarray]
+
+    @staticmethod
+    def build(search: Search) -> _Lattice | None:
+        """None when the lattice is too large or an agent has two roles for one kind
+        (the multiset would not say which)."""
+        kinds = sorted({search.kind[g] for g in search.goals})
+        counts = [sum(1 for g in search.goals if search.kind[g] == k) for k in kinds]
+        if math.prod((c + 1) * (c + 2) // 2 for c in counts) > MAX_TRANSITIONS:
+            return None
+        agents = [a for a in search.order if any(a == x for k in kinds
+                                                 for x, _ in search.options[k])]
+        role_of: dict[tuple[str, int], str] = {}
+        for k in kinds:
+            for a, r in search.options[k]:
+                if (a, k) in role_of:
+                    return None
+                role_of[(a, k)] = r
+        K = len(kinds)
+        X = np.array(list(itertools.product(*[range(c + 1) for c in counts])),
+                     dtype=np.int64).reshape(-1, K)
+        weights = [math.prod(c + 1 for c in counts[j + 1:]) for j in range(K)]
+        return _Lattice(kinds, counts, agents, role_of, X, weights, {})
+
+    def above(self, j: int) -> np.ndarray:
+        """The states s >= X[j]: j plus every y <= counts - X[j] (computed once)."""
+        if j in self.cache:
+            return self.cache[j]
+        out = np.array([j], dtype=np.int64)
+        for col in range(len(self.kinds)):
+            steps = np.arange(self.counts[col] - self.X[j, col] + 1,
+                              dtype=np.int64) * self.weights[col]
+            out = np.add.outer(out, steps).ravel()
+        self.cache[j] = out
+        return out
+
+    def backward(self, search: Search, F: list[np.ndarray]
+                 ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """V_i(s) = max over x <= s of F_i(x) + V_{i+1}(s - x), from the last agent back,
+        and the maximising x per state (nodes: the transitions evaluated)."""
+        n = len(F)
+        V = [np.empty(0)] * n
+        arg = [np.zeros(0, dtype=np.int64)] * n
+        V[-1] = F[-1].copy()
+        search.stats.nodes = 0
+        for i in range(n - 2, -1, -1):
+            f, nxt = F[i], V[i + 1]
+            best = np.full(len(self.X), -np.inf)
+            choice = np.zeros(len(self.X), dtype=np.int64)
+            for jj in np.nonzero(np.isfinite(f))[0]:
+                j = int(jj)
+                s = self.above(j)
+                cand = f[j] + nxt[s - j]
+                better = cand > best[s] + 1e-12
+                best[s[better]] = cand[better]
+                choice[s[better]] = j
+                search.stats.nodes += len(s)
+            V[i], arg[i] = best, choice
+        return V, arg
+
+    def reconstruct(self, search: Search, arg: list[np.ndarray]) -> list[tuple[str, str]]:
+        """Which multiset each agent takes, then goals of each kind in order to them."""
+        state = len(self.X) - 1
+        taken: dict[str, np.ndarray] = {}
+        for i, a in enumerate(self.agents):
+            pick = int(arg[i][state]) if i < len(self.agents) - 1 else state
+            taken[a] = self.X[pick]
+            state -= pick
+        pools = {k: [g for g in search.goals if search.kind[g] == k] for k in self.kinds}
+        given: dict[str, tuple[str, str]] = {}
+        for a in self.agents:
+            for col, k in enumerate(self.kinds):
+                for _ in range(int(taken[a][col])):
+                    given[pools[k].pop(0)] = (a, self.role_of[(a, k)])
+        return [given[g] for g in search.goals]
 
 
 def _agent_values(search: Search, a: str, kinds: list[int],
