@@ -190,62 +190,93 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
               ) -> dict[str, tuple[int, float, float]]:
     """One batch of runs: metric -> (count, sum, sum of squares). ``detail``, when given,
     receives the runs' paper kinds, reviewers and final review qualities (tests).
-    ``mix``: the poster/short/full probabilities (None: uniform, the first reading)."""
+    ``mix``: the poster/short/full probabilities (None: uniform, the first reading).
+    The random draws come in a fixed order (qualities, kinds, tie order, the picks' own
+    draws, score noise), so a seed gives the same runs whatever the algorithm reads."""
     setup = setup or Setup.load(section)
     rng = np.random.default_rng(seed)
     ev = Evaluator(setup, runs)
-    n = ev.n
     quality = rng.uniform(*QUALITY, size=(runs, papers))
     if mix is None:
         kinds = KINDS[rng.integers(0, 3, size=(runs, papers))]
     else:
         kinds = KINDS[rng.choice(3, size=(runs, papers), p=np.array(mix))]
-    order_rank = np.argsort(rng.random((runs, n)), axis=1).argsort(axis=1)  # tie order
-    sums = np.zeros((runs, n))
-    count = np.zeros((runs, n))
-    last_kind = np.full((runs, n), "", dtype=kinds.dtype)
+    order_rank = np.argsort(rng.random((runs, ev.n)), axis=1).argsort(axis=1)  # tie order
+    load = _Load.empty(ev, runs, kinds.dtype, algorithm == "attributes-enhanced")
     reviewers = np.zeros((runs, papers, REVIEWS), dtype=int)
-    capable = setup.rcf > 0
-    rows = np.arange(runs)
-    # the quality each reviewer's current reviews have (attributes-enhanced), kept up to
-    # date for the one reviewer per run that each pick changes
-    g_old = ev.current(sums, count, last_kind) if algorithm == "attributes-enhanced" else None
     for i in range(papers):
         k = kinds[:, i]
-        taken = np.zeros((runs, n), dtype=bool)
+        taken = np.zeros((runs, ev.n), dtype=bool)
         inc = ev.increment(k)
         for j in range(REVIEWS):
-            valid = ~taken & capable[None, :]
-            if algorithm == "random":
-                key = rng.random((runs, n))
-            elif algorithm == "round-robin":
-                key = -(count * n + order_rank)
-            elif algorithm == "greedy":  # Eq. 4.21 with n + 1
-                key = setup.rcf[None, :] / (count + 1)
-            else:
-                g_new = ev.goodness(sums, k)
-                if algorithm == "attributes-greedy":
-                    key = g_new
-                else:  # attributes-enhanced, Eq. 4.20 as the marginal contribution
-                    assert g_old is not None
-                    key = g_new * (count + 1) - np.where(count > 0, g_old * count, 0.0)
-            if algorithm != "round-robin":
-                key = key - order_rank * 1e-9  # ties: the run's seeded agent order
-            key = np.where(valid, key, -np.inf)
-            pick = np.argmax(key, axis=1)
+            key = _choice_key(algorithm, rng, setup, ev, load, k, order_rank)
+            pick = np.argmax(np.where(~taken & (setup.rcf > 0)[None, :], key, -np.inf), axis=1)
             reviewers[:, i, j] = pick
-            taken[rows, pick] = True
-            sums[rows, pick] += inc
-            count[rows, pick] += 1
-            last_kind[rows, pick] = k
-            if g_old is not None:
-                g_old[rows, pick] = ev.current_at(sums, count, last_kind, pick)
+            taken[np.arange(runs), pick] = True
+            load.take(ev, pick, inc, k)
     # review quality from each reviewer's final load (Eq. 4.17 / 4.22, as a percentage)
-    q_final = 100 * ev.current(sums, count, last_kind)
-    qr = np.take_along_axis(q_final, reviewers.reshape(runs, -1), axis=1).reshape(
-        runs, papers, REVIEWS)
+    q_final = 100 * ev.current(load.sums, load.count, load.last_kind)
     if detail is not None:
         detail.update(kinds=kinds, reviewers=reviewers, quality=q_final, names=setup.names)
+    return _metrics(rng, quality, q_final, reviewers)
+
+
+@dataclass
+class _Load:
+    """Each run's reviewers' PMF sums, review counts and last paper kind; for
+    attributes-enhanced also the quality of each reviewer's current reviews, kept up to
+    date for the one reviewer per run that each pick changes."""
+
+    sums: np.ndarray
+    count: np.ndarray
+    last_kind: np.ndarray
+    g_old: np.ndarray | None
+
+    @staticmethod
+    def empty(ev: Evaluator, runs: int, kind_dtype: Any, keep_quality: bool) -> _Load:
+        sums, count = np.zeros((runs, ev.n)), np.zeros((runs, ev.n))
+        last_kind = np.full((runs, ev.n), "", dtype=kind_dtype)
+        g_old = ev.current(sums, count, last_kind) if keep_quality else None
+        return _Load(sums, count, last_kind, g_old)
+
+    def take(self, ev: Evaluator, pick: np.ndarray, inc: Any, k: np.ndarray) -> None:
+        rows = np.arange(len(pick))
+        self.sums[rows, pick] += inc
+        self.count[rows, pick] += 1
+        self.last_kind[rows, pick] = k
+        if self.g_old is not None:
+            self.g_old[rows, pick] = ev.current_at(self.sums, self.count, self.last_kind, pick)
+
+
+def _choice_key(algorithm: str, rng: np.random.Generator, setup: Setup, ev: Evaluator,
+                load: _Load, k: np.ndarray, order_rank: np.ndarray) -> np.ndarray:
+    """Each run's preference over reviewers for the next review (argmax wins): the five
+    algorithms of appendix D, vectorised over runs (bound to ``allocate/`` by
+    tests/experiments/test_cms_binding.py)."""
+    if algorithm == "random":
+        key = rng.random(load.count.shape)
+    elif algorithm == "round-robin":
+        return np.asarray(-(load.count * ev.n + order_rank))
+    elif algorithm == "greedy":  # Eq. 4.21 with n + 1
+        key = setup.rcf[None, :] / (load.count + 1)
+    else:
+        g_new = ev.goodness(load.sums, k)
+        if algorithm == "attributes-greedy":
+            key = g_new
+        else:  # attributes-enhanced, Eq. 4.20 as the marginal contribution
+            assert load.g_old is not None
+            key = g_new * (load.count + 1) - np.where(load.count > 0,
+                                                      load.g_old * load.count, 0.0)
+    return np.asarray(key - order_rank * 1e-9)  # ties: the run's seeded agent order
+
+
+def _metrics(rng: np.random.Generator, quality: np.ndarray, q_final: np.ndarray,
+             reviewers: np.ndarray) -> dict[str, tuple[int, float, float]]:
+    """Scores (Eq. 4.18), the accepted set against the ideal set: score difference, set
+    commonality and mean review quality, as (count, sum, sum of squares)."""
+    runs, papers, _ = reviewers.shape
+    qr = np.take_along_axis(q_final, reviewers.reshape(runs, -1), axis=1).reshape(
+        runs, papers, REVIEWS)
     half = (100 - qr) / 2
     scores = quality[:, :, None] + rng.uniform(-1, 1, size=qr.shape) * half  # Eq. 4.18
     mean = scores.mean(axis=2)

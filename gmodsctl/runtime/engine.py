@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from gmodsctl.model import Model
+from gmodsctl.model import Model, Trigger
 from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.organization import Org, OrgMixin
 from gmodsctl.runtime.static import SpecFacts
@@ -288,52 +288,21 @@ class GoalEngine:
 
     def event(self, name: str, values: Mapping[str, str], by: str) -> StepResult:
         """An event raised by an active instance fires every trigger of that name whose
-        source is spec(by) (Def. 3.2)."""
+        source is spec(by) (Def. 3.2): every check runs before anything changes."""
         self._started()
         src = self.get(by)
         if src.state is not State.ACTIVE:
             raise Refused(f"{by} is {src.state}, not active: only active goals raise events")
-        triggers = self.facts.triggers_for(name, src.spec)
-        if not triggers:
-            declared = sorted({t.event for t in self.model.triggers_from.get(src.spec, ())})
-            raise Refused(f"no trigger of event '{name}' from {src.spec} (its events: "
-                          f"{', '.join(declared) or 'none'})")
-        values = dict(values)
-        keys = self.model.event_keys(name, src.spec)
-        missing = [k for k in keys if k not in values]
-        if missing:
-            raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
-                          f"(keys: {', '.join(keys)})")
-        extra = [k for k in values if k not in keys]
-        if extra and not self.lenient:
-            raise Refused(f"event '{name}' has no key '{extra[0]}' "
-                          f"(keys: {', '.join(keys) or 'none'})")
+        triggers = self._event_triggers(name, src)
+        vals = self._event_values(name, src, values)
         taken = {id(t): self.model.taken_keys(t) for t in triggers}
         for t in triggers:
             if t.positive:
-                self._check_domains(t.target, {k: values[k] for k in taken[id(t)]})
-        plans: list[tuple[str, Instance, dict[str, str]]] = []
-        removals: list[Instance] = []
-        for t in triggers:
-            if t.positive:
-                tvals = {k: values[k] for k in taken[id(t)]}
-                parent_spec = self.model.parent(t.target)
-                parent = next((a for a in src.ancestors_or_self() if a.spec == parent_spec),
-                              None)
-                if parent is None:
-                    raise Refused(f"trigger '{name}': no ancestor of {by} is a {parent_spec} "
-                                  "(the model breaks the trigger-scope rule)")
-                plans.append((t.target, parent, tvals))
-            elif not self.values.symbolic:
-                tvals = {k: values[k] for k in t.keys}
-                cca = self.model.common_ancestor(t.source, t.target)
-                scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
-                if scope is None:
-                    continue
-                for inst in self.by_spec.get(t.target, ()):
-                    if inst.live and inst.is_under(scope) and \
-                            all(inst.values.get(k) == v for k, v in tvals.items()):
-                        removals.append(inst)
+                self._check_domains(t.target, {k: vals[k] for k in taken[id(t)]})
+        plans = [self._plan_creation(t, src, by, {k: vals[k] for k in taken[id(t)]})
+                 for t in triggers if t.positive]
+        removals = [inst for t in triggers if not t.positive and not self.values.symbolic
+                    for inst in self._plan_removals(t, src, vals)]
         res = self._begin()
         for target, parent, tvals in plans:
             self._new(target, parent, tvals, name)
@@ -344,6 +313,53 @@ class GoalEngine:
             res.messages.append(f"event '{name}' removed nothing")
         self._activate()
         return res
+
+    def _event_triggers(self, name: str, src: Instance) -> list[Trigger]:
+        triggers = self.facts.triggers_for(name, src.spec)
+        if not triggers:
+            declared = sorted({t.event for t in self.model.triggers_from.get(src.spec, ())})
+            raise Refused(f"no trigger of event '{name}' from {src.spec} (its events: "
+                          f"{', '.join(declared) or 'none'})")
+        return list(triggers)
+
+    def _event_values(self, name: str, src: Instance, values: Mapping[str, str]
+                      ) -> dict[str, str]:
+        """The event's values: every key of the event present; no other (unless lenient)."""
+        out = dict(values)
+        keys = self.model.event_keys(name, src.spec)
+        missing = [k for k in keys if k not in out]
+        if missing:
+            raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
+                          f"(keys: {', '.join(keys)})")
+        extra = [k for k in out if k not in keys]
+        if extra and not self.lenient:
+            raise Refused(f"event '{name}' has no key '{extra[0]}' "
+                          f"(keys: {', '.join(keys) or 'none'})")
+        return out
+
+    def _plan_creation(self, t: Trigger, src: Instance, by: str, tvals: dict[str, str]
+                       ) -> tuple[str, Instance, dict[str, str]]:
+        """A positive trigger creates its target under the nearest ancestor of the source
+        whose spec is the target's parent (Def. 3.2's scope)."""
+        parent_spec = self.model.parent(t.target)
+        parent = next((a for a in src.ancestors_or_self() if a.spec == parent_spec), None)
+        if parent is None:
+            raise Refused(f"trigger '{t.event}': no ancestor of {by} is a {parent_spec} "
+                          "(the model breaks the trigger-scope rule)")
+        return t.target, parent, tvals
+
+    def _plan_removals(self, t: Trigger, src: Instance, vals: dict[str, str]
+                       ) -> list[Instance]:
+        """A negative trigger removes the live target instances under the source's and
+        target's common ancestor whose values match the event's (Def. 3.2)."""
+        tvals = {k: vals[k] for k in t.keys}
+        cca = self.model.common_ancestor(t.source, t.target)
+        scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
+        if scope is None:
+            return []
+        return [inst for inst in self.by_spec.get(t.target, ())
+                if inst.live and inst.is_under(scope)
+                and all(inst.values.get(k) == v for k, v in tvals.items())]
 
     def achieve(self, ref: str) -> StepResult:
         return self._settle(ref, State.ACHIEVED)
