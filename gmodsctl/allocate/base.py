@@ -97,10 +97,25 @@ def sequential(p: Problem, rng: random.Random, pick: Pick) -> list[Proposal]:
     return out
 
 
+TIE = 1e-9
+"""Scores within this of the best are equal (0.6 / 3 and 0.8 / 4 are both 0.2, though
+not in floating point): the first such candidate in the seeded agent order wins. The CMS
+experiment's vectorised choices use the same rule (experiments/cms.py)."""
+
+C = tuple[str, str, float]
+
+
+def best_by(cs: list[C], value: Callable[[C], float]) -> C:
+    """The first candidate (in agent order) whose value is within ``TIE`` of the best."""
+    values = [value(c) for c in cs]
+    top = max(values)
+    return next(c for c, v in zip(cs, values, strict=True) if v >= top - TIE)
+
+
 def greedy(p: Problem, rng: random.Random) -> list[Proposal]:
     """Eq. 4.21: goodness / the agent's number of assignments, counting the one being
     considered (n + 1): as printed it divides by zero for an idle agent."""
-    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: c[2] / (p_.load(c[0]) + 1)))
+    return sequential(p, rng, lambda p_, g, cs: best_by(cs, lambda c: c[2] / (p_.load(c[0]) + 1)))
 
 
 def round_robin(p: Problem, rng: random.Random) -> list[Proposal]:
@@ -115,7 +130,7 @@ def random_choice(p: Problem, rng: random.Random) -> list[Proposal]:
 
 def attributes_greedy(p: Problem, rng: random.Random) -> list[Proposal]:
     """§4.4.2: the agent with the highest goodness (attributes through the PMFs)."""
-    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: c[2]))
+    return sequential(p, rng, lambda p_, g, cs: best_by(cs, lambda c: c[2]))
 
 
 def attributes_enhanced(p: Problem, rng: random.Random) -> list[Proposal]:
@@ -136,7 +151,7 @@ def attributes_enhanced(p: Problem, rng: random.Random) -> list[Proposal]:
             g_old = 0.0
         return g_new * (n + 1) - g_old * n
 
-    return sequential(p, rng, lambda p_, g, cs: max(cs, key=lambda c: delta(p_, g, c)))
+    return sequential(p, rng, lambda p_, g, cs: best_by(cs, lambda c: delta(p_, g, c)))
 
 
 def one_task_per_agent(p: Problem, agent: str, goal: str,

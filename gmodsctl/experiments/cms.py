@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from gmodsctl.allocate.base import TIE
 from gmodsctl.czm.goodness import rcf
 from gmodsctl.czm.scoring import cacheable_sums
 from gmodsctl.czm.vector import VecEnv, checked, evaluate_vec
@@ -189,7 +190,7 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
               mix: tuple[float, float, float] | None = None
               ) -> dict[str, tuple[int, float, float]]:
     """One batch of runs: metric -> (count, sum, sum of squares). ``detail``, when given,
-    receives the runs' paper kinds, reviewers and final review qualities (tests).
+    receives the runs' paper kinds, reviewers, final review qualities and tie orders (tests).
     ``mix``: the poster/short/full probabilities (None: uniform, the first reading).
     The random draws come in a fixed order (qualities, kinds, tie order, the picks' own
     draws, score noise), so a seed gives the same runs whatever the algorithm reads."""
@@ -210,14 +211,15 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
         inc = ev.increment(k)
         for j in range(REVIEWS):
             key = _choice_key(algorithm, rng, setup, ev, load, k, order_rank)
-            pick = np.argmax(np.where(~taken & (setup.rcf > 0)[None, :], key, -np.inf), axis=1)
+            pick = _pick(np.where(~taken & (setup.rcf > 0)[None, :], key, -np.inf), order_rank)
             reviewers[:, i, j] = pick
             taken[np.arange(runs), pick] = True
             load.take(ev, pick, inc, k)
     # review quality from each reviewer's final load (Eq. 4.17 / 4.22, as a percentage)
     q_final = 100 * ev.current(load.sums, load.count, load.last_kind)
     if detail is not None:
-        detail.update(kinds=kinds, reviewers=reviewers, quality=q_final, names=setup.names)
+        detail.update(kinds=kinds, reviewers=reviewers, quality=q_final, names=setup.names,
+                      order=order_rank)
     return _metrics(rng, quality, q_final, reviewers)
 
 
@@ -250,7 +252,7 @@ class _Load:
 
 def _choice_key(algorithm: str, rng: np.random.Generator, setup: Setup, ev: Evaluator,
                 load: _Load, k: np.ndarray, order_rank: np.ndarray) -> np.ndarray:
-    """Each run's preference over reviewers for the next review (argmax wins): the five
+    """Each run's preference over reviewers for the next review (the highest wins): the five
     algorithms of appendix D, vectorised over runs (bound to ``allocate/`` by
     tests/experiments/test_cms_binding.py)."""
     if algorithm == "random":
@@ -267,7 +269,15 @@ def _choice_key(algorithm: str, rng: np.random.Generator, setup: Setup, ev: Eval
             assert load.g_old is not None
             key = g_new * (load.count + 1) - np.where(load.count > 0,
                                                       load.g_old * load.count, 0.0)
-    return np.asarray(key - order_rank * 1e-9)  # ties: the run's seeded agent order
+    return np.asarray(key)
+
+
+def _pick(key: np.ndarray, order_rank: np.ndarray) -> np.ndarray:
+    """Per run, the reviewer first in the run's seeded order among those whose key is
+    within ``TIE`` of the best - the rule of ``allocate.base.best_by``."""
+    top = key.max(axis=1, keepdims=True)
+    tied = key >= top - TIE
+    return np.asarray(np.argmin(np.where(tied, order_rank, np.iinfo(np.int64).max), axis=1))
 
 
 def _metrics(rng: np.random.Generator, quality: np.ndarray, q_final: np.ndarray,
