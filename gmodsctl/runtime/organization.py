@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from gmodsctl.allocate import ALGORITHMS, Problem, allocate
 from gmodsctl.czm.goodness import Score, goodness
@@ -12,6 +13,7 @@ from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evalua
 from gmodsctl.model import Model, Role
 from gmodsctl.model.span import meta_get
 from gmodsctl.runtime.instance import Instance, State
+from gmodsctl.runtime.results import Refused, StepResult
 
 
 @dataclass
@@ -66,11 +68,15 @@ class OrgMixin:
     org: Org
     reorganize: str | None
     seed: int
+    _result: StepResult
+
+    if TYPE_CHECKING:  # provided by the engine this is mixed into
+        def get(self, ref: str) -> Instance: ...
+
+        def _begin(self) -> StepResult: ...
 
     # ---- lookups ----------------------------------------------------------------------------
     def agent(self, name: str) -> AgentState:
-        from gmodsctl.runtime.engine import Refused
-
         a = self.org.agents.get(name)
         if a is None:
             raise Refused(f"no agent {name}")
@@ -98,9 +104,7 @@ class OrgMixin:
 
     # ---- operations --------------------------------------------------------------------------
     def add_agent(self, name: str, type_name: str | None, possesses: Mapping[str, float],
-                  has: Mapping[str, float]) -> object:
-        from gmodsctl.runtime.engine import Refused
-
+                  has: Mapping[str, float]) -> StepResult:
         if name in self.org.agents:
             raise Refused(f"agent {name} already exists")
         base = None
@@ -114,7 +118,7 @@ class OrgMixin:
         for x in has:
             if x not in self.model.attribute_index:
                 raise Refused(f"no attribute {x}")
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         pos = dict(base.possesses) if base else {}
         pos.update(possesses)
         hs = dict(base.has) if base else {}
@@ -129,9 +133,9 @@ class OrgMixin:
                                                   self.model.agent_possesses(ag),
                                                   self.model.agent_has(ag))
 
-    def remove_agent(self, name: str) -> object:
+    def remove_agent(self, name: str) -> StepResult:
         self.agent(name)
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         orphans = [a.goal for a in self.assignments_of(name)]
         for a in self.assignments_of(name):
             self.org.discard(a)
@@ -142,8 +146,6 @@ class OrgMixin:
         return res
 
     def pick_role(self, agent: str, goal: str, role: str | None) -> tuple[str, Score]:
-        from gmodsctl.runtime.engine import Refused
-
         inst = self.instances[goal]
         roles = [r.name for r in self.model.roles_achieving(inst.spec)]
         if role is not None:
@@ -170,11 +172,9 @@ class OrgMixin:
                           f"({'; '.join(reasons)})")
         return best
 
-    def assign(self, agent: str, goal: str, role: str | None = None) -> object:
-        from gmodsctl.runtime.engine import Refused
-
+    def assign(self, agent: str, goal: str, role: str | None = None) -> StepResult:
         self.agent(agent)
-        inst = self.get(goal)  # type: ignore[attr-defined]
+        inst = self.get(goal)
         if inst.state is not State.ACTIVE:
             raise Refused(f"{goal} is {inst.state}, not active")
         if inst.children:
@@ -182,19 +182,17 @@ class OrgMixin:
         if any(a.agent == agent for a in self.assigned_to(goal)):
             raise Refused(f"{agent} is already assigned to {goal}")
         r, s = self.pick_role(agent, goal, role)
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         self.org.add(Assignment(agent, r, goal))
         res.notified.append((agent, goal))
         res.messages.append(f"{agent} assigned to {goal} as {r} (goodness {s.value:.4g})")
         return res
 
-    def unassign(self, agent: str, goal: str) -> object:
-        from gmodsctl.runtime.engine import Refused
-
+    def unassign(self, agent: str, goal: str) -> StepResult:
         found = [a for a in self.assigned_to(goal) if a.agent == agent]
         if not found:
             raise Refused(f"{agent} is not assigned to {goal}")
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         self.org.discard(found[0])
         res.notified.append((agent, goal))
         left = self.assigned_to(goal)
@@ -202,9 +200,7 @@ class OrgMixin:
                             ("" if left else f"; {goal} is now unassigned"))
         return res
 
-    def set_value(self, agent: str, kind: str, key: str, value: float) -> object:
-        from gmodsctl.runtime.engine import Refused
-
+    def set_value(self, agent: str, kind: str, key: str, value: float) -> StepResult:
         a = self.agent(agent)
         if kind == "possesses":
             if key not in self.model.capability_names:
@@ -219,7 +215,7 @@ class OrgMixin:
             if not attr.in_range(value):
                 raise Refused(f"{value:g} is outside the range of {attr.kind} attribute {key}")
             target = a.has
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         target[key] = value
         res.messages.append(f"{agent} {kind} {key} = {value:g}")
         invalid = []
@@ -239,13 +235,11 @@ class OrgMixin:
         return res
 
     def allocate(self, algorithm: str, seed: int | None = None,
-                 goals: list[str] | None = None) -> object:
-        from gmodsctl.runtime.engine import Refused
-
+                 goals: list[str] | None = None) -> StepResult:
         if algorithm not in ALGORITHMS:
             raise Refused(f"unknown algorithm '{algorithm}' (choose from "
                           f"{', '.join(ALGORITHMS)})")
-        res = self._begin()  # type: ignore[attr-defined]
+        res = self._begin()
         self._allocate_into(algorithm, seed if seed is not None else self.seed, goals, res)
         return res
 
@@ -282,26 +276,24 @@ class OrgMixin:
             secondary_spec=secondary)
 
     def _allocate_into(self, algorithm: str, seed: int, goals: list[str] | None,
-                       res: object) -> None:
+                       res: StepResult) -> None:
         problem = self.problem(goals)
         try:
             proposals = allocate(algorithm, problem, seed)
         except ValueError as err:
-            from gmodsctl.runtime.engine import Refused
-
             raise Refused(str(err)) from None
         for p in proposals:
             self.org.add(Assignment(p.agent, p.role, p.goal))
-            res.notified.append((p.agent, p.goal))  # type: ignore[attr-defined]
-            res.messages.append(  # type: ignore[attr-defined]
+            res.notified.append((p.agent, p.goal))
+            res.messages.append(
                 f"{p.agent} assigned to {p.goal} as {p.role} (goodness {p.goodness:.4g}, "
                 f"{algorithm})")
-        res.messages.extend(problem.notes)  # type: ignore[attr-defined]
+        res.messages.extend(problem.notes)
         left = [g for g in problem.goals if not self.assigned_to(g)]
         if left:
-            res.messages.append(f"no valid assignment for: {', '.join(left)}")  # type: ignore[attr-defined]
+            res.messages.append(f"no valid assignment for: {', '.join(left)}")
 
-    def _reorganize(self, goals: list[str], res: object) -> None:
+    def _reorganize(self, goals: list[str], res: StepResult) -> None:
         """§5.2.2: goals whose agent left or can no longer play its role are reassigned
         by the configured algorithm (``reorganize with ALG``; off with ``reorganize off``)."""
         goals = [g for g in goals if not self.assigned_to(g)]
@@ -316,7 +308,7 @@ class OrgMixin:
         for a in ended:
             self.org.discard(a)
         for a in ended:
-            self._result.notified.append((a.agent, inst.id))  # type: ignore[attr-defined]
+            self._result.notified.append((a.agent, inst.id))
 
     def _before_settle(self, inst: Instance, state: State) -> None:
         """Table 2.2 *Gains*: achieving a goal in a role with ``gains`` updates the agent."""

@@ -154,9 +154,9 @@ def _apply(engine: Engine, op: T.Operation) -> StepResult:
         case T.Start(values=v):
             return engine.start(dict(v))
         case T.Assign(agent=a, goal=g, role=r):
-            return engine.assign(a, g, r)  # type: ignore[return-value]
+            return engine.assign(a, g, r)
         case T.Unassign(agent=a, goal=g):
-            return engine.unassign(a, g)  # type: ignore[return-value]
+            return engine.unassign(a, g)
         case T.Event(name=n, values=v, by=b):
             return engine.event(n, dict(v), b)
         case T.Achieve(goal=g):
@@ -170,13 +170,13 @@ def _apply(engine: Engine, op: T.Operation) -> StepResult:
         case T.Remove(goal=g):
             return engine.remove(g)
         case T.AddAgent(name=n, type=t, possesses=p, has=h):
-            return engine.add_agent(n, t, dict(p), dict(h))  # type: ignore[return-value]
+            return engine.add_agent(n, t, dict(p), dict(h))
         case T.RemoveAgent(name=n):
-            return engine.remove_agent(n)  # type: ignore[return-value]
+            return engine.remove_agent(n)
         case T.SetValue(agent=a, kind=k, key=key, value=v):
-            return engine.set_value(a, k, key, v)  # type: ignore[return-value]
+            return engine.set_value(a, k, key, v)
         case T.Allocate(algorithm=alg, seed=s):
-            return engine.allocate(alg, s)  # type: ignore[return-value]
+            return engine.allocate(alg, s)
         case T.Reorganize(algorithm=alg):
             from gmodsctl.allocate import ALGORITHMS
 

@@ -59,3 +59,59 @@ def test_graph_is_not_empty() -> None:
     edges = graph()
     assert "model" in edges["parse"] and "runtime" in edges["verifier"]
     assert Path(ROOT / "gmodsctl" / "cli" / "__init__.py").is_file()
+
+
+def module_graph() -> dict[str, set[str]]:
+    """Module -> modules it imports, at module level and inside functions alike (a
+    function-level import that dodges a cycle is still a cycle); imports under
+    ``if TYPE_CHECKING:`` are left out (they never run)."""
+    import ast as _ast
+
+    mods: dict[str, Path] = {}
+    for f in [*ROOT.joinpath("gmodsctl").rglob("*.py"), *ROOT.joinpath("verifier").rglob("*.py")]:
+        parts = f.relative_to(ROOT).with_suffix("").parts
+        mods[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+
+    def resolve(n: str) -> str:
+        while n and n not in mods:
+            n = n.rsplit(".", 1)[0] if "." in n else ""
+        return n
+
+    edges: dict[str, set[str]] = defaultdict(set)
+    for name, f in mods.items():
+        tree = _ast.parse(f.read_text(encoding="utf-8"))
+        skip: set[int] = set()
+        for node in _ast.walk(tree):
+            if isinstance(node, _ast.If) and isinstance(node.test, _ast.Name) and \
+                    node.test.id == "TYPE_CHECKING":
+                skip |= {id(x) for x in _ast.walk(node)}
+        for node in _ast.walk(tree):
+            if id(node) in skip:
+                continue
+            targets: list[str] = []
+            if isinstance(node, _ast.ImportFrom) and node.module and not node.level:
+                for a in node.names:
+                    full = f"{node.module}.{a.name}"
+                    targets.append(full if full in mods else resolve(node.module))
+            elif isinstance(node, _ast.Import):
+                targets = [resolve(a.name) for a in node.names]
+            edges[name] |= {t for t in targets if t and t != name and t in mods}
+    return edges
+
+
+def test_no_cycle_between_modules() -> None:
+    import networkx as nx
+
+    g = nx.DiGraph([(a, b) for a, bs in module_graph().items() for b in bs])
+    cycles = sorted((c for c in nx.simple_cycles(g)), key=len)
+    assert not cycles, [" -> ".join([*c, c[0]]) for c in cycles[:5]]
+
+
+def test_the_module_scan_sees_function_level_imports() -> None:
+    """A broken scan would pass the test above: the graph has the edges it must have,
+    including imports inside functions."""
+    edges = module_graph()
+    assert "gmodsctl.runtime.results" in edges["gmodsctl.runtime.organization"]
+    assert "gmodsctl.allocate.exact_search" in edges["gmodsctl.allocate.exact_columns"]
+    # trace/run.py imports the runtime's property evaluator inside a function
+    assert "gmodsctl.runtime.props" in edges["gmodsctl.trace.run"]

@@ -153,7 +153,7 @@ agent idle { possesses work = 0 }""")
     e.assign("a1", "W[1]")
     res = e.set_value("a1", "possesses", "work", 0)
     assert [a.agent for a in e.assigned_to("W[1]")] == ["a2"]
-    assert ("a1", "W[1]") in res.notified and ("a2", "W[1]") in res.notified  # type: ignore[attr-defined]
+    assert ("a1", "W[1]") in res.notified and ("a2", "W[1]") in res.notified
     e.reorganize = None
     e.remove_agent("a2")
     assert e.assigned_to("W[1]") == []
