@@ -39,10 +39,6 @@ def _value(tok: Token) -> str:
     return unquote(tok) if tok.type == "STRING" else str(tok)
 
 
-def _kvs(x: Any) -> tuple[tuple[str, str], ...]:
-    return tuple(x) if x else ()
-
-
 class _Build(Transformer[Token, Any]):
     def start(self, c: list[Any]) -> list[Any]:
         return c
@@ -65,63 +61,18 @@ class _Build(Transformer[Token, Any]):
     def semantics_stmt(self, c: list[Token]) -> T.Op:
         return T.SemanticsOp(str(c[0]), line=c[0].line or 0)
 
-    def start_stmt(self, c: list[Any]) -> T.Op:
-        return T.Start(_kvs(c[0]))
-
-    def assign(self, c: list[Any]) -> T.Op:
-        return T.Assign(str(c[0]), str(c[1]), str(c[2]) if c[2] is not None else None,
-                        line=c[0].line)
-
-    def unassign(self, c: list[Token]) -> T.Op:
-        return T.Unassign(str(c[0]), str(c[1]), line=c[0].line or 0)
-
-    def event(self, c: list[Any]) -> T.Op:
-        return T.Event(str(c[0]), _kvs(c[1]), str(c[2]), line=c[0].line)
-
-    def achieve(self, c: list[Token]) -> T.Op:
-        return T.Achieve(str(c[0]), line=c[0].line or 0)
-
-    def fail(self, c: list[Token]) -> T.Op:
-        return T.Fail(str(c[0]), line=c[0].line or 0)
-
-    def modify(self, c: list[Any]) -> T.Op:
-        return T.Modify(str(c[0]), _kvs(c[1]), line=c[0].line)
-
-    def create(self, c: list[Any]) -> T.Op:
-        return T.Create(str(c[0]), _kvs(c[1]), str(c[2]), line=c[0].line)
-
-    def remove(self, c: list[Token]) -> T.Op:
-        return T.Remove(str(c[0]), line=c[0].line or 0)
-
     def agent_clause(self, c: list[Any]) -> tuple[str, list[tuple[str, float]]]:
         return (str(c[0]), c[1:])
 
     def agent_values(self, c: list[Any]) -> list[Any]:
         return c
 
-    def add_agent(self, c: list[Any]) -> T.Op:
-        pos: list[tuple[str, float]] = []
-        has: list[tuple[str, float]] = []
-        for kind, items in c[2] or []:
-            (pos if kind == "possesses" else has).extend(items)
-        return T.AddAgent(str(c[0]), str(c[1]) if c[1] is not None else None, tuple(pos),
-                          tuple(has), line=c[0].line)
-
-    def remove_agent(self, c: list[Token]) -> T.Op:
-        return T.RemoveAgent(str(c[0]), line=c[0].line or 0)
-
-    def set_stmt(self, c: list[Token]) -> T.Op:
-        return T.SetValue(str(c[0]), str(c[1]), str(c[2]), float(c[3]), line=c[0].line or 0)
-
-    def allocate(self, c: list[Any]) -> T.Op:
-        return T.Allocate(str(c[0]) if c[0] is not None else "greedy",
-                          int(c[1]) if c[1] is not None else None)
-
-    def reorganize_with(self, c: list[Token]) -> T.Op:
-        return T.Reorganize(str(c[0]), line=c[0].line or 0)
-
-    def reorganize_off(self, c: list[Token]) -> T.Op:
-        return T.Reorganize(None)
+    def __default__(self, data: Any, children: list[Any], meta: Any) -> Any:
+        """Every operation's rule: the operation class builds itself (``T.BY_RULE``)."""
+        cls = T.BY_RULE.get(str(data))
+        if cls is None:
+            return Tree(data, children, meta)
+        return cls.build(str(data), children)
 
     def expect(self, c: list[Any]) -> T.Op:
         op: T.Op = c[0]

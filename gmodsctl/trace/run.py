@@ -7,7 +7,7 @@ import operator
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, assert_never
+from typing import Any, cast
 
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
@@ -70,11 +70,6 @@ def resolve_model_path(trace: T.Trace, override: str | None = None) -> Path:
     return p
 
 
-_ORG_OPS = (T.Assign, T.Unassign, T.Allocate, T.RemoveAgent, T.Achieve, T.Fail, T.Remove,
-            T.SetValue, T.AddAgent)
-"""Operations that can make or end assignments (the log records which, as data)."""
-
-
 def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
               keep_going: bool = False, until: int | None = None,
               check_constraints: bool = True, lenient: bool = False,
@@ -102,7 +97,7 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
             except Refused as refused:
                 log.result = StepResult(messages=[f"refused as expected: {refused.reason}"])
         else:
-            before = dict(engine.org._all) if isinstance(op, _ORG_OPS) else None
+            before = dict(engine.org._all) if isinstance(op, T.Step) and op.ASSIGNS else None
             try:
                 log.result = apply(engine, op)
                 last = log.result
@@ -125,69 +120,21 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
     return report
 
 
-_KINDS: dict[type, str] = {
-    T.Start: "start", T.Assign: "assign", T.Unassign: "unassign", T.Event: "event",
-    T.Achieve: "achieve", T.Fail: "fail", T.Modify: "modify", T.Create: "create",
-    T.Remove: "remove", T.AddAgent: "add-agent", T.RemoveAgent: "remove-agent",
-    T.SetValue: "set", T.Allocate: "allocate", T.Reorganize: "reorganize",
-    T.Expect: "expect", T.ExpectRefused: "expect"}
-
-
 _OPERATION_TYPES = frozenset(T.OPERATIONS)
 """The exact classes (a set lookup on every step; subclasses go through isinstance)."""
 
 
 def _kind(op: T.Op) -> str:
-    return _KINDS.get(type(op)) or type(op).__name__.lower()
+    if isinstance(op, T.Step):
+        return op.KIND
+    return "expect" if isinstance(op, T.Expect | T.ExpectRefused) else type(op).__name__.lower()
 
 
 def apply(engine: Engine, op: T.Op) -> StepResult:
     """One trace operation on the engine (the library API the REPL also uses)."""
-    if type(op) not in _OPERATION_TYPES and not isinstance(op, T.OPERATIONS):
+    if type(op) not in _OPERATION_TYPES and not isinstance(op, T.Step):
         raise Refused(f"'{op.text or type(op).__name__}' is not an operation")
-    return _apply(engine, op)  # type: ignore[arg-type]
-
-
-def _apply(engine: Engine, op: T.Operation) -> StepResult:
-    """Every operation is handled: mypy checks the match is exhaustive (assert_never)."""
-    match op:
-        case T.Start(values=v):
-            return engine.start(dict(v))
-        case T.Assign(agent=a, goal=g, role=r):
-            return engine.assign(a, g, r)
-        case T.Unassign(agent=a, goal=g):
-            return engine.unassign(a, g)
-        case T.Event(name=n, values=v, by=b):
-            return engine.event(n, dict(v), b)
-        case T.Achieve(goal=g):
-            return engine.achieve(g)
-        case T.Fail(goal=g):
-            return engine.fail(g)
-        case T.Modify(goal=g, values=v):
-            return engine.modify(g, dict(v))
-        case T.Create(spec=s, values=v, under=u):
-            return engine.create(s, dict(v), u)
-        case T.Remove(goal=g):
-            return engine.remove(g)
-        case T.AddAgent(name=n, type=t, possesses=p, has=h):
-            return engine.add_agent(n, t, dict(p), dict(h))
-        case T.RemoveAgent(name=n):
-            return engine.remove_agent(n)
-        case T.SetValue(agent=a, kind=k, key=key, value=v):
-            return engine.set_value(a, k, key, v)
-        case T.Allocate(algorithm=alg, seed=s):
-            return engine.allocate(alg, s)
-        case T.Reorganize(algorithm=alg):
-            from gmodsctl.allocate import ALGORITHMS
-
-            if alg is not None and alg not in ALGORITHMS:
-                raise Refused(f"unknown algorithm '{alg}' (choose from "
-                              f"{', '.join(ALGORITHMS)})")
-            engine.reorganize = alg
-            res = StepResult()
-            res.messages.append(f"reorganization {'with ' + alg if alg else 'off'}")
-            return res
-    assert_never(op)
+    return cast(T.Step, op).apply(engine)
 
 
 def _expect_property(engine: Engine, name: str) -> str | None:
