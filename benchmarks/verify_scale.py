@@ -87,7 +87,8 @@ def bmc() -> None:
         m = parse_model_file(path)
         for name in ("flat", "corrected"):
             t0 = time.perf_counter()
-            r = Bmc(m, semantics(name), Prover(), depth=6, instances=2, budget_s=30).run()
+            r = Bmc(m, semantics(name), Prover(), depth=6, instances=2, budget_s=60,
+                    max_traces=400_000, workers=2).run()
             cx = r.counterexample
             print(f"  BMC {path.name:16} {name:9} {time.perf_counter() - t0:6.2f} s "
                   f"{r.shapes:>7} traces, complete to depth {r.complete_depth}"

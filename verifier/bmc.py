@@ -25,7 +25,7 @@ from gmodsctl.semantics.readings import Semantics
 from gmodsctl.trace import ops as T
 from gmodsctl.trace.printer import op_text
 from gmodsctl.trace.run import apply
-from verifier.z3api import Prover, Verdict, Z3Algebra, value_names
+from verifier.z3api import Prover, Verdict, Z3Algebra, canonical_names
 
 
 @dataclass
@@ -49,6 +49,8 @@ class Counterexample:
     instance: str
     key: str
     semantics: str
+    focus: str | None = None
+    """The focus key of the pass that found it."""
 
     def ops(self) -> list[T.Op]:
         vals: dict[tuple[int, str], str] = {}
@@ -129,11 +131,56 @@ class BmcReport:
     """Run after a successful induction, to check the engine against the rules."""
 
 
+PARALLEL_FROM = 5_000
+"""Traces of one depth after which the next depth's passes run on several processes
+(below it, starting processes costs more than it saves)."""
+
+
+@dataclass
+class PassResult:
+    found: Counterexample | None
+    shapes: int
+    out: bool
+    unknown: int
+
+
+_WORKER: dict[str, Bmc] = {}
+
+
+def _start_pool(b: Bmc, n: int) -> Any:
+    """Worker processes, each with a copy of the checker's settings (spawned: z3's state
+    is never forked)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    args = (b.m, b.sem, b.prover_timeout_ms, b.depth, b.bound, b.budget, b.max_traces,
+            b.label is not None)
+    return ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_init_worker, initargs=args)
+
+
+def _init_worker(m: Model, sem: Semantics, timeout_ms: int, depth: int, bound: int,
+                 budget: float, max_traces: int | None, symmetry: bool) -> None:
+    _WORKER["bmc"] = Bmc(m, sem, Prover(timeout_ms), depth, bound, budget, max_traces,
+                         symmetry)
+
+
+def _pass_in_worker(task: tuple[str | None, int, int | None, float]) -> PassResult:
+    r = _WORKER["bmc"].one_pass(*task)
+    if r.found is not None:   # z3 terms do not cross processes; ops() needs none
+        r.found.inputs = [(i, k, None) for i, k, _ in r.found.inputs]
+    return r
+
+
 class Bmc:
     def __init__(self, model: Model, sem: Semantics, prover: Prover, depth: int = 6,
                  instances: int = 2, budget_s: float = 30.0,
-                 max_traces: int | None = None) -> None:
+                 max_traces: int | None = None, symmetry: bool = True,
+                 workers: int = 1) -> None:
         self.m = model
+        self.workers = workers
+        self.pass_limit: int | None = None
+        self.prover_timeout_ms = prover.timeout_ms
         self.sem = sem
         self.prover = prover
         self.depth = depth
@@ -147,6 +194,8 @@ class Bmc:
         self.seen: dict[str, int] = {}
         self.held: set[tuple[object, ...]] = set()   # local states where everything held
         self.alive: list[Any] = []
+        self.term_ids: dict[int, int] = {}
+        self.texts: dict[int, tuple[Any, tuple[str, ...]]] = {}
         self.domain_consts: dict[str, Any] = {}
         keys = {k for g in model.goals for k in g.keys}
         self.extra_key = next(f"extra{i}" for i in range(len(keys) + 1)
@@ -159,6 +208,13 @@ class Bmc:
         modifications are all of k: one pass per key covers every trace, with a far
         smaller branching (docs/verifier.md)."""
         self.focus_keys: list[str | None] = [*sorted(keys)] if keys else [None]
+        self.label = interchangeable(model) if symmetry else None
+        self.same_as: dict[str, str] = {}
+        """Focus keys not searched because they are interchangeable with an earlier one."""
+        if symmetry and keys:
+            classes = key_classes(model)
+            self.same_as = {k: c for k, c in classes.items() if k != c}
+            self.focus_keys = [k for k in self.focus_keys if k not in self.same_as]
         if sem.modify_adds_keys:
             self.focus_keys.append(self.extra_key)
 
@@ -267,8 +323,9 @@ class Bmc:
         consts = list(self.domain_consts.values())
         return [alg.distinct(*consts)] if len(consts) > 1 else []
 
-    def violation(self, state: State) -> tuple[Any, str, str, str] | None:
-        """A z3 model in which some constraint fails at a touched instance."""
+    def violation(self, state: State) -> tuple[list[Any] | None, str, str, str] | None:
+        """A satisfiable query in which some constraint fails at a touched instance (None
+        for the query when the constraint is false outright)."""
         e = state.engine
         for g in neighbourhood(e.instances, state.touched):
             key = self._local(g)
@@ -280,10 +337,10 @@ class Bmc:
                     continue
                 if holds is False:
                     return None, c, g.id, k
-                out = self.prover.satisfiable(e.alg.not_(holds), *state.facts,
-                                              *self._distinct(state.alg))
+                query = [e.alg.not_(holds), *state.facts, *self._distinct(state.alg)]
+                out = self.prover.satisfiable(*query)
                 if out.verdict is Verdict.VIOLATED:
-                    return out.model, c, g.id, k
+                    return query, c, g.id, k
                 if out.verdict is Verdict.UNKNOWN:
                     self.unknown += 1
                     settled = False
@@ -298,6 +355,8 @@ class Bmc:
         instance seen like this before held every constraint, and the query would be the
         same (the domain facts of its inputs come with the inputs). Terms are kept alive,
         so no identity is ever reused."""
+        ids = self.term_ids
+
         def part(d: dict[str, Any]) -> tuple[tuple[str, object], ...]:
             out: list[tuple[str, object]] = []
             for k in sorted(d):
@@ -305,8 +364,11 @@ class Bmc:
                 if isinstance(v, str):
                     out.append((k, v))
                 else:
-                    self.alive.append(v)
-                    out.append((k, v.get_id()))
+                    got = ids.get(id(v))
+                    if got is None:   # the object stays alive, so id(v) is never reused
+                        self.alive.append(v)
+                        got = ids[id(v)] = v.get_id()
+                    out.append((k, got))
             return tuple(out)
 
         parent = part(g.parent.values) if g.parent is not None else None
@@ -315,46 +377,103 @@ class Bmc:
 
     # ---- the search ---------------------------------------------------------------------
     def run(self) -> BmcReport:
-        t0 = time.perf_counter()
-        self.seen = {}
+        """Depth by depth, every focus key's pass at depth d before any at d + 1 (so the
+        first counterexample is a shortest one; ties go to the first key). A depth starts
+        only while the traces so far are under ``max_traces``, and each key's pass at it
+        may use what remains; a pass that runs out leaves the depth incomplete. The
+        passes of one depth are independent, so from the depth after one that took
+        ``PARALLEL_FROM`` traces they run on ``workers`` processes - with the same
+        results, counts and counterexample as one process."""
+        t0 = time.monotonic()
+        self.texts.clear()
         deadline = t0 + self.budget
-        complete = 0
-        timed_out = False
-        for d in range(1, self.depth + 1):
-            for focus in self.focus_keys:  # every key at depth d before any at d + 1
-                self.focus = focus
-                self.seen = {}
-                found, out_of_time = self._search([], self.initial(), d, deadline)
-                if found is not None:
-                    return BmcReport(found, self.shapes, d - 1, self.depth,
-                                     time.perf_counter() - t0, False, self.unknown)
-                if out_of_time:
+        complete, timed_out, last = 0, False, 0
+        pool: Any = None
+        try:
+            for d in range(1, self.depth + 1):
+                cap = None if self.max_traces is None else self.max_traces - self.shapes
+                if (cap is not None and cap <= 0) or time.monotonic() > deadline:
                     timed_out = True
                     break
-            if timed_out:
-                break
-            complete = d
-        return BmcReport(None, self.shapes, complete, self.depth, time.perf_counter() - t0,
+                tasks = [(focus, d, cap, deadline) for focus in self.focus_keys]
+                if pool is None and self.workers > 1 and len(tasks) > 1 and \
+                        last >= PARALLEL_FROM:
+                    pool = _start_pool(self, min(self.workers, len(tasks)))
+                results = pool.map(_pass_in_worker, tasks) if pool is not None else \
+                    [self.one_pass(*t) for t in tasks]
+                before = self.shapes
+                found = None
+                for r in results:
+                    self.shapes += r.shapes
+                    self.unknown += r.unknown
+                    if found is None and r.found is not None:
+                        found = r.found
+                last = self.shapes - before
+                if found is not None:
+                    return BmcReport(self.named(found), self.shapes, d - 1, self.depth,
+                                     time.monotonic() - t0, False, self.unknown)
+                if any(r.out for r in results):
+                    timed_out = True
+                    break
+                complete = d
+        finally:
+            if pool is not None:
+                pool.shutdown()
+        return BmcReport(None, self.shapes, complete, self.depth, time.monotonic() - t0,
                          timed_out, self.unknown, max_traces=self.max_traces)
+
+    def named(self, found: Counterexample) -> Counterexample:
+        """The counterexample with values named the same in any process: its steps are
+        replayed here with an empty cache, and each input in turn takes the first name
+        the violation query allows - an earlier input's value (v1, v2, ... in order),
+        then a domain string, else a new value - asked of a fresh solver, so the names
+        depend on satisfiability alone, never on a solver's history."""
+        saved = self.prover, self.held, self.focus
+        self.prover, self.held, self.focus = Prover(self.prover_timeout_ms), set(), found.focus
+        try:
+            state = self.execute(found.steps)
+            v = self.violation(state) if state is not None else None
+            if state is None or v is None:
+                return found    # (a pass found it; replaying it here always finds it too)
+            query, c, inst, k = v
+            terms = [t for _, _, t in state.inputs]
+            names = canonical_names(self.prover, query, terms, self.domain_consts) \
+                if query is not None else {i: f"v{i + 1}" for i in range(len(terms))}
+        finally:
+            self.prover, self.held, self.focus = saved
+        return Counterexample(found.steps, state.inputs, names, c, inst, k, self.sem.name,
+                              found.focus)
+
+    def one_pass(self, focus: str | None, d: int, cap: int | None, deadline: float
+                 ) -> PassResult:
+        """Every trace of exactly ``d`` steps whose modifications are all of ``focus``
+        (shorter ones were the leaves of earlier depths), at most ``cap`` of them."""
+        self.focus = focus
+        self.seen = {}
+        start, unknown = self.shapes, self.unknown
+        self.pass_limit = None if cap is None else start + cap
+        found, out = self._search([], self.initial(), d, deadline)
+        if found is not None:
+            found.focus = focus
+        n, u = self.shapes - start, self.unknown - unknown
+        self.shapes, self.unknown = start, unknown  # the caller adds every pass's counts
+        return PassResult(found, n, out, u)
 
     def _search(self, prefix: list[Step], state: State, d: int, deadline: float
                 ) -> tuple[Counterexample | None, bool]:
-        if time.perf_counter() > deadline or \
-                (self.max_traces is not None and self.shapes >= self.max_traces):
+        if (self.pass_limit is not None and self.shapes >= self.pass_limit) or \
+                (self.shapes & 255 == 0 and time.monotonic() > deadline):
             return None, True
         if len(prefix) == d:
             self.shapes += 1
             v = self.violation(state) if prefix else None
             if v is None:
                 return None, False
-            model, c, inst, k = v
-            terms = [t for _, _, t in state.inputs]
-            names = value_names(model, terms, self.domain_consts) if model is not None else \
-                {i: f"v{i + 1}" for i in range(len(terms))}
-            return Counterexample(list(prefix), state.inputs, names, c, inst, k,
+            _, c, inst, k = v
+            return Counterexample(list(prefix), state.inputs, {}, c, inst, k,
                                   self.sem.name), False
         # (prefixes were leaves of the shallower searches and showed no violation)
-        sig = signature(state.engine)
+        sig = signature(state.engine, self.label, self.texts)
         remaining = d - len(prefix)
         if self.seen.get(sig, -1) >= remaining:
             return None, False
@@ -375,48 +494,101 @@ class Bmc:
         return None, False
 
 
-_NAME = re.compile(r"[A-Za-z0-9_.·]+#\d+")
+_NAME_SPLIT = re.compile(r"([A-Za-z0-9_.·]+#\d+)")
 
 
-def signature(e: Engine) -> str:
+def interchangeable(m: Model) -> dict[str, str]:
+    """Spec -> the name of its class of interchangeable specs (symmetry reduction): leaf
+    siblings with equal parameters (names and domains, in order) that no trigger and no
+    precedes names. Swapping two of them is an automorphism of everything the search and
+    Constraints 5.1-5.5 read - the engine treats goals by their structure, the menu and
+    the instance bound count per spec, and no rule reads a spec's name - so a state and
+    its image under the swap have the same futures up to the swap, and one of them is
+    enough (docs/verifier.md). Specs in no class map to themselves."""
+    named = {t.source for t in m.triggers} | {t.target for t in m.triggers} | \
+        {x for pr in m.precedes for x in (pr.before, pr.after)}
+    groups: dict[tuple[object, ...], list[str]] = {}
+    for g in m.goals:
+        if g.children or g.name in named or g.parent is None:
+            continue
+        key = (g.parent, tuple((q.name, q.domain) for q in g.params))
+        groups.setdefault(key, []).append(g.name)
+    out = {g.name: g.name for g in m.goals}
+    for names in groups.values():
+        for n in names:
+            out[n] = min(names)
+    return out
+
+
+def key_classes(m: Model) -> dict[str, str]:
+    """Key -> the first key (in sorted order) it is interchangeable with: keys that every
+    spec declares together, with equal domains, and that every trigger carries together.
+    Swapping two such keys is an automorphism of the model, so the focus pass of one is
+    the image of the other's (same traces, same verdicts): only the first runs."""
+    keys = sorted({k for g in m.goals for k in g.keys})
+
+    def profile(k: str) -> tuple[object, ...]:
+        specs = tuple((g.name, p.domain) for g in m.goals for p in g.params if p.name == k)
+        trigs = tuple(i for i, t in enumerate(m.triggers) if k in t.keys)
+        return specs, trigs
+
+    first: dict[tuple[object, ...], str] = {}
+    return {k: first.setdefault(profile(k), k) for k in keys}
+
+
+def signature(e: Engine, label: Mapping[str, str] | None = None,
+              texts: dict[int, tuple[Any, tuple[str, ...]]] | None = None) -> str:
     """The symbolic state up to renaming of its symbolic values, of instance numbers and
     of the order of siblings: equal signatures are isomorphic states, with the same
     futures up to that renaming (the engine treats siblings alike and numbers instances
     per spec), so the search visits each once per remaining depth. Siblings are put in a
     renaming-invariant order (their subtree's shape with symbolic values blanked) before
     the values are renamed in visiting order; siblings of equal shape keep their creation
-    order, which can only miss a merge, never make one."""
+    order, which can only miss a merge, never make one. ``label`` maps each spec to its
+    class of interchangeable specs (:func:`interchangeable`): states equal up to swapping
+    such specs then share a signature. ``texts`` caches each term's text by ``id``, with
+    the term (kept alive, its id is never reused; z3 terms are immutable)."""
     names: dict[str, str] = {}
     m = e.model
+    lab = label if label is not None else {}
 
-    def canon(x: re.Match[str]) -> str:
+    def canon(name: str) -> str:
         """x0, x1, ... in visiting order; an input of a key with a domain keeps that
         domain (its domain fact comes with it: states that differ there are not merged)."""
-        got = names.get(x.group(0))
+        got = names.get(name)
         if got is None:
             got = f"x{len(names)}"
-            parts = x.group(0).split("#")[0].split(".")
+            parts = name.split("#")[0].split(".")
             if len(parts) >= 3 and parts[1] in m.goal_index:
                 p = m.goal(parts[1]).param(parts[2])
                 if p is not None and p.domain:
-                    got += f"@{parts[1]}.{parts[2]}"
-            names[x.group(0)] = got
+                    got += f"@{lab.get(parts[1], parts[1])}.{parts[2]}"
+            names[name] = got
         return got
 
-    texts: dict[int, str] = {}
+    if texts is None:
+        texts = {}
+    pieces = texts
 
-    def text(v: Any) -> str:
-        """A value as text: z3's s-expression (its C printer; str() pretty-prints in
-        Python, 30x slower), once per term."""
-        if isinstance(v, str):
-            return v
-        got = texts.get(id(v))
+    def split(v: Any) -> tuple[str, ...]:
+        """A value's text (z3's s-expression: its C printer; str() pretty-prints in
+        Python, 30x slower) split around its symbolic names: literal, name, literal, ...
+        computed once per term."""
+        got = pieces.get(id(v))
         if got is None:
-            got = texts[id(v)] = v.sexpr() if hasattr(v, "sexpr") else str(v)
-        return got
+            t = v if isinstance(v, str) else v.sexpr() if hasattr(v, "sexpr") else str(v)
+            got = pieces[id(v)] = (v, tuple(_NAME_SPLIT.split(t)))
+        return got[1]
+
+    def blank(v: Any) -> str:
+        return "#".join(split(v)[0::2])
+
+    def renamed(v: Any) -> str:
+        sp = split(v)
+        return "".join(x if j % 2 == 0 else canon(x) for j, x in enumerate(sp))
 
     def fields(i: Any, sub: Any) -> str:
-        return "|".join(";".join(f"{k}={sub(text(v))}" for k, v in sorted(d.items()))
+        return "|".join(";".join(f"{k}={sub(v)}" for k, v in sorted(d.items()))
                         for d in (i.values, i.trig, i.mod, i.init))
 
     shapes: dict[int, str] = {}
@@ -425,7 +597,8 @@ def signature(e: Engine) -> str:
         got = shapes.get(id(i))
         if got is None:
             kids = sorted(shape(c) for c in i.children)
-            got = f"{i.spec}|{i.state.value}|{fields(i, lambda v: _NAME.sub('#', v))}" \
+            got = f"{lab.get(i.spec, i.spec)}|{i.state.value}|" \
+                  f"{fields(i, blank)}" \
                   f"({','.join(kids)})"
             shapes[id(i)] = got
         return got
@@ -435,8 +608,8 @@ def signature(e: Engine) -> str:
 
     def emit(i: Any, depth: int) -> None:
         seen.add(id(i))
-        parts.append(f"{depth}:{i.spec}|{i.state.value}|"
-                     f"{fields(i, lambda v: _NAME.sub(canon, v))}")
+        parts.append(f"{depth}:{lab.get(i.spec, i.spec)}|{i.state.value}|"
+                     f"{fields(i, renamed)}")
         for c in sorted(i.children, key=shape):  # stable: equal shapes keep their order
             emit(c, depth + 1)
 

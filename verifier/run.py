@@ -35,7 +35,9 @@ class Options:
     properties: tuple[str, ...] | None = None
     """None: the constraints and every property; a tuple: only these properties."""
     max_states: int = 200_000
-    bmc_traces: int = 150_000
+    bmc_traces: int = 400_000
+    workers: int = 2
+    """Processes for the bounded search's passes (results do not depend on it)."""
 
 
 @dataclass
@@ -94,7 +96,7 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     notes: list[str] = []
     if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
         bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s,
-                  opts.bmc_traces).run()
+                  opts.bmc_traces, workers=opts.workers).run()
     elif opts.bmc == "auto" and len(m.goals) > ENGINE_CHECK_MAX_GOALS:
         notes.append(f"engine check skipped: the model has {len(m.goals):,} spec goals "
                      f"(limit {ENGINE_CHECK_MAX_GOALS:,}; the engine's code is the same for "

@@ -34,6 +34,7 @@ class Z3Algebra:
     def __init__(self) -> None:
         self.Value = z3.DeclareSort("Value")
         self._n = 0
+        self._consts: dict[str, Term] = {}
 
     # ---- fresh symbols -------------------------------------------------------------------
     def value(self, name: str) -> Term:
@@ -41,8 +42,12 @@ class Z3Algebra:
         return z3.Const(f"{name}#{self._n}", self.Value)
 
     def const(self, name: str) -> Term:
-        """A named constant of the value sort (not renamed: one per name)."""
-        return z3.Const(name, self.Value)
+        """A named constant of the value sort (not renamed: one per name, made once - z3
+        would return an equal term, 20 us slower, on every call)."""
+        got = self._consts.get(name)
+        if got is None:
+            got = self._consts[name] = z3.Const(name, self.Value)
+        return got
 
     def distinct(self, *xs: Term) -> Term:
         return z3.Distinct(*xs)
@@ -206,6 +211,34 @@ def value_names(model: Any, terms: list[Any],
                 break
         else:
             classes.append(v)
+            out[i] = f"v{len(classes)}"
+    return out
+
+
+def canonical_names(prover: Prover, query: list[Any], terms: list[Any],
+                    named: dict[str, Any] | None = None) -> dict[int, str]:
+    """Names for ``terms`` in a model of ``query`` that depend only on satisfiability:
+    each term in turn takes the first of an earlier term's value (``v1``, ``v2``, ...),
+    then a named constant (a domain string, in name order), that the query still allows
+    with the names already fixed, else a new value. Keys are positions in ``terms``.
+    (z3's own model is a valid choice too, but which one it makes depends on the solver's
+    history: a counterexample found in another process would print other values.)"""
+    fixed = list(query)
+    classes: list[Any] = []
+    consts = sorted((named or {}).items())
+    out: dict[int, str] = {}
+    for i, t in enumerate(terms):
+        if t is None:
+            continue
+        cands = [(f"v{j + 1}", c) for j, c in enumerate(classes)] + consts
+        for name, c in cands:
+            if prover.satisfiable(*fixed, t == c).verdict is Verdict.VIOLATED:
+                fixed.append(t == c)
+                out[i] = name
+                break
+        else:
+            fixed.extend(t != c for _, c in cands)
+            classes.append(t)
             out[i] = f"v{len(classes)}"
     return out
 

@@ -35,9 +35,11 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Seconds per solver query (a timeout is unknown, never proved).")
 @click.option("--bmc-budget", type=POSITIVE_SECONDS, default=60.0, show_default=True,
               help="Seconds: the outer safety limit of each bounded search.")
-@click.option("--bmc-traces", type=click.IntRange(min=1), default=150_000, show_default=True,
+@click.option("--bmc-traces", type=click.IntRange(min=1), default=400_000, show_default=True,
               help="Traces the bounded search may examine: its budget, the same on any "
-                   "machine.")
+                   "machine (a depth starts only while the traces so far are under it).")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+              help="Processes for the bounded search (the same results with any number).")
 @click.option("--bmc", "bmc_mode", type=click.Choice(["auto", "always", "never"]),
               default="auto", show_default=True,
               help="Bounded model checking: when the induction fails (auto), always, never.")
@@ -62,7 +64,8 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Write every property's counterexample or witness as DIR/NAME.trace.")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
-           bmc_budget: float, bmc_traces: int, bmc_mode: str, cx_file: str | None,
+           bmc_budget: float, bmc_traces: int, workers: int, bmc_mode: str,
+           cx_file: str | None,
            trace_file: str | None,
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
@@ -87,7 +90,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
-                   prop_names or None, max_states, bmc_traces)
+                   prop_names or None, max_states, bmc_traces, workers)
     if witness_dir is not None:
         check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
     if prop_names and len(files) > 1:

@@ -59,10 +59,7 @@ class GoalEngine:
         twin: dict[int, Instance] = {}
         new.instances = {}
         for i in self.instances.values():          # parents come before their children
-            c = Instance(i.id, i.spec, twin[id(i.parent)] if i.parent is not None else None,
-                         i.state, dict(i.values), dict(i.init), dict(i.trig), i.trigger,
-                         dict(i.mod), seq=i.seq, live_kids=i.live_kids,
-                         failed_kids=i.failed_kids, achieved_kids=i.achieved_kids)
+            c = i.twin(twin[id(i.parent)] if i.parent is not None else None)
             twin[id(i)] = c
             new.instances[c.id] = c
         for i in self.instances.values():
@@ -427,7 +424,7 @@ class GoalEngine:
                 if m.mod_has and m.mod is not None:
                     g1.mod[k] = m.mod
                 if m.init is not None:
-                    g1.init[k] = m.init
+                    g1.init = {**g1.init, k: m.init}   # forks share init (copy on write)
                 changed_here[k] = m.value
             grand_value = grand.values.get(k) if grand is not None else None
             waves[k] = rules.origin_wave(alg, applies=applies, new=p.get(k), has=m.has,

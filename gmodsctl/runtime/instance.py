@@ -15,6 +15,8 @@ class State(StrEnum):
     REMOVED = "removed"      # final: a negative trigger or the supervisor removed it
 
 
+_new_instance = object.__new__
+
 FINAL = frozenset({State.ACHIEVED, State.FAILED, State.OBVIATED, State.REMOVED})
 
 
@@ -46,6 +48,21 @@ class Instance:
     @property
     def live(self) -> bool:
         return self.state not in FINAL
+
+    def twin(self, parent: Instance | None) -> Instance:
+        """A copy for a forked engine (children are set by the caller): its own values and
+        mod; init and trig are shared, never changed in place (a reading that sets init
+        replaces the dict). Built attribute by attribute: the bounded model checker makes
+        millions of these."""
+        c = _new_instance(Instance)
+        c.id, c.spec, c.parent, c.state, c.trigger = self.id, self.spec, parent, self.state, \
+            self.trigger
+        c.values, c.init, c.trig, c.mod = dict(self.values), self.init, self.trig, \
+            dict(self.mod)
+        c.children, c.seq = [], self.seq
+        c.live_kids, c.failed_kids, c.achieved_kids = self.live_kids, self.failed_kids, \
+            self.achieved_kids
+        return c
 
     def ancestors_or_self(self) -> list[Instance]:
         out: list[Instance] = []
