@@ -348,6 +348,40 @@ class Bmc:
                 self.held.add(key)
         return None
 
+    def _twin_key(self, e: Engine, step: Step) -> tuple[object, ...] | None:
+        """Steps on twin leaves are one step: two childless instances under one parent,
+        of one spec or of interchangeable specs (:func:`interchangeable`), in one state,
+        with the same value, trigger-value, mod and init terms (by z3 identity) are
+        swapped by an isomorphism of the state that fixes everything else (relabelling
+        their specs, when they differ, leaves every per-spec count as it was), so the
+        same operation on either leads to isomorphic states: only the first is explored.
+        None: the step has no twin to share with (creates, starts, inner instances)."""
+        if self.label is None or step.kind not in ("modify", "achieve", "event"):
+            return None
+        inst = e.instances.get(step.target)
+        if inst is None or inst.children or inst.parent is None:
+            return None
+        part = self._part
+        return (step.kind, step.event, step.keys, id(inst.parent),
+                self.label.get(inst.spec, inst.spec), inst.state, part(inst.values),
+                part(inst.trig), part(inst.mod), part(inst.init))
+
+    def _part(self, d: dict[str, Any]) -> tuple[tuple[str, object], ...]:
+        """A value dict by z3 term identity (terms kept alive: an id is never reused)."""
+        ids = self.term_ids
+        out: list[tuple[str, object]] = []
+        for k in sorted(d):
+            v = d[k]
+            if isinstance(v, str):
+                out.append((k, v))
+            else:
+                got = ids.get(id(v))
+                if got is None:
+                    self.alive.append(v)
+                    got = ids[id(v)] = v.get_id()
+                out.append((k, got))
+        return tuple(out)
+
     def _local(self, g: Any) -> tuple[object, ...]:
         """What C5.2-C5.5 at ``g`` read - its spec, values, trigger values, mod, init and its
         parent's values - each term by its z3 identity. Inputs are named by their place
@@ -355,22 +389,7 @@ class Bmc:
         instance seen like this before held every constraint, and the query would be the
         same (the domain facts of its inputs come with the inputs). Terms are kept alive,
         so no identity is ever reused."""
-        ids = self.term_ids
-
-        def part(d: dict[str, Any]) -> tuple[tuple[str, object], ...]:
-            out: list[tuple[str, object]] = []
-            for k in sorted(d):
-                v = d[k]
-                if isinstance(v, str):
-                    out.append((k, v))
-                else:
-                    got = ids.get(id(v))
-                    if got is None:   # the object stays alive, so id(v) is never reused
-                        self.alive.append(v)
-                        got = ids[id(v)] = v.get_id()
-                    out.append((k, got))
-            return tuple(out)
-
+        part = self._part
         parent = part(g.parent.values) if g.parent is not None else None
         return (self.focus, g.spec, part(g.values), part(g.trig), part(g.mod), part(g.init),
                 parent)
@@ -478,7 +497,13 @@ class Bmc:
         if self.seen.get(sig, -1) >= remaining:
             return None, False
         self.seen[sig] = remaining
+        twins: set[tuple[object, ...]] = set()
         for step in sorted(self.menu(state.engine), key=lambda s: s.creates):
+            twin = self._twin_key(state.engine, step)
+            if twin is not None:
+                if twin in twins:
+                    continue
+                twins.add(twin)
             nxt = self.extend(state, step, len(prefix))
             if nxt is None:
                 continue

@@ -43,9 +43,10 @@ trigger t(a) : X -> Y
     assert key_classes(m) == {"a": "a", "b": "b", "c": "c"}
 
 
-def shortest(model: object, sem: Semantics, **kw: object) -> tuple[int, str, int] | None:
+def shortest(model: object, sem: Semantics, symmetry: bool = True
+             ) -> tuple[int, str, int] | None:
     r = Bmc(model, sem, Prover(), depth=4, instances=2, budget_s=120,  # type: ignore[arg-type]
-            **kw).run()
+            symmetry=symmetry).run()
     cx = r.counterexample
     return (len(cx.steps), cx.constraint, r.complete_depth) if cx else None
 
