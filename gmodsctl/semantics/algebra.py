@@ -1,7 +1,8 @@
 """A small value algebra: booleans and parameter values, with equality and if-then-else.
 
 Parameter values are compared only by equality (Defs. 5.3, 5.6), so this is all the
-semantics needs. ``PyAlgebra`` computes; the z3 algebra (``verifier.z3alg``) builds terms.
+semantics needs. ``PyAlgebra`` computes; the z3 algebra (``verifier.z3api.Z3Algebra``)
+builds terms.
 """
 
 from __future__ import annotations
