@@ -205,11 +205,18 @@ class Model:
 
     def event_keys(self, event: str, source: str) -> tuple[str, ...]:
         """The keys one occurrence of the event carries: the union of its triggers' keys,
-        in declaration order."""
-        out: dict[str, None] = {}
-        for t in self.event_triggers(event, source):
-            out.update(dict.fromkeys(t.keys))
-        return tuple(out)
+        in declaration order (memoised: the interpreter asks on every event)."""
+        got = self._event_keys.get((event, source))
+        if got is None:
+            out: dict[str, None] = {}
+            for t in self.event_triggers(event, source):
+                out.update(dict.fromkeys(t.keys))
+            got = self._event_keys[(event, source)] = tuple(out)
+        return got
+
+    @cached_property
+    def _event_keys(self) -> dict[tuple[str, str], tuple[str, ...]]:
+        return {}
 
     def events_from(self, source: str) -> tuple[str, ...]:
         """The event names a ``source`` instance can raise, in declaration order."""

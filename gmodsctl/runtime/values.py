@@ -35,6 +35,8 @@ class Concrete:
 
     def check(self, model: Model, spec: str, values: Mapping[str, Any]) -> str | None:
         g = model.goal(spec)
+        if not any(p.domain is not None for p in g.params):
+            return None        # most goals have no domain: nothing to look up
         for k, v in values.items():
             p = g.param(k)
             if p is not None and p.domain is not None and v not in p.domain:
