@@ -17,11 +17,15 @@ import itertools
 import random
 from collections.abc import Sequence
 
+import numpy as np
+
 from gmodsctl.allocate.base import Problem, Proposal, agent_order
 from gmodsctl.czm.goodness import rcf
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 
 MAX_COMBINATIONS = 2_000_000
+PACK_LIMIT = 2.0 ** 62
+"""Count states are packed into one int64 while the mixed radix fits."""
 
 
 def _table(p: Problem, order: list[str]) -> list[list[tuple[str, str]]]:
@@ -97,45 +101,86 @@ class OmacsObjective:
                    ) -> tuple[float, list[tuple[str, str]], int]:
         """What enumerating every combination returns - the first, in
         ``itertools.product`` order, whose value is the maximum (within 1e-12) - found over
-        the agents' (tasks, relays) counts instead: a memoised search over (goal, counts
-        so far), then the first option at each goal that can still reach the maximum.
-        Returns the value, the combination and the number of count states."""
+        the agents' (tasks, relays) counts instead: the count states reachable after each
+        goal, layer by layer (numpy rows, one per state), each layer's best completion
+        from the next, then the first option at each goal that can still reach the
+        maximum. Returns the value, the combination and the number of count states."""
         agents = list(dict.fromkeys([*self.base, *(a for opts in table for a, _ in opts)]))
         at = {a: i for i, a in enumerate(agents)}
         n = len(table)
-        memo: dict[tuple[int, tuple[int, ...]], float] = {}
-
-        def step(state: tuple[int, ...], a: str, i: int) -> tuple[int, ...]:
-            j = 2 * at[a]
-            s = list(state)
-            s[j] += 1
-            s[j + 1] += self.secondary[i]
-            return tuple(s)
-
-        def best(i: int, state: tuple[int, ...]) -> float:
-            if i == n:
-                return self.of_counts([(a, state[2 * j], state[2 * j + 1])
-                                       for j, a in enumerate(agents) if state[2 * j]])
-            v = memo.get((i, state))
-            if v is None:
-                if len(memo) >= MAX_COMBINATIONS:
-                    raise ValueError(f"more than {MAX_COMBINATIONS:,} count states: too "
-                                     "many for brute force")
-                v = max(best(i + 1, step(state, a, i)) for a, _ in table[i])
-                memo[(i, state)] = v
-            return v
-
-        state = tuple(x for a in agents for x in self.base.get(a, (0, 0)))
-        top = best(0, state)
-        combo = []
+        base = np.array([x for a in agents for x in self.base.get(a, (0, 0))], dtype=np.int64)
+        # a state is one integer in mixed radix (dimension d ranges over base_d plus how
+        # many goals can add to it), when that fits; rows are decoded for the leaves
+        span = np.ones(2 * len(agents), dtype=np.int64)
+        for i, opts in enumerate(table):
+            for a in {a for a, _ in opts}:
+                span[2 * at[a]] += 1
+                span[2 * at[a] + 1] += int(self.secondary[i])
+        weights: np.ndarray = np.ones(len(span), dtype=np.int64)
+        for d in range(len(span) - 2, -1, -1):
+            weights[d] = weights[d + 1] * span[d + 1]
+        packed = float(np.prod(span.astype(float))) < PACK_LIMIT
+        if not packed:   # too many dimensions for one integer: rows of counts instead
+            weights = np.eye(len(span), dtype=np.int64)
+        layers: list[np.ndarray] = [np.zeros((1,) if packed else (1, len(span)),
+                                             dtype=np.int64)]
+        links: list[np.ndarray] = []
+        total = 0
+        for i, opts in enumerate(table):
+            cur = layers[-1]
+            total += len(cur)
+            if total >= MAX_COMBINATIONS:
+                raise ValueError(f"more than {MAX_COMBINATIONS:,} count states: too "
+                                 "many for brute force")
+            delta = np.array([weights[2 * at[a]] + (weights[2 * at[a] + 1]
+                                                    if self.secondary[i] else 0)
+                              for a, _ in opts], dtype=np.int64)
+            nxt: np.ndarray
+            if packed:
+                nxt = (cur[:, None] + delta[None, :]).ravel()
+                uniq, inverse = np.unique(nxt, return_inverse=True)
+            else:
+                nxt = (cur[:, None, :] + delta[None, :, :]).reshape(-1, len(span))
+                uniq, inverse = np.unique(nxt, axis=0, return_inverse=True)
+            layers.append(uniq)
+            links.append(inverse.reshape(len(cur), len(opts)))
+        if packed:
+            codes = layers[-1]
+            rows = np.empty((len(codes), len(span)), dtype=np.int64)
+            for d in range(len(span)):
+                rows[:, d] = (codes // weights[d]) % span[d]
+        else:
+            rows = layers[-1]
+        layers[-1] = rows + base[None, :]
+        value = self._leaf_values(layers[-1], agents)
+        values = [value]
+        for link in reversed(links):
+            values.append(values[-1][link].max(axis=1))
+        values.reverse()
+        top = float(values[0][0])
+        combo: list[tuple[str, str]] = []
+        state = 0
         for i in range(n):
-            for a, r in table[i]:
-                nxt = step(state, a, i)
-                if best(i + 1, nxt) >= top - 1e-12:
+            for o, (a, r) in enumerate(table[i]):
+                child = int(links[i][state, o])
+                if values[i + 1][child] >= top - 1e-12:
                     combo.append((a, r))
-                    state = nxt
+                    state = child
                     break
-        return top, combo, len(memo)
+        return top, combo, total
+
+    def _leaf_values(self, states: np.ndarray, agents: list[str]) -> np.ndarray:
+        """:meth:`of_counts` of every row, adding the agents in the same order."""
+        t, rl = states[:, 0::2].astype(float), states[:, 1::2].astype(float)
+        n_relays = rl.sum(axis=1)
+        out = np.zeros(len(states))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for j, a in enumerate(agents):
+                penalty = np.where(n_relays > 0,
+                                   rl[:, j] * (rl[:, j] / n_relays) * (rl[:, j] / t[:, j]), 0.0)
+                term = self.scores[a] / t[:, j] - penalty
+                out = np.where(t[:, j] > 0, out + term, out)
+        return out
 
 
 def omacs_objective(p: Problem, combo: Sequence[tuple[str, str]], goals: Sequence[str]

@@ -45,6 +45,28 @@ def test_count_states_equal_enumeration(batch: bool, distances: list[int], relay
     assert runs[0] == runs[1]
 
 
+@given(st.lists(st.integers(1, 10), min_size=1, max_size=4), st.integers(0, 3),
+       st.integers(0, 100))
+@settings(max_examples=15, deadline=None)
+def test_count_states_as_rows_equal_packed(distances: list[int], relays: int,
+                                           seed: int) -> None:
+    """The unpacked layers (rows of counts, for teams whose mixed radix would not fit in
+    one integer) give what the packed ones give."""
+    import gmodsctl.allocate.brute as B
+
+    runs = []
+    for limit in (B.PACK_LIMIT, 0.0):
+        e = retrieval_engine(distances, relays)
+        p = e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
+        old, B.PACK_LIMIT = B.PACK_LIMIT, limit
+        try:
+            props = _brute(p, random.Random(seed), "omacs")
+        finally:
+            B.PACK_LIMIT = old
+        runs.append(([(x.agent, x.role, x.goal) for x in props], p.notes[-1]))
+    assert runs[0] == runs[1]
+
+
 def test_value_depends_only_on_counts() -> None:
     e = retrieval_engine([3, 7], 1)
     p = e.problem([g for g in e.unassigned_leaves() if not g.startswith("Initialize")])
