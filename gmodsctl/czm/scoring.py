@@ -15,10 +15,17 @@ from gmodsctl.model import expr as E
 
 def cacheable_sums(e: E.Expr) -> Iterator[E.Sum]:
     """Sum nodes whose body reads only the bound assignment, the agent, the role and
-    tables - not the goal being scored nor enclosing `let` names."""
-    for node in E.walk(e):
-        if isinstance(node, E.Sum) and _closed(node):
-            yield node
+    tables - not the goal being scored nor enclosing `let` names (memoised per expression:
+    the AST is immutable, and allocation asks on every call)."""
+    got = _CACHEABLE.get(id(e))
+    if got is None or got[0] is not e:
+        got = _CACHEABLE[id(e)] = (e, tuple(node for node in E.walk(e)
+                                            if isinstance(node, E.Sum) and _closed(node)))
+    yield from got[1]
+
+
+_CACHEABLE: dict[int, tuple[E.Expr, tuple[E.Sum, ...]]] = {}
+"""id -> (the expression, kept alive so the id is not reused; its cacheable sums)."""
 
 
 def _closed(s: E.Sum) -> bool:
