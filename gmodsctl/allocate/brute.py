@@ -20,6 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from gmodsctl.allocate.base import Problem, Proposal, agent_order
+from gmodsctl.allocate.exact_search import read_keys
 from gmodsctl.czm.goodness import rcf
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 
@@ -29,13 +30,23 @@ PACK_LIMIT = 2.0 ** 62
 
 
 def _table(p: Problem, order: list[str]) -> list[list[tuple[str, str]]]:
-    """Table 4.4: for each goal, the (agent, role) pairs that can achieve it."""
+    """Table 4.4: for each goal, the (agent, role) pairs that can achieve it. Goals of
+    one spec whose read keys are equal score alike (`exact`'s kinds), so each agent is
+    scored once per kind."""
+    keys = read_keys(p)
+    memo: dict[tuple[object, ...], float] = {}
     out = []
     for goal in p.goals:
+        view = p.views[goal]
+        kind = (view.spec, tuple(sorted((k, v) for k, v in dict(view.values).items()
+                                        if k in keys)))
         opts = []
         for a in order:
             for r in p.roles_for(goal):
-                if p.score(a, r, goal) > 0:
+                got = memo.get((a, r, kind))
+                if got is None:
+                    got = memo[(a, r, kind)] = p.score(a, r, goal)
+                if got > 0:
                     opts.append((a, r))
                     break
         out.append(opts)

@@ -66,7 +66,9 @@ def exact(p: Problem, rng: random.Random, node_limit: int = NODE_LIMIT,
     if best is None:
         raise ValueError(f"the {used} does not apply to this problem")
     stats = s.stats
-    out = [Proposal(a, r, g, p.score(a, r, g))
+    # each goal's goodness given what the agent held before: the memoised score of its
+    # kind (equal to p.score, which would evaluate it again)
+    out = [Proposal(a, r, g, s.value(a, s.item(r, s.kind[g]), ()))
            for (a, r), g in zip(best, s.goals, strict=False)]
     for prop in out:
         p.scorer.add(prop.agent, prop.role, p.views[prop.goal])

@@ -27,14 +27,28 @@ from gmodsctl.allocate.exact_search import Search
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.czm.scoring import cacheable_sums
 from gmodsctl.czm.vector import goodness_vec
+from gmodsctl.model import Model
 from gmodsctl.model import expr as E
 
 MAX_TRANSITIONS = 3_000_000
 
 
+_SUM_NODES: dict[tuple[int, str], tuple[object, tuple[list[E.Sum], bool]]] = {}
+"""(id of the model, role) -> (the model, kept alive; the answer): models are immutable."""
+
+
 def _sum_nodes(search: Search, role_name: str) -> tuple[list[E.Sum], bool]:
     """The role's `sum` nodes, and whether all of them are closed (cacheable)."""
     m = search.p.scorer.m
+    got = _SUM_NODES.get((id(m), role_name))
+    if got is not None and got[0] is m:
+        return got[1]
+    out = _role_sum_nodes(m, role_name)
+    _SUM_NODES[(id(m), role_name)] = (m, out)
+    return out
+
+
+def _role_sum_nodes(m: Model, role_name: str) -> tuple[list[E.Sum], bool]:
     role = m.role_index[role_name]
     exprs = [role.goodness] if role.goodness is not None else []
     todo, seen = list(role.uses), set()
@@ -176,6 +190,8 @@ def _agent_values(search: Search, a: str, kinds: list[int],
         if (a, k) not in role_of:
             f[X[:, col] > 0] = -np.inf
     base_count = len(led.assignments)
+    currents: dict[str, dict[int, float]] = {}
+    bodies: dict[tuple[int, str], np.ndarray] = {}
     for col, k in enumerate(kinds):
         if (a, k) not in role_of:
             continue
@@ -190,17 +206,24 @@ def _agent_values(search: Search, a: str, kinds: list[int],
         nodes, closed = _sum_nodes(search, role_name)
         if not closed:
             return None
-        current = scorer.sums(led, role, [])
+        if role_name not in currents:
+            currents[role_name] = scorer.sums(led, role, [])
+        current = currents[role_name]
         sums = {}
         for node in nodes:
-            per_kind = np.zeros(len(kinds))
-            for c2, k2 in enumerate(kinds):
-                if (a, k2) in role_of:
-                    held = AssignmentView(role_of[(a, k2)], p.views[search.rep[k2]])
-                    try:
-                        per_kind[c2] = scorer.body(node, agent_values, role, held)
-                    except EvalError:
-                        return None
+            # each kind's `sum` body, once per (node, role): it does not depend on the
+            # kind being scored
+            per_kind = bodies.get((id(node), role_name))
+            if per_kind is None:
+                per_kind = np.zeros(len(kinds))
+                for c2, k2 in enumerate(kinds):
+                    if (a, k2) in role_of:
+                        held = AssignmentView(role_of[(a, k2)], p.views[search.rep[k2]])
+                        try:
+                            per_kind[c2] = scorer.body(node, agent_values, role, held)
+                        except EvalError:
+                            return None
+                bodies[(id(node), role_name)] = per_kind
             others = X[rows].astype(float)
             others[:, col] -= 1
             sums[id(node)] = current[id(node)] + others @ per_kind
