@@ -57,7 +57,7 @@ def z3_optimum(p: Problem, timeout_s: float) -> tuple[float | None, float, int]:
     ys: list[z3.ArithRef]
     columns = 0
     for a in agents:
-        f = _agent_values(s, a, kinds, role_of, Xa)
+        f = _agent_values(s, a, kinds, role_of, Xa, [True])
         assert f is not None
         ys = []
         for j, x in enumerate(X):

@@ -73,10 +73,11 @@ def solve(search: Search) -> list[tuple[str, str]] | None:
     if lattice is None:
         return None
     F: dict[int, np.ndarray] = {}
+    whole = [True]   # the whole-set check is still to be made in this call
     for a in lattice.agents:
         sig = search.asig[a]
         if sig not in F:
-            f = _agent_values(search, a, lattice.kinds, lattice.role_of, lattice.X)
+            f = _agent_values(search, a, lattice.kinds, lattice.role_of, lattice.X, whole)
             if f is None:
                 return None
             F[sig] = f
@@ -177,7 +178,8 @@ class _Lattice:
 
 
 def _agent_values(search: Search, a: str, kinds: list[int],
-                  role_of: dict[tuple[str, int], str], X: np.ndarray) -> np.ndarray | None:
+                  role_of: dict[tuple[str, int], str], X: np.ndarray,
+                  whole: list[bool]) -> np.ndarray | None:
     """F_a(x) for every multiset x: Σ_k x_k goodness(kind k | the others in x), -inf where
     x holds a kind the agent cannot take."""
     p, scorer = search.p, search.p.scorer
@@ -236,15 +238,24 @@ def _agent_values(search: Search, a: str, kinds: list[int],
         if g.dtype == bool:
             return None
         f[rows] += X[rows, col] * np.nan_to_num(g, nan=0.0)
-    if not _agrees(search, a, kinds, role_of, X, f):
+    if not _agrees(search, a, kinds, role_of, X, f, whole):
         return None
     return f
 
 
 def _agrees(search: Search, a: str, kinds: list[int], role_of: dict[tuple[str, int], str],
-            X: np.ndarray, f: np.ndarray) -> bool:
-    """The vectorised F against the scalar evaluator on every singleton and the full set."""
-    checks = [j for j in range(len(X)) if X[j].sum() == 1] + [len(X) - 1]
+            X: np.ndarray, f: np.ndarray, whole: list[bool]) -> bool:
+    """The vectorised F against the scalar evaluator: on every agent's singletons (their
+    scalar scores are memoised already), and on the whole multiset - every kind, each
+    as often as it occurs, scored with all the others - for the first agent of the call
+    that can take it (``whole[0]`` until then). The whole set is the costly check (its
+    scalar scores sum over every other item) and exercises the same vectorised code for
+    every agent; it stays once per call, so every call is bound to the scalar evaluator
+    under load."""
+    checks = [j for j in range(len(X)) if X[j].sum() == 1]
+    if whole[0] and np.isfinite(f[len(X) - 1]):
+        checks.append(len(X) - 1)
+        whole[0] = False
     for j in checks:
         if not np.isfinite(f[j]):
             continue
