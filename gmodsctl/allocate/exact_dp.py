@@ -12,7 +12,7 @@ are its current sums plus x times each kind's `sum` body. It applies when every 
 closed (reads only the bound assignment, the agent and the role), each agent has at most
 one role per kind, there is no policy, and the lattice is small (``MAX_TRANSITIONS``);
 otherwise :mod:`gmodsctl.allocate.exact` searches. Before it is used, F is checked against
-the scalar evaluator on the singletons and the whole multiset.
+the scalar evaluator on every agent's singletons and, once per call, the whole multiset.
 """
 
 from __future__ import annotations
