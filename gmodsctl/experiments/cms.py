@@ -203,7 +203,9 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
     else:
         kinds = KINDS[rng.choice(3, size=(runs, papers), p=np.array(mix))]
     order_rank = np.argsort(rng.random((runs, ev.n)), axis=1).argsort(axis=1)  # tie order
+    neg_rank = -order_rank   # _pick prefers the highest of these among tied keys
     load = _Load.empty(ev, runs, kinds.dtype, algorithm == "attributes-enhanced")
+    capable = (setup.rcf > 0)[None, :]
     reviewers = np.zeros((runs, papers, REVIEWS), dtype=int)
     for i in range(papers):
         k = kinds[:, i]
@@ -211,7 +213,7 @@ def run_chunk(section: str, papers: int, algorithm: str, runs: int, seed: int,
         inc = ev.increment(k)
         for j in range(REVIEWS):
             key = _choice_key(algorithm, rng, setup, ev, load, k, order_rank)
-            pick = _pick(np.where(~taken & (setup.rcf > 0)[None, :], key, -np.inf), order_rank)
+            pick = _pick(np.where(~taken & capable, key, -np.inf), neg_rank)
             reviewers[:, i, j] = pick
             taken[np.arange(runs), pick] = True
             load.take(ev, pick, inc, k)
@@ -272,12 +274,16 @@ def _choice_key(algorithm: str, rng: np.random.Generator, setup: Setup, ev: Eval
     return np.asarray(key)
 
 
-def _pick(key: np.ndarray, order_rank: np.ndarray) -> np.ndarray:
+def _pick(key: np.ndarray, neg_rank: np.ndarray) -> np.ndarray:
     """Per run, the reviewer first in the run's seeded order among those whose key is
-    within ``TIE`` of the best - the rule of ``allocate.base.best_by``."""
+    within ``TIE`` of the best - the rule of ``allocate.base.best_by``: the best key, then
+    among the keys within ``TIE`` of it the lowest rank (``neg_rank`` is minus the rank)."""
     top = key.max(axis=1, keepdims=True)
-    tied = key >= top - TIE
-    return np.asarray(np.argmin(np.where(tied, order_rank, np.iinfo(np.int64).max), axis=1))
+    top -= TIE
+    return np.asarray(np.argmax(np.where(key >= top, neg_rank, _NOT_TIED), axis=1))
+
+
+_NOT_TIED = np.iinfo(np.int64).min
 
 
 def _metrics(rng: np.random.Generator, quality: np.ndarray, q_final: np.ndarray,
