@@ -418,8 +418,11 @@ class Bmc:
                 if pool is None and self.workers > 1 and len(tasks) > 1 and \
                         last >= PARALLEL_FROM:
                     pool = _start_pool(self, min(self.workers, len(tasks)))
-                results = pool.map(_pass_in_worker, tasks) if pool is not None else \
-                    [self.one_pass(*t) for t in tasks]
+                # a list, not the pool's iterator: the counts and the "did any pass run
+                # out" test below both read every pass (issue 28: an exhausted iterator
+                # made a budget-stopped depth look complete on 2+ workers)
+                results: list[PassResult] = list(pool.map(_pass_in_worker, tasks)) \
+                    if pool is not None else [self.one_pass(*t) for t in tasks]
                 before = self.shapes
                 found = None
                 for r in results:

@@ -87,11 +87,15 @@ def test_two_workers_give_what_one_gives(sem: Semantics, monkeypatch: pytest.Mon
         assert a.counterexample.trace_text(path, 3) == b.counterexample.trace_text(path, 3)
 
 
+@pytest.mark.parametrize("cap", [1_000, 3_000, 8_000])
 def test_the_trace_budget_is_the_same_on_any_number_of_workers(
-        monkeypatch: pytest.MonkeyPatch) -> None:
+        cap: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Budgets at which a pass runs out inside a depth (1,000 and 8,000) and one at which
+    the budget is spent between depths (3,000): completeness is the same on 1 and 2
+    workers (issue 28: 2 workers claimed the stopped depth complete)."""
     monkeypatch.setattr(B, "PARALLEL_FROM", 1)
     runs = [Bmc(RECON, CORRECTED, Prover(), depth=6, instances=2, budget_s=120,
-                max_traces=3_000, workers=w).run() for w in (1, 2)]
+                max_traces=cap, workers=w).run() for w in (1, 2)]
     assert runs[0].timed_out and runs[1].timed_out
     assert (runs[0].shapes, runs[0].complete_depth) == (runs[1].shapes, runs[1].complete_depth)
     assert runs[0].complete_depth < 6
