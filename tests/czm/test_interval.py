@@ -61,6 +61,10 @@ def test_every_value_is_in_the_interval(e: E.Expr, agent: dict[str, float], d: s
         return
     if isinstance(v, bool) or not isinstance(v, float | int) or math.isnan(v):
         return
+    if math.isinf(v):
+        # (issue 28: the slack of an infinite value is inf and its bound NaN)
+        assert (box.lo == -math.inf) if v < 0 else (box.hi == math.inf), (box, v)
+        return
     slack = 1e-9 * max(1.0, abs(v))
     assert box.lo - slack <= v <= box.hi + slack, (box, v)
 
@@ -72,3 +76,10 @@ def test_division_by_a_range_holding_zero_is_recorded() -> None:
     env = IntervalEnv(RANGES)
     got = bound(E.Binary("/", E.Num(1), E.Binary("+", E.Ref(("agent", "n")), E.Num(1))), env)
     assert got == Interval(0, 1) and env.divisors == []
+
+
+def test_an_infinite_value_is_in_an_unbounded_interval() -> None:
+    """The case that failed at random (issue 28): 1 / a subnormal overflows to inf."""
+    e = E.Neg(E.Call("sqrt", (E.Binary("/", E.Num(1), E.Num(2.2250738585e-313)),)))
+    test_every_value_is_in_the_interval.hypothesis.inner_test(  # type: ignore[attr-defined]
+        e, {"c": 0.0, "q": 0.0, "n": 0.0, "u": 0.0}, "1")
