@@ -12,6 +12,7 @@ renaming, so each signature is solved once.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -92,6 +93,9 @@ class InductionReport:
     queries: int
     seconds: float
     signatures: int
+    coverage: str = ""
+    """Set when the discharged obligations differ from :func:`expected_obligations`: the
+    missing ones are rows of verdict unknown, so nothing is reported proved."""
     demoted: str = ""
     """Set when the engine disagrees with the proved rules: every proved obligation is
     then reported unknown, with this reason (verifier.run.summarise)."""
@@ -337,8 +341,16 @@ class Induction:
             rows = tuple((o.operation, o.check, o.verdict, o.key, o.detail, o.assumed)
                          for o in self.edge(parent, spec))
             out.append((parent, spec, shared.setdefault(rows, rows)))
+        coverage = _compare(expected_obligations(self.m), out)
+        if coverage:
+            missing = expected_obligations(self.m)
+            done = Counter((p, s, r[0], r[1]) for p, s, rows in out for r in rows)
+            lost = missing - done
+            for (p, s_, op, check), n in sorted(lost.items(), key=str):
+                out.append((p, s_, ((op, check, Verdict.UNKNOWN, "", _NOT_DISCHARGED,
+                                     _ASSUMED_OTHER),) * n))
         return InductionReport(out, self.prover.queries, time.perf_counter() - t0,
-                               len(self.memo))
+                               len(self.memo), coverage=coverage)
 
     def edge(self, parent: str | None, spec: str) -> list[Obligation]:
         m = self.m
@@ -411,6 +423,71 @@ class Induction:
         return result
 
 
+_NOT_DISCHARGED = ("not discharged: the induction generated no such obligation (a gmodsctl "
+                   "bug; please report it)")
+
+ObligationId = tuple[str | None, str, str, str]
+
+
+def expected_obligations(m: Model) -> Counter[ObligationId]:
+    """What the induction must discharge, derived from the spec tree and the documented
+    operations alone (docs/verifier.md), not from :meth:`Induction.edge`: per spec goal g
+    with parent P, every way g is created (``start`` for the root; each positive trigger
+    to g; with its parent when no positive trigger targets g; the supervisor's
+    ``create``), g modified, P modified (when g has a parent), an ancestor above P
+    modified (when P has a parent) - each times every check (issue 28: an induction that
+    left an operation out reported PROVED with smaller counts)."""
+    out: Counter[ObligationId] = Counter()
+    positive: dict[str, list[str]] = {}
+    for t in m.triggers:
+        if t.positive:
+            positive.setdefault(t.target, []).append(t.event)
+    for name, g in m.goal_index.items():
+        ops: list[str] = []
+        if g.parent is None:
+            ops.append("create by start")
+        else:
+            into = positive.get(name, [])
+            ops += [f"create by trigger {e}" for e in into]
+            if not into:
+                ops.append("create by parent")
+            ops.append("create by create")
+        ops.append("modify-self")
+        if g.parent is not None:
+            ops.append("modify-parent")
+            if m.goal_index[g.parent].parent is not None:
+                ops.append("modify-ancestor")
+        for op in ops:
+            for check in CHECKS:
+                out[(g.parent, name, op, check)] += 1
+    return out
+
+
+def _compare(expected: Counter[ObligationId],
+             edges: list[tuple[str | None, str, tuple[Row, ...]]]) -> str:
+    """'' when the discharged obligations are exactly the expected ones, else what
+    differs (the first few of each)."""
+    done: Counter[ObligationId] = Counter((p, s, r[0], r[1]) for p, s, rows in edges
+                                          for r in rows)
+    if done == expected:
+        return ""
+    missing, extra = expected - done, done - expected
+
+    def few(c: Counter[ObligationId]) -> str:
+        items = sorted(c, key=str)[:3]
+        more = f" and {sum(c.values()) - len(items)} more" if sum(c.values()) > 3 else ""
+        return "; ".join(f"{op} on {p or '-'} -> {s} ({check})" for p, s, op, check in items) \
+            + more
+    parts = []
+    if missing:
+        parts.append(f"{sum(missing.values())} expected obligations were not discharged "
+                     f"({few(missing)})")
+    if extra:
+        parts.append(f"{sum(extra.values())} discharged obligations were not expected "
+                     f"({few(extra)})")
+    return "internal error: " + "; ".join(parts) + " - nothing is reported proved"
+
+
 def _witness(model: Any, w: _Window) -> dict[str, str]:
     from verifier.z3api import model_bool, value_names
 
@@ -434,4 +511,5 @@ def _assumed(op: str, check: str) -> str:
     return _ASSUMED_CREATE if op == "create" else _ASSUMED_OTHER
 
 
-__all__ = ["CHECKS", "OPERATIONS", "Induction", "InductionReport", "Obligation"]
+__all__ = ["CHECKS", "OPERATIONS", "Induction", "InductionReport", "Obligation",
+           "expected_obligations"]

@@ -91,9 +91,10 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
     prover = Prover(int(opts.timeout_s * 1000))
     c51 = c51_obligations(m, sem.c51)
     ind = Induction(m, sem, prover).run()
-    inductive = all(row[2] is Verdict.PROVED for _, _, rows in ind.edges for row in rows)
+    inductive = not ind.coverage and \
+        all(row[2] is Verdict.PROVED for _, _, rows in ind.edges for row in rows)
     bmc = None
-    notes: list[str] = []
+    notes: list[str] = [ind.coverage] if ind.coverage else []
     if opts.bmc == "always" or (opts.bmc == "auto" and not inductive):
         bmc = Bmc(m, sem, prover, opts.depth, opts.instances, opts.bmc_budget_s,
                   opts.bmc_traces, workers=opts.workers).run()

@@ -34,7 +34,7 @@ def reference(engine: Engine, x: E.Expr, env: dict[str, Any]) -> Any:
         dom = every if x.domain == "goals" else \
             [i for i in every if engine.model.is_leaf(i.spec)] if x.domain == "leaves" \
             else [i for i in every if i.spec == x.domain]
-        vals = [reference(engine, x.body, {**env, **dict(zip(x.vars, combo))})
+        vals = [reference(engine, x.body, {**env, **dict(zip(x.vars, combo, strict=True))})
                 for combo in product(dom, repeat=len(x.vars))]
         return all(vals) if x.kind == "forall" else any(vals)
     if isinstance(x, E.Is):

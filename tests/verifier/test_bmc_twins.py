@@ -43,7 +43,7 @@ def canonical(e: Any, label: dict[str, str]) -> str:
     inner = [i for i in e.instances.values() if len(i.children) > 1]
     best: str | None = None
     for orders in product(*[list(permutations(i.children)) for i in inner]):
-        order = {id(i): o for i, o in zip(inner, orders)}
+        order = {id(i): o for i, o in zip(inner, orders, strict=True)}
         names: dict[str, str] = {}
         parts: list[str] = []
 

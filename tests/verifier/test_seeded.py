@@ -156,3 +156,33 @@ def test_propagation_as_mod_makes_the_constraints_vacuous() -> None:
     assert induction_failures(FIG, hidden) == []
     assert Bmc(FIG, bug, Prover(), depth=3).run().counterexample is not None
     assert Bmc(FIG, hidden, Prover(), depth=3).run().counterexample is None
+
+
+def test_every_expected_obligation_is_discharged_on_every_spec() -> None:
+    from verifier.induction import expected_obligations
+    for path in sorted((ROOT / "specs").glob("*.gmods")):
+        m = parse_model_file(path)
+        rep = Induction(m, CORRECTED, Prover()).run()
+        assert rep.coverage == "", (path, rep.coverage)
+        assert rep.count == sum(expected_obligations(m).values()) > 0
+
+
+@pytest.mark.parametrize("left_out", ["modify-parent", "modify-ancestor", "create by parent",
+                                      "create by trigger make"])
+def test_seeded_induction_that_skips_an_operation_is_not_proved(
+        left_out: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The seeded bug (issue 28): one operation kind left out of the obligations. The
+    report must say so and nothing may be reported proved."""
+    from verifier.run import Options, verify_model
+    real = Induction.edge
+
+    def fewer(self: Induction, parent: str | None, spec: str) -> list[Obligation]:
+        return [o for o in real(self, parent, spec) if o.operation != left_out]
+
+    monkeypatch.setattr(Induction, "edge", fewer)
+    rep = verify_model(FIG, str(ROOT / "examples/errata/fig525.gmods"), CORRECTED,
+                       Options(bmc="never", czm=False))
+    assert "internal error" in rep.induction.coverage and left_out in rep.induction.coverage
+    assert all(s.verdict is not Verdict.PROVED for s in rep.summaries
+               if s.constraint != "C5.1")
+    assert any(left_out in n for n in rep.notes)
