@@ -176,8 +176,11 @@ class Bmc:
     def __init__(self, model: Model, sem: Semantics, prover: Prover, depth: int = 6,
                  instances: int = 2, budget_s: float = 30.0,
                  max_traces: int | None = None, symmetry: bool = True,
-                 workers: int = 1) -> None:
+                 workers: int = 1, whole_modifies: bool = False) -> None:
         self.m = model
+        self.whole_modifies = whole_modifies
+        """Also modify every key of an instance in one operation (the engine's several-key
+        branch)."""
         self.workers = workers
         self.pass_limit: int | None = None
         self.prover_timeout_ms = prover.timeout_ms
@@ -295,6 +298,13 @@ class Bmc:
             for k in inst.values:
                 if focus is None or k == focus:
                     yield Step("modify", inst.id, keys=(k,))
+        if self.whole_modifies:
+            # one modification of every key at once: the engine has its own branch for
+            # several keys (issue 28); the rules treat keys one by one, so this adds
+            # traces of the engine's code, not of the rules'
+            for inst in live:
+                if len(inst.values) > 1 and (focus is None or focus in inst.values):
+                    yield Step("modify", inst.id, keys=tuple(sorted(inst.values)))
         if self.sem.modify_adds_keys and focus in (None, self.extra_key):
             for inst in live:
                 if self.extra_key not in inst.values:

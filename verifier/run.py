@@ -106,7 +106,8 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
         # the induction proves the shared rules; this checks how the engine calls them
         # (instantiation, trigger application, the fast propagation path) on the model
         bmc = Bmc(m, sem, prover, min(opts.depth, ENGINE_DEPTH), opts.instances,
-                  min(opts.bmc_budget_s, 10.0), min(opts.bmc_traces, 20_000)).run()
+                  min(opts.bmc_budget_s, 10.0), min(opts.bmc_traces, 20_000),
+                  whole_modifies=True).run()
         bmc.engine_check = True
     czm = CzmChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0, notes=notes)

@@ -7,15 +7,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gmodsctl.parse import parse_model
 from gmodsctl.runtime import Engine, Refused
 from tests.runtime.test_properties import MODEL, OPS, apply_random, start
 
 
 @given(OPS, st.lists(st.tuples(st.integers(0, 60), st.dictionaries(
-    st.sampled_from(["k1", "k2", "k3"]), st.sampled_from(["x", "y", "a"]), max_size=3)),
-    min_size=1, max_size=5))
+    st.sampled_from(["k1", "k2", "k3"]), st.sampled_from(["x", "y", "a"]), max_size=3),
+    st.booleans()), min_size=1, max_size=5))
 def test_fast_path_equals_generic_rules(ops: list[tuple[str, int, int, dict[str, str]]],
-                                        mods: list[tuple[int, dict[str, str]]]) -> None:
+                                        mods: list[tuple[int, dict[str, str], bool]]) -> None:
+    """``own``: the modification names only keys the target has, so several-key
+    modifications are applied, not refused (issue 28: their branch was never reached)."""
     fast, slow = Engine(MODEL), Engine(MODEL)
     slow.fast_path = False
     for e in (fast, slow):
@@ -27,8 +30,12 @@ def test_fast_path_equals_generic_rules(ops: list[tuple[str, int, int, dict[str,
             except Refused:
                 pass
     assert fast.snapshot() == slow.snapshot()
-    for i, values in mods:
+    for i, values, own in mods:
         target = list(fast.instances)[i % len(fast.instances)]
+        if own:
+            have = fast.instances[target].values
+            values = {k: v for k, v in values.items() if k in have} or \
+                {k: "n" + v for k, v in have.items()}
         results: list[object] = []
         for e in (fast, slow):
             try:
@@ -130,3 +137,57 @@ def test_fast_path_on_deep_trees_long(model: object,
                                       ops: list[tuple[str, int, int, dict[str, str]]]) -> None:
     """The deep-tree differential test with longer traces (CI's slow run)."""
     test_fast_path_equals_generic_rules_on_deep_trees.hypothesis.inner_test(model, ops)  # type: ignore[attr-defined]
+
+
+# Shapes the first model lacks (issue 28): a negative trigger whose common ancestor is not
+# the root, one event firing several triggers from one source (a positive and a negative
+# one), a triggered goal with children.
+SHAPES = parse_model("""model shapes
+goal Root(k1) and {
+    goal Area(k1, k2) and {
+        goal Watch(k1, k2)
+        goal Task(k1, k2, k3) and {
+            goal Step(k1, k2, k3)
+        }
+        goal Note(k1, k2, k3)
+    }
+}
+trigger area(k2) : Root -> Area
+trigger task(k3) : Watch -> Task
+trigger task(k3) : Watch -> Note
+trigger clear(k3) : Watch -x Task
+trigger clear(k3) : Watch -x Note
+""")
+
+
+@given(OPS, st.lists(st.tuples(st.integers(0, 60), st.dictionaries(
+    st.sampled_from(["k1", "k2", "k3"]), st.sampled_from(["x", "y", "a"]), max_size=3)),
+    min_size=1, max_size=5))
+def test_fast_path_equals_generic_rules_on_other_shapes(
+        ops: list[tuple[str, int, int, dict[str, str]]],
+        mods: list[tuple[int, dict[str, str]]]) -> None:
+    fast, slow = Engine(SHAPES), Engine(SHAPES)
+    slow.fast_path = False
+    for e in (fast, slow):
+        start(e)
+        e.event("area", {"k2": "a"}, "Root[1]")
+    for op in ops:
+        got = []
+        for e in (fast, slow):
+            try:
+                apply_random(e, op)
+                got.append("ok")
+            except Refused as err:
+                got.append(err.reason)
+        assert got[0] == got[1]
+        assert fast.snapshot() == slow.snapshot()
+    for i, values in mods:
+        target = list(fast.instances)[i % len(fast.instances)]
+        have = fast.instances[target].values
+        values = {k: v for k, v in values.items() if k in have}
+        for e in (fast, slow):
+            try:
+                e.modify(target, values)
+            except Refused:
+                pass
+        assert fast.snapshot() == slow.snapshot()

@@ -196,3 +196,62 @@ def test_deep_differential_sees_the_skipping_fast_path(monkeypatch: pytest.Monke
         e.start({"k": "a"})
         e.modify("L0[1]", {"k": "b"})
     assert fast.snapshot() != slow.snapshot()
+
+
+# ---- several keys at once: the fast path's own branch (issue 28) ------------------------
+TEAM = parse_model("""model team
+goal Root(k1, k2) and {
+    goal Control(k1)
+    goal Team(k1, k2) and {
+        goal Lead(k1, k2)
+    }
+}
+trigger team(k2) : Control -> Team
+""")
+
+
+def _passing_untaken_keys(self: GoalEngine, g1: Instance, changed: dict[str, str],
+                          res: object) -> None:
+    """The seeded bug: with several keys, a child passes on to its children the keys it
+    did not take itself (its trigger supplied them)."""
+    stack = [(c, changed) for c in reversed(g1.children)]
+    while stack:
+        node, incoming = stack.pop()
+        out = {k: v for k, v in incoming.items() if k in node.values and k not in node.trig}
+        if not out:
+            continue
+        node.values.update(out)
+        res.changed[node.id] = out  # type: ignore[attr-defined]
+        nxt = out if len(incoming) == 1 else incoming
+        stack.extend((c, nxt) for c in reversed(node.children))
+
+
+def test_several_key_fast_path_bug_is_caught_by_verify(monkeypatch: pytest.MonkeyPatch
+                                                       ) -> None:
+    assert all(v is Verdict.PROVED for v in verdicts(TEAM).values())
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _passing_untaken_keys)
+    assert caught(TEAM)
+
+
+def test_several_key_fast_path_bug_is_caught_by_the_differential(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fixed example of the issue, as the differential test compares it."""
+    from gmodsctl.runtime import Engine
+
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _passing_untaken_keys)
+    fast, slow = Engine(TEAM), Engine(TEAM)
+    slow.fast_path = False
+    for e in (fast, slow):
+        e.start({"k1": "a", "k2": "b"})
+        e.event("team", {"k2": "t"}, "Control[1]")
+        e.modify("Root[1]", {"k1": "z", "k2": "y"})
+    assert fast.snapshot() != slow.snapshot()
+
+
+def test_several_key_bug_is_found_by_the_random_differential(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from tests.runtime.test_differential import test_fast_path_equals_generic_rules
+
+    monkeypatch.setattr(GoalEngine, "_propagate_corrected", _passing_untaken_keys)
+    with pytest.raises(AssertionError):
+        test_fast_path_equals_generic_rules()
