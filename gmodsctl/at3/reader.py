@@ -249,6 +249,19 @@ def _unique(r: _Reader, kind: str, items: list[tuple[str, str, Span]]) -> None:
             first[name] = (text, span)
 
 
+def _same_text(r: _Reader, kind: str, items: list[tuple[str, str, Span]]) -> None:
+    """(identifier, original text, span) of names that are shared by text - parameter
+    keys (a key is matched by name across goals and triggers) and events (triggers of
+    one name are one event): one identifier must come from one text (issue 28)."""
+    first: dict[str, tuple[str, Span]] = {}
+    for name, text, span in items:
+        got = first.setdefault(name, (text, span))
+        if got[0] != text:
+            r.error("at3-name", f"{kind} '{text}' and {kind} '{got[0]}' (line {got[1].line}) "
+                    f"both become the identifier '{name}'", span,
+                    f"rename one of the {kind}s in agentTool III")
+
+
 def read_goal_model(data: bytes, path: str) -> Model:
     r = _Reader(path)
     root = r.tree(data, "GoalDiagram")
@@ -292,6 +305,12 @@ def read_goal_model(data: bytes, path: str) -> Model:
                         "this model", c.span)
             else:
                 precedes.append(Precedes(g.name, goals[pid].name, c.span, c.span))
+    _same_text(r, "event", [(t.event, dict(t.meta).get("label", t.event), t.span)
+                            for t in triggers])
+    _same_text(r, "parameter", [(p.name, dict(p.meta).get("label", p.name), p.span)
+                                for g in goals.values() for p in g.params] +
+               [(k, dict(t.meta).get(f"label_{k}", k), t.span)
+                for t in triggers for k in t.keys])
     if r.problems:
         raise At3Failure(r.problems)
     title = diagram if diagram and diagram != model_name else None

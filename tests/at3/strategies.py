@@ -55,10 +55,14 @@ def at3_models(draw: st.DrawFn) -> Model:
         g = stack.pop()
         order.append(g)
         stack.extend(reversed(children[g]))
+    # one text per key: aT3 matches keys by their text, so two texts of one identifier
+    # are two keys there, and the importer refuses them (at3-name)
+    labelled = {k: spaced(k) is not None and draw(st.booleans()) for k in keys}
     goals = []
     for g in order:
         gks: list[str] = draw(st.lists(st.sampled_from(keys), unique=True)) if keys else []
-        params = tuple(Param(k, None, meta=draw(_meta(k, PARAM_META))) for k in gks)
+        params = tuple(Param(k, None, meta=(("label", spaced(k) or k),) * labelled[k] +
+                             draw(_meta(k, PARAM_META[1:]))) for k in gks)
         decomp = draw(st.sampled_from(["and", "or"])) if children[g] else None
         goals.append(SpecGoal(g, params, decomp, parents[g], tuple(children[g]),  # type: ignore[arg-type]
                               meta=draw(_meta(g, GOAL_META))))
@@ -73,6 +77,8 @@ def at3_models(draw: st.DrawFn) -> Model:
             if draw(st.booleans()):
                 meta.append(("bendpoints", "1,2;3,4"))
             for k in ks:
+                if labelled[k]:
+                    meta.append((f"label_{k}", spaced(k) or k))
                 if draw(st.booleans()):
                     meta.append((f"type_{k}", draw(idents)))
             triggers.append(Trigger(ev, tuple(ks), src, draw(st.sampled_from(names)),

@@ -123,6 +123,19 @@ BAD = {
                     b'</child></and></Goal>\n<Goal id="3" name="C"/>\n</GoalDiagram>',
                     "at3-structure", 3),
     "missing-id": (b'<GoalDiagram>\n<Goal name="A"/>\n</GoalDiagram>', "at3-element", 2),
+    # (issue 28) parameter keys and events are shared by name: two texts, one identifier
+    "same-identifier-parameters": (
+        b'<GoalDiagram>\n<Goal id="1" name="A"><parameter name="area id"/>\n'
+        b'<parameter name="areaId"/></Goal>\n</GoalDiagram>', "at3-name", 3),
+    "same-identifier-parameters-across-goals": (
+        b'<GoalDiagram>\n<Goal id="1" name="A"><parameter name="area id"/><and><child>2'
+        b'</child></and></Goal>\n<Goal id="2" name="B">\n<parameter name="area-id"/>'
+        b'</Goal>\n</GoalDiagram>', "at3-name", 4),
+    "same-identifier-events": (
+        b'<GoalDiagram>\n<Goal id="1" name="A"><and><child>2</child><child>3</child></and>'
+        b'\n<triggers name="go on"><child>3</child></triggers>\n'
+        b'<triggers name="go-on"><child>3</child></triggers></Goal>\n'
+        b'<Goal id="2" name="B"/>\n<Goal id="3" name="C"/>\n</GoalDiagram>', "at3-name", 4),
 }
 
 
@@ -151,6 +164,26 @@ def test_same_identifier_names_both_goals() -> None:
         read_at3((BAD["same-identifier"][0], "x.goal"))
     d = err.value.diagnostics[0]
     assert d.code == "at3-name" and "'Be-Holon'" in d.message and "'Be Holon'" in d.message
+
+
+def test_two_capabilities_with_one_identifier_are_refused() -> None:
+    """(issue 28: a seeded importer that stopped refusing this passed every test)"""
+    role = ROLE.read_bytes()
+    start = role.index(b"<Capability")
+    end = role.index(b">", start) + 1
+    el = role[start:end].decode()
+    import re
+    twin = re.sub(r'id="[^"]*"', 'id="twin-cap"', el)
+    name = re.search(r'name="([^"]*)"', el)
+    assert name is not None
+    twin = twin.replace(f'name="{name.group(1)}"', f'name="{name.group(1)} "')
+    twin = twin[:-1] + "/>"
+    after = role.index(b"</Capability>", end) + len(b"</Capability>")
+    bad = role[:after] + b"\n" + twin.encode() + role[after:]
+    with pytest.raises(At3Failure) as err:
+        read_at3((GOAL.read_bytes(), str(GOAL)), [(bad, "r.role")])
+    d = err.value.diagnostics[0]
+    assert d.code == "at3-name" and "capability" in d.message, d
 
 
 def test_a_role_achieving_an_unknown_goal_is_located() -> None:
