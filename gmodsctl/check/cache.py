@@ -5,9 +5,12 @@ CI re-runs and editors on save do all day). Like ruff's and mypy's caches.
 Key: sha256 of the file's bytes, the path's kind, the selection (enable/disable), and a
 digest of the installed gmodsctl (version, and the size and mtime of every ``.py`` and
 ``.lark`` file of the package, so an edited checkout never reads stale results). Entries
-live in ``$XDG_CACHE_HOME/gmodsctl/check`` (or ``~/.cache``); a cache that cannot be read
-or written is simply not used; ``check --no-cache``, ``GMODSCTL_NO_RESULT_CACHE=1`` or
-``GMODSCTL_NO_CACHE=1`` (which also turns off the grammar cache) turn it off. Only ``.gmods``
+live in ``$XDG_CACHE_HOME/gmodsctl/check`` (or ``~/.cache``), sealed with this user's key
+(:mod:`gmodsctl.parse.store`: an entry planted or restored from elsewhere is a miss, and a
+sealed entry of the wrong shape is a miss too); a cache that cannot be read or written,
+or a folder others can write, is simply not used; ``check --no-cache``,
+``GMODSCTL_NO_RESULT_CACHE=1`` or ``GMODSCTL_NO_CACHE=1`` (which also turns off the
+grammar cache) turn it off. Only ``.gmods``
 files are cached (an agentTool III model also depends on its role files).
 """
 
@@ -22,6 +25,7 @@ from pathlib import Path
 from gmodsctl import __version__
 from gmodsctl.check.results import Config, LintResult
 from gmodsctl.model.span import Span
+from gmodsctl.parse import store as sealed
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 _FORMAT = 1
@@ -32,24 +36,32 @@ MAX_ENTRIES = 2000
 def folder() -> Path | None:
     if os.environ.get("GMODSCTL_NO_CACHE") or os.environ.get("GMODSCTL_NO_RESULT_CACHE"):
         return None
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return base / "gmodsctl" / "check"
+    return sealed.cache_dir("check")
 
 
-@cache
-def tool_digest() -> str:
-    """The installed gmodsctl: its version and the stat of each source and grammar file."""
-    h = hashlib.sha256(f"{_FORMAT}\0{__version__}".encode())
+def digest_files() -> list[Path]:
+    """Every file whose change can change a check's output: the package's sources and
+    the grammars (``gmodsctl/grammar`` in a wheel, ``grammar/`` beside an editable
+    checkout), in a fixed order."""
     pkg = Path(__file__).resolve().parent.parent
+    out: list[Path] = []
     for root in (pkg, pkg.parent / "grammar"):
         if not root.is_dir():
             continue
         for dirpath, dirnames, files in os.walk(root):
             dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
-            for name in sorted(files):
-                if name.endswith((".py", ".lark")):
-                    st = os.stat(os.path.join(dirpath, name))
-                    h.update(f"{dirpath}/{name}\0{st.st_mtime_ns}\0{st.st_size}\0".encode())
+            out.extend(Path(dirpath, n) for n in sorted(files) if n.endswith((".py", ".lark")))
+    return out
+
+
+@cache
+def tool_digest() -> str:
+    """The installed gmodsctl: its version and the stat of each file of
+    :func:`digest_files`."""
+    h = hashlib.sha256(f"{_FORMAT}\0{__version__}".encode())
+    for path in digest_files():
+        st = os.stat(path)
+        h.update(f"{path}\0{st.st_mtime_ns}\0{st.st_size}\0".encode())
     return h.hexdigest()
 
 
@@ -65,15 +77,53 @@ def lookup(data: bytes, path: Path, config: Config) -> LintResult | None:
     where = folder()
     if where is None or path.suffix != ".gmods":
         return None
-    try:
-        raw = json.loads((where / f"{key(data, path, config)}.json").read_text("utf-8"))
-        diags = [Diagnostic(d["code"], Severity(d["severity"]), d["message"], Span(*d["span"]),
-                            d["hint"], str(path)) for d in raw["diagnostics"]]
-        # the source lines are shown only when the file decoded (as lint_bytes does)
-        text = data.decode("utf-8").removeprefix("\ufeff") if raw["text"] else ""
-        return LintResult(str(path), diags, None, text, int(raw["suppressed"]))
-    except (OSError, ValueError, KeyError, TypeError):
+    k = key(data, path, config)
+    payload = sealed.read_sealed(where / f"{k}.json", f"check {k}")
+    if payload is None:
         return None
+    try:
+        raw = json.loads(payload.decode("utf-8"))
+        entry = _entry(raw)
+    except ValueError:
+        return None
+    if entry is None:
+        return None
+    diags = [Diagnostic(code, Severity(sev), msg, Span(*span), hint, str(path))
+             for code, sev, msg, hint, span in entry[0]]
+    # the source lines are shown only when the file decoded (as lint_bytes does)
+    try:
+        text = data.decode("utf-8").removeprefix("\ufeff") if entry[1] else ""
+    except UnicodeDecodeError:
+        return None
+    return LintResult(str(path), diags, None, text, entry[2])
+
+
+_SEVERITIES = frozenset(s.value for s in Severity)
+Row = tuple[str, str, str, str | None, tuple[int, int, int, int]]
+
+
+def _entry(raw: object) -> tuple[list[Row], bool, int] | None:
+    """The entry's rows when every field has its type, else None (a miss, never an
+    internal error)."""
+    if not isinstance(raw, dict) or set(raw) != {"diagnostics", "suppressed", "text"}:
+        return None
+    diags, suppressed, text = raw["diagnostics"], raw["suppressed"], raw["text"]
+    if not isinstance(diags, list) or not isinstance(text, bool) or \
+            type(suppressed) is not int or suppressed < 0:
+        return None
+    rows: list[Row] = []
+    for d in diags:
+        if not isinstance(d, dict) or set(d) != {"code", "severity", "message", "hint",
+                                                   "span"}:
+            return None
+        code, sev, msg, hint, span = d["code"], d["severity"], d["message"], d["hint"], \
+            d["span"]
+        if not (isinstance(code, str) and sev in _SEVERITIES and isinstance(msg, str)
+                and (hint is None or isinstance(hint, str)) and isinstance(span, list)
+                and len(span) == 4 and all(type(x) is int and x >= 0 for x in span)):
+            return None
+        rows.append((code, sev, msg, hint, (span[0], span[1], span[2], span[3])))
+    return rows, text, suppressed
 
 
 def store(data: bytes, path: Path, config: Config, result: LintResult) -> None:
@@ -85,15 +135,12 @@ def store(data: bytes, path: Path, config: Config, result: LintResult) -> None:
                               "span": [d.span.line, d.span.col, d.span.end_line,
                                        d.span.end_col]} for d in result.diagnostics],
              "suppressed": result.suppressed, "text": bool(result.text)}
-    try:
-        where.mkdir(parents=True, exist_ok=True)
-        name = where / f"{key(data, path, config)}.json"
-        tmp = name.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(entry), encoding="utf-8")
-        os.replace(tmp, name)
-        _prune(where)
-    except OSError:
-        return
+    k = key(data, path, config)
+    if sealed.write_sealed(where / f"{k}.json", f"check {k}", json.dumps(entry).encode()):
+        try:
+            _prune(where)
+        except OSError:
+            return
 
 
 def _prune(where: Path) -> None:

@@ -25,7 +25,7 @@ from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
-from gmodsctl.parse.grammars import cache_file, grammar_text
+from gmodsctl.parse.grammars import grammar_text, lark_parser
 from gmodsctl.parse.lexical import segments
 
 MAX_GOAL_DEPTH = 256
@@ -436,8 +436,8 @@ for _name, _op in [("implies", "=>"), ("or_", "or"), ("and_", "and"), ("eq", "==
 @cache
 def _parser() -> Lark:
     text = grammar_text("gmods.lark")
-    return Lark(text, parser="lalr", transformer=_Build(), maybe_placeholders=True,
-                cache=cache_file("gmods.lark", text))
+    return lark_parser("gmods.lark", text, parser="lalr", transformer=_Build(),
+                       maybe_placeholders=True)
 
 
 @cache
@@ -470,8 +470,8 @@ def parse_model(text: str) -> Model:
 @cache
 def _chunk_parser() -> Lark:
     text = grammar_text("gmods.lark")
-    return Lark(text, parser="lalr", transformer=_Build(), maybe_placeholders=True,
-                start=["start", "statements"], cache=cache_file("gmods.lark-chunks", text))
+    return lark_parser("gmods.lark-chunks", text, parser="lalr", transformer=_Build(),
+                       maybe_placeholders=True, start=["start", "statements"])
 
 
 _CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"

@@ -5,6 +5,10 @@ from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from lark import Lark
 
 _HERE = Path(__file__).resolve().parent.parent
 
@@ -18,24 +22,37 @@ def grammar_text(name: str) -> str:
     raise FileNotFoundError(f"grammar {name} is not installed next to gmodsctl")
 
 
-def cache_file(name: str, text: str) -> str | bool:
-    """Where lark may keep the analysed grammar (built once: 0.15 s a start otherwise):
-    ``$XDG_CACHE_HOME/gmodsctl`` or ``~/.cache/gmodsctl``, one file per grammar text and
-    lark version. False (no cache) when that folder cannot be written - a read-only home
-    still works, only slower. ``GMODSCTL_NO_CACHE=1`` turns it off."""
+def lark_parser(name: str, text: str, **options: Any) -> Lark:
+    """The LALR parser of a grammar, its analysed tables kept between runs (built once:
+    0.15 s a start otherwise) in a sealed file of the private cache folder
+    (:mod:`gmodsctl.parse.store`): a file that is not sealed with this user's key - planted,
+    restored from elsewhere, truncated - is ignored and rebuilt, never unpickled.
+    ``GMODSCTL_NO_CACHE=1`` turns it off."""
     import hashlib
-    import os
+    import io
 
-    if os.environ.get("GMODSCTL_NO_CACHE"):
-        return False
-    try:
-        import lark
+    import lark
+    from lark.lark import _LOAD_ALLOWED_OPTIONS
 
-        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gmodsctl"
-        base.mkdir(parents=True, exist_ok=True)
-        probe = base / ".writable"
-        probe.touch()
-        digest = hashlib.sha256(f"{lark.__version__}\0{name}\0{text}".encode()).hexdigest()
-        return str(base / f"{name}-{digest[:16]}.lark-cache")
-    except OSError:
-        return False
+    from gmodsctl.parse import store
+
+    at_load = {k: v for k, v in options.items() if k in _LOAD_ALLOWED_OPTIONS}
+    where = store.cache_dir()
+    path = None
+    if where is not None:
+        fixed = sorted((k, repr(v)) for k, v in options.items() if k not in at_load)
+        digest = hashlib.sha256(f"{lark.__version__}\0{name}\0{fixed}\0{text}".encode())
+        path = where / f"{name}-{digest.hexdigest()[:16]}.sealed"
+        payload = store.read_sealed(path, f"grammar {name}")
+        if payload is not None:
+            try:
+                inst = lark.Lark.__new__(lark.Lark)
+                return inst._load(io.BytesIO(payload), **at_load)
+            except Exception:   # a sealed file of another lark version's layout: rebuild
+                pass
+    parser = lark.Lark(text, **options)
+    if path is not None:
+        buf = io.BytesIO()
+        parser.save(buf, _LOAD_ALLOWED_OPTIONS)
+        store.write_sealed(path, f"grammar {name}", buf.getvalue())
+    return parser

@@ -12,7 +12,7 @@ from lark.exceptions import UnexpectedInput
 
 from gmodsctl.parse.errors import ParseFailure, failure_from_lark
 from gmodsctl.parse.gmods import unquote
-from gmodsctl.parse.grammars import cache_file, grammar_text
+from gmodsctl.parse.grammars import grammar_text, lark_parser
 from gmodsctl.trace import ops as T
 
 
@@ -114,8 +114,8 @@ class _Build(Transformer[Token, Any]):
 @cache
 def _parser() -> Lark:
     text = grammar_text("trace.lark")
-    return Lark(text, parser="lalr", maybe_placeholders=True, propagate_positions=True,
-                cache=cache_file("trace.lark", text))
+    return lark_parser("trace.lark", text, parser="lalr", maybe_placeholders=True,
+                       propagate_positions=True)
 
 
 _ODD_SPACE = re.compile(r"[^\S \t\n]")
