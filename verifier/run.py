@@ -10,6 +10,7 @@ from gmodsctl.model import Model
 from gmodsctl.semantics.readings import Semantics
 from verifier.bmc import Bmc, BmcReport
 from verifier.czm import CzmChecker, CzmObligation
+from verifier.ieee import IeeeChecker
 from verifier.induction import CHECKS, Induction, InductionReport, Obligation
 from verifier.props import PropResult, check_property, confirm
 from verifier.spec import SpecObligation, c51_obligations
@@ -109,7 +110,7 @@ def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileRepo
                   min(opts.bmc_budget_s, 10.0), min(opts.bmc_traces, 20_000),
                   whole_modifies=True).run()
         bmc.engine_check = True
-    czm = CzmChecker(m, prover).run() if opts.czm else []
+    czm = CzmChecker(m, prover).run() + IeeeChecker(m, prover).run() if opts.czm else []
     rep = FileReport(path, sem, c51, ind, bmc, czm, time.perf_counter() - t0, notes=notes)
     rep.summaries = summarise(rep, inductive)
     rep.props = check_properties(m, sem, opts, tuple(p.name for p in m.properties))

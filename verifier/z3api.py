@@ -301,7 +301,11 @@ class Arith:
 def eval_real(model: Any, term: Term) -> str:
     v = model.eval(term, model_completion=True)
     if z3.is_rational_value(v):
-        f = float(v.numerator_as_long()) / float(v.denominator_as_long())
+        from fractions import Fraction
+        try:
+            f = float(Fraction(v.numerator_as_long(), v.denominator_as_long()))
+        except OverflowError:   # beyond the doubles (an IEEE counterexample's real)
+            return str(v.as_decimal(6))
         return f"{f:.6g}"
     if z3.is_string_value(v):
         return repr(v.as_string())

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from gmodsctl.check.rules import diag
 from gmodsctl.czm.goodness import goodness, pmf_value
 from gmodsctl.czm.interval import Interval, IntervalEnv, bound, hull
-from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView
+from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView, NonFinite
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Role
 from gmodsctl.model.span import Span
@@ -215,6 +215,11 @@ def _roles(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
                 break  # one example of each kind is enough
             try:
                 score = goodness(m, r, possesses, has, goal, assignments)
+            except NonFinite as err:
+                yield diag("non-finite", f"role '{r.name}': {err}, for {shown}",
+                           r.goodness.span, "the runtime refuses a score that is not a "
+                           "finite number; keep every intermediate value finite")
+                break
             except EvalError as err:
                 if want_div and "division by zero" in str(err):
                     yield diag("div-zero", f"role '{r.name}': goodness divides by zero "
@@ -261,6 +266,11 @@ def _pmfs(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
                 break
             try:
                 value = pmf_value(m, p.name, role, possesses, has, goal, assignments, {})
+            except NonFinite as err:
+                yield diag("non-finite", f"{err}, for {shown}", p.body.span,
+                           "the runtime refuses a PMF value that is not a finite number; "
+                           "keep every intermediate value finite")
+                break
             except EvalError as err:
                 if want_div and "division by zero" in str(err):
                     yield diag("div-zero", f"pmf '{p.name}' divides by zero for {shown}",
@@ -279,7 +289,8 @@ def _pmfs(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
 
 
 def check_ranges(m: Model) -> Iterator[Diagnostic]:
-    """``goodness-range``, ``pmf-range``, ``div-zero`` (warnings, each with an example)."""
+    """``goodness-range``, ``pmf-range``, ``div-zero`` (warnings), ``non-finite`` (an
+    error), each with an example."""
     if any(t for t in (m.roles, m.pmfs)):
         budget = _Budget()
         yield from _roles(m, budget)

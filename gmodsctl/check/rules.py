@@ -111,6 +111,10 @@ RULES: dict[str, Rule] = {r.code: r for r in [
     Rule("div-zero", W, "a goodness or PMF divides by zero for some agent in the declared "
          "ranges (a literal 0 divisor is expr-div-zero)",
          "guard the division with `if`, or keep the divisor away from 0"),
+    Rule("non-finite", E, "a goodness or PMF gives NaN or an infinity for some agent in the "
+         "declared ranges (an intermediate overflows the doubles: inf - inf, 0 * inf); the "
+         "runtime refuses such a score",
+         "keep intermediate values within the finite doubles (scale before multiplying)"),
     Rule("range", W, "a value outside its range: a quality attribute outside [0, 1], a "
          "quantity below 0, or a possesses score outside [0, 1]", "bring the value into range"),
 ]}

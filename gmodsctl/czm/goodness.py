@@ -7,7 +7,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
+from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Role
 from gmodsctl.model.spec import Model
 
@@ -60,6 +60,9 @@ def pmf_value(m: Model, name: str, role: Role, possesses: Mapping[str, float],
     value = evaluate(pmf.body, env)
     if isinstance(value, bool) or not isinstance(value, float | int):
         raise EvalError(f"pmf {name} gave {value!r}, not a number")
+    if not math.isfinite(value):
+        raise NonFinite(f"pmf {name} gave {value!r} for goal {goal.spec} (an intermediate "
+                        "value left the finite doubles)")
     memo[name] = float(value)
     return float(value)
 
@@ -86,6 +89,9 @@ def goodness(m: Model, role: Role, possesses: Mapping[str, float], has: Mapping[
                                        sums),
               pmf_names=frozenset(role.uses), sums=sums)
     result = evaluate(role.goodness, env)
-    if isinstance(result, bool) or not isinstance(result, float | int) or math.isnan(result):
+    if isinstance(result, bool) or not isinstance(result, float | int):
         raise EvalError(f"goodness of {role.name} gave {result!r}, not a number")
+    if not math.isfinite(result):
+        raise NonFinite(f"goodness of {role.name} gave {result!r} for goal {goal.spec} (an "
+                        "intermediate value left the finite doubles)")
     return Score(float(result), f"goodness = {float(result):.4g}")

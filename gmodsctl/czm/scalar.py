@@ -21,6 +21,12 @@ class EvalError(Exception):
     """The expression is undefined here (division by zero, bad number, ...)."""
 
 
+class NonFinite(Exception):
+    """A goodness or PMF gave NaN or an infinity (IEEE overflow, inf - inf, 0 * inf): not a
+    score, and not quietly a zero either - every caller refuses it loudly (issue 28). Not
+    an :class:`EvalError`, which allocators read as "no score here"."""
+
+
 class Missing(EvalError):
     """A goal key, characteristic or table key that is not there (caught by ``?``)."""
 

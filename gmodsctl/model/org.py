@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -32,6 +33,9 @@ class Attribute:
     span: Span = span_field()
 
     def in_range(self, v: float) -> bool:
+        """Within the kind's range and a finite double (inf and NaN are no value)."""
+        if not math.isfinite(v):
+            return False
         if self.kind == "quality":
             return 0.0 <= v <= 1.0
         if self.kind == "quantity":

@@ -105,8 +105,9 @@ def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
         tag = _TAG[Verdict.VIOLATED] if any(o.verdict is Verdict.VIOLATED for o in bad) else \
             _TAG[Verdict.UNKNOWN] if bad else _TAG[Verdict.PROVED]
         by_construction = sum(1 for o in rep.czm if o.detail.startswith("by construction"))
-        out.append(f"  {tag:<9} {'CzM':<7} {len(rep.czm):>5} obligations (goodness in [0, 1] "
-                   f"and defined; {by_construction} rcf roles by construction)")
+        out.append(f"  {tag:<9} {'CzM':<7} {len(rep.czm):>5} obligations (goodness in [0, 1], "
+                   f"defined, finite in IEEE doubles; {by_construction} rcf roles by "
+                   "construction)")
         for o in bad:
             out.append(f"      {o.verdict.value}: {o.subject}: {o.check}: {o.detail}")
     for note in rep.notes:

@@ -93,6 +93,18 @@ def candidates_of(e: Engine, goals: list[str]) -> dict[str, list[Candidate]]:
 
 def run_allocation(e: Engine, algorithm: str, seed: int, policy: str | None = None
                    ) -> Outcome:
+    """An allocation round; a NaN or infinite goodness or PMF refuses the round (issue 28:
+    it used to leave the goal unassigned with exit 0)."""
+    from gmodsctl.czm.scalar import NonFinite
+
+    try:
+        return _run_allocation(e, algorithm, seed, policy)
+    except NonFinite as err:
+        raise Refused(f"allocation refused: {err}") from None
+
+
+def _run_allocation(e: Engine, algorithm: str, seed: int, policy: str | None = None
+                    ) -> Outcome:
     if algorithm not in ALGORITHMS:
         raise Refused(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
     problem = e.problem(policy=policy)

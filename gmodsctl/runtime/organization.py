@@ -3,13 +3,14 @@ reorganization (§5.2.2), layered over the goal engine."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from gmodsctl.allocate import ALGORITHMS, Problem, allocate
 from gmodsctl.czm.goodness import Score, goodness
-from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
+from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Model, Role
 from gmodsctl.model.span import meta_get
 from gmodsctl.runtime.instance import Instance, State
@@ -99,8 +100,11 @@ class OrgMixin:
         others = [AssignmentView(x.role, self.view(self.instances[x.goal]))
                   for x in self.assignments_of(agent) if x.goal != goal]
         others += [AssignmentView(r, self.view(self.instances[g])) for r, g in extra]
-        return goodness(self.model, self.model.role_index[role], a.possesses, a.has,
-                        self.view(inst), others)
+        try:
+            return goodness(self.model, self.model.role_index[role], a.possesses, a.has,
+                            self.view(inst), others)
+        except NonFinite as err:
+            raise Refused(f"agent {agent} as {role} on {goal}: {err}") from None
 
     # ---- operations --------------------------------------------------------------------------
     def add_agent(self, name: str, type_name: str | None, possesses: Mapping[str, float],
@@ -112,12 +116,10 @@ class OrgMixin:
             base = self.model.agent_type_index.get(type_name)
             if base is None:
                 raise Refused(f"no agent type {type_name}")
-        for c in possesses:
-            if c not in self.model.capability_names:
-                raise Refused(f"no capability {c}")
-        for x in has:
-            if x not in self.model.attribute_index:
-                raise Refused(f"no attribute {x}")
+        for c, v in possesses.items():
+            self._check_value("possesses", c, v)
+        for x, v in has.items():
+            self._check_value("has", x, v)
         res = self._begin()
         pos = dict(base.possesses) if base else {}
         pos.update(possesses)
@@ -200,21 +202,26 @@ class OrgMixin:
                             ("" if left else f"; {goal} is now unassigned"))
         return res
 
-    def set_value(self, agent: str, kind: str, key: str, value: float) -> StepResult:
-        a = self.agent(agent)
+    def _check_value(self, kind: str, key: str, value: float) -> None:
+        """A possesses score in [0, 1], an attribute value in its kind's range; both finite
+        (``set`` and ``add agent`` alike)."""
         if kind == "possesses":
             if key not in self.model.capability_names:
                 raise Refused(f"no capability {key}")
             if not 0.0 <= value <= 1.0:
                 raise Refused(f"a possesses score must lie in [0, 1], not {value:g}")
-            target = a.possesses
         else:
             attr = self.model.attribute_index.get(key)
             if attr is None:
                 raise Refused(f"no attribute {key}")
             if not attr.in_range(value):
-                raise Refused(f"{value:g} is outside the range of {attr.kind} attribute {key}")
-            target = a.has
+                raise Refused(f"{value:g} is outside the range of {attr.kind} attribute {key}"
+                              + ("" if math.isfinite(value) else " (not a finite number)"))
+
+    def set_value(self, agent: str, kind: str, key: str, value: float) -> StepResult:
+        a = self.agent(agent)
+        self._check_value(kind, key, value)
+        target = a.possesses if kind == "possesses" else a.has
         res = self._begin()
         target[key] = value
         res.messages.append(f"{agent} {kind} {key} = {value:g}")

@@ -157,3 +157,23 @@ agent idle { possesses work = 0 }""")
     e.reorganize = None
     e.remove_agent("a2")
     assert e.assigned_to("W[1]") == []
+
+
+@pytest.mark.parametrize("value", [float("inf"), float("nan"), 7.0, -3.0])
+def test_add_agent_refuses_values_set_refuses(value: float) -> None:
+    """(issue 28) `add agent x { possesses c = 1e999 }` was accepted."""
+    from gmodsctl.parse import parse_model as _parse
+    from gmodsctl.runtime import Engine as _Engine
+    from gmodsctl.runtime import Refused as _Refused
+
+    m = _parse("model m\ngoal G\ncapability c\nattribute q : quality\n"
+               "attribute n : quantity\nrole R { achieves G requires c }\n")
+    e = _Engine(m)
+    for pos, has in (({"c": value}, {}), ({}, {"q": value}),
+                     ({}, {"n": value}) if value != 7.0 else ({}, {"n": -1.0})):
+        with pytest.raises(_Refused):
+            e.add_agent("x", None, pos, has)
+        assert "x" not in e.org.agents
+    e.add_agent("x", None, {"c": 0.5}, {"n": 1e300})
+    with pytest.raises(_Refused):
+        e.set_value("x", "has", "n", float("inf"))
