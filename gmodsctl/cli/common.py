@@ -91,6 +91,8 @@ def collect_models(paths: tuple[str, ...], suffix: str | tuple[str, ...] = MODEL
             found = sorted(q for q in p.rglob("*") if q.is_file() and q.suffix in suffixes)
             if not found:
                 raise UsageFailure(f"no {' or '.join(suffixes)} files under {raw}")
+            for q in found:   # the limits hold for files found in a folder too (issue 28)
+                check_model_file(q)
             out.extend(found)
         elif p.exists():
             check_model_file(p)

@@ -29,6 +29,32 @@ def _range(text: str) -> tuple[int, int]:
     return a, b
 
 
+def guard_output(out: Path, allowed: bool, how: str) -> None:
+    """An output folder that holds an earlier run is refused unless the user said so
+    (issue 28: it was overwritten without a word); say what is there."""
+    if out.exists() and not out.is_dir():
+        raise UsageFailure(f"-o {out} is a file, not a folder")
+    if allowed or not out.is_dir():
+        return
+    entries = sorted(p.name for p in out.iterdir())
+    if not entries:
+        return
+    what = ""
+    manifest = out / "manifest.json"
+    if manifest.is_file():
+        import json
+        try:
+            doc = json.loads(manifest.read_text(encoding="utf-8"))
+            what = f" (manifest.json: `{doc.get('command', '?')}`)" \
+                if isinstance(doc, dict) else ""
+        except (OSError, ValueError):
+            what = ""
+    shown = ", ".join(entries[:5]) + (f" and {len(entries) - 5} more" if len(entries) > 5
+                                      else "")
+    raise UsageFailure(f"{out} holds an earlier run{what}: {shown}; use {how} to overwrite "
+                       "it, or choose another -o")
+
+
 @experiment.command()
 @click.option("--section", type=click.Choice(["4.4.3", "4.4.4"]), default="4.4.3",
               show_default=True, help="§4.4.3 (equal reviewers) or §4.4.4 (Table 4.2's).")
@@ -43,14 +69,16 @@ def _range(text: str) -> tuple[int, int]:
 @click.option("--workers", type=int, default=None, help="Local processes (default: cores).")
 @click.option("--scheduler", default=None, help="A Dask scheduler, e.g. tcp://host:8786.")
 @click.option("--resume", is_flag=True, help="Keep finished paper counts of an earlier run.")
+@click.option("--force", is_flag=True, help="Overwrite an earlier run in the output folder.")
 @click.option("--chunk", type=int, default=500, show_default=True, help="Runs per unit.")
 @click.option("--no-plots", is_flag=True, help="Write the CSV only.")
 @click.option("--paper-mix", default="1:1:1", show_default=True, metavar="P:S:F",
               help="Weights of poster, short and full papers (the thesis gives no mix).")
 def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int | None,
-        scheduler: str | None, resume: bool, chunk: int, no_plots: bool,
+        scheduler: str | None, resume: bool, force: bool, chunk: int, no_plots: bool,
         paper_mix: str = "1:1:1") -> None:
     """The CMS evaluation of §4.4 (Figs. 4.4-4.9)."""
+    guard_output(Path(out), resume or force, "--resume to continue it or --force")
     from gmodsctl.experiments.cms import parse_mix
     from gmodsctl.experiments.cms_run import experiment as run
 
@@ -94,8 +122,11 @@ def cms(section: str, runs: int, papers: str, seed: int, out: str, workers: int 
               show_default=True,
               help="How the thirty rooms are dealt: ten adjacent rooms each, or round "
                    "robin along the corridor (the reading that gives Figs. 5.17-5.19).")
-def search(out: str, move: int, search_cost: int, slow: int, deal: str = "blocks") -> None:
+@click.option("--force", is_flag=True, help="Overwrite an earlier run in the output folder.")
+def search(out: str, move: int, search_cost: int, slow: int, deal: str = "blocks",
+           force: bool = False) -> None:
     """The search reassignment of §5.3.1.1 (Figs. 5.15-5.20)."""
+    guard_output(Path(out), force, "--force")
     import json
     import os
 
@@ -175,10 +206,12 @@ def search(out: str, move: int, search_cost: int, slow: int, deal: str = "blocks
               show_default=True,
               help="Tie-breaking agent order: one per run, or a new one per allocation "
                    "(both seeded).")
+@click.option("--force", is_flag=True, help="Overwrite an earlier run in the output folder.")
 def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
               scheduler: str | None, omacs_phi: str, relays: float = 0.5,
-              queueing: str = "serial", ties: str = "fixed") -> None:
+              queueing: str = "serial", ties: str = "fixed", force: bool = False) -> None:
     """The retrieval evaluation of §4.5 (Figs. 4.13-4.15)."""
+    guard_output(Path(out), force, "--force")
     from gmodsctl.experiments.retrieval_run import RetrievalSetup
     from gmodsctl.experiments.retrieval_run import experiment as run
 

@@ -98,13 +98,20 @@ class Session:
         os.replace(tmp, self.journal)
 
     # ---- commands -----------------------------------------------------------------------
+    OPERATION_WORDS = ("remove", "start", "expect", "event")
+    """Words that are both a command name here and a trace operation: operations."""
+
+    def is_command(self, word: str) -> bool:
+        """A simulator command (``save``, ``undo``, ...), not a trace operation."""
+        return hasattr(self, f"cmd_{word}") and word not in self.OPERATION_WORDS
+
     def execute(self, line: str) -> Reply:
         text = line.strip()
         if not text or text.startswith("//"):
             return Reply("")
         word, _, rest = text.partition(" ")
         handler = getattr(self, f"cmd_{word}", None)
-        if handler is not None and word not in ("remove", "start", "expect", "event"):
+        if handler is not None and word not in self.OPERATION_WORDS:
             reply: Reply = handler(rest.strip())
             return reply
         return self.operation(text)
