@@ -40,6 +40,17 @@ def _syntax_error(text: str, f: Path) -> str | None:
     return None
 
 
+def _meaning(text: str, f: Path) -> object:
+    """What the file says: the parsed model (spans excluded from equality) or trace."""
+    if f.suffix == ".trace":
+        from gmodsctl.trace.parse import parse_trace
+
+        return parse_trace(text, str(f)).ops   # line and text are not compared
+    from gmodsctl.parse import parse_model
+
+    return parse_model(text)
+
+
 @click.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path())
 @click.option("--check", "check_only", is_flag=True,
@@ -58,7 +69,11 @@ def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
     skipped = 0
     for f in _files(paths):
         try:
-            text = f.read_text(encoding="utf-8")
+            # bytes, not read_text: universal newlines would turn a lone CR (which ends
+            # no `//` comment for the parser) into a line break (issue 28)
+            data = f.read_bytes()
+            bom = data.startswith(b"\xef\xbb\xbf")
+            text = data.decode("utf-8").removeprefix("\ufeff")
         except (OSError, UnicodeDecodeError) as err:
             click.echo(f"gmodsctl: skipped {f}: {getattr(err, 'reason', err)} (not UTF-8 "
                        "text)", err=True)
@@ -71,6 +86,11 @@ def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
             skipped += 1
             continue
         new = format_text(text, str(f))
+        if _meaning(text, f) != _meaning(new, f):   # never change what the file says
+            click.echo(f"gmodsctl: skipped {f}: formatting would change its meaning (a "
+                       "gmodsctl bug; please report it)", err=True)
+            skipped += 1
+            continue
         if new == text:
             continue
         changed.append(f)
@@ -78,7 +98,7 @@ def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
             click.echo("".join(difflib.unified_diff(text.splitlines(True), new.splitlines(True),
                                                     str(f), f"{f} (formatted)")), nl=False)
         if not check_only and not show_diff:
-            write_atomically(f, new)
+            write_atomically(f, ("\ufeff" if bom else "") + new)
     verb = "would change" if check_only or show_diff else "formatted"
     click.echo(f"{len(changed)} file(s) {verb}" + (": " + ", ".join(map(str, changed))
                                                    if changed else ""), err=True)
