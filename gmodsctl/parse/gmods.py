@@ -62,7 +62,18 @@ def unquote(tok: str) -> str:
         value = json.loads(tok)
     except json.JSONDecodeError:
         value = tok[1:-1]
-    return str(value)
+    text = str(value)
+    if _SURROGATE.search(text):
+        # "\ud800" alone is no character: it cannot be printed or saved (issue 28)
+        span = tok_span(tok) if isinstance(tok, Token) else Span(1, 1, 1, 2)
+        raise ParseFailure("the string escapes a lone surrogate (\\ud800-\\udfff without "
+                           "its pair), which is no character", span,
+                           "write the character itself, or a \\u escape of a whole "
+                           "surrogate pair")
+    return text
+
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 MAX_AGENT_RANGE = 100_000

@@ -94,7 +94,7 @@ class Session:
         if self.journal is None:
             return
         tmp = self.journal.with_suffix(self.journal.suffix + ".tmp")
-        tmp.write_text("".join(op.text + "\n" for op in self.ops), encoding="utf-8")
+        tmp.write_text("".join(T.source_text(op) + "\n" for op in self.ops), encoding="utf-8")
         os.replace(tmp, self.journal)
 
     # ---- commands -----------------------------------------------------------------------
@@ -151,9 +151,9 @@ class Session:
             self.last = res
             self.ops.append(op)
             self.redo_stack.clear()
-            self._journal(op.text)
+            self._journal(T.source_text(op))
             changed = True
-            log = StepLog(len(self.ops), 0, op.text, "op", result=res)
+            log = StepLog(len(self.ops), 0, T.source_text(op), "op", result=res)
             lines = step_lines(self.engine, log)[1:]
             out.extend(x.strip() for x in lines)
             found = check_instances(self.model, self.engine.instances.values())
@@ -191,8 +191,8 @@ class Session:
             except Refused as r:  # cannot happen: the same ops replay the same way
                 return Reply(f"refused on redo: {r.reason}", ok=False)
             self.ops.append(op)
-            self._journal(op.text)
-            done.append(op.text)
+            self._journal(T.source_text(op))
+            done.append(T.source_text(op))
         return Reply("redid: " + "; ".join(done), changed=True)
 
     def cmd_show(self, arg: str) -> Reply:
@@ -253,14 +253,14 @@ class Session:
         return Reply(render_text(rep, None, False), ok=not rep.violated)
 
     def cmd_history(self, arg: str) -> Reply:
-        return Reply("\n".join(f"{i:>3}  {op.text}" for i, op in enumerate(self.ops, 1))
+        return Reply("\n".join(f"{i:>3}  {T.source_text(op)}" for i, op in enumerate(self.ops, 1))
                      or "no operations yet")
 
     def trace_text(self) -> str:
         lines = [f'model "{self.model_path}"']
         if self.semantics is not CORRECTED:
             lines.append(f"semantics {self.semantics.name}")
-        lines += [op.text for op in self.ops]
+        lines += [T.source_text(op) for op in self.ops]
         return "\n".join(lines) + "\n"
 
     def cmd_save(self, arg: str) -> Reply:
@@ -303,9 +303,9 @@ class Session:
         for op in trace.ops:
             if isinstance(op, T.ModelRef | T.SemanticsOp):
                 continue
-            r = self.operation(op.text)
+            r = self.operation(T.source_text(op))
             if not r.ok or "constraint violated" in r.text:
-                out.append(f"stopped at line {op.line}: {op.text}")
+                out.append(f"stopped at line {op.line}: {T.source_text(op)}")
                 out.append(r.text)
                 break
         self._rewrite_journal()

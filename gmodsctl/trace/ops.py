@@ -14,18 +14,18 @@ if TYPE_CHECKING:
     from gmodsctl.runtime.engine import Engine
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Op:
     line: int = field(default=0, kw_only=True, compare=False)
     text: str = field(default="", kw_only=True, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ModelRef(Op):
     path: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SemanticsOp(Op):
     name: str
 
@@ -53,6 +53,15 @@ class Step(Op, ABC):
     def apply(self, engine: Engine) -> StepResult: ...
 
 
+def source_text(op: Op) -> str:
+    """The operation as its file wrote it. A long trace's reader leaves ``text`` empty
+    where it equals the canonical :meth:`Step.render` (a million lines would otherwise
+    keep a second copy of the file; issue 28)."""
+    if op.text or not isinstance(op, Step):
+        return op.text
+    return op.render()
+
+
 def _kvs(x: Any) -> tuple[tuple[str, str], ...]:
     return tuple(x) if x else ()
 
@@ -69,7 +78,7 @@ def _num(x: float) -> str:
     return str(int(x)) if float(x).is_integer() else repr(float(x))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Start(Step):
     values: tuple[tuple[str, str], ...]
     KIND: ClassVar[str] = "start"
@@ -86,7 +95,7 @@ class Start(Step):
         return engine.start(dict(self.values))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Assign(Step):
     agent: str
     goal: str
@@ -106,7 +115,7 @@ class Assign(Step):
         return engine.assign(self.agent, self.goal, self.role)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Unassign(Step):
     agent: str
     goal: str
@@ -125,7 +134,7 @@ class Unassign(Step):
         return engine.unassign(self.agent, self.goal)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Event(Step):
     name: str
     values: tuple[tuple[str, str], ...]
@@ -146,7 +155,7 @@ class Event(Step):
         return engine.event(self.name, dict(self.values), self.by)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Achieve(Step):
     goal: str
     KIND: ClassVar[str] = "achieve"
@@ -164,7 +173,7 @@ class Achieve(Step):
         return engine.achieve(self.goal)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Fail(Step):
     goal: str
     KIND: ClassVar[str] = "fail"
@@ -182,7 +191,7 @@ class Fail(Step):
         return engine.fail(self.goal)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Modify(Step):
     goal: str
     values: tuple[tuple[str, str], ...]
@@ -200,7 +209,7 @@ class Modify(Step):
         return engine.modify(self.goal, dict(self.values))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Create(Step):
     spec: str
     values: tuple[tuple[str, str], ...]
@@ -221,7 +230,7 @@ class Create(Step):
         return engine.create(self.spec, dict(self.values), self.under)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Remove(Step):
     goal: str
     KIND: ClassVar[str] = "remove"
@@ -239,7 +248,7 @@ class Remove(Step):
         return engine.remove(self.goal)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AddAgent(Step):
     name: str
     type: str | None
@@ -268,7 +277,7 @@ class AddAgent(Step):
         return engine.add_agent(self.name, self.type, dict(self.possesses), dict(self.has))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class RemoveAgent(Step):
     name: str
     KIND: ClassVar[str] = "remove-agent"
@@ -286,7 +295,7 @@ class RemoveAgent(Step):
         return engine.remove_agent(self.name)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SetValue(Step):
     agent: str
     kind: str  # possesses | has
@@ -307,7 +316,7 @@ class SetValue(Step):
         return engine.set_value(self.agent, self.kind, self.key, self.value)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Allocate(Step):
     algorithm: str = "greedy"
     seed: int | None = None
@@ -328,7 +337,7 @@ class Allocate(Step):
         return engine.allocate(self.algorithm, self.seed)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Reorganize(Step):
     algorithm: str | None  # None: off
     KIND: ClassVar[str] = "reorganize"
@@ -353,7 +362,7 @@ class Reorganize(Step):
         return res
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Expect(Op):
     """kind: value | state | notified | not-notified | count | assigned | unassigned |
     constraints."""
@@ -365,7 +374,7 @@ class Expect(Op):
     value: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ExpectRefused(Op):
     """The operation must be refused (and so change nothing)."""
 
@@ -383,7 +392,7 @@ BY_RULE: dict[str, type[Step]] = {rule: cls for cls in OPERATIONS for rule in cl
 """Grammar rule -> operation class (the trace parser dispatches on it)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Trace:
     path: str
     ops: tuple[Op, ...]

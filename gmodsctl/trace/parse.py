@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import gc
 import re
+import sys
+from collections.abc import Iterator
 from dataclasses import replace
 from functools import cache
 from typing import Any
 
 from lark import Lark, Token, Transformer, Tree
-from lark.exceptions import UnexpectedInput
+from lark.exceptions import UnexpectedInput, VisitError
 
+from gmodsctl.model.span import Span
 from gmodsctl.parse.errors import ParseFailure, failure_from_lark
 from gmodsctl.parse.gmods import unquote
 from gmodsctl.parse.grammars import grammar_text, lark_parser
@@ -149,11 +153,17 @@ def _fast_kvs(text: str | None) -> tuple[tuple[str, str], ...] | None:
         key, raw = m.group(1), m.group(2)
         if key in _KEYWORDS or (raw[0] not in '"-0123456789' and raw in _KEYWORDS):
             return None
-        out.append((key, unquote(raw) if raw[0] == '"' else raw))
+        if raw[0] == '"' and "\\" in raw:
+            return None   # escapes: the grammar reads them (and locates a bad one)
+        out.append((_intern(key), unquote(raw) if raw[0] == '"' else raw))
         pos = m.end()
         if text[pos - 1] == "," and not text[pos:].strip():
             return None  # a trailing comma is a syntax error
     return tuple(out)
+
+
+_intern = sys.intern
+"""Names, keys and instance references repeat across a long trace: one string each."""
 
 
 def _fast_line(line: str, n: int) -> T.Op | None:
@@ -171,11 +181,13 @@ def _fast_line(line: str, n: int) -> T.Op | None:
         kv = _fast_kvs(m.group(2)) if m.group(2) is not None else ()
         if kv is None or (m.group(2) is not None and not kv and m.group(2).strip()):
             return None
-        return T.Event(m.group(1), kv, m.group(3), line=n, text=line)
+        return T.Event(_intern(m.group(1)), kv, _intern(m.group(3)), line=n, text=line)
     if head == "modify":
         kv = _fast_kvs(m.group(2))
-        return T.Modify(m.group(1), kv, line=n, text=line) if kv else None
+        return T.Modify(_intern(m.group(1)), kv, line=n, text=line) if kv else None
     if head == "model":
+        if "\\" in m.group(1):
+            return None
         return T.ModelRef(unquote(m.group(1)), line=n, text=line)
     if head == "semantics":
         return T.SemanticsOp(m.group(1), line=n, text=line)
@@ -183,35 +195,96 @@ def _fast_line(line: str, n: int) -> T.Op | None:
         kv = _fast_kvs(m.group(1))
         return T.Start(kv, line=n, text=line) if kv is not None else None
     cls = T.Achieve if head == "achieve" else T.Fail
-    return cls(m.group(1), line=n, text=line)
+    return cls(_intern(m.group(1)), line=n, text=line)
 
 
 def parse_trace(text: str, path: str = "<trace>") -> T.Trace:
     """Parse a trace; raise :class:`ParseFailure` (with a span) on bad input. Lines of
     the common operations are read directly; a trace with any other line goes through
     the grammar whole (same result, property-tested)."""
-    fast: list[T.Op] = []
-    text_n = text.replace("\r\n", "\n")
-    if _ODD_SPACE.search(text_n):
-        return _parse_with_grammar(text, path)  # the grammar's whitespace rules
-    for n, raw in enumerate(text_n.split("\n"), start=1):
+    was_enabled = gc.isenabled()
+    gc.disable()  # only acyclic objects are made: a collection would scan them all again
+    try:
+        return T.Trace(path, tuple(_read(text)))
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _read(text: str) -> list[T.Op]:
+    ops: list[T.Op] = []
+    for n, raw in _lines(text):
         line = strip_comment(raw)
         if not line:
             continue
-        op = _fast_line(line, n)
+        op = None if _ODD_SPACE.search(raw) else _fast_line(line, n)
         if op is None:
-            return _parse_with_grammar(text, path)
-        fast.append(op)
-    return T.Trace(path, tuple(fast))
+            op = _parse_line(raw, n)
+        elif isinstance(op, T.Step) and op.render() == op.text:
+            op = replace(op, text="")   # the canonical text: T.source_text renders it
+        ops.append(op)
+    return ops
+
+
+def _lines(text: str) -> Iterator[tuple[int, str]]:
+    """(number, line) without a list of every line: a trace of a million lines is read
+    in memory proportional to its operations, not to copies of its text (issue 28)."""
+    start, n = 0, 1
+    find = text.find
+    while start <= len(text):
+        end = find("\n", start)
+        if end < 0:
+            end = len(text)
+        line = text[start:end]
+        yield n, line[:-1] if line.endswith("\r") else line
+        start, n = end + 1, n + 1
+
+
+def _parse_line(raw: str, n: int) -> T.Op:
+    """One line through the grammar (a trace holds one statement per line: the grammar's
+    strings and tokens never span lines), its errors placed on line ``n``."""
+    parser = _parser()
+    try:
+        tree = parser.parse(raw + "\n")
+    except UnexpectedInput as err:
+        f = failure_from_lark(parser, err, raw)
+        raise ParseFailure(f.message, Span(n, f.span.col, n, f.span.end_col), f.hint) \
+            from None
+    try:
+        stmts = [st for st in tree.children if isinstance(st, Tree)]
+        op: T.Op = _Build().transform(stmts[0])
+    except VisitError as err:
+        if isinstance(err.orig_exc, ParseFailure):
+            f = err.orig_exc
+            col = _column_of(raw, err)
+            raise ParseFailure(f.message, Span(n, col, n, max(col + 1, len(raw) + 1)),
+                               f.hint) from None
+        raise ParseFailure(f"malformed input: {err.orig_exc}", Span(n, 1, n, 2)) from None
+    return replace(op, line=n, text=strip_comment(raw))
+
+
+def _column_of(raw: str, err: VisitError) -> int:
+    """Where the failing rule's tokens start on the line (1 when unknown)."""
+    obj = getattr(err, "obj", None)
+    meta = getattr(obj, "meta", None)
+    col = getattr(meta, "column", None) if meta is not None and not meta.empty else None
+    if col is None and obj is not None:
+        toks = [t for t in getattr(obj, "children", []) if isinstance(t, Token)]
+        col = toks[0].column if toks else None
+    return int(col) if col else 1
 
 
 def _parse_with_grammar(text: str, path: str) -> T.Trace:
+    """The whole text through the grammar at once: the reference the line-by-line reader
+    is bound to (tests/trace/test_fast_parse.py)."""
     parser = _parser()
     try:
         tree = parser.parse(text + "\n")
     except UnexpectedInput as err:
         raise failure_from_lark(parser, err, text) from None
-    lines = text.splitlines()
+    # the grammar's lines end at LF (CRLF too); splitlines would also split at \f, \v,
+    # U+2028 ..., which end no line for the grammar
+    lines = [x.removesuffix("\r") for x in text.split("\n")]
     out: list[T.Op] = []
     for stmt in tree.children:
         if not isinstance(stmt, Tree):

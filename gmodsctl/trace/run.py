@@ -84,7 +84,7 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
         step += 1
         if until is not None and step > until:
             break
-        log = StepLog(step, op.line, op.text or type(op).__name__, _kind(op))
+        log = StepLog(step, op.line, T.source_text(op) or type(op).__name__, _kind(op))
         report.steps.append(log)
         if isinstance(op, T.Expect):
             err = check_expect(engine, op, last)
@@ -133,7 +133,7 @@ def _kind(op: T.Op) -> str:
 def apply(engine: Engine, op: T.Op) -> StepResult:
     """One trace operation on the engine (the library API the REPL also uses)."""
     if type(op) not in _OPERATION_TYPES and not isinstance(op, T.Step):
-        raise Refused(f"'{op.text or type(op).__name__}' is not an operation")
+        raise Refused(f"'{T.source_text(op) or type(op).__name__}' is not an operation")
     return cast(T.Step, op).apply(engine)
 
 

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gmodsctl.parse.errors import ParseFailure
+from gmodsctl.trace import ops as T
 from gmodsctl.trace import parse as P
 from tests.conftest import ROOT
 
@@ -17,7 +18,7 @@ def both(text: str) -> tuple[object, object]:
     def run(fn: object) -> object:
         try:
             t = fn(text, "t.trace")  # type: ignore[operator]
-            return [(type(o).__name__, o, o.line, o.text) for o in t.ops]
+            return [(type(o).__name__, o, o.line, T.source_text(o)) for o in t.ops]
         except ParseFailure as err:
             return ("error", str(err))
     return run(P.parse_trace), run(P._parse_with_grammar)
