@@ -13,13 +13,16 @@ from urllib.parse import unquote, urlparse
 from urllib.request import pathname2url
 
 from lsprotocol import types as L
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
+from pygls.protocol import LanguageServerProtocol, lsp_method
 
 from gmodsctl import __version__
 from gmodsctl.check.lint import config_for, lint_text
 from gmodsctl.format import format_text
 from gmodsctl.lsp import model_doc as MD
 from gmodsctl.lsp import trace_doc as TD
+from gmodsctl.lsp.files import LIVE_LIMIT, Unreadable, read_text
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse.gmods import IncrementalParser
@@ -66,19 +69,93 @@ def to_diagnostic(d: Diagnostic) -> L.Diagnostic:
                         source="gmodsctl")
 
 
+class Refusal(JsonRpcException):
+    """A request the server answers with an error in words: no traceback in the response,
+    no pop-up (LSP's RequestFailed)."""
+
+    CODE = -32803
+
+
+class InvalidParams(Refusal):
+    CODE = -32602
+
+
+MAX_POSITION = 2 ** 31 - 1
+
+
+class _Answered:
+    """A request already answered with an error (pygls's dispatcher ignores it)."""
+
+    jsonrpc = "answered"
+
+
+class GmodsProtocol(LanguageServerProtocol):
+    """pygls's protocol, but a change to a document that was never opened is logged and
+    ignored (pygls raises KeyError, shown as a pop-up), and a request whose parameters do
+    not validate (a negative position, one beyond 2**31) gets an error response (pygls
+    answers nothing: the client waits forever)."""
+
+    def structure_message(self, data: dict[str, Any]) -> Any:
+        try:
+            return super().structure_message(data)
+        except JsonRpcException as err:
+            if isinstance(data, dict) and "id" in data and "method" in data:
+                cause: BaseException | None = err.__cause__
+                while isinstance(cause, BaseExceptionGroup) and cause.exceptions:
+                    cause = cause.exceptions[0]   # cattrs' grouped errors: the first leaf
+                why = str(cause).splitlines()[0] if cause is not None else err.message
+                self._send_response(data["id"], None, InvalidParams(
+                    f"invalid parameters of {data['method']}: {why}").to_response_error())
+                return _Answered()
+            raise
+
+    @lsp_method(L.TEXT_DOCUMENT_DID_CHANGE)
+    def lsp_text_document__did_change(self, params: L.DidChangeTextDocumentParams
+                                      ) -> Any:
+        uri = params.text_document.uri
+        if unquote(uri) not in self.workspace.text_documents and \
+                uri not in self.workspace.text_documents:
+            self._server.window_log_message(L.LogMessageParams(
+                L.MessageType.Warning, f"gmodsctl: ignored a change to {uri}, which is not "
+                "open (didOpen comes first)"))
+            return
+        yield from super().lsp_text_document__did_change(params)
+
+
 class GmodsServer(LanguageServer):
     """Keeps one analysis per open document and version, and the last model of each
     ``.gmods`` that parsed (completion while typing needs names from it)."""
 
     def __init__(self) -> None:
-        super().__init__("gmodsctl", __version__)
+        super().__init__("gmodsctl", __version__, protocol_cls=GmodsProtocol)
         self.models: dict[str, MD.ModelDoc] = {}
         self.last_good: dict[str, MD.ModelDoc] = {}
         self.traces: dict[str, TD.TraceDoc] = {}
         self.parsers: dict[str, IncrementalParser] = {}
 
     def text(self, uri: str) -> str:
-        return self.workspace.get_text_document(uri).source
+        """An open document's text; a document that is not open is read from disk only
+        as the CLI reads files (regular, limited, UTF-8). Too large to analyse live, or
+        unreadable: the request is refused in words."""
+        if uri in self.workspace.text_documents or unquote(uri) in \
+                self.workspace.text_documents:
+            text = self.workspace.get_text_document(uri).source
+        else:
+            try:
+                text = read_text(path_of(uri))
+            except Unreadable as err:
+                raise Refusal(f"{uri} is not open and cannot be read: {err}") from None
+        if len(text) > LIVE_LIMIT:
+            raise Refusal(too_large(len(text)))
+        return text
+
+    def report_server_error(self, error: Exception, source: Any) -> None:
+        """Refusals are answered in the response; nothing else pops up either: it is
+        logged (the client's output panel)."""
+        if isinstance(error, Refusal):
+            return
+        self.window_log_message(L.LogMessageParams(
+            L.MessageType.Error, f"gmodsctl: {type(error).__name__}: {error}"))
 
     def is_trace(self, uri: str) -> bool:
         return uri.endswith(".trace")
@@ -104,15 +181,19 @@ class GmodsServer(LanguageServer):
         return doc
 
     def load_model(self, path: Path) -> Model | Diagnostic:
-        """A trace's model: the editor's buffer when it is open, else the file."""
+        """A trace's model: the editor's buffer when it is open, else the file (a
+        regular file within the limits: a `model` line naming a device, a FIFO or
+        /dev/stdin is a diagnostic, never a read)."""
         uri = uri_of(path)
-        if uri in self.workspace.text_documents:
-            lint = self.model_doc(uri).lint
-        else:
-            try:
-                lint = lint_text(path.read_text(encoding="utf-8"), str(path))
-            except (OSError, UnicodeDecodeError) as err:
-                return Diagnostic("trace-model", Severity.ERROR, f"cannot read it: {err}")
+        try:
+            if uri in self.workspace.text_documents:
+                lint = self.model_doc(uri).lint
+            else:
+                lint = lint_text(read_text(path), str(path))
+        except Unreadable as err:
+            return Diagnostic("trace-model", Severity.ERROR, f"cannot read it: {err}")
+        except Refusal as err:
+            return Diagnostic("trace-model", Severity.ERROR, err.message)
         if lint.model is None:
             first = lint.diagnostics[0] if lint.diagnostics else None
             why = f"line {first.span.line}: {first.message}" if first else "does not parse"
@@ -120,6 +201,16 @@ class GmodsServer(LanguageServer):
         return lint.model
 
     def publish(self, uri: str) -> None:
+        try:
+            size = len(self.workspace.get_text_document(uri).source) \
+                if uri in self.workspace.text_documents else 0
+        except Exception:   # noqa: BLE001 - a document pygls cannot give: nothing to say
+            return
+        if size > LIVE_LIMIT:
+            self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, [
+                to_diagnostic(Diagnostic("limit", Severity.WARNING, too_large(size),
+                                         Span(1, 1, 1, 2)))]))
+            return
         if self.is_trace(uri):
             found = self.trace_doc(uri).diagnostics
         else:
@@ -136,6 +227,11 @@ class GmodsServer(LanguageServer):
             uri, [to_diagnostic(d) for d in self.trace_doc(uri).diagnostics]))
 
 
+def too_large(size: int) -> str:
+    return (f"this document is too large for live analysis ({size / 2**20:.1f} MiB; the "
+            f"limit is {LIVE_LIMIT // 2**20} MiB): run `gmodsctl check` on it")
+
+
 def _config(path: Path) -> Any:
     try:
         return config_for(path.resolve().parent)
@@ -144,6 +240,8 @@ def _config(path: Path) -> Any:
 
 
 def _pos(p: L.Position) -> tuple[int, int]:
+    if not (0 <= p.line <= MAX_POSITION and 0 <= p.character <= MAX_POSITION):
+        raise InvalidParams(f"position {p.line}:{p.character} is outside 0..{MAX_POSITION}")
     return p.line + 1, p.character + 1
 
 
@@ -209,8 +307,8 @@ def _trace_target(ls: GmodsServer, uri: str, line: int, col: int
 def _disk_doc(uri: str) -> MD.ModelDoc | None:
     path = path_of(uri)
     try:
-        return MD.ModelDoc(path.read_text(encoding="utf-8"), str(path))
-    except (OSError, UnicodeDecodeError):
+        return MD.ModelDoc(read_text(path), str(path))
+    except Unreadable:
         return None
 
 
@@ -249,7 +347,8 @@ def references(ls: GmodsServer, params: L.ReferenceParams) -> list[L.Location]:
             return []
         uri, occ = found
         line, col = occ.span.line, occ.span.col
-    doc = ls.model_doc(uri) if uri in ls.workspace.text_documents else ls.models[uri]
+    doc = ls.models.get(uri) if uri not in ls.workspace.text_documents else None
+    doc = doc or ls.model_doc(uri)
     occ_here = MD.symbol_at(doc, line, col)
     out = [L.Location(uri, to_range(s)) for s in
            MD.references(doc, line, col, params.context.include_declaration)]
@@ -343,15 +442,16 @@ def rename(ls: GmodsServer, params: L.RenameParams) -> L.WorkspaceEdit:
     if ls.is_trace(uri):
         found = _trace_target(ls, uri, line, col)
         if found is None:
-            raise ValueError("rename a name from the model, or put the cursor on a goal, "
-                             "event, key, agent or role the model declares")
+            raise Refusal("rename a name from the model, or put the cursor on a goal, "
+                          "event, key, agent or role the model declares")
         uri, target = found
         line, col = target.span.line, target.span.col
-    doc = ls.model_doc(uri) if uri in ls.workspace.text_documents else ls.models[uri]
+    doc = ls.models.get(uri) if uri not in ls.workspace.text_documents else None
+    doc = doc or ls.model_doc(uri)
     try:
         occ, edits = MD.rename(doc, line, col, params.new_name)
     except MD.RenameError as err:
-        raise ValueError(str(err)) from None
+        raise Refusal(str(err)) from None
     changes: dict[str, list[L.TextEdit]] = {uri: [L.TextEdit(to_range(e.span), e.text)
                                                   for e in edits]}
     for turi, span in _trace_occurrences(ls, uri, occ):
