@@ -25,8 +25,19 @@ _NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 """Characters XML 1.0 cannot hold, even escaped; export leaves them out."""
 
 
+_REMOVED: list[str] = []
+"""Values that lost characters XML cannot hold, in this export (reported, not silent)."""
+
+
+def _clean(v: str) -> str:
+    out = _NOT_XML.sub("", v)
+    if out != v:
+        _REMOVED.append(out[:40])
+    return out
+
+
 def _attrs(pairs: list[tuple[str, str]]) -> str:
-    return "".join(f" {k}={quoteattr(_NOT_XML.sub('', v))}" for k, v in pairs)
+    return "".join(f" {k}={quoteattr(_clean(v))}" for k, v in pairs)
 
 
 def _shape(meta: Meta, default: str) -> list[tuple[str, str]]:
@@ -148,8 +159,13 @@ def export_model(m: Model) -> Exported:
         dropped.append("role goodness/needs/uses/contains/gains")
     if any(p.domain is not None for g in m.goals for p in g.params):
         dropped.append("parameter domains")
+    _REMOVED.clear()
+    goals = goal_xml(m)
     roles = role_xml(m) if m.roles or m.capabilities else None
-    return Exported(goal_xml(m), roles, dropped)
+    if _REMOVED:
+        dropped.append(f"control characters XML 1.0 cannot hold, removed from "
+                       f"{len(_REMOVED)} value(s) (first: {_REMOVED[0]!r})")
+    return Exported(goals, roles, dropped)
 
 
 def canonical(m: Model) -> Model:

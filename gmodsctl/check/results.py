@@ -9,8 +9,11 @@ from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from gmodsctl.check.config_error import ConfigError
 from gmodsctl.check.rules import RULES
 from gmodsctl.report.diagnostics import Diagnostic, Severity
+
+__all__ = ["Config", "ConfigError", "LintResult", "config_for"]
 
 if TYPE_CHECKING:
     from gmodsctl.model.spec import Model
@@ -51,21 +54,63 @@ class Config:
         return Config((self.disable - enable) | disable, (self.enable - disable) | enable)
 
 
+CONFIG_KEYS = ("disable", "enable")
+
+
 @cache
 def config_for(folder: Path) -> Config:
-    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``."""
+    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``; a
+    pyproject.toml that does not parse, or a table of the wrong shape, is a
+    :class:`ConfigError` (as a bad ``--disable`` is on the command line)."""
     for d in (folder, *folder.parents):
         py = d / "pyproject.toml"
         if py.is_file():
             try:
-                data = tomllib.loads(py.read_text(encoding="utf-8"))
-            except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
+                text = py.read_text(encoding="utf-8")
+                data = tomllib.loads(text)
+            except OSError as err:
+                raise ConfigError(f"{py}: cannot read it: {err.strerror or err}") from None
+            except UnicodeDecodeError:
+                raise ConfigError(f"{py}: not UTF-8 text") from None
+            except tomllib.TOMLDecodeError as err:
+                raise ConfigError(f"{py}: not valid TOML: {err}") from None
+            tool = data.get("tool", {})
+            if not isinstance(tool, dict) or "gmodsctl" not in tool:
                 return Config()
-            tool = data.get("tool", {}).get("gmodsctl")
-            if isinstance(tool, dict):
-                disable, enable = tool.get("disable", []), tool.get("enable", [])
-                return Config(frozenset(str(c) for c in disable)
-                              if isinstance(disable, list) else frozenset(),
-                              frozenset(str(c) for c in enable)
-                              if isinstance(enable, list) else frozenset())
+            return _config(py, text, tool["gmodsctl"])
     return Config()
+
+
+def _config(py: Path, text: str, table: object) -> Config:
+    def where(key: str) -> str:
+        """The line of ``key`` in the [tool.gmodsctl] table (best effort)."""
+        lines = text.splitlines()
+        inside = False
+        for n, line in enumerate(lines, start=1):
+            s = line.strip()
+            if s.startswith("["):
+                inside = s.replace(" ", "") in ("[tool.gmodsctl]",)
+            elif inside and (s.startswith(key + " ") or s.startswith(key + "=")):
+                return f"{py}:{n}"
+        return str(py)
+
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where('gmodsctl')}: [tool.gmodsctl] must be a table with "
+                          f"{' and '.join(CONFIG_KEYS)}")
+    unknown = [k for k in table if k not in CONFIG_KEYS]
+    if unknown:
+        raise ConfigError(f"{where(unknown[0])}: unknown setting '{unknown[0]}' in "
+                          f"[tool.gmodsctl] (the settings: {', '.join(CONFIG_KEYS)})")
+    out: dict[str, frozenset[str]] = {}
+    for key in CONFIG_KEYS:
+        value = table.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(c, str) for c in value):
+            raise ConfigError(f"{where(key)}: {key} must be a list of rule codes, e.g. "
+                              f'{key} = ["no-role"], not {value!r}')
+        bad = [c for c in value if c not in RULES and c != "all"]
+        if bad:
+            from gmodsctl.model.suggest import did_you_mean
+            raise ConfigError(f"{where(key)}: unknown rule code '{bad[0]}' in {key}"
+                              f"{did_you_mean(bad[0], RULES)} (docs/rules.md)")
+        out[key] = frozenset(value)
+    return Config(out["disable"], out["enable"])

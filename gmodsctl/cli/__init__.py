@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from gmodsctl import __version__
+from gmodsctl.check.config_error import ConfigError
 from gmodsctl.cli.common import UsageFailure
 
 COMMANDS: dict[str, tuple[str, str, str]] = {
@@ -78,6 +79,9 @@ class _Group(click.Group):
         except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
             raise
         except UsageFailure as err:
+            click.echo(f"gmodsctl: {err}", err=True)
+            ctx.exit(2)
+        except ConfigError as err:   # [tool.gmodsctl]: a usage error, as on the command line
             click.echo(f"gmodsctl: {err}", err=True)
             ctx.exit(2)
         except KeyboardInterrupt:

@@ -58,6 +58,20 @@ def imported_text(m: Model, goal_file: str, role_files: list[str]) -> str:
     return head + model_text(m, origin)
 
 
+def _self_check(text: str, m: Model) -> str | None:
+    """None when ``text`` parses to exactly ``m`` (spans aside); else what is wrong."""
+    from gmodsctl.parse import parse_model
+    from gmodsctl.parse.errors import ParseFailure
+
+    try:
+        back = parse_model(text)
+    except ParseFailure as err:
+        return f"does not parse (line {err.span.line}: {err.message})"
+    if back != m:
+        return "does not read back as the imported model"
+    return None
+
+
 @click.command("import")
 @click.argument("goal_file", metavar="FILE.goal", type=click.Path())
 @click.argument("role_files", metavar="[FILE.role]...", nargs=-1, type=click.Path())
@@ -81,6 +95,11 @@ def import_(goal_file: str, role_files: tuple[str, ...], output: str | None) -> 
             click.echo(render_diagnostic(d, lines, False), err=True)
         raise SystemExit(1) from None
     text = imported_text(m, goal_file, list(role_files))
+    problem = _self_check(text, m)
+    if problem is not None:   # never write what does not read back as the model read
+        click.echo(f"gmodsctl: internal error: the generated model {problem}; nothing was "
+                   "written (please report it)", err=True)
+        raise SystemExit(1)
     if output is None:
         click.echo(text, nl=False)
         return

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
 from gmodsctl.check import cache
@@ -11,6 +13,16 @@ from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_
 from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.formats import render_github, render_json, render_sarif
 from gmodsctl.report.text import render_diagnostic, summary_line
+
+
+def _source_lines(path: Path) -> list[str] | None:
+    """The lines of another file a diagnostic points into (None: not shown)."""
+    try:
+        if not path.is_file() or path.stat().st_size > 64 * 1024 * 1024:
+            return None
+        return path.read_bytes().decode("utf-8", errors="replace").splitlines()
+    except OSError:
+        return None
 
 
 @click.command()
@@ -72,10 +84,14 @@ def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
             click.echo(text)
     else:
         on = use_colour(colour)
+        others: dict[str, list[str] | None] = {}
         for r in results:
             lines = r.text.splitlines() if r.text else None
             for d in r.diagnostics:
-                click.echo(render_diagnostic(d, lines, on))
+                # a diagnostic in a sibling file (an aT3 .role) shows that file's line
+                shown = lines if not d.file or d.file == r.path else \
+                    others.setdefault(d.file, _source_lines(Path(d.file)))
+                click.echo(render_diagnostic(d, shown, on))
         errors = sum(r.errors for r in results)
         warnings = sum(r.warnings for r in results)
         click.echo(summary_line(len(results), errors, warnings,

@@ -106,7 +106,8 @@ def require_clean(model: Model, path: Path) -> None:
               help="Reading of the semantics (default: the trace's, else corrected).")
 @click.option("--keep-going", is_flag=True, help="Go on after a refused operation or failed "
               "expect.")
-@click.option("--until", type=int, default=None, help="Stop after step N.")
+@click.option("--until", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Stop after step N (1 or more).")
 @click.option("--log", "log_fmt", type=click.Choice(["text", "jsonl", "none"]), default="text",
               show_default=True, help="The step log on stdout.")
 @click.option("--state", "show_state", is_flag=True, help="Print the final instance tree.")

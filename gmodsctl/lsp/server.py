@@ -19,6 +19,7 @@ from pygls.protocol import LanguageServerProtocol, lsp_method
 
 from gmodsctl import __version__
 from gmodsctl.check.lint import config_for, lint_text
+from gmodsctl.check.results import ConfigError
 from gmodsctl.format import format_text
 from gmodsctl.lsp import model_doc as MD
 from gmodsctl.lsp import trace_doc as TD
@@ -233,9 +234,11 @@ def too_large(size: int) -> str:
 
 
 def _config(path: Path) -> Any:
+    """The file's rule selection; a broken [tool.gmodsctl] falls back to the defaults
+    (`gmodsctl check` reports it as the usage error it is)."""
     try:
         return config_for(path.resolve().parent)
-    except OSError:
+    except (OSError, ConfigError):
         return None
 
 

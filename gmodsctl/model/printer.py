@@ -21,7 +21,10 @@ def fmt_number(v: float) -> str:
 
 
 def fmt_string(s: str) -> str:
-    return json.dumps(s, ensure_ascii=False)
+    """A string literal; line and paragraph separators escaped too (json leaves them raw,
+    and editors break lines there)."""
+    return json.dumps(s, ensure_ascii=False).replace("\u2028", "\\u2028") \
+        .replace("\u2029", "\\u2029").replace("\x85", "\\u0085")
 
 
 def fmt_literal(v: str | float) -> str:
@@ -105,6 +108,17 @@ def _no_origin(_: object) -> str | None:
     return None
 
 
+def comment_text(text: str) -> str:
+    """Text that stays inside a ``//`` comment: every character that could end it or hide
+    something (a line break, CR, U+2028, other controls and invisibles) is written as a
+    ``\\uXXXX`` escape (issue 28: an aT3 name with a newline injected a property)."""
+    return "".join(c if c.isprintable() else f"\\u{ord(c):04x}" for c in text)
+
+
+def _note(indent: str, note: str | None) -> list[str]:
+    return [f"{indent}// {comment_text(note)}"] if note else []
+
+
 def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str],
                 origin: Origin = _no_origin) -> None:
     params = ""
@@ -117,9 +131,7 @@ def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str],
             else:
                 parts.append(f"{head} in {{{', '.join(fmt_string(v) for v in p.domain)}}}")
         params = f"({', '.join(parts)})"
-    note = origin(g)
-    if note:
-        out.append(f"{indent}// {note}")
+    out.extend(_note(indent, origin(g)))
     if g.meta:
         out.append(indent + annotations_text(g.meta, ""))
     head = f"{indent}goal {g.name}{params}"
@@ -140,9 +152,7 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
     if m.title is not None:
         out.append(f"title {fmt_string(m.title)}")
     for c in m.capabilities:
-        note = origin(c)
-        if note:
-            out.append(f"// {note}")
+        out.extend(_note("", origin(c)))
         out.append(f"{annotations_text(c.meta)}capability {c.name}")
     for attr in m.attributes:
         out.append(f"attribute {attr.name} : {attr.kind} {attr.better}")
@@ -163,9 +173,7 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
         uses = f" utilizes {', '.join(f.utilizes)}" if f.utilizes else ""
         out.append(f"pmf {f.name} moderates {f.moderates}{uses} = {expr_text(f.body)}")
     for r in m.roles:
-        note = origin(r)
-        if note:
-            out.append(f"// {note}")
+        out.extend(_note("", origin(r)))
         out.append(f"{annotations_text(r.meta, chr(10))}role {r.name} {{")
         for kw, names in (("achieves", r.achieves), ("requires", r.requires),
                           ("needs", r.needs), ("uses", r.uses)):
