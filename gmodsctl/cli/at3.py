@@ -31,10 +31,9 @@ def write_atomically(path: Path, text: str) -> None:
 
 
 def _read(path: str) -> bytes:
-    try:
-        return Path(path).read_bytes()
-    except OSError as err:
-        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
+    from gmodsctl.cli.common import read_input
+
+    return read_input(path)
 
 
 def imported_text(m: Model, goal_file: str, role_files: list[str]) -> str:

@@ -69,6 +69,33 @@ MAX_MODEL_BYTES = 64 * 1024 * 1024
 """The largest model file a command reads (docs/language.md, Limits)."""
 
 
+MAX_TRACE_BYTES = 1024 * 1024 * 1024
+"""The largest trace file a command reads (a million-line trace is about 35 MB)."""
+
+
+def read_input(raw: str | Path, limit: int = MAX_MODEL_BYTES) -> bytes:
+    """A file a command reads: a regular file (never a FIFO or a device: they could block
+    or never end) of at most ``limit`` bytes; otherwise a usage error."""
+    import stat as _stat
+
+    p = Path(raw)
+    try:
+        st = p.stat()
+        if not _stat.S_ISREG(st.st_mode):
+            raise UsageFailure(f"{p} is not a regular file")
+        if st.st_size > limit:
+            raise UsageFailure(f"{p} is larger than {limit // 2**20} MiB, the limit for "
+                               "this kind of file")
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as f:
+            data = f.read(limit + 1)
+    except OSError as err:
+        raise UsageFailure(f"cannot open {raw}: {err.strerror or err}") from None
+    if len(data) > limit:
+        raise UsageFailure(f"{p} is larger than {limit // 2**20} MiB")
+    return data
+
+
 def check_model_file(p: Path) -> None:
     """A model path must be a regular file within the size limit (``/dev/zero`` is not)."""
     if p.exists() and not p.is_file():

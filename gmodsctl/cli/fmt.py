@@ -7,14 +7,15 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.cli.common import UsageFailure
+from gmodsctl.cli.common import MAX_MODEL_BYTES, MAX_TRACE_BYTES, UsageFailure, read_input
 
 
 def _files(paths: tuple[str, ...]) -> list[Path]:
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            out += sorted(x for x in p.rglob("*") if x.suffix in (".gmods", ".trace"))
+            out += sorted(x for x in p.rglob("*") if x.suffix in (".gmods", ".trace")
+                          and x.is_file())    # not a FIFO or a device named like a model
         elif p.is_file():
             out.append(p)
         else:
@@ -71,7 +72,7 @@ def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
         try:
             # bytes, not read_text: universal newlines would turn a lone CR (which ends
             # no `//` comment for the parser) into a line break (issue 28)
-            data = f.read_bytes()
+            data = read_input(f, MAX_TRACE_BYTES if f.suffix == ".trace" else MAX_MODEL_BYTES)
             bom = data.startswith(b"\xef\xbb\xbf")
             text = data.decode("utf-8").removeprefix("\ufeff")
         except (OSError, UnicodeDecodeError) as err:

@@ -11,7 +11,14 @@ from gmodsctl.at3 import At3Failure, load_at3
 from gmodsctl.check.checkers import check_model
 from gmodsctl.check.lint import LintResult, apply_config, config_for, decode, parse_text
 from gmodsctl.check.rules import diag
-from gmodsctl.cli.common import UsageFailure, check_model_file, role_paths, roles_option
+from gmodsctl.cli.common import (
+    MAX_TRACE_BYTES,
+    UsageFailure,
+    check_model_file,
+    read_input,
+    role_paths,
+    roles_option,
+)
 from gmodsctl.model import Model
 from gmodsctl.parse import ParseFailure
 from gmodsctl.report.diagnostics import Severity
@@ -27,10 +34,7 @@ def read_trace(path: str) -> Trace:
     if Path(path).suffix in (".gmods", ".goal", ".role"):
         raise UsageFailure(f"{path} is a model file, not a trace: `gmodsctl check {path}` or "
                            f"`gmodsctl sim {path}` use it")
-    try:
-        data = Path(path).read_bytes()
-    except OSError as err:
-        raise UsageFailure(f"cannot open {path}: {err.strerror or err}") from None
+    data = read_input(path, MAX_TRACE_BYTES)
     text, problem = decode(data)
     if problem is not None or text is None:
         assert problem is not None

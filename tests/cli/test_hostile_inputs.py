@@ -105,3 +105,20 @@ def test_a_role_file_diagnostic_shows_the_role_file_line(tmp_path: Path) -> None
     assert code == 1 and "WarehouseRoleModel.role:" in out, out
     excerpt = [x for x in out.splitlines() if " | " in x and x.strip()[0].isdigit()]
     assert excerpt and "Ship Orders" in excerpt[0], out
+
+
+def test_fifos_and_devices_are_never_read(tmp_path: Path) -> None:
+    """A FIFO (which would block) or a device (which would never end) given as a trace,
+    an aT3 file, or found by fmt in a folder: a usage error or skipped, at once."""
+    import os
+    fifo = tmp_path / "x.trace"
+    os.mkfifo(fifo)
+    gfifo = tmp_path / "x.goal"
+    os.mkfifo(gfifo)
+    os.mkfifo(tmp_path / "y.gmods")
+    for args in (("run", str(fifo)), ("run", "/dev/zero"), ("import", str(gfifo)),
+                 ("import", "/dev/zero")):
+        code, out = invoke(*args)
+        assert code == 2 and "not a regular file" in out, (args, out)
+    code, out = invoke("fmt", str(tmp_path))
+    assert code in (0, 2), out
