@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.at3 import At3Failure, load_at3
 from gmodsctl.check.checkers import check_model
 from gmodsctl.check.lint import LintResult, apply_config, config_for, decode, parse_text
 from gmodsctl.check.rules import diag
@@ -55,19 +54,9 @@ def load_model(path: Path, roles: list[Path] | None = None) -> Model:
         raise UsageFailure(f"{path} is a trace file, not a model: `gmodsctl run {path}` runs "
                            "it (and names its model)")
     check_model_file(path)
-    try:
-        data = path.read_bytes()
-        if path.suffix == ".goal":
-            return load_at3(path, roles)
-    except OSError as err:
-        raise UsageFailure(f"cannot open {err.filename or path}: {err.strerror or err}") \
-            from None
-    except At3Failure as err:
-        lines = data.decode("utf-8", errors="replace").splitlines()
-        for d in err.diagnostics:
-            click.echo(render_diagnostic(d, lines if d.file == str(path) else None, False),
-                       err=True)
-        raise SystemExit(1) from None
+    data = read_input(path)
+    if path.suffix == ".goal":
+        return _load_at3(path, data, roles)
     text, problem = decode(data)
     model = None
     if text is not None:
@@ -78,6 +67,22 @@ def load_model(path: Path, roles: list[Path] | None = None) -> Model:
                                      False), err=True)
         raise SystemExit(1)
     return model
+
+
+def _load_at3(path: Path, data: bytes, roles: list[Path] | None) -> Model:
+    from gmodsctl.at3 import At3Failure, load_at3  # startup: XML readers only for .goal
+
+    try:
+        return load_at3(path, roles)
+    except OSError as err:
+        raise UsageFailure(f"cannot open {err.filename or path}: {err.strerror or err}") \
+            from None
+    except At3Failure as err:
+        lines = data.decode("utf-8", errors="replace").splitlines()
+        for d in err.diagnostics:
+            click.echo(render_diagnostic(d, lines if d.file == str(path) else None, False),
+                       err=True)
+        raise SystemExit(1) from None
 
 
 def require_clean(model: Model, path: Path) -> None:

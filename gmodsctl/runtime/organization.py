@@ -8,13 +8,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from gmodsctl.allocate import ALGORITHMS, Problem, allocate
 from gmodsctl.czm.goodness import Score, goodness
 from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Model, Role
 from gmodsctl.model.span import meta_get
 from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.results import Refused, StepResult
+
+if TYPE_CHECKING:
+    from gmodsctl.allocate import Problem
 
 
 @dataclass
@@ -243,6 +245,8 @@ class OrgMixin:
 
     def allocate(self, algorithm: str, seed: int | None = None,
                  goals: list[str] | None = None) -> StepResult:
+        from gmodsctl.allocate import ALGORITHMS  # startup: numpy only when allocating
+
         if algorithm not in ALGORITHMS:
             raise Refused(f"unknown algorithm '{algorithm}' (choose from "
                           f"{', '.join(ALGORITHMS)})")
@@ -274,6 +278,8 @@ class OrgMixin:
         # data, not a name the runtime knows; docs/allocation.md)
         secondary = next((g.name for g in self.model.goals
                           if meta_get(g.meta, "omacs") == "relay"), None)
+        from gmodsctl.allocate import Problem
+
         return Problem(
             goals=todo, views={g: self.view(self.instances[g]) for g in todo},
             agents=list(self.org.agents),
@@ -286,6 +292,8 @@ class OrgMixin:
                        res: StepResult) -> None:
         problem = self.problem(goals)
         try:
+            from gmodsctl.allocate import allocate
+
             proposals = allocate(algorithm, problem, seed)
         except ValueError as err:
             raise Refused(str(err)) from None
