@@ -380,12 +380,9 @@ class CzmChecker:
                 inner.pmf[u] = self.pmf_term(u, c, side)
         return self.ev(pmf.body, inner, side, self.a.boolv(True))
 
-    def role(self, r: Role) -> list[CzmObligation]:
-        subject = f"role {r.name}"
-        if r.goodness is None:
-            return [CzmObligation(subject, "goodness in [0, 1]", Verdict.PROVED,
-                                  "by construction: rcf (Eq. 3.1) is a geometric mean of "
-                                  "scores in [0, 1]")]
+    def goodness_term(self, r: Role, goodness: E.Expr) -> tuple[_Ctx, list[Any], Any]:
+        """The role's goodness as a term, in a fresh context: its agent's variables, its
+        PMFs' values for the attributes they moderate, and the side conditions."""
         self.hyps = []
         c = _Ctx(r, list(r.achieves))
         self.agent_vars(r, c)
@@ -395,7 +392,15 @@ class CzmChecker:
                 t = self.pmf_term(u, c, side)
                 c.pmf[u] = t
                 c.agent[self.m.pmf_index[u].moderates] = t
-        g = self.ev(r.goodness, c, side, self.a.boolv(True))
+        return c, side, self.ev(goodness, c, side, self.a.boolv(True))
+
+    def role(self, r: Role) -> list[CzmObligation]:
+        subject = f"role {r.name}"
+        if r.goodness is None:
+            return [CzmObligation(subject, "goodness in [0, 1]", Verdict.PROVED,
+                                  "by construction: rcf (Eq. 3.1) is a geometric mean of "
+                                  "scores in [0, 1]")]
+        c, side, g = self.goodness_term(r, r.goodness)
         assumed = ("required capabilities in (0, 1], other scores in [0, 1]; attributes in "
                    "their declared ranges; used PMFs' values for the attributes they "
                    "moderate; goal keys within their domains")

@@ -314,17 +314,8 @@ class IeeeChecker(CzmChecker):
     def finite_role(self, r: Role) -> CzmObligation | None:
         if r.goodness is None:
             return None
-        self.hyps = []
-        c = _Ctx(r, list(r.achieves))
-        self.agent_vars(r, c)
-        side: list[Any] = []
-        for u in r.uses:
-            if u in self.m.pmf_index:
-                t = self.pmf_term(u, c, side)
-                c.pmf[u] = t
-                c.agent[self.m.pmf_index[u].moderates] = t
-        g = self.wrap(self.ev(r.goodness, c, side, self.a.boolv(True)))
-        return self._finite(f"role {r.name}", g, c, side)
+        c, side, g = self.goodness_term(r, r.goodness)
+        return self._finite(f"role {r.name}", self.wrap(g), c, side)
 
     def finite_pmf(self, name: str) -> CzmObligation:
         self.hyps = []

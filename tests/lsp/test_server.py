@@ -5,27 +5,15 @@ from __future__ import annotations
 
 import re
 import shutil
-import sys
-from collections.abc import AsyncIterator
 from pathlib import Path
 
 import pytest
-import pytest_lsp
 from lsprotocol import types as L
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 from gmodsctl.lsp.server import uri_of
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest_lsp.fixture(config=ClientServerConfig(  # type: ignore[untyped-decorator]
-    server_command=[sys.executable, "-m", "gmodsctl.cli", "lsp"]))
-async def client(lsp_client: LanguageClient) -> AsyncIterator[None]:
-    await lsp_client.initialize_session(L.InitializeParams(
-        capabilities=L.ClientCapabilities(), root_uri=None))
-    yield
-    await lsp_client.shutdown_session()
 
 
 def _open(client: LanguageClient, path: Path, text: str | None = None) -> str:

@@ -8,28 +8,17 @@ from __future__ import annotations
 import asyncio
 import os
 import sys
-from collections.abc import AsyncIterator
 from pathlib import Path
 
 import pytest
-import pytest_lsp
 from lsprotocol import types as L
 from pygls.exceptions import JsonRpcException
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 from gmodsctl.lsp.server import uri_of
 from tests.lsp.test_server import _change, _open
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest_lsp.fixture(config=ClientServerConfig(  # type: ignore[untyped-decorator]
-    server_command=[sys.executable, "-m", "gmodsctl.cli", "lsp"]))
-async def client(lsp_client: LanguageClient) -> AsyncIterator[None]:
-    await lsp_client.initialize_session(L.InitializeParams(
-        capabilities=L.ClientCapabilities(), root_uri=None))
-    yield
-    await lsp_client.shutdown_session()
 
 
 async def _alive(client: LanguageClient, tmp: Path) -> None:
