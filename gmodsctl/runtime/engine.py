@@ -8,7 +8,7 @@ are computed by :mod:`gmodsctl.semantics.rules`, the definition the verifier als
 from __future__ import annotations
 
 import gc
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 from gmodsctl.model import Model, Trigger
@@ -40,6 +40,21 @@ class GoalEngine:
         self.root: Instance | None = None
         self.live_count: dict[tuple[int, str], int] = {}
         self.triggered: dict[str, Instance] = {}
+        self.unblock = False
+        """Something a waiting instance may wait for has ended since the last activation
+        (a counted spec's instance became final): only then are waiting instances
+        re-evaluated (issue 24: each operation rescanned every waiting instance)."""
+        self.live_by_spec: dict[str, dict[int, Instance]] = {}
+        """Live instances per spec, in creation order: negative triggers look only at
+        these (issue 24: they scanned every instance their target ever had)."""
+        self.removal_keys: dict[str, str] = {
+            t.target: t.keys[0] for t in model.triggers if not t.positive and t.keys}
+        """Per spec a negative trigger removes from, the key its live instances are indexed
+        by (the first key of one such trigger)."""
+        self.by_value: dict[tuple[str, str], dict[int, Instance]] = {}
+        """(spec, value of its removal key) -> candidate instances: every live instance
+        with that value is there (entries whose value has changed since, or that ended,
+        are dropped when met). Concrete values only (the BMC does not remove)."""
         self.fresh_counter = 0
         self.symbolic_fresh = 0
         self._result = StepResult()
@@ -70,6 +85,10 @@ class GoalEngine:
         new.live_count = {(id(twin[k[0]]) if k[0] in twin else k[0], k[1]): v
                           for k, v in self.live_count.items()}
         new.triggered = {k: twin[id(x)] for k, x in self.triggered.items()}
+        new.live_by_spec = {k: {q: twin[id(x)] for q, x in v.items()}
+                            for k, v in self.live_by_spec.items()}
+        new.by_value = {k: {q: twin[id(x)] for q, x in v.items() if id(x) in twin}
+                        for k, v in self.by_value.items()}
         new._result = StepResult()
         if "org" in self.__dict__:
             new.org = Org()  # type: ignore[attr-defined]
@@ -90,9 +109,17 @@ class GoalEngine:
         if why is not None:
             raise Refused(why)
 
+    def _index_value(self, inst: Instance) -> None:
+        key = self.removal_keys.get(inst.spec)
+        if key is None or self.values.symbolic or key not in inst.values:
+            return
+        self.by_value.setdefault((inst.spec, inst.values[key]), {})[inst.seq] = inst
+
     def _count(self, inst: Instance, delta: int) -> None:
         if inst.spec not in self.facts.counted_specs:
             return
+        if delta < 0:
+            self.unblock = True
         node: Instance | None = inst
         while node is not None:
             key = (id(node), inst.spec)
@@ -127,6 +154,9 @@ class GoalEngine:
                         trigger, seq=len(self.instances))
         self.instances[inst.id] = inst
         self.by_spec.setdefault(spec, []).append(inst)
+        if inst.live:
+            self.live_by_spec.setdefault(spec, {})[inst.seq] = inst
+            self._index_value(inst)
         if parent is not None:
             parent.children.append(inst)
             if inst.live:
@@ -158,7 +188,13 @@ class GoalEngine:
         return False
 
     def _activate(self) -> None:
-        """Re-evaluate waiting instances after a state change, to a fixpoint."""
+        """Re-evaluate waiting instances after a state change, to a fixpoint. A waiting
+        instance waits for its parent (which leaves TRIGGERED only here) or for the live
+        instances of `precedes` sources in its scope to end (:meth:`_count` notes it):
+        with neither, nothing can have changed."""
+        if not self.unblock:
+            return
+        self.unblock = False
         changed = True
         while changed and self.triggered:
             changed = False
@@ -187,6 +223,7 @@ class GoalEngine:
                     up.achieved_kids += 1
             self._result.states[node.id] = node.state
             self.triggered.pop(node.id, None)
+            self.live_by_spec[node.spec].pop(node.seq, None)  # live: registered at birth
             self._count(node, -1)
             self._on_final(node)
         parent = inst.parent
@@ -313,13 +350,24 @@ class GoalEngine:
     def _plan_removals(self, t: Trigger, src: Instance, vals: dict[str, str]
                        ) -> list[Instance]:
         """A negative trigger removes the live target instances under the source's and
-        target's common ancestor whose values match the event's (Def. 3.2)."""
+        target's common ancestor whose values match the event's (Def. 3.2). Candidates
+        come from the value index when the trigger carries the indexed key, else from the
+        live instances of the target; either way in creation order."""
         tvals = {k: vals[k] for k in t.keys}
         cca = self.model.common_ancestor(t.source, t.target)
         scope = next((a for a in src.ancestors_or_self() if a.spec == cca), None)
         if scope is None:
             return []
-        return [inst for inst in self.by_spec.get(t.target, ())
+        key = self.removal_keys.get(t.target)
+        if key is not None and key in tvals and not self.values.symbolic:
+            bucket = self.by_value.get((t.target, tvals[key]), {})
+            for seq in [q for q, i in bucket.items()
+                        if not i.live or i.values.get(key) != tvals[key]]:
+                del bucket[seq]      # ended, or its value changed (indexed anew then)
+            candidates: Iterable[Instance] = [bucket[q] for q in sorted(bucket)]
+        else:
+            candidates = self.live_by_spec.get(t.target, {}).values()
+        return [inst for inst in candidates
                 if inst.live and inst.is_under(scope)
                 and all(inst.values.get(k) == v for k, v in tvals.items())]
 
@@ -405,6 +453,12 @@ class GoalEngine:
         finally:
             if was_enabled:
                 gc.enable()
+        if self.removal_keys and not self.values.symbolic:
+            instances, keys = self.instances, self.removal_keys
+            for iid, changed in res.changed.items():
+                node = instances[iid]
+                if keys.get(node.spec) in changed:
+                    self._index_value(node)
         return res
 
     def _apply_modification(self, g1: Instance, p: dict[str, str], res: StepResult) -> None:

@@ -169,7 +169,8 @@ _intern = sys.intern
 def _fast_line(line: str, n: int) -> T.Op | None:
     """The hot operations of long traces, read without building a parse tree; None for
     anything else (the grammar reads it, and reports errors). Bound to the grammar by
-    a differential test (tests/trace/test_fast_parse.py)."""
+    a differential test (tests/trace/test_fast_parse.py). Steps come without their text;
+    the reader adds it where it is not the canonical rendering."""
     head = line.split(None, 1)[0] if line else ""
     rx = _FAST.get(head)
     m = rx.fullmatch(line) if rx is not None else None
@@ -181,10 +182,10 @@ def _fast_line(line: str, n: int) -> T.Op | None:
         kv = _fast_kvs(m.group(2)) if m.group(2) is not None else ()
         if kv is None or (m.group(2) is not None and not kv and m.group(2).strip()):
             return None
-        return T.Event(_intern(m.group(1)), kv, _intern(m.group(3)), line=n, text=line)
+        return T.Event(_intern(m.group(1)), kv, _intern(m.group(3)), line=n)
     if head == "modify":
         kv = _fast_kvs(m.group(2))
-        return T.Modify(_intern(m.group(1)), kv, line=n, text=line) if kv else None
+        return T.Modify(_intern(m.group(1)), kv, line=n) if kv else None
     if head == "model":
         if "\\" in m.group(1):
             return None
@@ -193,9 +194,9 @@ def _fast_line(line: str, n: int) -> T.Op | None:
         return T.SemanticsOp(m.group(1), line=n, text=line)
     if head == "start":
         kv = _fast_kvs(m.group(1))
-        return T.Start(kv, line=n, text=line) if kv is not None else None
+        return T.Start(kv, line=n) if kv is not None else None
     cls = T.Achieve if head == "achieve" else T.Fail
-    return cls(_intern(m.group(1)), line=n, text=line)
+    return cls(_intern(m.group(1)), line=n)
 
 
 def parse_trace(text: str, path: str = "<trace>") -> T.Trace:
@@ -220,8 +221,8 @@ def _read(text: str) -> list[T.Op]:
         op = None if _ODD_SPACE.search(raw) else _fast_line(line, n)
         if op is None:
             op = _parse_line(raw, n)
-        elif isinstance(op, T.Step) and op.render() == op.text:
-            op = replace(op, text="")   # the canonical text: T.source_text renders it
+        elif isinstance(op, T.Step) and op.render() != line:
+            op = replace(op, text=line)  # else the canonical text: T.source_text renders it
         ops.append(op)
     return ops
 

@@ -71,6 +71,7 @@ goal Root(k in {"a", "b"}) and {
 trigger t(j) : Src -> T
 trigger t(j) : Src -x T
 trigger t(j) : Src -x U
+trigger wipe : Src -x U
 Src precedes V
 """)
     cases: list[Callable[[Engine], object]] = [
@@ -107,9 +108,15 @@ Src precedes V
         with pytest.raises(Refused):
             op()
     assert e.instances["W[1]"].state.value == "triggered"   # under a waiting parent
+    e.create("Src", {}, "Root[1]")          # a second source V waits for ...
+    e.achieve("Src[2]")                     # ... ends: V and W are looked at, still wait
+    assert e.instances["W[1]"].state.value == "triggered"
     e.event("t", {"j": "x"}, "Src[1]")      # creates T[2] (and its U) ...
     e.event("t", {"j": "x"}, "Src[1]")      # ... which this removes, U with it (obviated
     assert e.instances["U[1]"].state.value == "removed"    # before its own removal)
+    e.event("t", {"j": "y"}, "Src[1]")
+    e.event("wipe", {}, "Src[1]")           # a negative trigger without keys: every U
+    assert e.instances["U[3]"].state.value == "removed"
     e.achieve("Src[1]")
     for op in (lambda: e.modify("Src[1]", {"k": "b"}), lambda: e.remove("Src[1]"),
                lambda: e.achieve("Src[1]"), lambda: e.event("t", {"j": "x"}, "Src[1]")):

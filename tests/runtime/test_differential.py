@@ -141,7 +141,7 @@ def test_fast_path_on_deep_trees_long(model: object,
 
 # Shapes the first model lacks (issue 28): a negative trigger whose common ancestor is not
 # the root, one event firing several triggers from one source (a positive and a negative
-# one), a triggered goal with children.
+# one), a triggered goal with children, a negative trigger without keys.
 SHAPES = parse_model("""model shapes
 goal Root(k1) and {
     goal Area(k1, k2) and {
@@ -157,6 +157,7 @@ trigger task(k3) : Watch -> Task
 trigger task(k3) : Watch -> Note
 trigger clear(k3) : Watch -x Task
 trigger clear(k3) : Watch -x Note
+trigger reset : Watch -x Note
 """)
 
 
