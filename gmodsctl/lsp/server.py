@@ -7,6 +7,7 @@ converts positions and types and keeps the open documents (docs/editors.md).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlparse
@@ -417,15 +418,46 @@ def completion(ls: GmodsServer, params: L.CompletionParams) -> L.CompletionList:
     else:
         items = MD.completion(ls.model_doc(uri), line, col, ls.last_good.get(uri))
         pairs = [(c.label, c.kind) for c in items]
-    seen: set[tuple[str, str]] = set()
-    out = []
-    for label, kind in pairs:
-        if (label, kind) in seen:
-            continue
-        seen.add((label, kind))
-        out.append(L.CompletionItem(label, kind=_COMPLETION_KIND.get(
-            kind, L.CompletionItemKind.Reference), detail=kind))
-    return L.CompletionList(is_incomplete=False, items=out)
+    ranked = rank_completions(dict.fromkeys(pairs), _typed_prefix(ls.text(uri), line, col))
+    out = [L.CompletionItem(label, kind=_COMPLETION_KIND.get(
+        kind, L.CompletionItemKind.Reference), detail=kind, sort_text=f"{i:05d}")
+        for i, (label, kind) in enumerate(ranked[:MAX_COMPLETIONS])]
+    return L.CompletionList(is_incomplete=len(ranked) > MAX_COMPLETIONS, items=out)
+
+
+MAX_COMPLETIONS = 100
+"""Completion lists at most this many items, the best first (issue 24: 10,000 goals
+were sent on every keystroke); the list says it is incomplete, so the editor asks again
+as the prefix grows."""
+
+
+def _typed_prefix(text: str, line: int, col: int) -> str:
+    """The identifier characters just before the cursor."""
+    lines = text.split("\n")
+    if not 1 <= line <= len(lines):
+        return ""
+    before = lines[line - 1][:max(col - 1, 0)]
+    i = len(before)
+    while i > 0 and (before[i - 1].isalnum() or before[i - 1] == "_"):
+        i -= 1
+    return before[i:]
+
+
+def rank_completions(pairs: Iterable[tuple[str, str]], prefix: str) -> list[tuple[str, str]]:
+    """Matches of the typed prefix, best first: case-sensitive prefix, then any-case
+    prefix, then containing it; within each, shorter labels first, then by name."""
+    low = prefix.lower()
+
+    def grade(label: str) -> int | None:
+        if label.startswith(prefix):
+            return 0
+        if label.lower().startswith(low):
+            return 1
+        return 2 if low in label.lower() else None
+
+    graded = [(g, len(label), label, kind) for label, kind in pairs
+              if (g := grade(label)) is not None]
+    return [(label, kind) for _, _, label, kind in sorted(graded)]
 
 
 @server.feature(L.TEXT_DOCUMENT_PREPARE_RENAME)

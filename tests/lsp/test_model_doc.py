@@ -144,3 +144,18 @@ def test_quick_fix_adds_the_missing_key_to_the_trigger() -> None:
     [(title, _, edits)] = [a for a in code_actions(ModelDoc(typo), Span(1, 1, 99, 1))
                            if a[1].code == "unknown-name"]
     assert apply(typo, edits) == MODEL
+
+
+def test_completion_is_ranked_by_the_typed_prefix_and_capped() -> None:
+    """(issue 24) 10,000 goals: the best matches of the prefix, at most MAX_COMPLETIONS."""
+    from gmodsctl.lsp.server import MAX_COMPLETIONS, _typed_prefix, rank_completions
+
+    pairs = [(f"Goal{i}", "goal") for i in range(10_000)] + [("goal", "keyword"),
+                                                             ("MyGoal7", "goal")]
+    got = rank_completions(pairs, "Goal7")
+    assert got[0] == ("Goal7", "goal") and ("MyGoal7", "goal") in got
+    assert all(label.lower().find("goal7") >= 0 for label, _ in got)
+    assert got.index(("MyGoal7", "goal")) > got.index(("Goal799", "goal"))  # prefix first
+    assert len(rank_completions(pairs, "")) == len(pairs) > MAX_COMPLETIONS
+    assert _typed_prefix("model m\nrole R { achieves Pat", 2, 26) == "Pat"
+    assert _typed_prefix("x", 9, 1) == ""
