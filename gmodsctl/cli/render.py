@@ -24,7 +24,11 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
 @click.argument("model_path", metavar="[MODEL]", required=False, type=click.Path())
 @click.option("--format", "fmt", type=click.Choice(["dot", "mermaid", "svg", "png"]),
               default="dot", show_default=True,
-              help="dot and mermaid are text; svg and png need Graphviz and -o FILE.")
+              help="dot and mermaid are text; svg is drawn by gmodsctl itself (no system "
+                   "dependency); png needs Graphviz. svg and png need -o FILE.")
+@click.option("--layout", type=click.Choice(["builtin", "graphviz"]), default="builtin",
+              show_default=True, help="For svg: gmodsctl's own layout, or Graphviz's dot "
+              "when it is installed.")
 @click.option("-o", "--output", type=click.Path(), default=None, help="File (default stdout).")
 @click.option("--roles", is_flag=True, help="Add the role model (Figs. 4.3, 5.8).")
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
@@ -32,13 +36,16 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
 @click.option("--step", type=int, default=None, help="... after step N (default: the end).")
 @role_model_option
 def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
-           trace_file: str | None, step: int | None,
-        role_model: tuple[str, ...] = ()) -> None:
+           trace_file: str | None, step: int | None, layout: str = "builtin",
+           role_model: tuple[str, ...] = ()) -> None:
     """Draw MODEL's goal model, or with --trace the instance tree at a step.
 
-    Exit 0: drawn; 1: the model does not parse; 2: usage errors (no Graphviz for svg/png,
-    --step out of range).
+    Exit 0: drawn; 1: the model does not parse; 2: usage errors (no Graphviz for png or
+    --layout graphviz, --step out of range).
     """
+    builtin = fmt == "svg" and layout == "builtin"
+    if builtin and output is None:
+        raise UsageFailure("--format svg needs -o FILE")
     if step is not None and trace_file is None:
         raise UsageFailure("--step N needs --trace T (a goal model has no steps)")
     if trace_file is not None:
@@ -50,12 +57,22 @@ def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
         mpath = Path(model_path) if model_path else resolve_model_path(trace)
         model = load_model(mpath, role_paths(role_model))
         report = run_trace(trace, model, until=step, keep_going=True)
+        if builtin:
+            from gmodsctl.render.svg import instances_svg
+            if report.engine.root is None:
+                raise UsageFailure("nothing is instantiated at that step")
+            _write(output, instances_svg(report.engine, Path(trace_file).stem))
+            return
         text = instances_mermaid(report.engine) if fmt == "mermaid" else \
             instances_dot(report.engine, Path(trace_file).stem)
     else:
         if model_path is None:
             raise UsageFailure("render needs a MODEL (or --trace)")
         model = load_model(Path(model_path), role_paths(role_model))
+        if builtin:
+            from gmodsctl.render.svg import model_svg
+            _write(output, model_svg(model))
+            return
         text = model_mermaid(model, roles) if fmt == "mermaid" else model_dot(model, roles)
     if fmt in ("svg", "png"):
         try:
@@ -72,3 +89,9 @@ def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
     else:
         Path(output).write_text(text, encoding="utf-8")
         click.echo(f"wrote {output}")
+
+
+def _write(output: str | None, text: str) -> None:
+    assert output is not None
+    Path(output).write_text(text, encoding="utf-8")
+    click.echo(f"wrote {output}")

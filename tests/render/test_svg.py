@@ -1,0 +1,84 @@
+"""SVG without Graphviz (issue 27, item 1): deterministic, every goal label present, and
+readable at 200 goals - no two goal boxes overlap, no label overlaps a box or another
+label (checked on the laid-out geometry)."""
+
+from __future__ import annotations
+
+import random
+import re
+from pathlib import Path
+
+from click.testing import CliRunner
+
+from gmodsctl.cli import cli
+from gmodsctl.parse import parse_model, parse_model_file
+from gmodsctl.render import svg as S
+from tests.conftest import ROOT
+
+
+def big_model(n: int = 200, seed: int = 0) -> str:
+    rng = random.Random(seed)
+    parents: list[int | None] = [None] + [rng.randrange(0, i) for i in range(1, n)]
+    kids: dict[int, list[int]] = {i: [] for i in range(n)}
+    for i, p in enumerate(parents):
+        if p is not None:
+            kids[p].append(i)
+    lines: list[str] = ["model big"]
+
+    def goal(i: int, ind: str) -> None:
+        head = f'{ind}@label("Goal number {i}") goal G{i}(k)'
+        if kids[i]:
+            lines.append(head + " and {")
+            for c in kids[i]:
+                goal(c, ind + "  ")
+            lines.append(ind + "}")
+        else:
+            lines.append(head)
+    goal(0, "")
+    for t in range(40):
+        a = rng.randrange(1, n)
+        p = parents[a]
+        lines.append(f"trigger ev{t}(k) : G{p} -> G{a}" if p is not None
+                     else f"// no trigger {t}")
+    return "\n".join(lines) + "\n"
+
+
+def test_two_hundred_goals_overlap_nothing() -> None:
+    m = parse_model(big_model())
+    assert len(m.goals) == 200 and len(m.triggers) > 10
+    boxes, labels = S.geometry(*S.model_parts(m))
+    rects = [b.rect() for b in boxes]
+    for i, a in enumerate(rects):
+        for b in rects[i + 1:]:
+            assert not S.overlaps(a, b), (a, b)
+    for i, lab in enumerate(labels):
+        r = lab.rect()
+        assert not any(S.overlaps(r, b) for b in rects), lab
+        assert not any(S.overlaps(r, o.rect()) for o in labels[i + 1:]), lab
+    text = S.model_svg(m)
+    assert all(f"Goal number {i}" in text for i in range(200))
+
+
+def test_every_shipped_spec_renders_deterministically(tmp_path: Path) -> None:
+    for path in sorted((ROOT / "specs").glob("*.gmods")):
+        m = parse_model_file(path)
+        a, b = S.model_svg(m), S.model_svg(parse_model_file(path))
+        assert a == b and a.startswith("<svg") and a.rstrip().endswith("</svg>")
+        labels = [dict(g.meta).get("label", g.name) for g in m.goals]
+        assert all(re.sub("&", "&amp;", x) in a for x in labels), path
+        assert "Legend" in a and ("negative trigger" in a)
+
+
+def test_the_cli_draws_svg_without_graphviz(tmp_path: Path, monkeypatch: object) -> None:
+    import shutil
+    monkeypatch.setattr(shutil, "which", lambda _: None)  # type: ignore[attr-defined]
+    out = tmp_path / "m.svg"
+    r = CliRunner().invoke(cli, ["render", "--format", "svg", "-o", str(out),
+                                 str(ROOT / "specs/ied.gmods")])
+    assert r.exit_code == 0, r.output
+    assert out.read_text().startswith("<svg")
+    t = tmp_path / "t.svg"
+    r = CliRunner().invoke(cli, ["render", "--format", "svg", "-o", str(t), "--trace",
+                                 str(ROOT / "examples/recon/appendix-e.trace")])
+    assert r.exit_code == 0, r.output
+    assert "achieved" in t.read_text() or "active" in t.read_text()
