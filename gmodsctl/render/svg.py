@@ -180,8 +180,12 @@ def draw(title: str, root: Box, arcs: list[Arc], legend: list[tuple[str, str, st
     leg = [_text(20, ly, "Legend", 12, "start", "bold")]
     for k, (what, colour, dash) in enumerate(legend):
         yy = ly + 18 * (k + 1)
-        leg.append(f'<line x1="20" y1="{_f(yy - 4)}" x2="60" y2="{_f(yy - 4)}" '
-                   f'stroke="{colour}" stroke-dasharray="{dash}"/>')
+        if dash == "fill":      # a state colour: a swatch
+            leg.append(f'<rect x="20" y="{_f(yy - 10)}" width="40" height="12" rx="3" '
+                       f'fill="{colour}" stroke="#222222"/>')
+        else:
+            leg.append(f'<line x1="20" y1="{_f(yy - 4)}" x2="60" y2="{_f(yy - 4)}" '
+                       f'stroke="{colour}" stroke-dasharray="{dash}"/>')
         leg.append(_text(68, yy, what, 11, "start"))
     width = max(right, 360) + 20
     height = ly + 18 * (len(legend) + 1) + 10 + shift
@@ -240,13 +244,16 @@ def instances_svg(e: Engine, title: str = "instances") -> str:
     """An instance tree: states as colours, each instance's keys and values."""
     def box(inst: object) -> Box:
         i = inst  # an Instance
-        vals = ", ".join(f"{k}={v}" for k, v in sorted(i.values.items()))  # type: ignore[attr-defined]
-        lines = [i.id, str(i.state)] + ([vals[:60]] if vals else [])  # type: ignore[attr-defined]
+        items = sorted(i.values.items())  # type: ignore[attr-defined]
+        vals = [f"{k} = {v}"[:32] for k, v in items[:4]]
+        if len(items) > 4:
+            vals.append(f"... {len(items) - 4} more")
+        lines = [i.id, str(i.state), *vals]  # type: ignore[attr-defined]
         return Box(i.id, lines, STATE_FILL.get(str(i.state), "#ffffff"),  # type: ignore[attr-defined]
                    [box(c) for c in i.children])  # type: ignore[attr-defined]
     if e.root is None:
         raise ValueError("nothing is instantiated yet")
-    legend = [(f"{s}", STATE_FILL[s], "0") for s in STATE_FILL]
+    legend = [(f"{s}", STATE_FILL[s], "fill") for s in STATE_FILL]
     return draw(f"{title} - instance tree", box(e.root), [], legend)
 
 
