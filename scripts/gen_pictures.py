@@ -1,5 +1,5 @@
 """Regenerate docs/pictures: one SVG per shipped scenario, drawn by gmodsctl itself (no
-Graphviz): every spec's goal model, and the instance trees of the example traces at
+Graphviz): every spec's goal model and role model, and the instance trees of the example traces at
 their end. Byte-identical for unchanged models (tests/render/test_pictures.py)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from gmodsctl.parse import parse_model_file  # noqa: E402
-from gmodsctl.render.svg import instances_svg, model_svg  # noqa: E402
+from gmodsctl.render.svg import instances_svg, model_svg, role_svg  # noqa: E402
 from gmodsctl.trace.parse import parse_trace  # noqa: E402
 from gmodsctl.trace.run import resolve_model_path, run_trace  # noqa: E402
 
@@ -24,7 +24,10 @@ def pictures() -> dict[str, str]:
     """File name -> SVG text, for every picture docs/pictures holds."""
     out: dict[str, str] = {}
     for path in sorted((ROOT / "specs").glob("*.gmods")):
-        out[f"{path.stem}.svg"] = model_svg(parse_model_file(path))
+        model = parse_model_file(path)
+        out[f"{path.stem}.svg"] = model_svg(model)
+        if model.roles:
+            out[f"{path.stem}-roles.svg"] = role_svg(model)
     for rel in TRACES:
         path = ROOT / rel
         trace = parse_trace(path.read_text(encoding="utf-8"), str(path))

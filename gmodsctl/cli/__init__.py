@@ -32,6 +32,9 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
             "assignments, events, check, verify, undo, redo, save, load, history and help."),
     "render": ("gmodsctl.cli.render", "render",
                "Draw MODEL's goal model, or with --trace the instance tree at a step."),
+    "view": ("gmodsctl.cli.view", "view",
+             "Write one self-contained HTML page: the goal model, the role model and, with "
+             "--trace, a step slider over each trace's instance tree."),
     "experiment": ("gmodsctl.cli.experiment", "experiment",
                    "Reproduce the thesis's evaluations (docs/experiments.md)."),
     "fmt": ("gmodsctl.cli.fmt", "fmt",

@@ -30,7 +30,9 @@ from gmodsctl.trace.run import resolve_model_path, run_trace
               show_default=True, help="For svg: gmodsctl's own layout, or Graphviz's dot "
               "when it is installed.")
 @click.option("-o", "--output", type=click.Path(), default=None, help="File (default stdout).")
-@click.option("--roles", is_flag=True, help="Add the role model (Figs. 4.3, 5.8).")
+@click.option("--roles", is_flag=True, help="The role model (Figs. 4.3, 5.8): added to the "
+              "drawing in dot and mermaid; with svg, drawn on its own (goals, roles, "
+              "capabilities, attributes, agents).")
 @click.option("--trace", "trace_file", type=click.Path(), default=None,
               help="Draw the instance tree of this trace ...")
 @click.option("--step", type=int, default=None, help="... after step N (default: the end).")
@@ -70,8 +72,10 @@ def render(model_path: str | None, fmt: str, output: str | None, roles: bool,
             raise UsageFailure("render needs a MODEL (or --trace)")
         model = load_model(Path(model_path), role_paths(role_model))
         if builtin:
-            from gmodsctl.render.svg import model_svg
-            _write(output, model_svg(model))
+            from gmodsctl.render.svg import model_svg, role_svg
+            if roles and not model.roles:
+                raise UsageFailure(f"{model_path} has no roles to draw")
+            _write(output, role_svg(model) if roles else model_svg(model))
             return
         text = model_mermaid(model, roles) if fmt == "mermaid" else model_dot(model, roles)
     if fmt in ("svg", "png"):

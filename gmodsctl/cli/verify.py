@@ -60,6 +60,9 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
               help="Properties: distinct states the search may visit per property (the "
                    "budget that does not depend on machine load; --bmc-budget is the outer "
                    "time limit).")
+@click.option("--html", "html_file", type=click.Path(), default=None,
+              help="Write a `gmodsctl view` page (one model) that steps through the "
+                   "counterexample and every property's counterexample or witness.")
 @click.option("--witness-dir", type=click.Path(file_okay=False), default=None,
               help="Write every property's counterexample or witness as DIR/NAME.trace.")
 @roles_option
@@ -69,6 +72,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
            trace_file: str | None,
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
+           html_file: str | None = None,
         roles: tuple[str, ...] = ()) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
@@ -89,6 +93,10 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     files = collect_models(paths)
     if cx_file is not None and len(files) > 1:
         raise UsageFailure("--counterexample takes one model file")
+    if html_file is not None:
+        check_writable(html_file, "--html")
+        if len(files) > 1:
+            raise UsageFailure("--html takes one model file")
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
                    prop_names or None, max_states, bmc_traces, workers)
     if witness_dir is not None:
@@ -136,6 +144,9 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
             if cx is not None and cx_file is not None:
                 click.echo(f"  counterexample written to {cx_file} "
                            f"(replay: gmodsctl run {cx_file})")
+        if html_file is not None:
+            _write_page(html_file, model, rep, str(f), cx_text, replay, prop_traces,
+                        fmt == "text")
         code = 1 if rep.violated else 3 if rep.unknown else 0
         worst = max(worst, code, key=lambda c: {0: 0, 3: 1, 1: 2}[c])
     if fmt == "json":
@@ -151,6 +162,35 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         if text:
             click.echo(text)
     raise SystemExit(worst)
+
+
+def _write_page(html_file: str, model: object, rep: object, where: str, cx_text: str | None,
+                replay: str | None, prop_traces: dict[str, tuple[str | None, str | None]],
+                loud: bool) -> None:
+    """The counterexample and the properties' traces on one `view` page."""
+    from gmodsctl.cli.at3 import write_atomically
+    from gmodsctl.render.page import page_html, trace_view
+
+    views = []
+    if cx_text is not None:
+        trace = parse_trace(cx_text, html_file)
+        views.append(trace_view("counterexample", trace, model,  # type: ignore[arg-type]
+                                semantics(trace.semantics or "corrected"),
+                                note=replay or "", max_steps=10**6))
+    verdicts = {r.prop.name: r.verdict.value for r in rep.props}  # type: ignore[attr-defined]
+    for name, (text, _) in prop_traces.items():
+        if text is None:
+            continue
+        trace = parse_trace(text, html_file)
+        views.append(trace_view(name, trace, model,  # type: ignore[arg-type]
+                                semantics(trace.semantics or "corrected"),
+                                note=f"property {name}: {verdicts.get(name, '')}",
+                                max_steps=10**6))
+    sub = f"{where} - " + ("nothing to step through: no counterexample or witness"
+                           if not views else f"{len(views)} trace(s) from gmodsctl verify")
+    write_atomically(Path(html_file), page_html(model, views, subtitle=sub))  # type: ignore[arg-type]
+    if loud:
+        click.echo(f"  page written to {html_file} (open it in a browser)")
 
 
 def _check_names(model: object, names: tuple[str, ...]) -> None:

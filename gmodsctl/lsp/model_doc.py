@@ -14,6 +14,7 @@ from functools import cached_property
 
 from gmodsctl.check.lint import Config, LintResult, lint_text
 from gmodsctl.model import Model
+from gmodsctl.model.describe import goal_facts, goal_markdown, key_sources
 from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_text
 from gmodsctl.model.span import Span
 from gmodsctl.parse.gmods import IncrementalParser
@@ -172,50 +173,10 @@ def hover(doc: ModelDoc, line: int, col: int) -> tuple[Span, str] | None:
     return (occ.span, text) if text else None
 
 
-def key_sources(m: Model, goal: str, key: str) -> str:
-    """Where an instance of ``goal`` gets ``key`` (Constraint 5.1's sources)."""
-    g = m.goal_index[goal]
-    parent = m.goal_index.get(g.parent) if g.parent else None
-    from_parent = parent is not None and key in parent.keys
-    by = [t.event for t in m.triggers_to.get(goal, ()) if key in t.keys]
-    parts = ([f"parent `{g.parent}`"] if from_parent else []) + [f"trigger `{e}`" for e in by]
-    if not parts:
-        return "**no source** (C5.1)" if m.is_triggered(goal) or parent else "the start values"
-    return " and ".join(parts) + (" (both)" if from_parent and by else "")
-
-
 def _goal(m: Model, occ: Occurrence) -> str | None:
-    g = m.goal_index.get(occ.name)
-    if g is None:
+    if occ.name not in m.goal_index:
         return None
-    what = "leaf goal" if not g.children else f"{g.decomposition or 'and'} goal"
-    lines = [f"**{what} `{g.name}`**" + (f" — child of `{g.parent}`" if g.parent else
-                                         " — the root")]
-    if g.keys:
-        lines.append("\nkeys:")
-        for p in g.params:
-            dom = f" in {{{', '.join(fmt_literal(v) for v in p.domain)}}}" if p.domain else ""
-            lines.append(f"- `{p.name}`{dom} — from {key_sources(m, g.name, p.name)}")
-    ins = m.triggers_to.get(g.name, ()) + tuple(t for t in m.triggers
-                                                 if not t.positive and t.target == g.name)
-    if ins:
-        lines.append("\ntriggers in: " + ", ".join(
-            f"`{t.event}` {t.arrow} from `{t.source}`" for t in ins))
-    outs = m.triggers_from.get(g.name, ())
-    if outs:
-        lines.append("\ntriggers out: " + ", ".join(
-            f"`{t.event}`({', '.join(t.keys)}) {t.arrow} `{t.target}`" for t in outs))
-    before = [p.before for p in m.precedes if p.after == g.name]
-    after = [p.after for p in m.precedes if p.before == g.name]
-    if before:
-        lines.append("\npreceded by: " + ", ".join(f"`{b}`" for b in before))
-    if after:
-        lines.append("\nprecedes: " + ", ".join(f"`{a}`" for a in after))
-    roles = [r.name for r in m.roles_achieving(g.name)]
-    if not g.children:
-        lines.append("\nachieved by: " + (", ".join(f"`{r}`" for r in roles) or
-                                          "no role (`achievable`)"))
-    return "\n".join(lines)
+    return goal_markdown(goal_facts(m, occ.name))
 
 
 def _role(m: Model, occ: Occurrence) -> str | None:

@@ -20,6 +20,7 @@ from gmodsctl.model import Model
 
 if TYPE_CHECKING:
     from gmodsctl.runtime.engine import Engine
+    from gmodsctl.runtime.instance import Instance
 
 CHAR_W, LINE_H, PAD, H_GAP, V_GAP = 7.0, 15.0, 8.0, 16.0, 46.0
 STATE_FILL = {"triggered": "#fff2b3", "active": "#b9e6b3", "achieved": "#9ec5fe",
@@ -35,6 +36,9 @@ class Box:
     lines: list[str]
     fill: str = "#ffffff"
     children: list[Box] = field(default_factory=list)
+    cls: str = "goal"
+    data: str = ""
+    """Extra attributes of the box's ``<g>`` (``data-state``, ``data-spec``)."""
     x: float = 0.0
     y: float = 0.0
 
@@ -163,18 +167,16 @@ def draw(title: str, root: Box, arcs: list[Arc], legend: list[tuple[str, str, st
                      f'height="{_f(r[3] - r[1])}" fill="#ffffff" fill-opacity="0.85"/>')
         parts.append(_text(lab.x, lab.y, lab.text, 10))
     for b in boxes:
-        parts.append(f'<g class="goal" data-key="{escape(b.key)}"><rect x="{_f(b.x)}" '
-                     f'y="{_f(b.y)}" width="{_f(b.w)}" height="{_f(b.h)}" rx="6" '
-                     f'fill="{b.fill}" stroke="#222222"/>')
-        for j, line in enumerate(b.lines):
-            bold = "bold" if j == (1 if b.lines[0].startswith("«") else 0) else "normal"
-            parts.append(_text(b.x + b.w / 2, b.y + PAD / 2 + LINE_H * (j + 0.8), line,
-                               12 if bold == "bold" else 11, weight=bold))
-        parts.append("</g>")
-    all_rects = taken
-    min_y = min(r[1] for r in all_rects)
-    right = max(r[2] for r in all_rects)
-    bottom = max(r[3] for r in all_rects)
+        parts.extend(_box_svg(b, b.cls, b.data))
+    return _frame(title, parts, taken, legend)
+
+
+def _frame(title: str, parts: list[str], taken: list[tuple[float, float, float, float]],
+           legend: list[tuple[str, str, str]]) -> str:
+    """Title, the drawing, and a legend below it, in one ``<svg>``."""
+    min_y = min(r[1] for r in taken)
+    right = max(r[2] for r in taken)
+    bottom = max(r[3] for r in taken)
     shift = max(0.0, 50 - min_y)
     ly = bottom + 30
     leg = [_text(20, ly, "Legend", 12, "start", "bold")]
@@ -187,7 +189,7 @@ def draw(title: str, root: Box, arcs: list[Arc], legend: list[tuple[str, str, st
             leg.append(f'<line x1="20" y1="{_f(yy - 4)}" x2="60" y2="{_f(yy - 4)}" '
                        f'stroke="{colour}" stroke-dasharray="{dash}"/>')
         leg.append(_text(68, yy, what, 11, "start"))
-    width = max(right, 360) + 20
+    width = max(right, 360, 40 + len(title) * CHAR_W * 1.3) + 20
     height = ly + 18 * (len(legend) + 1) + 10 + shift
     defs = "".join(
         f'<marker id="arrow-{c[1:]}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" '
@@ -204,6 +206,18 @@ def draw(title: str, root: Box, arcs: list[Arc], legend: list[tuple[str, str, st
             + _text(20, 30, title, 16, "start", "bold") + "\n"
             f'<g transform="translate(0,{_f(shift)})">\n'
             + "\n".join(parts) + "\n" + "\n".join(leg) + "\n</g>\n</svg>\n")
+
+
+def _box_svg(b: Box, cls: str, extra: str = "", rx: int = 6) -> list[str]:
+    out = [f'<g class="{cls}" data-key="{escape(b.key)}"{extra}><rect x="{_f(b.x)}" '
+           f'y="{_f(b.y)}" width="{_f(b.w)}" height="{_f(b.h)}" rx="{rx}" '
+           f'fill="{b.fill}" stroke="#222222"/>']
+    for j, line in enumerate(b.lines):
+        bold = "bold" if j == (1 if b.lines[0].startswith("«") else 0) else "normal"
+        out.append(_text(b.x + b.w / 2, b.y + PAD / 2 + LINE_H * (j + 0.8), line,
+                         12 if bold == "bold" else 11, weight=bold))
+    out.append("</g>")
+    return out
 
 
 def _goal_box(m: Model, name: str) -> Box:
@@ -241,21 +255,115 @@ def model_svg(m: Model) -> str:
 
 
 def instances_svg(e: Engine, title: str = "instances") -> str:
-    """An instance tree: states as colours, each instance's keys and values."""
-    def box(inst: object) -> Box:
-        i = inst  # an Instance
-        items = sorted(i.values.items())  # type: ignore[attr-defined]
+    """An instance tree: states as colours, each instance's keys and values, and who is
+    assigned to it."""
+    def box(i: Instance) -> Box:
+        items = sorted(i.values.items())
         vals = [f"{k} = {v}"[:32] for k, v in items[:4]]
         if len(items) > 4:
             vals.append(f"... {len(items) - 4} more")
-        lines = [i.id, str(i.state), *vals]  # type: ignore[attr-defined]
-        return Box(i.id, lines, STATE_FILL.get(str(i.state), "#ffffff"),  # type: ignore[attr-defined]
-                   [box(c) for c in i.children])  # type: ignore[attr-defined]
+        who = [f"→ {a.agent} ({a.role})"[:32] for a in e.assigned_to(i.id)]
+        state = str(i.state)
+        return Box(i.id, [i.id, state, *vals, *who], STATE_FILL.get(state, "#ffffff"),
+                   [box(c) for c in i.children], cls="instance",
+                   data=f' data-state="{escape(state)}" data-spec="{escape(i.spec)}"')
     if e.root is None:
         raise ValueError("nothing is instantiated yet")
     legend = [(f"{s}", STATE_FILL[s], "fill") for s in STATE_FILL]
     return draw(f"{title} - instance tree", box(e.root), [], legend)
 
 
+ACHIEVES, REQUIRES, NEEDS, POSSESSES = "#4060a0", "#8a5a00", "#6a3d9a", "#2f7f7f"
+ROLE_LEGEND = [("role achieves goal", ACHIEVES, "0"), ("role requires capability",
+                                                        REQUIRES, "6,3"),
+               ("role needs attribute", NEEDS, "2,3"),
+               ("agent possesses capability", POSSESSES, "4,2")]
+
+
+def _row(boxes: list[Box], y: float, width: float) -> None:
+    """Places a row of boxes left to right, centred in ``width``."""
+    total = sum(b.w for b in boxes) + H_GAP * max(len(boxes) - 1, 0)
+    x = 20 + (width - total) / 2
+    for b in boxes:
+        b.x, b.y = x, y
+        x += b.w + H_GAP
+
+
+def _order(boxes: list[Box], links: dict[str, list[str]], above: list[Box]) -> list[Box]:
+    """Barycentre ordering (Sugiyama's crossing heuristic, one sweep): each box goes
+    under the mean position of what it links to in the row above; ties keep the order
+    the model declares them in."""
+    pos = {b.key: k for k, b in enumerate(above)}
+
+    def centre(item: tuple[int, Box]) -> tuple[float, int]:
+        k, b = item
+        xs = [pos[t] for t in links.get(b.key, []) if t in pos]
+        return (sum(xs) / len(xs) if xs else float(len(above)), k)
+    return [b for _, b in sorted(enumerate(boxes), key=centre)]
+
+
+def role_svg(m: Model) -> str:
+    """The role model (Figs. 4.3 and 5.8): the leaf goals roles achieve, the roles, the
+    capabilities and attributes they require and need, and the agents with what they
+    possess, in four rows ordered to keep lines from crossing."""
+    if not m.roles:
+        raise ValueError("the model has no roles")
+    leaves = [g.name for g in m.goals
+              if any(g.name in r.achieves for r in m.roles)]
+    goals = [Box(f"goal:{n}", [dict(m.goal_index[n].meta).get("label", n)], "#ffffff",
+                 cls="goal", data=f' data-goal="{escape(n)}"') for n in leaves]
+    roles = [Box(f"role:{r.name}", [r.name] + (["goodness: own"] if r.goodness else []),
+                 "#eef3ff", cls="role") for r in m.roles]
+    roles = _order(roles, {f"role:{r.name}": [f"goal:{g}" for g in r.achieves]
+                           for r in m.roles}, goals)
+    wanted = [f"cap:{c}" for r in m.roles for c in r.requires] + \
+        [f"attr:{a}" for r in m.roles for a in r.needs]
+    things = [Box(k, [k.split(":", 1)[1], "capability" if k.startswith("cap:") else
+                      "attribute"], "#fff8e6" if k.startswith("cap:") else "#f3ecfb",
+                  cls="capability" if k.startswith("cap:") else "attribute")
+              for k in dict.fromkeys(wanted)]
+    links: dict[str, list[str]] = {}
+    for r in m.roles:
+        for k in [f"cap:{c}" for c in r.requires] + [f"attr:{a}" for a in r.needs]:
+            links.setdefault(k, []).append(f"role:{r.name}")
+    things = _order(things, links, roles)
+    agents = [Box(f"agent:{a.name}", [a.name] + ([a.type] if a.type else []), "#e9f6f4",
+                  cls="agent") for a in m.agents]
+    agents = _order(agents, {f"agent:{a.name}": [f"cap:{c}" for c in m.agent_possesses(a)]
+                             for a in m.agents}, things)
+    rows = [row for row in (goals, roles, things, agents) if row]
+    width = max(sum(b.w for b in row) + H_GAP * (len(row) - 1) for row in rows)
+    y = 60.0
+    for row in rows:
+        _row(row, y, width)
+        y += max(b.h for b in row) + V_GAP * 1.6
+    at = {b.key: b for row in rows for b in row}
+    parts: list[str] = []
+
+    def line(a: str, b: str, colour: str, dash: str) -> None:
+        s, t = at.get(a), at.get(b)
+        if s is None or t is None:
+            return
+        parts.append(f'<line x1="{_f(s.x + s.w / 2)}" y1="{_f(s.y + s.h)}" '
+                     f'x2="{_f(t.x + t.w / 2)}" y2="{_f(t.y)}" stroke="{colour}" '
+                     f'stroke-dasharray="{dash}"/>')
+    for r in m.roles:
+        for g in r.achieves:
+            line(f"goal:{g}", f"role:{r.name}", ACHIEVES, "0")
+        for c in r.requires:
+            line(f"role:{r.name}", f"cap:{c}", REQUIRES, "6,3")
+        for a in r.needs:
+            line(f"role:{r.name}", f"attr:{a}", NEEDS, "2,3")
+    for ag in m.agents:
+        for c in m.agent_possesses(ag):
+            line(f"cap:{c}", f"agent:{ag.name}", POSSESSES, "4,2")
+    for row in rows:
+        for b in row:
+            parts.extend(_box_svg(b, b.cls, b.data, rx=14 if b.cls == "role" else 6))
+    legend = [x for x in ROLE_LEGEND if m.agents or x[1] != POSSESSES]
+    return _frame(f"{m.title or m.name} - role model", parts,
+                  [b.rect() for row in rows for b in row], legend)
+
+
 __all__ = ["Box", "Label", "geometry", "instances_svg", "layout", "model_parts", "model_svg",
-           "overlaps"]
+           "overlaps", "role_svg"]

@@ -73,7 +73,10 @@ def resolve_model_path(trace: T.Trace, override: str | None = None) -> Path:
 def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
               keep_going: bool = False, until: int | None = None,
               check_constraints: bool = True, lenient: bool = False,
-              seed: int = 0) -> RunReport:
+              seed: int = 0, observe: Callable[[StepLog, Engine], None] | None = None
+              ) -> RunReport:
+    """Runs the trace; ``observe`` sees every step's log and the engine right after it
+    (``gmodsctl view`` draws each step from it, without re-running the prefix)."""
     engine = Engine(model, semantics, lenient=lenient, seed=seed)
     report = RunReport(trace, engine)
     last: StepResult | None = None
@@ -115,6 +118,8 @@ def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
                 if log.violations:
                     log.ok = False
                     log.error = str(log.violations[0])
+        if observe is not None:
+            observe(log, engine)
         if not log.ok and not keep_going:
             break
     return report

@@ -82,3 +82,34 @@ def test_the_cli_draws_svg_without_graphviz(tmp_path: Path, monkeypatch: object)
                                  str(ROOT / "examples/recon/appendix-e.trace")])
     assert r.exit_code == 0, r.output
     assert "achieved" in t.read_text() or "active" in t.read_text()
+
+
+def _rects(svg: str, cls: str) -> list[tuple[float, float, float, float]]:
+    out = []
+    for m in re.finditer(rf'<g class="{cls}" data-key="[^"]*"[^>]*><rect x="([\d.]+)" '
+                         r'y="([\d.]+)" width="([\d.]+)" height="([\d.]+)"', svg):
+        x, y, w, h = map(float, m.groups())
+        out.append((x, y, x + w, y + h))
+    return out
+
+
+def test_role_model_svg_draws_every_relation_without_overlap(tmp_path: Path) -> None:
+    for spec in ("cms", "ied", "retrieval"):
+        m = parse_model_file(ROOT / f"specs/{spec}.gmods")
+        svg = S.role_svg(m)
+        assert svg == S.role_svg(m)
+        boxes = [r for cls in ("goal", "role", "capability", "attribute", "agent")
+                 for r in _rects(svg, cls)]
+        assert len(boxes) == (len({g for r in m.roles for g in r.achieves}) + len(m.roles)
+                              + len({c for r in m.roles for c in r.requires})
+                              + len({a for r in m.roles for a in r.needs}) + len(m.agents))
+        for i, a in enumerate(boxes):
+            assert not any(S.overlaps(a, b) for b in boxes[i + 1:]), spec
+        required = {c for r in m.roles for c in r.requires}
+        relations = (sum(len(r.achieves) + len(r.requires) + len(r.needs) for r in m.roles)
+                     + sum(len(set(m.agent_possesses(a)) & required) for a in m.agents))
+        assert svg.count("<line ") - 4 == relations, spec     # 4 legend lines
+    out = tmp_path / "roles.svg"
+    r = CliRunner().invoke(cli, ["render", str(ROOT / "specs/ied.gmods"), "--roles",
+                                 "--format", "svg", "-o", str(out)])
+    assert r.exit_code == 0 and 'class="role"' in out.read_text(encoding="utf-8")
