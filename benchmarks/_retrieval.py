@@ -1,5 +1,6 @@
-"""Retrieval problems for the allocation benchmarks: the shipped model with another team
-and real-valued distances (the spec's distance domain removed), built through the engine."""
+"""Retrieval problems for the allocation benchmarks: the shipped model (its distances are
+typed numbers in [0, 100], issue 26) with another team and real-valued distances, built
+through the engine."""
 
 from __future__ import annotations
 
@@ -12,13 +13,12 @@ from gmodsctl.parse import parse_model
 from gmodsctl.runtime import Engine
 
 SPEC = Path(__file__).resolve().parent.parent / "specs/retrieval.gmods"
-DOMAIN = ' in {"1", "2", "3", "4", "5", "6", "7", "8", "9", "10"}'
+TYPED = "distance : number in [0, 100]"
 
 
 def team(capable: int = 2, average: int = 2, robots: int = 2) -> Model:
     text = SPEC.read_text()
-    assert DOMAIN in text, "the retrieval spec's distance domain changed"
-    text = text.replace(DOMAIN, "")
+    assert TYPED in text, "the retrieval spec's distance declaration changed"
     for kind, n in (("capable", capable), ("average", average), ("robot", robots)):
         text = text.replace(f"agents {kind}[1..2]", f"agents {kind}[1..{n}]")
     return parse_model(text)

@@ -19,6 +19,8 @@ from gmodsctl.model import Model, Role
 from gmodsctl.model import expr as E
 from verifier.z3api import Arith, Prover, Verdict, eval_real
 
+DBL_MAX = z3.RealVal(repr(1.7976931348623157e308))
+
 NUMERIC = z3.Concat(
     z3.Option(z3.Union(z3.Re("+"), z3.Re("-"))),
     z3.Union(z3.Concat(z3.Plus(z3.Range("0", "9")),
@@ -163,28 +165,61 @@ class CzmChecker:
             return c.agent[path[1]]
         if head == "goal":
             if path[1] not in c.goal_vars:
-                s = a.string(f"goal.{path[1]}")
+                s = self.typed_key(f"goal.{path[1]}", path[1], c.goals) if \
+                    path[1] != "spec" else None
+                if s is None:
+                    s = a.string(f"goal.{path[1]}")
+                    if path[1] == "spec":
+                        self.hyps.append(a.or_(*[s == a.str_(g) for g in c.goals]))
+                    else:
+                        self.hyps.append(self.domain(s, path[1], c.goals))
                 c.goal_vars[path[1]] = s
                 c.shown[f"goal.{path[1]}"] = s
-                if path[1] == "spec":
-                    self.hyps.append(a.or_(*[s == a.str_(g) for g in c.goals]))
-                else:
-                    self.hyps.append(self.domain(s, path[1], c.goals))
             return c.goal_vars[path[1]]
         if head == "role" and c.role is not None:
             return a.num(dict(c.role.contains).get(path[1], 0.0))
         bound = c.bound[head]
         key = ".".join(path[1:])
         if key not in bound:
+            goals = self.assignment_goals()
+            typed = self.typed_key(f"{head}.{key}", key[5:], goals) if \
+                key.startswith("goal.") and key != "goal.spec" else None
+            if typed is not None:
+                bound[key] = typed
+                return typed
             s = a.string(f"{head}.{key}")
             bound[key] = s
-            goals = self.assignment_goals()
             if key == "goal.spec":
                 self.hyps.append(a.or_(*[s == a.str_(g) for g in goals]) if goals
                                  else a.boolv(True))
             elif key.startswith("goal."):
                 self.hyps.append(self.domain(s, key[5:], goals))
         return bound[key]
+
+    def typed_key(self, name: str, key: str, goals: list[str]) -> Any:
+        """A typed key (issue 26) as the value expressions read: a real (an integer for
+        ``int``) within its range - and within the finite doubles, since a value is a
+        float parsed from text - or a truth value; None for a string key. check refuses
+        a read over goals that type the key differently (expr-type), so one kind holds."""
+        params = [p for g in goals if g in self.m.goal_index
+                  for p in [self.m.goal(g).param(key)] if p is not None]
+        if not params:    # never present here (read under `?`): the sort the model types it
+            params = [p for g in self.m.goals for p in g.params if p.name == key]
+        kinds = {p.type == "bool" for p in params}
+        if not params or any(p.type == "string" for p in params) or len(kinds) > 1:
+            return None
+        self.a._n += 1
+        if all(p.type == "bool" for p in params):
+            return z3.Bool(f"{name}#{self.a._n}")
+        r = z3.Real(f"{name}#{self.a._n}")
+        facts = [r <= DBL_MAX, r >= -DBL_MAX]
+        if all(p.range is not None for p in params):
+            facts.append(z3.Or(*[z3.And(r >= self.a.num(p.range[0]), r <= self.a.num(p.range[1]))
+                                 for p in params if p.range is not None]))
+        if all(p.type == "int" for p in params):
+            facts.append(z3.IsInt(r))
+        self.hyps.append(z3.And(*facts))
+        return r
 
     def assignment_goals(self) -> list[str]:
         """The goals an assignment can be to: those some role achieves."""

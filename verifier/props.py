@@ -18,6 +18,7 @@ agents able to achieve some leaf (or of agents relying on the lost capability).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -27,6 +28,7 @@ from gmodsctl.model import Model
 from gmodsctl.model import expr as E
 from gmodsctl.model.printer import expr_text
 from gmodsctl.model.prop import Property
+from gmodsctl.model.types import fmt_bound, problem
 from gmodsctl.runtime.engine import Engine, Refused
 from gmodsctl.runtime.organization import AgentState, Org
 from gmodsctl.runtime.props import Vacuity, mentions_organization, state_holds
@@ -149,6 +151,17 @@ def constants(m: Model, prop: Property) -> frozenset[str]:
     for t in m.tables:
         out.update(k for k, _ in t.entries if isinstance(k, str))
     return frozenset(out)
+
+
+def numeric_constants(m: Model, prop: Property) -> frozenset[float]:
+    """Every number a model expression or the property names (the points where a
+    comparison with a numeric key can change its outcome)."""
+    exprs: list[E.Expr] = [p.body for p in m.pmfs]
+    exprs += [r.goodness for r in m.roles if r.goodness is not None]
+    if prop.body is not None:
+        exprs.append(prop.body)
+    return frozenset(n.value for x in exprs for n in E.walk(x) if isinstance(n, E.Num)
+                     and math.isfinite(n.value))
 
 
 def state_values(e: Engine) -> list[str]:
@@ -297,6 +310,47 @@ class PropertySearch:
         self.org_ops = mentions_organization(prop)
         self.observed = observed_keys(m, prop)
         self.values = Values(m, self.consts)
+        self.numbers = numeric_constants(m, prop)
+        self.fixed: set[str] = set(self.consts)
+        """Values the state signature never renames: the constants, and every value the
+        search gives a typed key."""
+        self.sampled = sorted({k for sp, k in self.observed
+                               if (sp, k) in m.typed_params and m.typed_params[(sp, k)].numeric})
+        """Observed numeric keys: explored at representative values only, so a closed
+        state space is not a proof over every number (docs/properties.md)."""
+
+    def _typed(self, specs: list[str], k: str, seen: bool) -> tuple[str, ...] | None:
+        """Representative values of a typed key (issue 26): both truth values; for a
+        number, its range's bounds and midpoint (0 and 1 unbounded) and every numeric
+        constant of the model and property within it; each valid for every target."""
+        params = [p for sp in specs if sp in self.m.goal_index
+                  for p in [self.m.goal(sp).param(k)] if p is not None]
+        typed = [p for p in params if p.type != "string"]
+        if not typed and any(p.domain is None for p in params):
+            # an untyped key whose value Function 5.11 or Eq. 5.7 may copy into a typed
+            # key of the same name: values that key accepts (and its observers' say)
+            typed = [p for (sp, key), p in self.m.typed_params.items() if key == k]
+            seen = seen or any((sp, k) in self.observed for (sp, key) in
+                               self.m.typed_params if key == k)
+            if typed and len({p.type == "bool" for p in typed}) > 1:
+                return None
+        if not typed:
+            return None
+        if typed[0].type == "bool":
+            reps = ["true", "false"]
+        else:
+            xs: set[float] = set(self.numbers)
+            for p in typed:
+                if p.range is not None:
+                    lo, hi = p.range
+                    xs |= {lo, hi, (lo + hi) / 2, float(int((lo + hi) // 2))}
+                else:
+                    xs |= {0.0, 1.0}
+            reps = [fmt_bound(x) for x in sorted(xs)]
+        ok = tuple(v for v in dict.fromkeys(reps)
+                   if all(problem(p, v) is None for p in params))
+        self.fixed.update(ok)   # a number matters by more than what it equals: no renaming
+        return ok if seen else ok[:1]
 
     def _domains(self, specs: list[str], keys: tuple[str, ...]
                  ) -> dict[str, tuple[str, ...] | None]:
@@ -304,6 +358,10 @@ class PropertySearch:
         outside any of them is refused); for a key nothing observes, one of them."""
         out: dict[str, tuple[str, ...] | None] = {}
         for k in keys:
+            typed = self._typed(specs, k, any((sp, k) in self.observed for sp in specs))
+            if typed is not None:
+                out[k] = typed
+                continue
             doms = [p.domain for s in specs if s in self.m.goal_index
                     for p in [self.m.goal(s).param(k)] if p is not None and p.domain]
             if doms:
@@ -313,7 +371,16 @@ class PropertySearch:
         return out
 
     def _seen(self, specs: list[str], keys: tuple[str, ...]) -> set[str]:
-        return {k for k in keys if any((sp, k) in self.observed for sp in specs)}
+        """Keys whose value the property reads, here or (an untyped key) through a typed
+        key of the same name it may be copied into."""
+        out = {k for k in keys if any((sp, k) in self.observed for sp in specs)}
+        for k in keys:
+            own = [p for sp in specs if sp in self.m.goal_index
+                   for p in [self.m.goal(sp).param(k)] if p is not None]
+            if own and all(p.type == "string" and p.domain is None for p in own) and any(
+                    (sp, k) in self.observed for (sp, key) in self.m.typed_params if key == k):
+                out.add(k)
+        return out
 
     def menu(self, e: Engine) -> Iterator[T.Op]:
         """Every operation of the environment in this state: events, achieve, fail,
@@ -375,7 +442,7 @@ class PropertySearch:
         prop = self.prop
         vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
         start = self.initial()
-        seen = {signature(start, self.consts)}
+        seen = {signature(start, frozenset(self.fixed))}
         # a frontier entry: (engine, path as a linked list of operations)
         frontier: list[tuple[Engine, tuple[object, ...] | None]] = [(start, None)]
         states = 0
@@ -394,7 +461,7 @@ class PropertySearch:
                         apply(e2, op)
                     except Refused:
                         continue
-                    sig = signature(e2, self.consts)
+                    sig = signature(e2, frozenset(self.fixed))
                     if sig in seen:
                         continue
                     seen.add(sig)
@@ -424,6 +491,11 @@ class PropertySearch:
         notes = [] if not stopped else [
             f"stopped at {states} states (--max-states {self.max_states}, budget "
             f"{self.budget_s:g} s) inside depth {complete + 1}"]
+        if exhausted and self.sampled:
+            exhausted = False
+            notes.append(f"numeric keys {', '.join(self.sampled)} were explored at "
+                         "representative values (bounds, midpoint, the model's constants): "
+                         "not a proof over every number")
         if prop.kind == "possible":
             v = PropVerdict.IMPOSSIBLE if exhausted else PropVerdict.NOT_FOUND
         elif complete == 0 and not exhausted:

@@ -20,6 +20,7 @@ from gmodsctl.model import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.model.org import Named, Role
 from gmodsctl.model.span import Meta, Span
 from gmodsctl.model.suggest import did_you_mean
+from gmodsctl.model.types import ParamType
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 NAMESPACE = uuid.UUID("6f1d7c2e-5b1a-4c55-9d33-0a1b2c3d4e5f")
@@ -110,15 +111,47 @@ GOAL_ITEMS = ("parameter", "and", "or", "triggers", "negative_triggers", "preced
 TRIGGER_ITEMS = ("child", "parameter", "bendpoint")
 
 
-def _param(r: _Reader, el: Element) -> Param | None:
+def _param(r: _Reader, el: Element, implied: str | None = None) -> Param | None:
+    """A ``<parameter>``; its class is kept as ``@type`` unless it is the one export
+    writes anyway (``implied``: for a goal's key, what its mapped type implies)."""
     text = r.attr(el, "name")
     if text is None:
         return None
     name = identifier(text)
+    cls = el.attrs.get("type") or None
+    ptype = at3_type(cls, el.attrs.get("collection"))
+    if implied is None:
+        implied = AT3_CLASS.get(ptype)
     meta = _meta([("label", text if text != name else None),
-                  ("type", el.attrs.get("type") or None),
+                  ("type", cls if cls != implied else None),
                   ("collection", el.attrs.get("collection") or None)])
-    return Param(name, None, el.span, meta)
+    return Param(name, None, el.span, meta, ptype)
+
+
+AT3_CLASS = {"number": "Double", "int": "Integer", "bool": "Boolean"}
+"""The aT3 class export writes for a typed key with no ``@type`` of its own (issue 26)."""
+
+_AT3_TYPES: dict[str, ParamType] = {
+    **dict.fromkeys(("int", "integer", "long", "short", "byte", "biginteger"), "int"),
+    **dict.fromkeys(("double", "float", "number", "real", "bigdecimal"), "number"),
+    **dict.fromkeys(("boolean", "bool"), "bool")}
+
+
+def _implied(g: _GoalXml, key: str) -> str | None:
+    """The class export writes for ``key`` of a trigger into ``g`` (its typed key's)."""
+    p = next((p for p in g.params if p.name == key), None)
+    return AT3_CLASS.get(p.type) if p is not None else None
+
+
+def at3_type(cls: str | None, collection: str | None) -> ParamType:
+    """The gmodsctl type of an aT3 parameter's class (issue 26): Java's number and truth
+    classes (``int``, ``Integer``, ``java.lang.Double``, ``boolean``, and aT3's ``Int``)
+    map to ``int``/``number``/``bool``; any other class, or a collection, stays a string
+    (the class is kept as ``@type`` either way, so export writes it back)."""
+    if not cls or collection:
+        return "string"
+    base = cls.strip().rsplit(".", 1)[-1].lower()
+    return _AT3_TYPES.get(base, "string")
 
 
 def _goal(r: _Reader, el: Element) -> _GoalXml | None:
@@ -170,7 +203,7 @@ def _trigger(r: _Reader, el: Element, positive: bool, source: str,
         if c.tag == "child":
             targets.append((c.text.strip(), c))
         elif c.tag == "parameter":
-            p = _param(r, c)
+            p = _param(r, c, "")      # a trigger's key: what its targets imply, below
             if p is not None:
                 keys.append(p.name)
                 key_meta.extend((f"{k}_{p.name}", v) for k, v in p.meta)
@@ -180,6 +213,10 @@ def _trigger(r: _Reader, el: Element, positive: bool, source: str,
             r.unknown(c, el.tag, TRIGGER_ITEMS)
     if not targets:
         r.error("at3-ref", f"trigger '{text}' has no <child> target", el.span)
+    key_meta = [(k, v) for k, v in key_meta if not (
+        k.startswith("type_") and v and targets and all(
+            (t := goals.get(tid)) is not None and v == _implied(t, k[5:])
+            for tid, _ in targets))]
     meta = _meta([("label", text if text != event else None),
                   ("min", el.attrs.get("min") or None), ("max", el.attrs.get("max") or None),
                   ("bendpoints", ";".join(bends) or None), *key_meta])

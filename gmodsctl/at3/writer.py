@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from xml.sax.saxutils import quoteattr
 
 from gmodsctl.at3.layout import auto_layout
-from gmodsctl.at3.reader import default_id
+from gmodsctl.at3.reader import AT3_CLASS, default_id
 from gmodsctl.model import Model, Trigger
 from gmodsctl.model.span import Meta, meta_get
 
@@ -46,12 +46,13 @@ def _shape(meta: Meta, default: str) -> list[tuple[str, str]]:
     return list(zip(("x", "y", "width", "height"), parts[:4], strict=True))
 
 
-def _param_line(indent: str, name: str, meta: Meta, prefix: str = "") -> str:
+def _param_line(indent: str, name: str, meta: Meta, prefix: str = "",
+                ptype: str = "string") -> str:
     def get(k: str) -> str:
         return meta_get(meta, f"{k}{prefix}") or ""
 
     attrs = _attrs([("name", get("label") or name), ("collection", get("collection")),
-                    ("type", get("type"))])
+                    ("type", get("type") or AT3_CLASS.get(ptype, ""))])
     return f"{indent}<parameter{attrs}/>"
 
 
@@ -66,7 +67,9 @@ def _trigger_lines(m: Model, t: Trigger, ids: dict[str, str]) -> list[str]:
         x, _, y = b.partition(",")
         out.append(f"\t\t\t<bendpoint{_attrs([('x', x), ('y', y)])}/>")
     for k in t.keys:
-        out.append(_param_line("\t\t\t", k, meta, f"_{k}"))
+        target = m.goal_index[t.target].param(k) if t.target in m.goal_index else None
+        out.append(_param_line("\t\t\t", k, meta, f"_{k}",
+                               target.type if target is not None else "string"))
     out.append(f"\t\t</{tag}>")
     return out
 
@@ -88,7 +91,7 @@ def goal_xml(m: Model) -> str:
                  ("description", get("description") or ""), ("color", get("color") or "No")]
         out.append(f"\t<Goal{_attrs(attrs)}>")
         for p in g.params:
-            out.append(_param_line("\t\t\t", p.name, p.meta))
+            out.append(_param_line("\t\t\t", p.name, p.meta, ptype=p.type))
         for c in g.children:
             out += [f"\t\t<{g.decomposition or 'and'}>", f"\t\t\t<child>{ids[c]}</child>",
                     f"\t\t</{g.decomposition or 'and'}>"]

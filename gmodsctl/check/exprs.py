@@ -168,7 +168,13 @@ class ExprChecker:
                      f"{lo if hi == lo else f'{lo} or more'} argument(s), got {len(args)}", e)
         want = STR if fn == "num" else NUM
         for a in args:
-            self.expect(a, want, s, guarded)
+            got = self.infer(a, s, guarded)
+            if fn == "num" and got == NUM and isinstance(a, E.Ref | E.Default):
+                self.out.append(diag("num-typed", f"{s.where}: num() of a typed key, which "
+                                     "already reads as a number", e.span,
+                                     "drop num( ... ) (issue 26: typed keys)"))
+            elif got not in (want, ANY):
+                self.err("expr-type", f"{s.where}: expected a {want}, found a {got}", a)
         return NUM
 
     # ---- names ----------------------------------------------------------------------------
@@ -192,7 +198,7 @@ class ExprChecker:
             return STR
         if head == "goal" and len(path) == 2:
             self.key_read(e, path[1], s.goals, s, guarded, "goal")
-            return STR
+            return self.typed_read(e, s.goals, path[1], s)
         if head == "role" and len(path) == 2:
             ch = path[1]
             if ch not in self.m.characteristic_names:
@@ -209,11 +215,21 @@ class ExprChecker:
                 return STR
             if len(rest) == 2 and rest[0] == "goal":
                 self.key_read(e, rest[1], s.assignment_goals, s, guarded, f"{head}.goal")
-                return STR
+                return self.typed_read(e, s.assignment_goals, rest[1], s)
         self.err("expr-unknown-name", f"{s.where}: unknown name '{'.'.join(path)}'", e,
                  "names are agent.X, goal.k, role.c, a.goal.k, a.goal.spec, a.role, "
                  "let-bound names and used PMFs")
         return ANY
+
+    def typed_read(self, e: E.Ref, goals: list[SpecGoal], key: str, s: Scope) -> str:
+        got = key_type(goals, key)
+        if got == ANY:
+            kinds = ", ".join(sorted({f"{p.type} in {g.name}" for g in goals
+                                      for p in g.params if p.name == key}))
+            self.err("expr-type", f"{s.where}: {'.'.join(e.path)} has different types in "
+                     f"the goals it can read ({kinds})", e,
+                     "give the key one type in every goal the role can be assigned")
+        return got
 
     def agent_read(self, e: E.Ref, x: str, s: Scope) -> str:
         m = self.m
@@ -305,3 +321,16 @@ class ExprChecker:
 
 def check_exprs(m: Model) -> Iterator[Diagnostic]:
     yield from ExprChecker(m).run()
+
+
+_KIND = {"string": STR, "number": NUM, "int": NUM, "bool": BOOL}
+
+
+def key_type(goals: list[SpecGoal], key: str) -> str:
+    """What ``goal.key`` reads as over the goals in scope: a string, or a typed key's
+    number or truth value; ``any`` when the goals declare the key with different kinds
+    (each read is then checked at run time)."""
+    kinds = {_KIND[p.type] for g in goals for p in g.params if p.name == key}
+    if not kinds:
+        return STR
+    return kinds.pop() if len(kinds) == 1 else ANY

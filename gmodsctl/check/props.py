@@ -89,7 +89,7 @@ class PropChecker:
                                "read keys of a variable bound by forall/exists")
                     return BAD
                 self.key(x, env[name], key)
-                return VALUE
+                return self.key_kind(env[name], key)
             case E.Ref():
                 self.scope(f"'{'.'.join(x.path)}' is not a property expression", x,
                            "a property reads VAR or VAR.KEY")
@@ -165,6 +165,17 @@ class PropChecker:
                    "properties use and/or/not/=>, comparisons, is, count, forall/exists, "
                    "parent, assigned, capable")
         return BAD
+
+    def key_kind(self, spec: str | None, key: str) -> str:
+        """A typed key reads as a number or truth value (issue 26), a string key as a
+        value; over `goals`/`leaves`, typed only when every goal types it alike."""
+        pool = [self.m.goal_index[spec]] if spec is not None else list(self.m.goals)
+        types = {p.type for g in pool for p in g.params if p.name == key}
+        if types and types <= {"number", "int"}:
+            return NUM
+        if types == {"bool"}:
+            return BOOL
+        return VALUE
 
     def key(self, x: E.Expr, spec: str | None, key: str) -> None:
         m = self.m

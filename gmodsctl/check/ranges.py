@@ -20,7 +20,8 @@ from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView, NonFinite
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Role
 from gmodsctl.model.span import Span
-from gmodsctl.model.spec import Model
+from gmodsctl.model.spec import Model, Param
+from gmodsctl.model.types import fmt_bound
 from gmodsctl.report.diagnostics import Diagnostic
 
 MAX_CASES = 3000
@@ -72,6 +73,28 @@ def _candidates(m: Model, name: str, required: bool) -> list[float]:
     return [0.0, 1.0, -10.0, 10.0]
 
 
+def key_interval(p: Param) -> Interval | None:
+    """The numbers a key can denote: a typed key's range (issue 26), the numeric values
+    of a finite domain; None when unbounded."""
+    if p.numeric:
+        return Interval(*p.range) if p.range is not None else None
+    return _numbers(p.domain) if p.domain else None
+
+
+def example_values(p: Param) -> list[str]:
+    """Values of a key the concrete search tries: its domain's first four, a typed key's
+    bounds and midpoint (or 0, 1, 10 unbounded), both truth values."""
+    if p.domain:
+        return list(p.domain[:4])
+    if p.type == "bool":
+        return ["true", "false"]
+    if p.numeric and p.range is not None:
+        lo, hi = p.range
+        mid = (lo + hi) / 2 if p.type == "number" else float(int((lo + hi) // 2))
+        return list(dict.fromkeys(fmt_bound(x) for x in (lo, mid, hi)))
+    return ["0", "1", "10"]
+
+
 def _numbers(values: tuple[str, ...] | tuple[float | str, ...]) -> Interval | None:
     try:
         xs = [float(v) for v in values]
@@ -113,11 +136,16 @@ def _env(m: Model, s: _Scope) -> IntervalEnv:
     agent = {n: _interval(m, n)
              for n in [*m.capability_names, *m.attribute_index]}
     keys: dict[str, Interval] = {}
+    unknown: set[str] = set()
     for g in s.goals:
         for p in m.goal(g).params:
-            got = _numbers(p.domain) if p.domain else None
-            if got is not None:
+            got = key_interval(p)
+            if got is None:
+                unknown.add(p.name)
+            else:
                 keys[p.name] = hull(keys[p.name], got) if p.name in keys else got
+    for k in unknown:      # some goal in scope leaves the key unbounded
+        keys.pop(k, None)
     tables = {t.name: got for t in m.tables
               if (got := _numbers(tuple(v for _, v in t.entries))) is not None}
     env = IntervalEnv(agent, keys, tables)
@@ -164,7 +192,7 @@ def _cases(m: Model, s: _Scope, exprs: list[E.Expr], budget: _Budget) -> Iterato
         key_axes = []
         for k in spec.keys:
             p = spec.param(k)
-            dom = list(p.domain[:4]) if p is not None and p.domain else ["0", "1", "10"]
+            dom = example_values(p) if p is not None else ["0", "1", "10"]
             key_axes.append(dom if k in read_keys else dom[:1])
         for values in itertools.product(*key_axes):
             goal = GoalView(g, dict(zip(spec.keys, values, strict=True)))

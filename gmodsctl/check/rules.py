@@ -115,6 +115,8 @@ RULES: dict[str, Rule] = {r.code: r for r in [
          "declared ranges (an intermediate overflows the doubles: inf - inf, 0 * inf); the "
          "runtime refuses such a score",
          "keep intermediate values within the finite doubles (scale before multiplying)"),
+    Rule("num-typed", W, "num() of a typed key (number or int), which already reads as a "
+         "number (issue 26)", "drop num( ... )"),
     Rule("range", W, "a value outside its range: a quality attribute outside [0, 1], a "
          "quantity below 0, or a possesses score outside [0, 1]", "bring the value into range"),
 ]}

@@ -72,7 +72,8 @@ class IntervalEnv:
     agent: Mapping[str, Interval]
     """agent.X: a capability's or attribute's declared range (or a used PMF's interval)."""
     keys: Mapping[str, Interval] = field(default_factory=dict)
-    """num(goal.k) for keys with a finite numeric domain."""
+    """goal.k (typed) and num(goal.k): the numbers a key denotes, from a typed key's
+    range or a finite numeric domain (keys unbounded in some goal in scope absent)."""
     tables: Mapping[str, Interval] = field(default_factory=dict)
     pmfs: Mapping[str, Interval] = field(default_factory=dict)
     locals: dict[str, Interval] = field(default_factory=dict)
@@ -89,6 +90,8 @@ def bound(e: E.Expr, env: IntervalEnv) -> Interval:
                 return env.locals.get(path[0]) or env.pmfs.get(path[0]) or TOP
             if path[0] == "agent" and len(path) == 2:
                 return env.agent.get(path[1], TOP)
+            if path[0] == "goal" and len(path) == 2:
+                return env.keys.get(path[1], TOP)   # a typed key's range (issue 26)
             return TOP
         case E.Index(table=t):
             return env.tables.get(t, TOP)

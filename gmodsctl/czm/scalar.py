@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.spec import Model
+from gmodsctl.model.types import read as read_typed
 
 Scalar = float | str | bool
 
@@ -138,7 +139,7 @@ def _ref(path: tuple[str, ...], env: Env) -> Scalar:
             return 0.0  # possesses nothing: score 0 (OMACS)
         raise EvalError(f"the agent has no value for attribute '{path[1]}'")
     if head == "goal" and len(path) == 2:
-        return _goal_key(env.goal, path[1])
+        return _goal_key(env.model, env.goal, path[1])
     if head == "role" and len(path) == 2:
         if path[1] in env.role_contains:
             return env.role_contains[path[1]]
@@ -149,15 +150,24 @@ def _ref(path: tuple[str, ...], env: Env) -> Scalar:
         if rest == ("role",):
             return a.role
         if len(rest) == 2 and rest[0] == "goal":
-            return _goal_key(a.goal, rest[1])
+            return _goal_key(env.model, a.goal, rest[1])
     raise EvalError(f"unknown name '{'.'.join(path)}'")
 
 
-def _goal_key(goal: GoalView, key: str) -> Scalar:
+def _goal_key(model: Model, goal: GoalView, key: str) -> Scalar:
+    """A goal key's value: its text, or for a typed key the number or truth value the
+    text denotes (issue 26)."""
     if key == "spec":
         return goal.spec
     if key in goal.values:
-        return goal.values[key]
+        text = goal.values[key]
+        typed = model.typed_params.get((goal.spec, key)) if model.typed_params else None
+        if typed is None:
+            return text
+        try:
+            return read_typed(typed, text)
+        except ValueError as err:
+            raise EvalError(f"goal {goal.spec}.{key} = {text!r}: {err}") from None
     raise Missing(f"goal {goal.spec} has no key '{key}'")
 
 

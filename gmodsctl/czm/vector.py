@@ -22,6 +22,7 @@ from gmodsctl.czm.scalar import EvalError, Missing
 from gmodsctl.czm.scalar import _call as scalar_call
 from gmodsctl.model import expr as E
 from gmodsctl.model.spec import Model
+from gmodsctl.model.types import read as read_typed
 
 Arr = Any  # numpy arrays (float, bool or object)
 
@@ -237,6 +238,19 @@ def _call(fn: str, xs: list[Arr], live: Arr) -> Arr:
     raise EvalError(f"unknown function '{fn}'")
 
 
+def _goal_arr(m: Model, spec: str, key: str, text: str, n: int) -> Arr:
+    """A goal key for ``n`` sets: its text, or what a typed key's text denotes (issue
+    26; the scalar evaluator's ``_goal_key``)."""
+    typed = m.typed_params.get((spec, key)) if m.typed_params else None
+    if typed is None:
+        return np.full(n, text, dtype=object)
+    try:
+        value = read_typed(typed, text)
+    except ValueError as err:
+        raise EvalError(f"goal {spec}.{key} = {text!r}: {err}") from None
+    return np.full(n, value, dtype=bool if isinstance(value, bool) else float)
+
+
 def goodness_vec(m: Model, role: Any, agent: Mapping[str, float], goal: Mapping[str, str],
                  spec: str, n: int, sums: Mapping[int, Arr], count: Arr) -> Arr:
     """goodness (Def. 4.12) of one (agent, role, goal) under ``n`` sets of assignments at
@@ -245,7 +259,7 @@ def goodness_vec(m: Model, role: Any, agent: Mapping[str, float], goal: Mapping[
     :func:`gmodsctl.czm.goodness.goodness` after its Constraint 4.13 zero cases. NaN
     where a selected division by zero makes the scalar evaluator raise."""
     base = {k: np.full(n, v, dtype=float) for k, v in agent.items()}
-    goal_arr = {k: np.full(n, v, dtype=object) for k, v in goal.items()}
+    goal_arr = {k: _goal_arr(m, spec, k, v, n) for k, v in goal.items()}
     spec_arr = np.full(n, spec, dtype=object)
     memo: dict[str, Arr] = {}
 

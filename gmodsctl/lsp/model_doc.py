@@ -17,6 +17,7 @@ from gmodsctl.model import Model
 from gmodsctl.model.describe import goal_facts, goal_markdown, key_sources
 from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_text
 from gmodsctl.model.span import Span
+from gmodsctl.model.types import expected
 from gmodsctl.parse.gmods import IncrementalParser
 from gmodsctl.parse.symbols import Occurrence, SymbolIndex, build_index
 from gmodsctl.report.diagnostics import Diagnostic
@@ -229,7 +230,11 @@ def _attribute(m: Model, occ: Occurrence) -> str | None:
 def _key(m: Model, occ: Occurrence) -> str | None:
     goals = [g.name for g in m.goals if occ.name in g.keys]
     lines = [f"**key `{occ.name}`** (a goal parameter, Def. 5.4)"]
-    lines += [f"- `{g}`: from {key_sources(m, g, occ.name)}" for g in goals]
+    for g in goals:
+        p = m.goal(g).param(occ.name)
+        typed = f" — {expected(p)}" if p is not None and (p.type != "string" or p.domain) \
+            else ""
+        lines.append(f"- `{g}`: from {key_sources(m, g, occ.name)}{typed}")
     trig = sorted({t.event for t in m.triggers if occ.name in t.keys})
     if trig:
         lines.append("- carried by: " + ", ".join(f"`{t}`" for t in trig))

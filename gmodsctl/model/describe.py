@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from gmodsctl.model.expr import Count, Is, Quant, Ref, walk
 from gmodsctl.model.printer import fmt_literal
 from gmodsctl.model.spec import Model
+from gmodsctl.model.types import type_text
 
 
 @dataclass(frozen=True)
@@ -19,6 +20,8 @@ class KeyFacts:
     """The literals of ``in {...}`` as written (empty: any string)."""
     sources: str
     """Markdown: ``parent `P``` and/or ``trigger `e```, the start values, or no source."""
+    type: str = ""
+    """`` : number in [0, 100]`` as declared (issue 26); empty for a string key."""
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,7 @@ def goal_facts(m: Model, name: str) -> GoalFacts:
         kind="leaf goal" if not g.children else f"{g.decomposition or 'and'} goal",
         parent=g.parent,
         keys=tuple(KeyFacts(p.name, tuple(fmt_literal(v) for v in p.domain or ()),
-                            key_sources(m, name, p.name)) for p in g.params),
+                            key_sources(m, name, p.name), type_text(p)) for p in g.params),
         triggers_in=tuple((t.event, t.arrow, t.source) for t in ins),
         triggers_out=tuple((t.event, tuple(t.keys), t.arrow, t.target)
                            for t in m.triggers_from.get(name, ())),
@@ -95,7 +98,7 @@ def goal_markdown(f: GoalFacts) -> str:
         lines.append("\nkeys:")
         for k in f.keys:
             dom = f" in {{{', '.join(k.domain)}}}" if k.domain else ""
-            lines.append(f"- `{k.name}`{dom} — from {k.sources}")
+            lines.append(f"- `{k.name}{k.type}`{dom} — from {k.sources}")
     if f.triggers_in:
         lines.append("\ntriggers in: " + ", ".join(
             f"`{e}` {arrow} from `{s}`" for e, arrow, s in f.triggers_in))

@@ -9,6 +9,7 @@ from gmodsctl.model import expr as E
 from gmodsctl.model.prop import Property
 from gmodsctl.model.span import Meta
 from gmodsctl.model.spec import Model, SpecGoal
+from gmodsctl.model.types import type_text
 
 _LEVEL = {"=>": 1, "or": 2, "and": 3, "==": 5, "!=": 5, "<": 5, "<=": 5, ">": 5, ">=": 5,
           "+": 6, "-": 6, "*": 7, "/": 7}
@@ -125,7 +126,7 @@ def _goal_lines(m: Model, g: SpecGoal, indent: str, out: list[str],
     if g.params:
         parts = []
         for p in g.params:
-            head = annotations_text(p.meta) + p.name
+            head = annotations_text(p.meta) + p.name + type_text(p)
             if p.domain is None:
                 parts.append(head)
             else:

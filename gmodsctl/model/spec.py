@@ -12,6 +12,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING, Literal
 
 from gmodsctl.model.span import Meta, Span, span_field
+from gmodsctl.model.types import ParamType
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -24,12 +25,20 @@ Decomposition = Literal["and", "or"]
 
 @dataclass(frozen=True, slots=True)
 class Param:
-    """A specification parameter (Def. 5.4), optionally with a finite domain."""
+    """A specification parameter (Def. 5.4): a string, optionally with a finite domain,
+    or typed (``number``/``int`` with an optional closed range, ``bool``; issue 26 and
+    :mod:`gmodsctl.model.types`)."""
 
     name: str
     domain: tuple[str, ...] | None = None
     span: Span = span_field()
     meta: Meta = ()
+    type: ParamType = "string"
+    range: tuple[float, float] | None = None
+
+    @property
+    def numeric(self) -> bool:
+        return self.type in ("number", "int")
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,6 +58,11 @@ class SpecGoal:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "keys", tuple(p.name for p in self.params))
+
+    @property
+    def checked_params(self) -> bool:
+        """Some key has a domain or a type: values must be checked (issue 26)."""
+        return any(p.domain is not None or p.type != "string" for p in self.params)
 
     def param(self, key: str) -> Param | None:
         for p in self.params:
@@ -122,6 +136,24 @@ class Model:
         for g in self.goals:
             out.setdefault(g.name, g)
         return out
+
+    @cached_property
+    def typed_params(self) -> dict[tuple[str, str], Param]:
+        """(spec goal, key) -> its parameter, for keys with a type other than string:
+        what expressions read as numbers or truth values (issue 26)."""
+        return {(g.name, p.name): p for g in self.goals for p in g.params
+                if p.type != "string"}
+
+    @cached_property
+    def checked_subtrees(self) -> frozenset[str]:
+        """Spec goals with a key whose values are checked (a domain or a type) in their
+        subtree: only operations there pay for checking propagated values (issue 26)."""
+        out: set[str] = set()
+        for g in self.goals:
+            if g.checked_params:
+                out.add(g.name)
+                out.update(self.ancestors(g.name))
+        return frozenset(out)
 
     def goal(self, name: str) -> SpecGoal:
         return self.goal_index[name]

@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput, VisitError
@@ -24,6 +24,7 @@ from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Ro
 from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
+from gmodsctl.model.types import PARAM_TYPES, ParamType
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text, lark_parser
 from gmodsctl.parse.lexical import segments
@@ -170,12 +171,52 @@ class _Build(Transformer[Token, Any]):
         return tuple(c)
 
     def param(self, c: list[Any]) -> Param:
+        """``k``, ``k in {...}``, ``k : TYPE``, ``k : number in [lo, hi]`` (issue 26)."""
         meta, c = _split_meta(c)
-        return Param(str(c[0]), None, tok_span(c[0]), meta)
+        name, rest = c[0], c[1:]
+        ptype: ParamType = "string"
+        domain: tuple[str, ...] | None = None
+        bounds: tuple[float, float] | None = None
+        last: Token = name
+        for part in rest:
+            if part[0] == "type":
+                tok = part[1]
+                if str(tok) not in PARAM_TYPES:
+                    raise ParseFailure(
+                        f"unknown parameter type '{tok}'; expected one of "
+                        f"{', '.join(PARAM_TYPES)}", tok_span(tok),
+                        "write `k : number in [0, 100]`, `k : int`, `k : bool`, or "
+                        "`k in {\"A\", \"B\"}` for a string with a finite domain")
+                ptype = cast(ParamType, str(tok))
+                last = tok
+            elif part[0] == "set":
+                domain, last = part[1], part[2]
+            else:
+                bounds, last = part[1], part[2]
+        span = tok_span(name) if last is name else span_of(name, last)
+        if domain is not None and ptype != "string":
+            raise ParseFailure(f"key '{name}' is {ptype}: a finite domain {{...}} is for "
+                               "strings", span, f"write `{name} : {ptype} in [lo, hi]`")
+        if bounds is not None:
+            if ptype not in ("number", "int"):
+                raise ParseFailure(f"key '{name}': a range [lo, hi] needs `: number` or "
+                                   "`: int`", span, f"write `{name} : number in [lo, hi]`")
+            if bounds[0] > bounds[1]:
+                raise ParseFailure(f"key '{name}': the range [{bounds[0]:g}, {bounds[1]:g}] "
+                                   "is empty (lo > hi)", span)
+            if ptype == "int" and not all(float(b).is_integer() for b in bounds):
+                raise ParseFailure(f"key '{name}' is int: its range needs whole numbers",
+                                   span)
+        return Param(str(name), domain, span, meta, ptype, bounds)
 
-    def param_domain(self, c: list[Any]) -> Param:
-        meta, c = _split_meta(c)
-        return Param(str(c[0]), tuple(unquote(t) for t in c[1:]), span_of(*c), meta)
+    def param_type(self, c: list[Token]) -> tuple[str, Token]:
+        return ("type", c[0])
+
+    def param_set(self, c: list[Token]) -> tuple[str, tuple[str, ...], Token]:
+        return ("set", tuple(unquote(t) for t in c), c[-1])
+
+    def param_range(self, c: list[Any]) -> tuple[str, tuple[float, float], Any]:
+        return ("range", (float(c[0]), float(c[1])), c[2])
 
     def goal_body(self, c: list[Any]) -> _Clause:
         return _Clause("body", [g for g in c if isinstance(g, _GoalNode)], span_of(c[0], c[-1]))

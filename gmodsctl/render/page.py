@@ -92,7 +92,8 @@ def model_data(m: Model) -> dict[str, Any]:
         f = goal_facts(m, g.name)
         goals[g.name] = {
             "label": f.label, "kind": f.kind, "parent": f.parent,
-            "keys": [{"name": k.name, "domain": list(k.domain), "sources": _plain(k.sources)}
+            "keys": [{"name": k.name + k.type, "domain": list(k.domain),
+                      "sources": _plain(k.sources)}
                      for k in f.keys],
             "triggers_in": [f"{e} {a} from {s}" for e, a, s in f.triggers_in],
             "triggers_out": [f"{e}({', '.join(ks)}) {a} {t}" for e, ks, a, t in f.triggers_out],

@@ -7,14 +7,16 @@ from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.model.printer import expr_text, fmt_number
+from gmodsctl.model.types import type_text
 
 
 def _goal_label(m: Model, name: str) -> str:
     g = m.goal_index[name]
     params = ""
     if g.params:
-        params = "(" + ", ".join(p.name + (" in {" + ", ".join(p.domain) + "}" if p.domain
-                                            else "") for p in g.params) + ")"
+        params = "(" + ", ".join(p.name + type_text(p) + (" in {" + ", ".join(p.domain) + "}"
+                                                          if p.domain else "")
+                                 for p in g.params) + ")"
     tags: list[str] = [g.decomposition] if g.decomposition else []
     if m.is_triggered(name):
         tags.append("triggered by " + ", ".join(sorted({t.event for t in m.triggers_to[name]})))
@@ -88,6 +90,8 @@ def model_dict(m: Model) -> dict[str, Any]:
         "meta": dict(m.meta),
         "goals": [{"name": g.name, "params": [{"name": p.name, "domain": list(p.domain)
                                                if p.domain is not None else None,
+                                               "type": p.type,
+                                               "range": list(p.range) if p.range else None,
                                                "meta": dict(p.meta)}
                                               for p in g.params],
                    "decomposition": g.decomposition, "parent": g.parent,

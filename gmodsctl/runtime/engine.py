@@ -109,6 +109,28 @@ class GoalEngine:
         if why is not None:
             raise Refused(why)
 
+    def _check_created(self, spec: str, parent: Instance, trig: Mapping[str, str]) -> None:
+        """The values an instance of ``spec`` and its untriggered descendants would get
+        (Function 5.11, through the reading's own rule) satisfy their keys' domains and
+        types: an untyped parent key feeding a typed child key is checked here, at the
+        trigger that creates the child (issue 26), before anything changes."""
+        stack: list[tuple[str, Mapping[str, str], Mapping[str, str]]] = [
+            (spec, parent.values, trig)]
+        while stack:
+            name, above, given = stack.pop()
+            if name not in self.model.checked_subtrees:
+                continue
+            values: dict[str, str] = {}
+            for k in self.model.goal(name).keys:
+                pv = above.get(k)
+                v = rules.created_value(self.alg, self.sem, trig_has=k in given,
+                                        trig=given.get(k), parent_has=pv is not None,
+                                        parent=pv, fresh=None)
+                if v is not None:
+                    values[k] = v
+            self._check_domains(name, values)
+            stack.extend((c, values, {}) for c in self.facts.untriggered_children[name])
+
     def _index_value(self, inst: Instance) -> None:
         key = self.removal_keys.get(inst.spec)
         if key is None or self.values.symbolic or key not in inst.values:
@@ -300,6 +322,9 @@ class GoalEngine:
                 self._check_domains(t.target, {k: vals[k] for k in taken[id(t)]})
         plans = [self._plan_creation(t, src, by, {k: vals[k] for k in taken[id(t)]})
                  for t in triggers if t.positive]
+        if self.model.checked_subtrees and not self.values.symbolic:
+            for target, parent, tvals in plans:
+                self._check_created(target, parent, tvals)
         removals = [inst for t in triggers if not t.positive and not self.values.symbolic
                     for inst in self._plan_removals(t, src, vals)]
         res = self._begin()
@@ -446,6 +471,8 @@ class GoalEngine:
         if unknown and self.lenient and not self.sem.modify_adds_keys:
             res.messages.append(f"ignored keys {ref} does not have: {', '.join(unknown)} "
                                 "(Fig. 5.24, --lenient)")
+        undo = self._checkpoint(inst) if inst.spec in self.model.checked_subtrees and \
+            not self.values.symbolic else None
         was_enabled = gc.isenabled()
         gc.disable()  # propagation allocates only acyclic dicts; a collection would scan
         try:          # the whole state and make a modify cost more than its subtree
@@ -453,6 +480,8 @@ class GoalEngine:
         finally:
             if was_enabled:
                 gc.enable()
+        if undo is not None:
+            self._check_propagated(res, undo)
         if self.removal_keys and not self.values.symbolic:
             instances, keys = self.instances, self.removal_keys
             for iid, changed in res.changed.items():
@@ -460,6 +489,33 @@ class GoalEngine:
                 if keys.get(node.spec) in changed:
                     self._index_value(node)
         return res
+
+    def _checkpoint(self, inst: Instance) -> list[tuple[Instance, dict[str, str],
+                                                       dict[str, str], dict[str, str]]]:
+        """The subtree's value slots, to put back if a propagated value is refused."""
+        out = []
+        stack = [inst]
+        while stack:
+            node = stack.pop()
+            out.append((node, dict(node.values), dict(node.mod), node.init))
+            stack.extend(node.children)
+        return out
+
+    def _check_propagated(self, res: StepResult, undo: list[tuple[
+            Instance, dict[str, str], dict[str, str], dict[str, str]]]) -> None:
+        """Eq. 5.7 copies a modified value down to descendants whose keys may be typed:
+        each copy must be a value of the receiving key (issue 26); else nothing changed."""
+        for iid, changed in res.changed.items():
+            spec = self.instances[iid].spec
+            why = self.values.check(self.model, spec, changed)
+            if why is not None:
+                for node, values, mod, init in undo:
+                    node.values.clear()
+                    node.values.update(values)
+                    node.mod.clear()
+                    node.mod.update(mod)
+                    node.init = init
+                raise Refused(f"{why} (copied to {iid} by Eq. 5.7)")
 
     def _apply_modification(self, g1: Instance, p: dict[str, str], res: StepResult) -> None:
         alg, sem = self.alg, self.sem

@@ -17,6 +17,7 @@ from gmodsctl.czm.scalar import EvalError
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
 from gmodsctl.model.prop import Property
+from gmodsctl.model.types import read as read_typed
 from gmodsctl.runtime.instance import FINAL, Instance, State
 
 if TYPE_CHECKING:
@@ -118,7 +119,17 @@ class Evaluator:
                 raise PropertyError(f"unknown name '{name}'")
             case E.Ref(path=(name, key)):
                 inst = env.get(name)
-                return inst.values.get(key) if inst is not None else None
+                if inst is None or key not in inst.values:
+                    return None
+                text = inst.values[key]
+                typed = self.e.model.typed_params.get((inst.spec, key)) \
+                    if self.e.model.typed_params else None
+                if typed is None:
+                    return text
+                try:      # a typed key reads as its number or truth value (issue 26)
+                    return read_typed(typed, text)
+                except ValueError:
+                    return None     # a value the key's type refuses (a lenient run)
             case E.Is(subject=E.Ref(path=(name,)), state=st) if name not in env:
                 return any(in_state(i, st) for i in self.e.by_spec.get(name, ()))
             case E.Is(subject=s, state=st):

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from typing import Any, Protocol
 
 from gmodsctl.model import Model
+from gmodsctl.model.types import problem
 
 
 class ValueDomain(Protocol):
@@ -35,13 +36,17 @@ class Concrete:
 
     def check(self, model: Model, spec: str, values: Mapping[str, Any]) -> str | None:
         g = model.goal(spec)
-        if not any(p.domain is not None for p in g.params):
-            return None        # most goals have no domain: nothing to look up
+        if not g.checked_params:
+            return None        # most goals have no domain or type: nothing to look up
         for k, v in values.items():
             p = g.param(k)
-            if p is not None and p.domain is not None and v not in p.domain:
-                return (f"value {v!r} for {spec}.{k} is outside its domain "
-                        f"{{{', '.join(repr(x) for x in p.domain)}}}")
+            if p is not None and (p.domain is not None or p.type != "string"):
+                why = problem(p, v)
+                if why is not None and p.type == "string":
+                    return (f"value {v!r} for {spec}.{k} is outside its domain "
+                            f"{{{', '.join(repr(x) for x in p.domain or ())}}}")
+                if why is not None:
+                    return f"value {v!r} for {spec}.{k}: {why}"
         return None
 
 

@@ -23,11 +23,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def team(capable: int, average: int, robots: int) -> Model:
-    """The retrieval model with another team and real-valued distances allowed."""
+    """The retrieval model with another team (it takes real-valued distances)."""
     text = (ROOT / "specs/retrieval.gmods").read_text()
-    domain = ' in {"1", "2", "3", "4", "5", "6", "7", "8", "9", "10"}'
-    assert domain in text
-    text = text.replace(domain, "")
+    assert "distance : number in [0, 100]" in text
     for kind, n in (("capable", capable), ("average", average), ("robot", robots)):
         text = text.replace(f"agents {kind}[1..2]", f"agents {kind}[1..{n}]")
     return parse_model(text)

@@ -176,3 +176,14 @@ def test_verify_html_holds_every_property_trace(spec: str, tmp_path: Path) -> No
     model = parse_model_file(ROOT / f"specs/{spec}.gmods")
     with_traces = [p for p in model.properties if p.kind in ("possible", "robust")]
     assert len(names) >= len(with_traces) >= 1
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "examples").rglob("*.trace")),
+                         ids=lambda p: str(p.relative_to(ROOT / "examples")))
+def test_every_example_trace_renders_a_page(path: Path) -> None:
+    trace, model = load(path)
+    view = trace_view(path.name, trace, model)  # type: ignore[arg-type]
+    text = page_html(model, [view])  # type: ignore[arg-type]
+    d = dom(text)
+    frames = [a for t, a in d.tags if t == "div" and "frame" in (a.get("class") or "").split()]
+    assert len(frames) == len(view.steps)

@@ -194,8 +194,16 @@ def test_mutant_never_read_as_always(monkeypatch: pytest.MonkeyPatch) -> None:
     assert check(m, "NoRemoval").verdict is not PropVerdict.BOUNDED
 
 
+MODIFIED = with_props("""model modified
+goal Root(k in {"x"}) and {
+    goal A(k)
+}
+""", 'property NoY : never exists a in A: a.k == "y"')
+"""Only a modification can give A's k the value "y": start takes "x" (the domain)."""
+
+
 def test_mutant_search_skips_modify(monkeypatch: pytest.MonkeyPatch) -> None:
-    r = check(RECON, "LevelsKnown")
+    r = check(MODIFIED, "NoY")
     assert r.verdict is PropVerdict.VIOLATED
     real = VP.PropertySearch.menu
 
@@ -203,7 +211,15 @@ def test_mutant_search_skips_modify(monkeypatch: pytest.MonkeyPatch) -> None:
         return (op for op in real(self, e) if not isinstance(op, T.Modify))  # type: ignore[arg-type]
 
     monkeypatch.setattr(VP.PropertySearch, "menu", no_modify)
-    assert check(RECON, "LevelsKnown").verdict is not PropVerdict.VIOLATED
+    assert check(MODIFIED, "NoY").verdict is not PropVerdict.VIOLATED
+
+
+def test_a_value_copied_into_a_domain_is_checked() -> None:
+    """Move's level has no domain, AlphaMove's does: a modification of Move's level
+    outside it is refused where Eq. 5.7 would copy it (issue 26), so LevelsKnown holds
+    (it was a violated finding before values were checked where they are copied)."""
+    r = check(RECON, "LevelsKnown")
+    assert r.verdict is PropVerdict.BOUNDED
 
 
 def test_mutant_blind_to_an_observed_key(monkeypatch: pytest.MonkeyPatch) -> None:
