@@ -19,7 +19,7 @@ from gmodsctl.model import expr as E
 from gmodsctl.parse import parse_model
 
 MODEL = parse_model("""model sem
-goal G(k)
+goal G(k, d : number in [-8, 8])
 attribute x, y, z : unbounded
 table T = { "a": 1, "b": 0, "c": -2 }
 table U = { 1: "a", 2: "b" }
@@ -32,6 +32,7 @@ def numbers(depth: int) -> st.SearchStrategy[E.Expr]:
     leaf = st.one_of(st.sampled_from(SMALL + [1 / 3]).map(E.Num),
                      st.sampled_from(["x", "y", "z"]).map(lambda a: E.Ref(("agent", a))),
                      st.just(E.Call("num", (E.Ref(("goal", "k")),))),
+                     st.just(E.Ref(("goal", "d"))),    # a typed key (issue 26): x's value
                      st.just(E.Index("T", E.Ref(("goal", "k")))),
                      st.just(E.Default(E.Index("T", E.Ref(("goal", "k"))), E.Num(9.0))),
                      st.tuples(st.sampled_from(["x", "y", "z"]),
@@ -90,7 +91,7 @@ def kind(err: Exception) -> str:
 
 
 def scalar(e: E.Expr, x: float, y: float, z: float, k: str) -> Any:
-    env = Env(MODEL, {"x": x, "y": y, "z": z}, GoalView("G", {"k": k}), {}, [])
+    env = Env(MODEL, {"x": x, "y": y, "z": z}, GoalView("G", {"k": k, "d": repr(x)}), {}, [])
     try:
         return ("value", evaluate(e, env))
     except EvalError as err:
@@ -101,7 +102,9 @@ def vector(e: E.Expr, rows: list[tuple[float, float, float, str]]) -> Any:
     n = len(rows)
     env = V.VecEnv(MODEL, n, agent={a: np.asarray([r[i] for r in rows], dtype=float)
                                     for i, a in enumerate("xyz")},
-                   goal={"k": np.asarray([r[3] for r in rows], dtype=object)},
+                   goal={"k": np.asarray([r[3] for r in rows], dtype=object),
+                         "d": np.concatenate([V._goal_arr(MODEL, "G", "d", repr(r[0]), 1)
+                                              for r in rows])},
                    spec=np.full(n, "G", dtype=object))
     try:
         return ("value", list(np.asarray(V.evaluate_vec(e, env)).tolist()))
@@ -215,7 +218,9 @@ def z3_defined(e: E.Expr, x: float, y: float, z: float, k: str,
     ch.hyps = []
     c = _Ctx(None, ["G"])
     c.agent = {"x": ch.a.num(x), "y": ch.a.num(y), "z": ch.a.num(z)}
-    c.goal_vars = {"k": z3.StringVal(k), "spec": z3.StringVal("G")}
+    d = ch.typed_key("goal.d", "d", ["G"])
+    ch.hyps.append(d == ch.a.num(x))
+    c.goal_vars = {"k": z3.StringVal(k), "spec": z3.StringVal("G"), "d": d}
     side: list[Any] = []
     term = ch.ev(e, c, side, ch.a.boolv(True))
     hyps = [z3.BoolVal(h) if isinstance(h, bool) else h for h in ch.hyps]

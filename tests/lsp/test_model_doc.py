@@ -159,3 +159,20 @@ def test_completion_is_ranked_by_the_typed_prefix_and_capped() -> None:
     assert len(rank_completions(pairs, "")) == len(pairs) > MAX_COMPLETIONS
     assert _typed_prefix("model m\nrole R { achieves Pat", 2, 26) == "Pat"
     assert _typed_prefix("x", 9, 1) == ""
+
+
+TYPED = """model typed
+goal Root(distance) and {
+    goal Go(distance : number in [0, 100], flag : bool)
+}
+trigger go(flag) : Root -> Go
+"""
+
+
+def test_hover_shows_a_keys_type() -> None:
+    doc = ModelDoc(TYPED)
+    _, text = hover(doc, *_at(TYPED, "goal Go", 6)) or (None, "")
+    assert "`distance : number in [0, 100]` — from parent `Root`" in text
+    assert "`flag : bool` — from trigger `go`" in text
+    _, text = hover(doc, *_at(TYPED, "go(flag)", 3)) or (None, "")
+    assert "`Go`: from trigger `go` — true or false" in text
