@@ -109,13 +109,14 @@ class GoalEngine:
         if why is not None:
             raise Refused(why)
 
-    def _check_created(self, spec: str, parent: Instance, trig: Mapping[str, str]) -> None:
+    def _check_created(self, spec: str, above: Mapping[str, str], trig: Mapping[str, str]
+                       ) -> None:
         """The values an instance of ``spec`` and its untriggered descendants would get
         (Function 5.11, through the reading's own rule) satisfy their keys' domains and
         types: an untyped parent key feeding a typed child key is checked here, at the
         trigger that creates the child (issue 26), before anything changes."""
         stack: list[tuple[str, Mapping[str, str], Mapping[str, str]]] = [
-            (spec, parent.values, trig)]
+            (spec, above, trig)]
         while stack:
             name, above, given = stack.pop()
             if name not in self.model.checked_subtrees:
@@ -296,6 +297,9 @@ class GoalEngine:
             raise Refused(f"start needs a value for {root.name}.{missing[0]}")
         values = {k: v for k, v in values.items() if k in root.keys}
         self._check_domains(root.name, values)
+        if self.model.checked_subtrees and not self.values.symbolic:
+            for child in self.facts.untriggered_children[root.name]:
+                self._check_created(child, values, {})
         res = self._begin()
         self._new(root.name, None, values, "start")
         if extra:
@@ -324,7 +328,7 @@ class GoalEngine:
                  for t in triggers if t.positive]
         if self.model.checked_subtrees and not self.values.symbolic:
             for target, parent, tvals in plans:
-                self._check_created(target, parent, tvals)
+                self._check_created(target, parent.values, tvals)
         removals = [inst for t in triggers if not t.positive and not self.values.symbolic
                     for inst in self._plan_removals(t, src, vals)]
         res = self._begin()
