@@ -229,3 +229,89 @@ goal Root(level) and {
     assert check(m, "Known").verdict in (PropVerdict.PROVED, PropVerdict.BOUNDED)
     monkeypatch.setattr(Engine, "_check_propagated", lambda self, res, undo: None)
     assert check(m, "Known").verdict is PropVerdict.VIOLATED
+
+
+def test_mutant_blind_to_an_observed_key(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The key reduction is what makes the search fast; observing too few keys is a bug
+    that test_observed_keys_reaches_distinct_values catches."""
+    monkeypatch.setattr(VP, "observed_keys", lambda m, p: frozenset())
+    m = with_props(SMALL, "property Same : possible exists a, b in B: a != b and "
+                   "a.k != b.k and a is active and b is active")
+    assert check(m, "Same").verdict is PropVerdict.NOT_FOUND
+
+
+def test_observed_keys_reaches_distinct_values() -> None:
+    m = with_props(SMALL, "property Same : possible exists a, b in B: a != b and "
+                   "a.k != b.k and a is active and b is active")
+    r = check(m, "Same")
+    assert r.verdict is PropVerdict.WITNESSED and r.ops is not None
+
+
+# ---- the CLI ------------------------------------------------------------------------------------
+def test_cli_property_selection_and_traces(tmp_path: Path) -> None:
+    spec = ROOT / "specs/ied.gmods"
+    cx = tmp_path / "cx.trace"
+    res = CliRunner().invoke(cli, ["verify", str(spec), "--property", "PatrolInArea"])
+    assert res.exit_code == 0 and "HOLDS" in res.output and "C5.3" not in res.output
+    bad = tmp_path / "bad.gmods"
+    bad.write_text(IED_TEXT.replace('@expect("violated")\n', ""), encoding="utf-8")
+    res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",
+                                   "--counterexample", str(cx)])
+    assert res.exit_code == 1, res.output
+    run = CliRunner().invoke(cli, ["run", str(cx)])
+    assert run.exit_code == 1 and "expect property NoSharedSector   FAILED" in run.output
+    res = CliRunner().invoke(cli, ["verify", str(spec), "--property", "NoSuch"])
+    assert res.exit_code == 2 and "no property NoSuch" in res.output
+    out = tmp_path / "w"
+    res = CliRunner().invoke(cli, ["verify", str(spec), "--property", "DefuseReachable",
+                                   "--witness-dir", str(out), "--format", "json"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.output)
+    prop = doc["files"][0]["properties"][0]
+    assert prop["verdict"] == "possible"
+    assert prop["trace_path"] == str(out / "DefuseReachable.trace")
+    assert CliRunner().invoke(cli, ["run", prop["trace_path"]]).exit_code == 0
+
+
+def test_trace_parse_of_expect_property() -> None:
+    t = parse_trace('model "x.gmods"\nstart\nexpect property P\n', "t.trace")
+    assert t.ops[-1] == T.Expect("property", "P")
+
+
+def test_failing_expect_names_the_binding() -> None:
+    r = check(IED, "NoSharedSector")
+    assert r.replay is not None and "a = PatrolArea[1], b = PatrolArea[2]" in r.replay
+
+
+def test_sarif_and_github_locate_the_property(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.gmods"
+    bad.write_text(IED_TEXT.replace('@expect("violated")\n', ""), encoding="utf-8")
+    line = next(i for i, text in enumerate(bad.read_text().splitlines(), start=1)
+                if text.startswith("property NoSharedSector"))
+    res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",
+                                   "--property", "PatrolInArea", "--format", "sarif"])
+    assert res.exit_code == 1, res.output
+    results = json.loads(res.output)["runs"][0]["results"]
+    assert [r["ruleId"] for r in results] == ["property/NoSharedSector"]
+    assert results[0]["locations"][0]["physicalLocation"]["region"]["startLine"] == line
+    res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",
+                                   "--format", "github"])
+    assert res.output.startswith(f"::error file={bad},line={line},")
+
+
+def test_allocate_without_the_breaking_set() -> None:
+    spec = str(ROOT / "specs/emergency.gmods")
+    res = CliRunner().invoke(cli, ["verify", spec, "--property", "OneAgentLost"])
+    assert "--without commander" in res.output
+    res = CliRunner().invoke(cli, ["allocate", spec, "--without", "commander"])
+    assert res.exit_code == 0 and "unassigned: Command[1]" in res.output
+    res = CliRunner().invoke(cli, ["allocate", spec])
+    assert "unassigned: Command[1]" not in res.output
+
+
+def test_is_not_is_sugar_for_not_is() -> None:
+    m = with_props(SMALL, "property A1 : always R is not removed",
+                   "property A2 : always not (R is removed)")
+    a1, a2 = m.properties
+    assert a1.body == a2.body
+    assert check(m, "A1").verdict is check(m, "A2").verdict
