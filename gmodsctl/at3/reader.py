@@ -196,6 +196,7 @@ def _trigger(r: _Reader, el: Element, positive: bool, source: str,
         return []
     event = identifier(text)
     keys: list[str] = []
+    key_spans: list[Span] = []
     key_meta: list[tuple[str, str | None]] = []
     bends: list[str] = []
     targets: list[tuple[str, Element]] = []
@@ -206,6 +207,7 @@ def _trigger(r: _Reader, el: Element, positive: bool, source: str,
             p = _param(r, c, "")      # a trigger's key: what its targets imply, below
             if p is not None:
                 keys.append(p.name)
+                key_spans.append(p.span)
                 key_meta.extend((f"{k}_{p.name}", v) for k, v in p.meta)
         elif c.tag == "bendpoint":
             bends.append(f"{c.attrs.get('x', '')},{c.attrs.get('y', '')}")
@@ -228,7 +230,8 @@ def _trigger(r: _Reader, el: Element, positive: bool, source: str,
                     f"'{tid}', which is no goal of this model", c.span)
             continue
         out.append(Trigger(event, tuple(keys), goals[source].name, target.name, positive,
-                           el.span, goals[source].el.span, c.span, meta))
+                           el.span, goals[source].el.span, c.span, meta,
+                           key_spans=tuple(key_spans)))
     return out
 
 
@@ -373,7 +376,7 @@ def read_goal_model(data: bytes, path: str) -> Model:
     return replace(model, goals=tuple(final))
 
 
-ROLE_DIAGRAM_ITEMS = ("Capability", "Goal", "Role")
+ROLE_DIAGRAM_ITEMS = ("Actor", "Capability", "Goal", "Role")
 ROLE_ITEMS = ("achieves", "requires", "protocol")
 
 
@@ -381,10 +384,22 @@ def _shape(el: Element) -> str:
     return " ".join(el.attrs.get(k, "") for k in ("x", "y", "width", "height"))
 
 
-def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], list[Role],
-                                                                  str]:
+def xml_text(el: Element) -> str:
+    """An element as compact XML (attributes in file order): how an ``<Actor>``, which has
+    no meaning for gmodsctl, is kept as an annotation and written back by export."""
+    from xml.sax.saxutils import escape, quoteattr
+
+    attrs = "".join(f" {k}={quoteattr(v)}" for k, v in el.attrs.items())
+    inner = escape(el.text.strip()) + "".join(xml_text(c) for c in el.children)
+    return f"<{el.tag}{attrs}>{inner}</{el.tag}>" if inner else f"<{el.tag}{attrs}/>"
+
+
+def read_role_model(data: bytes, path: str, goals: Model
+                    ) -> tuple[list[Named], list[Role], str, list[tuple[str, str]]]:
     """Capabilities and roles of one ``<RoleDiagram>``; its goals are matched to the goal
-    model by name (their identifiers differ between the two files)."""
+    model by name (their identifiers differ between the two files). ``<Actor>`` elements
+    (aT3's use-case actors; no meaning for goal models or CzM) come back as annotations
+    ``@actor_N("<Actor .../>")`` that export writes back (issue 25)."""
     r = _Reader(path)
     root = r.tree(data, "RoleDiagram")
     if root is None:
@@ -395,8 +410,11 @@ def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], 
     unknown: dict[str, tuple[str, Element]] = {}
     roles: list[Role] = []
     role_els: list[Element] = []
+    actors: list[tuple[str, str]] = []
     for el in root.children:
-        if el.tag == "Capability":
+        if el.tag == "Actor":
+            actors.append((f"actor_{len(actors) + 1}", xml_text(el)))
+        elif el.tag == "Capability":
             cid, text = r.attr(el, "id"), r.attr(el, "name")
             if cid is None or text is None:
                 continue
@@ -433,7 +451,7 @@ def read_role_model(data: bytes, path: str, goals: Model) -> tuple[list[Named], 
     _unique(r, "role", [(ro.name, meta_label_named(ro), ro.span) for ro in roles])
     if r.problems:
         raise At3Failure(r.problems)
-    return list(caps.values()), roles, root.attrs.get("name", "")
+    return list(caps.values()), roles, root.attrs.get("name", ""), actors
 
 
 def _role(r: _Reader, el: Element, model: str, caps: dict[str, Named],
@@ -506,7 +524,7 @@ def _read_at3(goal: tuple[bytes, str], roles: Sequence[tuple[bytes, str]]) -> Mo
     problems: list[Diagnostic] = []
     for data, path in roles:
         try:
-            c, rs, diagram = read_role_model(data, path, model)
+            c, rs, diagram, actors = read_role_model(data, path, model)
         except At3Failure as err:
             problems.extend(err.diagnostics)
             continue
@@ -521,6 +539,8 @@ def _read_at3(goal: tuple[bytes, str], roles: Sequence[tuple[bytes, str]]) -> Mo
             all_roles.append(ro)
         if diagram != f"{model.title or model.name} Role Model":
             diagrams.append(("roles", diagram))
+        n = sum(k.startswith("actor_") for k, _ in diagrams)
+        diagrams += [(f"actor_{n + i + 1}", text) for i, (_, text) in enumerate(actors)]
     if problems:
         raise At3Failure(problems)
     return replace(model, capabilities=tuple(caps.values()), roles=tuple(all_roles),

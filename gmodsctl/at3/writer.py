@@ -146,6 +146,7 @@ def role_xml(m: Model) -> str:
                 pairs = [tuple(x.split("=", 1)) for x in v.split(";") if "=" in x]
                 out.append(f"\t\t<protocol{_attrs([(a, b) for a, b in pairs])}/>")
         out.append("\t</Role>")
+    out += [f"\t{v}" for k, v in m.meta if k.startswith("actor_")]   # aT3 actors, as read
     out.append("</RoleDiagram>")
     return "\n".join(out) + "\n"
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 from gmodsctl.check.checkers import check_model
@@ -147,8 +148,34 @@ def lint_at3(path: Path, roles: list[Path] | None = None,
         m = load_at3(path, roles)
     except At3Failure as err:
         return LintResult(str(path), err.diagnostics, None, text)
-    found = [d if d.file else d.at(str(path)) for d in check_model(m)]
+    found = [at3_terms(m, d if d.file else d.at(str(path))) for d in check_model(m)]
     return apply_config(LintResult(str(path), found, m, text), config)
+
+
+def at3_terms(m: Model, d: Diagnostic) -> Diagnostic:
+    """A diagnostic on an aT3 file in the user's terms (issue 25): a goal, key, trigger,
+    role or capability named as the file spells it ('Receive Orders', not the
+    identifier 'ReceiveOrders' the import made of it)."""
+    names: dict[str, str] = {}
+    for g in m.goals:
+        names[g.name] = dict(g.meta).get("label", g.name)
+        for p in g.params:
+            names.setdefault(p.name, dict(p.meta).get("label", p.name))
+    for t in m.triggers:
+        names.setdefault(t.event, dict(t.meta).get("label", t.event))
+    for r in m.roles:
+        names.setdefault(r.name, dict(r.meta).get("label", r.name))
+    for c in m.capabilities:
+        names.setdefault(c.name, dict(c.meta).get("label", c.name))
+    spelled = {k: v for k, v in names.items() if k != v}
+    if not spelled:   # quick fixes edit .gmods text; on XML they would not apply
+        return replace(d, fixes=())
+    pattern = re.compile("'(" + "|".join(re.escape(k) for k in sorted(spelled, key=len,
+                                                                       reverse=True)) + ")'")
+
+    def words(text: str | None) -> str | None:
+        return None if text is None else pattern.sub(lambda x: f"'{spelled[x.group(1)]}'", text)
+    return replace(d, message=words(d.message) or d.message, hint=words(d.hint), fixes=())
 
 
 __all__ = ["Config", "LintResult", "apply_config", "config_for", "decode", "lint_at3",

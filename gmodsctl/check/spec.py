@@ -7,8 +7,8 @@ from collections.abc import Iterator
 from gmodsctl.check.rules import diag, replace_name
 from gmodsctl.model import Model
 from gmodsctl.model.graphs import Digraph
-from gmodsctl.model.span import Span
-from gmodsctl.model.spec import Trigger
+from gmodsctl.model.span import Span, meta_get
+from gmodsctl.model.spec import SpecGoal, Trigger
 from gmodsctl.model.suggest import did_you_mean
 from gmodsctl.report.diagnostics import Diagnostic, Edit, Fix
 
@@ -48,7 +48,7 @@ def check_params(m: Model) -> Iterator[Diagnostic]:
                 at = t.key_spans[i] if i < len(t.key_spans) else t.span
                 yield diag("trigger-key-ignored", f"trigger '{t.event}' carries key '{k}', "
                            f"which goal '{t.target}' does not have: the new instance ignores "
-                           f"it{did_you_mean(k, target.keys)}", t.span,
+                           f"it{_suggest_key(t, k, target)}", at,
                            f"rename it to a key of '{t.target}', add it to the goal, or drop "
                            "it from the trigger", fixes=replace_name(k, at, target.keys))
     for g in m.goals:
@@ -164,3 +164,18 @@ def _add_key(t: Trigger, key: str) -> tuple[Fix, ...]:
     else:
         return ()
     return (Fix(f"add '{key}' to the keys of trigger '{t.event}'", (edit,)),)
+
+
+def _suggest_key(t: Trigger, key: str, target: SpecGoal) -> str:
+    """"Did you mean" among the target's keys, preferring those of the same declared
+    type: an aT3 class (``@type``) or a gmodsctl type (issue 25)."""
+    want = meta_get(t.meta, f"type_{key}")
+    if want:
+        from gmodsctl.at3.reader import AT3_CLASS
+
+        same = [p.name for p in target.params
+                if (meta_get(p.meta, "type") or AT3_CLASS.get(p.type)) == want]
+        hint = did_you_mean(key, same)
+        if hint:
+            return hint
+    return did_you_mean(key, target.keys)

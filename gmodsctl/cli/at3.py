@@ -80,12 +80,29 @@ def _self_check(text: str, m: Model) -> str | None:
 @click.argument("role_files", metavar="[FILE.role]...", nargs=-1, type=click.Path())
 @click.option("-o", "--output", type=click.Path(), default=None,
               help="Write the .gmods model here (default: standard output).")
-def import_(goal_file: str, role_files: tuple[str, ...], output: str | None) -> None:
+@click.option("--no-roles", is_flag=True,
+              help="Do not pair the sibling ...RoleModel.role (as check, verify, show and "
+                   "render do when no FILE.role is given).")
+def import_(goal_file: str, role_files: tuple[str, ...], output: str | None,
+            no_roles: bool = False) -> None:
     """Translate an agentTool III goal model (and role models) into a .gmods model.
+
+    Without FILE.role, the sibling role model by aT3's naming (X.role or
+    ...RoleModel.role beside ...GoalModel.goal) is read, as every other command does.
 
     Exit 0: imported; 1: the files cannot be imported (diagnostics on stderr, nothing
     written); 2: usage errors.
     """
+    if no_roles and role_files:
+        raise UsageFailure("--no-roles and FILE.role exclude each other")
+    if not role_files and not no_roles:
+        from gmodsctl.at3 import sibling_roles
+
+        paired = sibling_roles(Path(goal_file))
+        if paired:
+            role_files = tuple(str(q) for q in paired)
+            click.echo(f"gmodsctl: paired {goal_file} with its role model {role_files[0]} "
+                       "(--no-roles to import the goal model alone)", err=True)
     goal = (_read(goal_file), goal_file)
     roles = [(_read(r), r) for r in role_files]
     try:

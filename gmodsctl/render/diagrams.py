@@ -18,8 +18,11 @@ def _q(s: str) -> str:
 
 
 def goal_label(m: Model, name: str) -> str:
+    """The goal as the user wrote it (``@label``, e.g. an aT3 name with spaces), its
+    identifier under it when they differ."""
     g = m.goal(name)
-    lines = [name]
+    label = dict(g.meta).get("label", name)
+    lines = [label] if label == name else [label, f"[{name}]"]
     if g.params:
         lines.append("(" + ", ".join(p.name for p in g.params) + ")")
     if g.decomposition:

@@ -19,12 +19,18 @@ def render_diagnostic(d: Diagnostic, source_lines: Sequence[str] | None, colour:
     head = f"{loc}: {sev}[{d.code}]: {d.message}"
     out = [head]
     if source_lines is not None and 0 < d.span.line <= len(source_lines):
-        src = source_lines[d.span.line - 1].rstrip("\n").expandtabs(4)
+        raw = source_lines[d.span.line - 1].rstrip("\n")
+        src = raw.expandtabs(4)
         gutter = str(d.span.line)
         pad = " " * len(gutter)
-        start = max(d.span.col, 1)
-        if d.span.end_line == d.span.line and d.span.end_col > start:
-            end = d.span.end_col
+
+        def shown_col(col: int) -> int:
+            """A span's column counts a tab as one character (as editors' positions do);
+            the line is shown with tabs expanded, so the caret goes where the text is."""
+            return len(raw[:max(col, 1) - 1].expandtabs(4)) + 1
+        start = shown_col(d.span.col)
+        if d.span.end_line == d.span.line and d.span.end_col > d.span.col:
+            end = shown_col(d.span.end_col)
         elif d.span.end_line > d.span.line:
             end = len(src) + 1
         else:

@@ -66,8 +66,9 @@ def test_the_warehouse_files_import_with_every_element() -> None:
 def test_check_of_the_goal_file_reports_the_real_defect_at_its_xml_line() -> None:
     result = lint_at3(GOAL)
     by_code = {(d.code, d.span.line) for d in result.diagnostics}
-    # the misspelt trigger key leaves ShipOrder.orderPriority without a source
-    assert ("C5.1", 25) in by_code and ("trigger-key-ignored", 25) in by_code
+    # the misspelt trigger key leaves ShipOrder.orderPriority without a source; the
+    # warning points at the misspelt <parameter> itself (line 29), not at <triggers>
+    assert ("C5.1", 25) in by_code and ("trigger-key-ignored", 29) in by_code
     c51 = [d for d in result.diagnostics if d.code == "C5.1"]
     assert len(c51) == 1 and "orderPriority" in c51[0].message
     hint = [d for d in result.diagnostics if d.code == "trigger-key-ignored"][0].message
@@ -240,3 +241,70 @@ def test_a_role_model_goal_nobody_achieves_may_be_unknown() -> None:
     role = ROLE.read_bytes().replace(b"</RoleDiagram>", extra)
     m = read_at3((GOAL.read_bytes(), str(GOAL)), [(role, "r.role")])
     assert [r.name for r in m.roles] == ["PickerRole", "ShipperRole"]
+
+
+ACTOR = ('\t<Actor id="a0000000-0000-4000-8000-000000000001" name="Floor Manager" x="5" '
+         'y="6" width="-1" height="-1">\n\t\t<associates name="uses">\n\t\t\t<child>'
+         'r0000000</child>\n\t\t</associates>\n\t</Actor>\n')
+
+
+def test_role_diagrams_with_actors_import_and_export_them(tmp_path: Path) -> None:
+    """An unmodified aT3 role diagram may hold use-case ``<Actor>``s (issue 25): they
+    have no meaning for gmodsctl, are kept as annotations and written back."""
+    goal = FILES / "WarehouseGoalModel.goal"
+    role = (FILES / "WarehouseRoleModel.role").read_text(encoding="utf-8")
+    with_actor = role.replace("</RoleDiagram>", ACTOR + "</RoleDiagram>")
+    m = read_at3((goal.read_bytes(), str(goal)), [(with_actor.encode(), "x.role")])
+    kept = [v for k, v in m.meta if k.startswith("actor_")]
+    assert kept == ['<Actor id="a0000000-0000-4000-8000-000000000001" name="Floor Manager" '
+                    'x="5" y="6" width="-1" height="-1"><associates name="uses"><child>'
+                    'r0000000</child></associates></Actor>']
+    ex = export_model(m)
+    assert ex.role_xml is not None and kept[0] in ex.role_xml
+    again = read_at3((ex.goal_xml.encode(), "g.goal"), [(ex.role_xml.encode(), "r.role")])
+    assert [v for k, v in again.meta if k.startswith("actor_")] == kept
+    assert [r.name for r in again.roles] == [r.name for r in m.roles]
+
+
+def test_import_pairs_the_sibling_role_model(tmp_path: Path) -> None:
+    runner = CliRunner()
+    goal = str(FILES / "WarehouseGoalModel.goal")
+    r = runner.invoke(cli, ["import", goal])
+    assert r.exit_code == 0 and "paired" in r.stderr and "\nrole " in r.stdout
+    r = runner.invoke(cli, ["import", "--no-roles", goal])
+    assert r.exit_code == 0 and "\nrole " not in r.stdout and "paired" not in r.stderr
+    r = runner.invoke(cli, ["import", "--no-roles", goal,
+                            str(FILES / "WarehouseRoleModel.role")])
+    assert r.exit_code == 2
+
+
+def test_diagnostics_on_goal_files_speak_the_files_terms_with_the_caret_under_the_tag(
+        ) -> None:
+    """Names as the file spells them, and a caret under the element on a tab-indented
+    line (issue 25)."""
+    r = CliRunner().invoke(cli, ["check", str(FILES / "WarehouseGoalModel.goal")])
+    out = r.output
+    assert "leaf goal 'Receive Orders'" in out and "'ReceiveOrders'" not in out
+    lines = out.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(" 16 | "):
+            src, marks = line[len(" 16 | "):], lines[i + 1][len(" 16 | "):]
+            assert src.index("<Goal") == marks.index("^")
+            break
+    else:
+        raise AssertionError(out)
+
+
+def test_did_you_mean_prefers_a_key_of_the_same_at3_type() -> None:
+    """'arae' is as close to 'area' as to 'aria': the key's aT3 type decides."""
+    src = """model typedkeys
+goal Root and {
+    goal Src
+    goal Dst(@type("String") area, @type("Int") aria)
+}
+@type_arae("TYPE") trigger t(arae, area, aria) : Src -> Dst
+"""
+    for cls, want in (("Int", "aria"), ("String", "area")):
+        diags = [d for d in lint_text(src.replace("TYPE", cls), "x.gmods").diagnostics
+                 if d.code == "trigger-key-ignored"]
+        assert len(diags) == 1 and f"did you mean '{want}'" in diags[0].message, cls
