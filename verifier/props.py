@@ -491,6 +491,10 @@ class PropertySearch:
         notes = [] if not stopped else [
             f"stopped at {states} states (--max-states {self.max_states}, budget "
             f"{self.budget_s:g} s) inside depth {complete + 1}"]
+        if exhausted and self.sem.partial_event_keys:
+            exhausted = False
+            notes.append("events with only some of their keys (D11, this reading) were "
+                         "not explored: not a proof")
         if exhausted and self.sampled:
             exhausted = False
             notes.append(f"numeric keys {', '.join(self.sampled)} were explored at "

@@ -101,6 +101,8 @@ class GoalEngine:
         return inst
 
     def _fresh(self) -> str:
+        if self.sem.null_missing:
+            return "null"           # the GMoDS 2.1.02 runtime's value of a missing key
         self.fresh_counter += 1
         return f"?fresh{self.fresh_counter}"
 
@@ -229,11 +231,12 @@ class GoalEngine:
                     changed = True
 
     # ---- completion -------------------------------------------------------------------------
-    def _finish(self, inst: Instance, state: State) -> None:
-        """Make ``inst`` final; its live subtree becomes obviated (removed, for a removal);
-        then evaluate its parent (AND/OR) upwards."""
+    def _finish(self, inst: Instance, state: State, only_self: bool = False) -> None:
+        """Make ``inst`` final; its live subtree becomes obviated (removed, for a removal;
+        ``only_self``: left live, the GMoDS 2.1.02 runtime's D1); then evaluate its
+        parent (AND/OR) upwards."""
         below = State.REMOVED if state is State.REMOVED else State.OBVIATED
-        for node in inst.subtree():
+        for node in [inst] if only_self else inst.subtree():
             if not node.live:
                 continue
             node.state = state if node is inst else below
@@ -356,7 +359,9 @@ class GoalEngine:
         out = dict(values)
         keys = self.model.event_keys(name, src.spec)
         missing = [k for k in keys if k not in out]
-        if missing:
+        if missing and self.sem.partial_event_keys:
+            out.update((k, "null") for k in missing)    # D11: the runtime's null
+        elif missing:
             raise Refused(f"event '{name}' needs a value for '{missing[0]}' "
                           f"(keys: {', '.join(keys)})")
         extra = [k for k in out if k not in keys]
@@ -396,6 +401,9 @@ class GoalEngine:
             candidates: Iterable[Instance] = [bucket[q] for q in sorted(bucket)]
         else:
             candidates = self.live_by_spec.get(t.target, {}).values()
+        if self.sem.whole_set_removal:   # D3/D12: the instance's whole parameter set
+            return [inst for inst in candidates
+                    if inst.live and inst.is_under(scope) and inst.values == vals]
         return [inst for inst in candidates
                 if inst.live and inst.is_under(scope)
                 and all(inst.values.get(k) == v for k, v in tvals.items())]
@@ -412,7 +420,7 @@ class GoalEngine:
             raise Refused(f"{ref} is {inst.state}, not active")
         self._before_settle(inst, state)
         res = self._begin()
-        self._finish(inst, state)
+        self._finish(inst, state, only_self=self.sem.keep_subtree_live)
         self._activate()
         return res
 
@@ -463,7 +471,7 @@ class GoalEngine:
         """Goal modification (Def. 5.8, Eqs. 5.6 and 5.7). Changes no state and causes no
         reassignment; reports the changed instances and the affected active leaves."""
         inst = self.get(ref)
-        if not inst.live:
+        if not inst.live and not self.sem.modify_final:     # D2 allows it
             raise Refused(f"{ref} is {inst.state}: a final goal cannot be modified")
         values = dict(values)
         unknown = [k for k in values if k not in inst.values]

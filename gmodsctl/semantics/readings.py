@@ -29,6 +29,18 @@ class Semantics:
     """Record a propagated value in the descendant's mod(g) too (the proof's recursive
     modify(g', p') read literally; docs/errata.md): C5.3-C5.5 then hold whatever arrives."""
     c51: Literal["formula", "prose"] = "formula"
+    # ---- the GMoDS 2.1.02 runtime's observable behaviour (docs/compatibility.md) ----
+    keep_subtree_live: bool = False
+    """D1: achieving or failing a non-leaf leaves its live subtree live."""
+    modify_final: bool = False
+    """D2: a final instance can be modified."""
+    whole_set_removal: bool = False
+    """D3/D12: a negative trigger removes an instance only when the event's values equal
+    the instance's whole parameter set."""
+    partial_event_keys: bool = False
+    """D11: an event may carry only some of its triggers' keys; the others are null."""
+    null_missing: bool = False
+    """A key with no source is null (gmodsctl: a fresh value ``?freshN``)."""
     visible: bool = True
     """False for a bug that Constraints 5.2-5.5 cannot see (documented, not caught)."""
 
@@ -51,7 +63,19 @@ FLAT = Semantics(
     "trigger supplied the key.",
     propagation="flat")
 
-READINGS: dict[str, Semantics] = {s.name: s for s in (CORRECTED, LITERAL, FLAT)}
+GMODS_2_1_02 = Semantics(
+    "gmods-2.1.02",
+    "The GMoDS 2.1.02 Java runtime's observable behaviour where it differs from the "
+    "corrected reading in what a replay hits first (docs/compatibility.md D1, D2, D3/D12, "
+    "D11): a non-leaf achieved or failed keeps its live subtree, a final goal can be "
+    "modified, a negative trigger matches an instance's whole parameter set, an event may "
+    "carry only some keys (the rest null), and a key with no source is null. Values and "
+    "modifications follow the corrected Eq. 5.7.",
+    keep_subtree_live=True, modify_final=True, whole_set_removal=True,
+    partial_event_keys=True, null_missing=True)
+
+READINGS: dict[str, Semantics] = {s.name: s for s in (CORRECTED, LITERAL, FLAT,
+                                                       GMODS_2_1_02)}
 
 MUTANTS: dict[str, Semantics] = {s.name: s for s in (
     Semantics("no-propagation", "modify changes only the addressed goal (no Eq. 5.7)",

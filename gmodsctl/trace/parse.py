@@ -136,7 +136,7 @@ _FAST = {
     "fail": re.compile(rf"fail[ \t\f]+({_INST})"),
     "start": re.compile(r"start(?:[ \t\f]+(.*))?"),
     "model": re.compile(r'model[ \t\f]*("(?:[^"\\\n]|\\.)*")'),
-    "semantics": re.compile(r"semantics[ \t\f]+([A-Za-z_][A-Za-z0-9_-]*)"),
+    "semantics": re.compile(r"semantics[ \t\f]+([A-Za-z_][A-Za-z0-9_.-]*)"),
 }
 
 

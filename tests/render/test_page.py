@@ -181,8 +181,12 @@ def test_verify_html_holds_every_property_trace(spec: str, tmp_path: Path) -> No
 @pytest.mark.parametrize("path", sorted((ROOT / "examples").rglob("*.trace")),
                          ids=lambda p: str(p.relative_to(ROOT / "examples")))
 def test_every_example_trace_renders_a_page(path: Path) -> None:
+    from gmodsctl.semantics.readings import semantics
+
     trace, model = load(path)
-    view = trace_view(path.name, trace, model)  # type: ignore[arg-type]
+    sem = semantics(trace.semantics or "corrected")  # type: ignore[attr-defined]
+    view = trace_view(path.name, trace, model, sem)  # type: ignore[arg-type]
+    assert all(s.ok for s in view.steps), [s.error for s in view.steps if not s.ok]
     text = page_html(model, [view])  # type: ignore[arg-type]
     d = dom(text)
     frames = [a for t, a in d.tags if t == "div" and "frame" in (a.get("class") or "").split()]

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from gmodsctl.parse import parse_model_file
+from gmodsctl.semantics.readings import semantics
 from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import resolve_model_path, run_trace
 from tests.conftest import ROOT
@@ -17,7 +18,7 @@ TRACES = sorted((ROOT / "examples").rglob("*.trace"))
 def run_file(path: Path):  # type: ignore[no-untyped-def]
     trace = parse_trace(path.read_text(encoding="utf-8"), str(path))
     model = parse_model_file(resolve_model_path(trace))
-    return run_trace(trace, model)
+    return run_trace(trace, model, semantics(trace.semantics or "corrected"))
 
 
 def test_examples_present() -> None:
