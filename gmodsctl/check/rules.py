@@ -115,6 +115,10 @@ RULES: dict[str, Rule] = {r.code: r for r in [
          "declared ranges (an intermediate overflows the doubles: inf - inf, 0 * inf); the "
          "runtime refuses such a score",
          "keep intermediate values within the finite doubles (scale before multiplying)"),
+    Rule("key-type", W, "a key whose parent's key of the same name can hold no value the "
+         "child's type accepts (bool into number, disjoint ranges, a domain of words into "
+         "a number): every copy would be refused (issue 26)",
+         "give the key compatible types in the parent and the child"),
     Rule("num-typed", W, "num() of a typed key (number or int), which already reads as a "
          "number (issue 26)", "drop num( ... )"),
     Rule("range", W, "a value outside its range: a quality attribute outside [0, 1], a "

@@ -10,6 +10,7 @@ from gmodsctl.model.graphs import Digraph
 from gmodsctl.model.span import Span, meta_get
 from gmodsctl.model.spec import SpecGoal, Trigger
 from gmodsctl.model.suggest import did_you_mean
+from gmodsctl.model.types import compatible, describe
 from gmodsctl.report.diagnostics import Diagnostic, Edit, Fix
 
 
@@ -64,6 +65,20 @@ def check_params(m: Model) -> Iterator[Diagnostic]:
                                f"lacks the key{did_you_mean(p.name, parent_keys)}",
                                p.span, f"add '{p.name}' to '{g.parent}' or trigger "
                                f"'{g.name}' with an event carrying '{p.name}'")
+        carried = [set(t.keys) for t in m.triggers_to.get(g.name, ())]
+        for p in g.params:
+            q = parent.param(p.name)
+            if carried and all(p.name in c for c in carried):
+                continue          # every trigger gives it: nothing copies the parent's
+            if q is not None and (q.type != "string" or q.domain is not None or
+                                  p.type != "string" or p.domain is not None) \
+                    and not compatible(q, p):
+                yield diag("key-type", f"key '{p.name}' of goal '{g.name}' "
+                           f"({describe(p)}) can take its value from parent '{g.parent}' "
+                           f"({describe(q)}), but no value is both: every copy (Function "
+                           "5.11, Eq. 5.7) would be refused", p.span,
+                           f"give '{p.name}' compatible types in '{g.parent}' and "
+                           f"'{g.name}'")
         have = set(g.keys)
         for k in parent.keys:
             if k not in have:

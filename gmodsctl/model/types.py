@@ -76,3 +76,36 @@ def type_text(p: Param) -> str:
     if p.range is not None:
         return f"{head} in [{fmt_bound(p.range[0])}, {fmt_bound(p.range[1])}]"
     return head
+
+
+def compatible(src: Param, dst: Param) -> bool:
+    """Some value of ``src`` is a value of ``dst``: a copy from one key to the other
+    (Function 5.11, Eq. 5.7) can succeed. False only when no value fits both."""
+    if src.type == "string" and src.domain is None:
+        return True
+    if src.domain is not None:
+        return any(problem(dst, v) is None for v in src.domain)
+    if src.type == "bool":
+        return any(problem(dst, v) is None for v in ("true", "false"))
+    if dst.type == "bool":
+        return False
+    if dst.type == "string":
+        if dst.domain is None:
+            return True
+        return any(problem(src, v) is None for v in dst.domain)
+    lo, hi = (src.range or (-math.inf, math.inf))
+    dlo, dhi = (dst.range or (-math.inf, math.inf))
+    lo, hi = max(lo, dlo), min(hi, dhi)
+    if lo > hi:
+        return False
+    if "int" in (src.type, dst.type):
+        return math.floor(hi) >= math.ceil(lo)
+    return True
+
+
+def describe(p: Param) -> str:
+    """How a key is declared, for messages: "number in [0, 50]", "a string"."""
+    if p.type == "string":
+        return "a string" if p.domain is None else \
+            "one of {" + ", ".join(repr(v) for v in p.domain) + "}"
+    return p.type + (type_text(p).split(" in ", 1)[1].join((" in ", "")) if p.range else "")

@@ -172,3 +172,22 @@ def test_properties_compare_typed_keys_as_numbers(tmp_path: Path) -> None:
                  encoding="utf-8")
     r = CliRunner().invoke(cli, ["check", str(f)])
     assert r.exit_code == 1 and "property-type" in r.output
+
+
+@pytest.mark.parametrize("parent, child, ok", [
+    ("k", "k : number in [0, 1]", True),                       # untyped: checked at run time
+    ("k : bool", "k : number", False),
+    ("k : int in [1, 2]", "k : number in [1.5, 1.7]", False),
+    ("k : number in [0.5, 0.9]", "k : int", False),
+    ("k : number in [0, 10]", "k : int in [5, 20]", True),
+    ('k in {"x", "2"}', "k : int", True),
+    ('k in {"x"}', "k : number", False),
+    ("k : number", 'k in {"LOW"}', False),
+])
+def test_key_type_warns_exactly_when_no_value_fits_both(parent: str, child: str, ok: bool
+                                                        ) -> None:
+    from gmodsctl.check.lint import lint_text
+
+    src = f"model m\ngoal Root({parent}) and {{\n    goal A({child})\n}}\n"
+    codes = [d.code for d in lint_text(src, "m.gmods").diagnostics]
+    assert ("key-type" not in codes) == ok, codes
