@@ -68,6 +68,8 @@ class PropResult:
     lost_goals: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     replay: str | None = None
+    proof: str | None = None
+    """How a PROVED that is not a closed state space was proved (verifier/declared.py)."""
 
     @property
     def exit_code(self) -> int:
@@ -98,6 +100,8 @@ class PropResult:
             return f"holds to depth {self.complete_depth} (bounded: not a proof)"
         if v is PropVerdict.NOT_FOUND:
             return f"not possible within depth {self.complete_depth}"
+        if v is PropVerdict.PROVED and self.proof is not None:
+            return f"proved, {self.proof}"
         if v is PropVerdict.PROVED and self.prop.kind != "robust":
             return f"proved (all {self.states} reachable states, up to renaming of values)"
         if v is PropVerdict.VIOLATED and self.breaking is not None:
@@ -154,10 +158,13 @@ def constants(m: Model, prop: Property) -> frozenset[str]:
 
 
 def numeric_constants(m: Model, prop: Property) -> frozenset[float]:
-    """Every number a model expression or the property names (the points where a
-    comparison with a numeric key can change its outcome)."""
-    exprs: list[E.Expr] = [p.body for p in m.pmfs]
-    exprs += [r.goodness for r in m.roles if r.goodness is not None]
+    """Every number the property names, and - when it reads assignments or capability,
+    which goodness decides - every number of the goodness and PMF expressions: the points
+    where a comparison with a numeric key can change what the search observes."""
+    exprs: list[E.Expr] = []
+    if mentions_organization(prop):
+        exprs += [p.body for p in m.pmfs]
+        exprs += [r.goodness for r in m.roles if r.goodness is not None]
     if prop.body is not None:
         exprs.append(prop.body)
     return frozenset(n.value for x in exprs for n in E.walk(x) if isinstance(n, E.Num)
@@ -509,6 +516,15 @@ class PropertySearch:
             notes += [f"never held: {expr_text(n.left)}" for n in vac.idle()]
         else:
             v = PropVerdict.PROVED if exhausted else PropVerdict.BOUNDED
+        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS) and prop.kind != "possible":
+            from verifier.declared import proof
+
+            why = proof(self.m, prop, self.sem)
+            if why is not None:        # the search to this depth agrees (it found nothing)
+                v = PropVerdict.PROVED
+                notes = [f"the bounded search agrees: no violation to depth {complete}"]
+                return PropResult(prop, v, self.depth, complete, states, secs, notes=notes,
+                                  proof=why)
         return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
 
 

@@ -210,6 +210,7 @@ def property_json(r: PropResult, trace: str | None, path: str | None, rep_path: 
             "verdict": r.verdict.value, "summary": r.summary(), "expected": p.expected,
             "exit_code": r.exit_code, "depth": r.depth, "complete_depth": r.complete_depth,
             "states": r.states, "seconds": r.seconds, "notes": r.notes,
+            "proof": r.proof,
             "operations": r.operations if r.ops is not None else None,
             "breaking_agents": r.breaking, "lost_goals": r.lost_goals or None,
             "trace": trace, "trace_path": path, "replay": r.replay,

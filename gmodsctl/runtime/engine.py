@@ -451,6 +451,8 @@ class GoalEngine:
                 raise Refused(f"create {spec} needs a value for '{k}' ({under} has none to "
                               "inherit)")
         self._check_domains(spec, values)
+        if self.model.checked_subtrees and not self.values.symbolic:
+            self._check_created(spec, parent.values, values)   # what it inherits, too
         res = self._begin()
         self._new(spec, parent, values, "create")
         self._activate()
