@@ -1,5 +1,5 @@
-"""Proofs of ``always forall x in S: Q`` (and ``never exists x in S: Q``) from the declared
-domains and types of S's keys (issues 23 and 26).
+"""Proofs of ``always forall x in S: Q`` (``never exists x in S: Q``; ``possible exists x in
+S: Q`` shown impossible) from the declared domains and types of S's keys (issues 23, 26).
 
 The engine checks every value where it enters a key with a domain or a type: at ``start``,
 by every trigger and supervisor ``create`` (Function 5.11's copies included) and at every
@@ -55,8 +55,10 @@ def proof(m: Model, prop: Property, sem: Semantics) -> str | None:
     if not applies(sem) or body is None or not isinstance(body, E.Quant) or \
             len(body.vars) != 1 or body.domain not in m.goal_index:
         return None
-    want = {("always", "forall"): True, ("never", "exists"): False}.get(
-        (prop.kind, body.kind))
+    # always forall: Q for every value; never exists / possible exists: Q for none (a
+    # possible property is then impossible)
+    want = {("always", "forall"): True, ("never", "exists"): False,
+            ("possible", "exists"): False}.get((prop.kind, body.kind))
     if want is None:
         return None
     spec = m.goal(body.domain)

@@ -102,6 +102,8 @@ class PropResult:
             return f"not possible within depth {self.complete_depth}"
         if v is PropVerdict.PROVED and self.proof is not None:
             return f"proved, {self.proof}"
+        if v is PropVerdict.IMPOSSIBLE and self.proof is not None:
+            return f"impossible, {self.proof}"
         if v is PropVerdict.PROVED and self.prop.kind != "robust":
             return f"proved (all {self.states} reachable states, up to renaming of values)"
         if v is PropVerdict.VIOLATED and self.breaking is not None:
@@ -318,9 +320,11 @@ class PropertySearch:
         self.observed = observed_keys(m, prop)
         self.values = Values(m, self.consts)
         self.numbers = numeric_constants(m, prop)
-        self.fixed: set[str] = set(self.consts)
-        """Values the state signature never renames: the constants, and every value the
-        search gives a typed key."""
+        self.fixed: set[str] = set(self.consts) | {
+            v for g in m.goals for p in g.params for v in (p.domain or ())}
+        """Values the state signature never renames: the constants, every domain value (a
+        copy into another key's domain is checked, so they matter by more than what they
+        equal) and every value the search gives a typed key."""
         self.sampled = sorted({k for sp, k in self.observed
                                if (sp, k) in m.typed_params and m.typed_params[(sp, k)].numeric})
         """Observed numeric keys: explored at representative values only, so a closed
@@ -336,11 +340,33 @@ class PropertySearch:
         if not typed and any(p.domain is None for p in params):
             # an untyped key whose value Function 5.11 or Eq. 5.7 may copy into a typed
             # key of the same name: values that key accepts (and its observers' say)
-            typed = [p for (sp, key), p in self.m.typed_params.items() if key == k]
+            below = {d for sp in specs if sp in self.m.goal_index
+                     for d in self.m.descendants(sp)}
+            typed = [p for (sp, key), p in self.m.typed_params.items()
+                     if key == k and sp in below]
             seen = seen or any((sp, k) in self.observed for (sp, key) in
-                               self.m.typed_params if key == k)
+                               self.m.typed_params if key == k and sp in below)
             if typed and len({p.type == "bool" for p in typed}) > 1:
                 return None
+        if not typed and params and all(p.type == "string" and p.domain is None
+                                        for p in params):
+            # an untyped key copied into a key with a finite domain elsewhere: values
+            # that domain accepts (every domain's, when they share some)
+            below = {d for sp in specs if sp in self.m.goal_index
+                     for d in self.m.descendants(sp)}
+            doms = [(sp, p.domain) for sp in sorted(below)
+                    for p in [self.m.goal(sp).param(k)] if p is not None and p.domain]
+            if doms:
+                common = [v for v in doms[0][1] if all(v in d for _, d in doms[1:])]
+                values = tuple(dict.fromkeys(common or [v for _, d in doms for v in d]))
+                seen = seen or any((sp, k) in self.observed for sp, _ in doms)
+                # and one value outside every domain: the key itself accepts it, and the
+                # copy that refuses it is behaviour too
+                outside = next(f"v{n}" for n in range(1, len(values) + 2)
+                               if f"v{n}" not in values)
+                if seen:
+                    return tuple(dict.fromkeys([*values, *self.consts, outside]))
+                return values[:1] + (outside,)
         if not typed:
             return None
         if typed[0].type == "bool":
@@ -516,12 +542,12 @@ class PropertySearch:
             notes += [f"never held: {expr_text(n.left)}" for n in vac.idle()]
         else:
             v = PropVerdict.PROVED if exhausted else PropVerdict.BOUNDED
-        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS) and prop.kind != "possible":
+        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS, PropVerdict.NOT_FOUND):
             from verifier.declared import proof
 
             why = proof(self.m, prop, self.sem)
             if why is not None:        # the search to this depth agrees (it found nothing)
-                v = PropVerdict.PROVED
+                v = PropVerdict.IMPOSSIBLE if prop.kind == "possible" else PropVerdict.PROVED
                 notes = [f"the bounded search agrees: no violation to depth {complete}"]
                 return PropResult(prop, v, self.depth, complete, states, secs, notes=notes,
                                   proof=why)

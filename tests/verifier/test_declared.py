@@ -77,3 +77,11 @@ property Known : always forall a in A: a.level == "LOW" or a.level == "HIGH"
     assert check_property(m, CORRECTED, p).verdict is PropVerdict.PROVED
     monkeypatch.setattr(Engine, "_check_created", lambda self, spec, above, trig: None)
     assert check_property(m, CORRECTED, p).verdict is PropVerdict.VIOLATED
+
+
+def test_a_possible_state_the_declarations_rule_out_is_impossible() -> None:
+    m, p = prop("possible exists x in G: x.d > 1")
+    r = check_property(m, CORRECTED, p)
+    assert r.verdict is PropVerdict.IMPOSSIBLE and r.proof is not None, r.summary()
+    m, p = prop("possible exists x in G: x.d > 0.5")
+    assert check_property(m, CORRECTED, p).verdict is PropVerdict.WITNESSED
