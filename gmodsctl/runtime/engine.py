@@ -154,7 +154,21 @@ class GoalEngine:
     # ---- instantiation ----------------------------------------------------------------------
     def _new(self, spec: str, parent: Instance | None, trig: dict[str, str],
              trigger: str) -> Instance:
-        """Create an instance and, recursively, its untriggered children (§3.2.2)."""
+        """Create an instance and, recursively, its untriggered children (§3.2.2), then
+        hold back every instance of the new block that a `precedes` source created later
+        in the same block blocks (the block appears at once: declaration order must not
+        decide whether `A precedes B` holds)."""
+        block: list[Instance] = []
+        inst = self._new_one(spec, parent, trig, trigger, block)
+        for node in block if self.facts.blockers and len(block) > 1 else ():
+            if node.state is State.ACTIVE and self._blocked(node):
+                node.state = State.TRIGGERED
+                self.triggered[node.id] = node
+                self._result.states[node.id] = node.state
+        return inst
+
+    def _new_one(self, spec: str, parent: Instance | None, trig: dict[str, str],
+                 trigger: str, block: list[Instance]) -> Instance:
         g = self.model.goal(spec)
         values: dict[str, str] = {}
         for k in g.keys:
@@ -178,6 +192,7 @@ class GoalEngine:
         inst = Instance(f"{spec}[{n}]", spec, parent, state, values, dict(values), dict(trig),
                         trigger, seq=len(self.instances))
         self.instances[inst.id] = inst
+        block.append(inst)
         self.by_spec.setdefault(spec, []).append(inst)
         if inst.live:
             self.live_by_spec.setdefault(spec, {})[inst.seq] = inst
@@ -197,7 +212,7 @@ class GoalEngine:
         self._result.created.append(inst.id)
         self._result.states[inst.id] = inst.state
         for child in self.facts.untriggered_children[spec]:
-            self._new(child, inst, {}, "parent")
+            self._new_one(child, inst, {}, "parent", block)
         return inst
 
     def _blocked(self, inst: Instance) -> bool:
