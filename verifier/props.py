@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
@@ -69,7 +70,12 @@ class PropResult:
     notes: list[str] = field(default_factory=list)
     replay: str | None = None
     proof: str | None = None
-    """How a PROVED that is not a closed state space was proved (verifier/declared.py)."""
+    """How a PROVED that is not a closed state space was proved (verifier/declared.py,
+    verifier/stateproof.py)."""
+    certificate: list[str] = field(default_factory=list)
+    """The lemmas (``always ...`` text) that make a window proof inductive."""
+    cti: dict[str, Any] | None = None
+    """A counterexample to induction: {anchor, operation, before, after, reached}."""
 
     @property
     def exit_code(self) -> int:
@@ -96,6 +102,9 @@ class PropResult:
 
     def summary(self) -> str:
         v = self.verdict
+        if v is PropVerdict.BOUNDED and self.cti is not None:
+            return (f"not inductive (a counterexample to induction below); holds to depth "
+                    f"{self.complete_depth} (bounded: not a proof)")
         if v is PropVerdict.BOUNDED:
             return f"holds to depth {self.complete_depth} (bounded: not a proof)"
         if v is PropVerdict.NOT_FOUND:
@@ -308,7 +317,13 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
 
 class PropertySearch:
     def __init__(self, m: Model, sem: Semantics, prop: Property, depth: int = 6,
-                 max_states: int = 200_000, budget_s: float = 30.0) -> None:
+                 max_states: int = 200_000, budget_s: float = 30.0, windows: bool = True,
+                 templates: bool = True) -> None:
+        self.windows = windows
+        """Try the unbounded window proof when the search finds nothing."""
+        self.templates = templates
+        """The window proof may search its template lemmas (off: the model's own lemmas
+        only - how a certificate is re-checked)."""
         self.m = m
         self.sem = sem
         self.prop = prop
@@ -551,7 +566,59 @@ class PropertySearch:
                 notes = [f"the bounded search agrees: no violation to depth {complete}"]
                 return PropResult(prop, v, self.depth, complete, states, secs, notes=notes,
                                   proof=why)
+        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS) and self.windows and \
+                not self.org_ops:
+            return self._window_proof(v, complete, states, secs, notes)
         return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
+
+    def _window_proof(self, v: PropVerdict, complete: int, states: int, secs: float,
+                      notes: list[str]) -> PropResult:
+        """The unbounded proof over state windows (verifier/stateproof.py), beside the
+        bounded search that found nothing: PROVED with its certificate, or the bounded
+        verdict with the counterexample to induction."""
+        from verifier.stateproof import Unsupported, prove
+
+        prop = self.prop
+        try:
+            sp = prove(self.m, prop, [p for p in self.m.properties if p.lemma
+                                      and p.name != prop.name],
+                       use_templates=self.templates)
+        except Unsupported as unsupported:
+            notes = [*notes, f"no unbounded proof attempted: {unsupported}"]
+            return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
+        secs += sp.seconds
+        if sp.proved:
+            n = len(sp.certificate)
+            why = (f"inductive over state windows, for any number of instances and any "
+                   f"trace length ({sp.windows} abstract windows, {sp.obligations} solver "
+                   f"queries; " + (f"certificate: {n} lemma{'s' if n != 1 else ''}"
+                                   if n else "inductive by itself") + ")")
+            extra = [f"the bounded search agrees: no violation to depth {complete}"]
+            if sp.note:
+                extra.append(sp.note)
+            return PropResult(prop, PropVerdict.PROVED, self.depth, complete, states, secs,
+                              notes=extra + [n_ for n_ in notes if n_.startswith("never")],
+                              proof=why, certificate=[c.text for c in sp.certificate])
+        cti = None
+        if sp.cti is not None:
+            cti = {"anchor": sp.cti.anchor, "operation": sp.cti.operation,
+                   "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached}
+            notes = [*notes, cti_text(cti)]
+        if sp.note:
+            notes = [*notes, sp.note]
+        return PropResult(prop, v, self.depth, complete, states, secs, notes=notes, cti=cti)
+
+
+def cti_text(cti: Mapping[str, Any]) -> str:
+    """A counterexample to induction as one note: the window before and after."""
+    def states(d: Mapping[str, str]) -> str:
+        return ", ".join(f"{s} {v}" for s, v in d.items()) or "(nothing yet)"
+    where = ("an abstract window the search reached" if cti["reached"] else
+             "a window that satisfies the property and every surviving lemma, which the "
+             "abstract search did not reach")
+    return (f"counterexample to induction at an instance of {cti['anchor']} ({where}): "
+            f"before [{states(cti['before'])}], {cti['operation']}, after "
+            f"[{states(cti['after'])}] - the property fails after")
 
 
 def _unwind(path: tuple[object, ...] | None) -> list[T.Op]:
@@ -627,8 +694,10 @@ def confirm(m: Model, sem: Semantics, r: PropResult) -> None:
 
 
 def check_property(m: Model, sem: Semantics, prop: Property, depth: int = 6,
-                   max_states: int = 200_000, budget_s: float = 30.0) -> PropResult:
-    return PropertySearch(m, sem, prop, depth, max_states, budget_s).run()
+                   max_states: int = 200_000, budget_s: float = 30.0,
+                   templates: bool = True) -> PropResult:
+    return PropertySearch(m, sem, prop, depth, max_states, budget_s,
+                          templates=templates).run()
 
 
 __all__ = ["PropResult", "PropVerdict", "PropertySearch", "check_property", "confirm",

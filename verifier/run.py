@@ -39,6 +39,8 @@ class Options:
     bmc_traces: int = 400_000
     workers: int = 2
     """Processes for the bounded search's passes (results do not depend on it)."""
+    templates: bool = True
+    """Window proofs may search template lemmas (False: the model's own lemmas only)."""
 
 
 @dataclass
@@ -125,7 +127,8 @@ def check_properties(m: Model, sem: Semantics, opts: Options, names: tuple[str, 
     out = []
     for p in m.properties:
         if p.name in names:
-            r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s)
+            r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s,
+                               templates=opts.templates)
             confirm(m, sem, r)
             out.append(r)
     return out

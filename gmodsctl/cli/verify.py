@@ -4,6 +4,7 @@ replayable counterexample."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -65,6 +66,13 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
                    "counterexample and every property's counterexample or witness.")
 @click.option("--witness-dir", type=click.Path(file_okay=False), default=None,
               help="Write every property's counterexample or witness as DIR/NAME.trace.")
+@click.option("--certificate", "cert_file", type=click.Path(), default=None,
+              help="Write the lemmas of every unbounded property proof as `lemma` "
+                   "declarations (one model); pasted into the model, they prove the "
+                   "properties again with --no-templates.")
+@click.option("--no-templates", is_flag=True,
+              help="Unbounded property proofs use the model's own lemmas only, not the "
+                   "template lemmas gmodsctl searches (how a certificate is re-checked).")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
            bmc_budget: float, bmc_traces: int, workers: int, bmc_mode: str,
@@ -72,8 +80,8 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
            trace_file: str | None,
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
-           html_file: str | None = None,
-        roles: tuple[str, ...] = ()) -> None:
+           html_file: str | None = None, cert_file: str | None = None,
+           no_templates: bool = False, roles: tuple[str, ...] = ()) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
     Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
@@ -97,8 +105,13 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         check_writable(html_file, "--html")
         if len(files) > 1:
             raise UsageFailure("--html takes one model file")
+    if cert_file is not None:
+        check_writable(cert_file, "--certificate")
+        if len(files) > 1:
+            raise UsageFailure("--certificate takes one model file")
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
-                   prop_names or None, max_states, bmc_traces, workers)
+                   prop_names or None, max_states, bmc_traces, workers,
+                   templates=not no_templates)
     if witness_dir is not None:
         check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
     if prop_names and len(files) > 1:
@@ -116,6 +129,8 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
             continue
         _check_names(model, prop_names)
         rep = verify_model(model, str(f), sem, opts)
+        if cert_file is not None:
+            _write_certificate(rep, cert_file)
         prop_traces = _write_property_traces(rep, Path(f), sem.name, cx_file, witness_dir,
                                              fmt == "text", len(files) > 1)
         cx = rep.bmc.counterexample if rep.bmc else None
@@ -191,6 +206,21 @@ def _write_page(html_file: str, model: object, rep: object, where: str, cx_text:
     write_atomically(Path(html_file), page_html(model, views, subtitle=sub))  # type: ignore[arg-type]
     if loud:
         click.echo(f"  page written to {html_file} (open it in a browser)")
+
+
+def _write_certificate(rep: Any, cert_file: str) -> None:
+    """Every window proof's lemmas, as declarations to paste into the model."""
+    from gmodsctl.cli.at3 import write_atomically
+    from gmodsctl.report.verify import certificate_lines
+
+    lines = [f"// certificate of the unbounded property proofs of {rep.path}, written by "
+             "gmodsctl verify --certificate: each lemma is checked again like a property, "
+             "and `verify --no-templates` proves the properties from these alone"]
+    for r in rep.props:
+        if r.certificate:
+            lines.append(f"// property {r.prop.name}")
+            lines += certificate_lines(r)
+    write_atomically(Path(cert_file), "\n".join(lines) + "\n")
 
 
 def _check_names(model: object, names: tuple[str, ...]) -> None:

@@ -26,8 +26,8 @@ KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", 
             "attribute", "quality", "quantity", "unbounded", "higher", "lower",
             "characteristic", "table", "pmf", "moderates", "utilizes", "role", "achieves",
             "requires", "needs", "uses", "contains", "goodness", "gains", "when", "agenttype",
-            "possesses", "has", "agent", "agents", "property", "always", "never", "possible",
-            "robust", "against", "loss", "of", "if", "then", "else", "let", "not", "is",
+            "possesses", "has", "agent", "agents", "property", "lemma", "always", "never",
+            "possible", "robust", "against", "loss", "of", "if", "then", "else", "let", "not", "is",
             "forall", "exists", "sum", "count")
 """Every keyword of grammar/gmods.lark (a test keeps this list and the grammar equal)."""
 

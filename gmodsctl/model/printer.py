@@ -195,7 +195,8 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
         body = _agent_body(ag.possesses, ag.has)
         out.append(f"agent {ag.name}{typ}" + (f" {{{body} }}" if body else ""))
     for pr in m.properties:
-        out.append(f"{annotations_text(pr.meta)}property {pr.name} : {property_text(pr)}")
+        kw = "lemma" if pr.lemma else "property"
+        out.append(f"{annotations_text(pr.meta)}{kw} {pr.name} : {property_text(pr)}")
     return "\n".join(out) + "\n"
 
 

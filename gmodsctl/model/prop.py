@@ -28,6 +28,9 @@ class Property:
     name_span: Span = span_field()
     detail_span: Span = span_field()
     meta: Meta = ()
+    lemma: bool = False
+    """``lemma NAME : always Q``: proved like a property, then assumed by the unbounded
+    proofs of the others (never when it is not proved; docs/properties.md)."""
 
     @property
     def expected(self) -> str | None:

@@ -11,7 +11,7 @@ import gc
 import json
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
 from typing import Any, cast
@@ -443,6 +443,10 @@ class _Build(Transformer[Token, Any]):
         kind, expr, n, cap, detail = body
         return Property(str(name), kind, expr, n, cap, tok_span(kw).to(detail),
                         tok_span(name), detail, meta)
+
+    def lemma_decl(self, c: list[Any]) -> Property:
+        p = self.property_decl(c)
+        return replace(p, lemma=True)
 
     def temporal(self, c: list[Any]) -> tuple[Any, ...]:
         return (str(c[0]), c[1], None, None, span_of(c[0], c[1]))

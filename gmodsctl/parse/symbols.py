@@ -142,7 +142,7 @@ class _Walk:
                     self.agent_clause(c)
         elif d in ("agent_decl", "agents_decl"):
             self.agent(body)
-        elif d == "property_decl":
+        elif d in ("property_decl", "lemma_decl"):
             self.add("property", body[1], True)
             for c in body[2:]:
                 if isinstance(c, Tree):

@@ -28,7 +28,7 @@ def results(rep: FileReport) -> list[tuple[str, str]]:
             Verdict.UNKNOWN if bad else Verdict.PROVED
         out.append(("CzM", v.value))
     for r in rep.props:
-        out.append((f"property {r.prop.name}",
+        out.append((f"{'lemma' if r.prop.lemma else 'property'} {r.prop.name}",
                     {0: "proved" if r.verdict.value == "proved" else "holds", 1: "violated",
                      3: "unknown"}[r.exit_code]))
     return out
@@ -67,7 +67,8 @@ def property_lines(rep: FileReport) -> list[str]:
         tag = _PTAG[r.verdict.value]
         if p.expected == "violated":
             tag = {0: "EXPECTED", 1: "SURPRISE", 3: "UNKNOWN"}[r.exit_code]
-        line = f"  {tag:<9} property {p.name} ({property_text(p)}) - {r.summary()}"
+        kw = "lemma" if p.lemma else "property"
+        line = f"  {tag:<9} {kw} {p.name} ({property_text(p)}) - {r.summary()}"
         if p.expected == "violated":
             line += {0: " (as @expect(\"violated\") says)",
                      1: " - but @expect(\"violated\") says it fails",
@@ -78,6 +79,10 @@ def property_lines(rep: FileReport) -> list[str]:
                        f"{r.depth}, {r.seconds:.2f} s")
         for n in r.notes:
             out.append(f"      note: {n}")
+        if p.lemma and r.verdict.value != "proved":
+            out.append("      note: not proved, so no other proof assumes it")
+        for line in certificate_lines(r):
+            out.append(f"      {line}")
         show = r.allocate_command(rep.path)
         if show:
             out.append(f"      show it: {show}")
@@ -87,6 +92,12 @@ def property_lines(rep: FileReport) -> list[str]:
             if r.replay:
                 out.append(f"        {r.replay}")
     return out
+
+
+def certificate_lines(r: PropResult) -> list[str]:
+    """The certificate of a window proof as ``lemma`` declarations one can paste."""
+    return [f"lemma {r.prop.name}_L{i} : {text}"
+            for i, text in enumerate(r.certificate, start=1)]
 
 
 def render_text(rep: FileReport, replay: str | None, explain: bool) -> str:
@@ -210,7 +221,8 @@ def property_json(r: PropResult, trace: str | None, path: str | None, rep_path: 
             "verdict": r.verdict.value, "summary": r.summary(), "expected": p.expected,
             "exit_code": r.exit_code, "depth": r.depth, "complete_depth": r.complete_depth,
             "states": r.states, "seconds": r.seconds, "notes": r.notes,
-            "proof": r.proof,
+            "proof": r.proof, "lemma": p.lemma,
+            "certificate": certificate_lines(r), "cti": r.cti,
             "operations": r.operations if r.ops is not None else None,
             "breaking_agents": r.breaking, "lost_goals": r.lost_goals or None,
             "trace": trace, "trace_path": path, "replay": r.replay,
