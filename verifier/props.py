@@ -76,6 +76,10 @@ class PropResult:
     """The lemmas (``always ...`` text) that make a window proof inductive."""
     cti: dict[str, Any] | None = None
     """A counterexample to induction: {anchor, operation, before, after, reached}."""
+    loop_start: int | None = None
+    """Liveness: the lasso's loop starts after this many operations of ``ops``."""
+    lasso_for: str = ""
+    """Liveness: the instances the lasso is about (``r = Review[1]``)."""
 
     @property
     def exit_code(self) -> int:
@@ -121,6 +125,16 @@ class PropResult:
                         f"could achieve {', '.join(self.lost_goals)}")
             who = ", ".join(self.breaking) or "no agent at all"
             return f"violated: losing {who} leaves {', '.join(self.lost_goals)} unachievable"
+        if v is PropVerdict.VIOLATED and self.prop.live and self.ops is not None:
+            n = len(self.ops)
+            who = f" for {self.lasso_for}" if self.lasso_for else ""
+            if self.loop_start is None:
+                return (f"violated{who}: after {n} operations the organization may do "
+                        f"nothing more ({self.prop.fair} fairness allows it there), and "
+                        "what it waits for never held")
+            return (f"violated{who}: a fair lasso ({self.prop.fair} fairness) of {n} "
+                    f"operations, the last {n - self.loop_start} repeating forever, where "
+                    "what it waits for never holds")
         if v is PropVerdict.VIOLATED and self.ops is not None:
             n = self.operations
             return f"violated after {n} operation{'' if n == 1 else 's'}"
@@ -136,12 +150,24 @@ class PropResult:
         if self.ops is None:
             return None
         what = "counterexample" if self.verdict is PropVerdict.VIOLATED else "witness"
-        lines = [f"// {what} for property {self.prop.name}, found by gmodsctl verify "
-                 f"({self.operations} operations; the last line "
-                 f"{'fails' if what == 'counterexample' else 'holds'})",
+        head = (f"// lasso counterexample for liveness property {self.prop.name} "
+                f"({self.prop.fair} fairness), found by gmodsctl verify ({len(self.ops)} "
+                f"operations; {self.lasso_for or 'it'} waits forever)" if self.prop.live
+                else f"// {what} for property {self.prop.name}, found by gmodsctl verify "
+                f"({self.operations} operations; the last line "
+                f"{'fails' if what == 'counterexample' else 'holds'})")
+        lines = [head,
                  f'model "{model_path}"',
                  f"semantics {semantics}"]
-        lines += [op_text(op) for op in self.ops]
+        for i, op in enumerate(self.ops):
+            if self.prop.live and i == self.loop_start:
+                lines.append("// the loop: the operations below repeat forever (they return "
+                             "to the state they start from, up to a renaming of values "
+                             "nothing names)")
+            lines.append(op_text(op))
+        if self.prop.live and self.loop_start is None:
+            lines.append(f"// the organization does nothing more ({self.prop.fair} fairness "
+                         "allows it here): what the property waits for never happens")
         return "\n".join(lines) + "\n"
 
 
@@ -485,6 +511,8 @@ class PropertySearch:
     def run(self) -> PropResult:
         if self.prop.kind == "robust":
             return robust(self.m, self.prop)
+        if self.prop.live:
+            return self._liveness()
         t0 = time.perf_counter()
         deadline = t0 + self.budget_s
         prop = self.prop
@@ -566,10 +594,59 @@ class PropertySearch:
                 notes = [f"the bounded search agrees: no violation to depth {complete}"]
                 return PropResult(prop, v, self.depth, complete, states, secs, notes=notes,
                                   proof=why)
-        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS) and self.windows and \
+        if v is PropVerdict.BOUNDED and self.windows and \
                 not self.org_ops:
             return self._window_proof(v, complete, states, secs, notes)
         return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
+
+    def _liveness(self) -> PropResult:
+        """Lasso search over the explored state graph; the ranking argument beside it
+        (verifier/liveness.py)."""
+        from verifier.liveness import explore, find_lasso, ranking, replay
+
+        t0 = time.perf_counter()
+        prop = self.prop
+        nodes, closed, stopped = explore(self)
+        complete = max((n.depth for n in nodes if n.expanded), default=-1) + 1
+        if stopped:
+            complete = max(0, complete - 1)
+        lasso = find_lasso(nodes, prop.fair)
+        secs = time.perf_counter() - t0
+        notes = [f"fairness: {prop.fair}"]
+        if stopped:
+            notes.append(f"stopped at {len(nodes)} states (--max-states {self.max_states}, "
+                         f"budget {self.budget_s:g} s)")
+        if lasso is not None:
+            problem = replay(self, lasso)
+            if problem is not None:
+                notes.append(f"internal error: the interpreter did not reproduce the lasso "
+                             f"({problem}); please report this verifier bug")
+                return PropResult(prop, PropVerdict.UNKNOWN, self.depth, complete,
+                                  len(nodes), secs, notes=notes)
+            names = split_vars(prop)
+            who = ", ".join(f"{v} = {i}" for v, i in zip(names, lasso.binding, strict=False))
+            return PropResult(prop, PropVerdict.VIOLATED, self.depth, complete, len(nodes),
+                              secs, ops=lasso.ops, notes=notes, loop_start=lasso.loop_start,
+                              lasso_for=who, replay=(
+                                  "replayed: fairness lets the organization stop in the last "
+                                  "state, and what it waits for never held"
+                                  if lasso.loop_start is None else
+                                  "replayed: the loop returns to its first state (up to a "
+                                  "renaming of values nothing names) and is fair"))
+        if closed:
+            return PropResult(prop, PropVerdict.PROVED, self.depth, complete, len(nodes),
+                              secs, notes=notes, proof=f"the state graph closed ({len(nodes)} "
+                              "states, up to renaming of values) with no fair lasso")
+        why = ranking(self.m, prop)
+        if why is not None:
+            return PropResult(prop, PropVerdict.PROVED, self.depth, complete, len(nodes),
+                              secs, notes=[*notes, f"the bounded lasso search agrees to "
+                                           f"depth {complete}"], proof=why)
+        if complete == 0:
+            return PropResult(prop, PropVerdict.UNKNOWN, self.depth, 0, len(nodes), secs,
+                              notes=notes)
+        return PropResult(prop, PropVerdict.BOUNDED, self.depth, complete, len(nodes), secs,
+                          notes=[*notes, "no fair lasso in the explored graph"])
 
     def _window_proof(self, v: PropVerdict, complete: int, states: int, secs: float,
                       notes: list[str]) -> PropResult:
@@ -604,9 +681,16 @@ class PropertySearch:
             cti = {"anchor": sp.cti.anchor, "operation": sp.cti.operation,
                    "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached}
             notes = [*notes, cti_text(cti)]
-        if sp.note:
-            notes = [*notes, sp.note]
+        elif sp.note:
+            notes = [*notes, f"no unbounded proof: {sp.note}"]
+        else:
+            notes = [*notes, "no unbounded proof: a solver answer was unknown (a timeout)"]
         return PropResult(prop, v, self.depth, complete, states, secs, notes=notes, cti=cti)
+
+
+def split_vars(prop: Property) -> tuple[str, ...]:
+    body = prop.body
+    return body.vars if prop.kind == "leadsto" and isinstance(body, E.Quant) else ()
 
 
 def cti_text(cti: Mapping[str, Any]) -> str:
@@ -675,7 +759,7 @@ def confirm(m: Model, sem: Semantics, r: PropResult) -> None:
     the verdict becomes unknown and says so - never a silent success."""
     from gmodsctl.trace.run import run_trace
 
-    if r.ops is None:
+    if r.ops is None or r.prop.live:      # a lasso is replayed where it is found
         return
     trace = T.Trace("<property trace>", tuple(r.ops))
     report = run_trace(trace, m, sem, keep_going=True, check_constraints=False)

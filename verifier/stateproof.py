@@ -419,27 +419,32 @@ def _creation_pres(ab: Abstract, a: str) -> Iterable[dict[str, str]]:
 
 
 # ---- z3 ---------------------------------------------------------------------------------
-_SORT: list[Any] = []
-
-
 class Z3States:
+    """Terms in a z3 context of their own: the solver's answers (models, unsat cores, so
+    the certificate) then do not depend on what else the process asked z3 before."""
+
     def __init__(self) -> None:
-        if not _SORT:           # z3 declares an enumeration sort once per context
-            _SORT.append(z3.EnumSort("GoalState", STATES))
-        self.sort, consts = _SORT[0]
+        self.ctx = z3.Context()
+        self.sort, consts = z3.EnumSort("GoalState", STATES, ctx=self.ctx)
         self.const = dict(zip(STATES, consts, strict=True))
 
     def var(self, name: str) -> Any:
         return z3.Const(name, self.sort)
 
+    def boolean(self, name: str) -> Any:
+        return z3.Bool(name, self.ctx)
+
+    def solver(self) -> Any:
+        return z3.Solver(ctx=self.ctx)
+
     def lit(self, b: bool) -> Any:
-        return z3.BoolVal(b)
+        return z3.BoolVal(b, self.ctx)
 
     def and_(self, *xs: Any) -> Any:
-        return z3.And(*xs) if xs else z3.BoolVal(True)
+        return z3.And(*xs) if xs else z3.BoolVal(True, self.ctx)
 
     def or_(self, *xs: Any) -> Any:
-        return z3.Or(*xs) if xs else z3.BoolVal(False)
+        return z3.Or(*xs) if xs else z3.BoolVal(False, self.ctx)
 
     def not_(self, x: Any) -> Any:
         return z3.Not(x)
@@ -449,9 +454,9 @@ class Z3States:
 
     def in_(self, v: Any, states: frozenset[str]) -> Any:
         if len(states) == len(STATES):
-            return z3.BoolVal(True)
+            return z3.BoolVal(True, self.ctx)
         return z3.Or(*[v == self.const[s] for s in sorted(states)]) if states \
-            else z3.BoolVal(False)
+            else z3.BoolVal(False, self.ctx)
 
     def same(self, a: Any, b: Any) -> Any:
         return a == b
@@ -530,14 +535,14 @@ class Houdini:
     def _solver(self, a: str, label: str, rel: list[Any], pre: dict[str, Any],
                 post: dict[str, Any], hyp: str | None
                 ) -> tuple[str, Any, dict[str, Any], dict[str, Any], list[tuple[Any, int]]]:
-        s = z3.Solver()
+        s = self.alg.solver()
         s.set("timeout", 10_000)
         s.set("core.minimize", True)
         s.add(*rel)
         marks: list[tuple[Any, int]] = []
         for i, lem in enumerate(self.lemmas):
             if hyp is not None and lem.anchor == hyp:
-                mark = z3.Bool(f"lemma{i}")
+                mark = self.alg.boolean(f"lemma{i}")
                 s.add(z3.Implies(mark, ev(self.alg, lem.formula, pre)))
                 marks.append((mark, i))
         return label, s, pre, post, marks
@@ -581,7 +586,7 @@ class Houdini:
             s.pop()
         return True, None, used
 
-    def run(self, goal: int, cands: set[int]) -> tuple[list[int], Cti | None]:
+    def run(self, goal: int, cands: set[int]) -> tuple[list[int] | None, Cti | None]:
         """Drop candidates until the rest is inductive, then the goal under them: (the
         certificate - the unsat-core closure of what the goal uses - or the CTI)."""
         live = set(cands)
@@ -605,8 +610,8 @@ class Houdini:
             live -= bad
         hyps = live | {goal}
         ok, cti, used = self.check(goal, hyps)
-        if not ok:
-            return [], cti
+        if not ok:              # a counterexample, or unknown (a timeout): never proved
+            return None, cti
         need = set(used) - {goal}
         todo = list(need)
         while todo:
@@ -657,13 +662,14 @@ def prove(m: Model, prop: Property, user: Iterable[Property] = (),
     queries = 0
     cert: list[Lemma] = []
     cti: Cti | None = None
+    proved = False
     for pool in pools:      # the strongest projections first: small certificates
         lemmas = [goal, *pool]
         h = Houdini(ab, lemmas)
         cert_ids, cti = h.run(0, set(range(1, len(lemmas))))
         queries += h.queries
-        cert = [lemmas[i] for i in cert_ids]
-        if cti is None:
+        if cert_ids is not None:
+            cert, proved = [lemmas[i] for i in cert_ids], True
             break
     for c in cert:
         w = ab.windows[c.anchor]
@@ -674,7 +680,7 @@ def prove(m: Model, prop: Property, user: Iterable[Property] = (),
         cti.reached = pre_t in ab.reach.get(cti.anchor, set())
         if cti.operation != "operation":
             cti.reached = False
-    return StateProof(cti is None, norm.anchor, cert, [], cti, windows, queries,
+    return StateProof(proved, norm.anchor, cert, [], cti, windows, queries,
                       time.perf_counter() - t0, "" if not user_names else
                       "user lemmas: " + ", ".join(user_names))
 

@@ -57,6 +57,21 @@ class PropChecker:
                                  f"the limit is {MAX_BOUND} (each ranges over every instance)",
                                  p.detail_span, "split it into several properties"))
             return self.out
+        if p.kind == "leadsto":
+            body = p.body
+            env: dict[str, str | None] = {}
+            if isinstance(body, E.Quant):
+                if body.domain not in self.m.goal_index:
+                    self.scope(f"unknown spec goal '{body.domain}' (leads to quantifies "
+                               f"over the instances of one goal)"
+                               f"{did_you_mean(body.domain, self.m.goal_index)}", body)
+                    return self.out
+                env = {v: body.domain for v in body.vars}
+                body = body.body
+            assert isinstance(body, E.Binary)
+            self.expect(body.left, BOOL, env)
+            self.expect(body.right, BOOL, env)
+            return self.out
         self.expect(p.body, BOOL, {})
         return self.out
 

@@ -202,6 +202,18 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
 
 def property_text(p: Property) -> str:
     """What follows ``property NAME :``."""
+    fair = f" under {p.fairness} fairness" if p.fairness else ""
+    if p.kind == "eventually":
+        assert p.body is not None
+        return f"eventually {expr_text(p.body)}{fair}"
+    if p.kind == "leadsto":
+        body = p.body
+        prefix = ""
+        if isinstance(body, E.Quant):
+            prefix = f"{body.kind} {', '.join(body.vars)} in {body.domain}: "
+            body = body.body
+        assert isinstance(body, E.Binary) and body.op == "leads to"
+        return f"{prefix}{expr_text(body.left)} leads to {expr_text(body.right)}{fair}"
     if p.kind != "robust":
         assert p.body is not None
         return f"{p.kind} {expr_text(p.body)}"

@@ -9,7 +9,13 @@ from typing import Literal
 from gmodsctl.model.expr import Expr
 from gmodsctl.model.span import Meta, Span, meta_get, span_field
 
-PropertyKind = Literal["always", "never", "possible", "robust"]
+PropertyKind = Literal["always", "never", "possible", "robust", "eventually", "leadsto"]
+
+FAIRNESS = ("leaf", "event", "no")
+"""What a liveness property assumes of the environment (docs/properties.md, "Liveness"):
+``leaf`` - an active leaf does not stay active forever (it is achieved, failed or
+removed); ``event`` - an event an active instance can raise continuously is eventually
+raised by it; ``no`` - nothing."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -28,9 +34,20 @@ class Property:
     name_span: Span = span_field()
     detail_span: Span = span_field()
     meta: Meta = ()
+    fairness: str | None = None
+    """Liveness only: ``leaf`` (the default), ``event`` or ``no`` (FAIRNESS)."""
     lemma: bool = False
     """``lemma NAME : always Q``: proved like a property, then assumed by the unbounded
     proofs of the others (never when it is not proved; docs/properties.md)."""
+
+    @property
+    def live(self) -> bool:
+        """``eventually P`` or ``P leads to Q`` (a liveness property)."""
+        return self.kind in ("eventually", "leadsto")
+
+    @property
+    def fair(self) -> str:
+        return self.fairness or "leaf"
 
     @property
     def expected(self) -> str | None:

@@ -440,9 +440,32 @@ class _Build(Transformer[Token, Any]):
     def property_decl(self, c: list[Any]) -> Property:
         meta, c = _split_meta(c)
         kw, name, body = c
-        kind, expr, n, cap, detail = body
+        kind, expr, n, cap, detail, *fair = body
         return Property(str(name), kind, expr, n, cap, tok_span(kw).to(detail),
-                        tok_span(name), detail, meta)
+                        tok_span(name), detail, meta, fairness=fair[0] if fair else None)
+
+    def eventually(self, c: list[Any]) -> tuple[Any, ...]:
+        fair = c[2] if len(c) > 2 else None
+        return ("eventually", c[1], None, None, span_of(c[0], c[1]), fair)
+
+    def leads(self, c: list[Any]) -> tuple[Any, ...]:
+        body = c[0]
+        fair = c[1] if len(c) > 1 else None
+        return ("leadsto", body, None, None, body.span, fair)
+
+    def leads_body(self, c: list[Any]) -> E.Expr:
+        if len(c) == 1:
+            return c[0]          # type: ignore[no-any-return]
+        kind, *names, domain, core = c
+        return E.Quant(str(kind), tuple(str(n) for n in names), str(domain), core,
+                       span_of(kind, core), tok_span(domain))
+
+    def leads_core(self, c: list[Any]) -> E.Expr:
+        a, b = c
+        return E.Binary("leads to", a, b, a.span.to(b.span))
+
+    def fairness(self, c: list[Any]) -> str:
+        return str(c[0])
 
     def lemma_decl(self, c: list[Any]) -> Property:
         p = self.property_decl(c)

@@ -227,9 +227,26 @@ class _Walk:
             names = [n for n in c.children if _tok(n) and n.type == "NAME"]
             if names:
                 self.add("capability", names[-1])
-        elif c.data == "temporal":
+        elif c.data in ("temporal", "eventually"):
             for e in c.children:
-                if isinstance(e, Tree):
+                if isinstance(e, Tree) and e.data != "fairness":
+                    self.expr(e, {}, None)
+        elif c.data == "leads":
+            body = c.children[0]
+            kids = [k for k in body.children if k is not None]
+            if kids and isinstance(kids[-1], Tree) and kids[-1].data == "leads_core" and \
+                    len(kids) > 1:      # forall v, ... in D: P leads to Q
+                names = [k for k in kids if _tok(k) and k.type == "NAME"]
+                domain = names[-1]
+                if str(domain) not in _CONTEXT_NAMES:
+                    self.add("goal", domain)
+                inner: dict[str, str] = {}
+                for v in names[:-1]:
+                    inner = self.bind(v, inner, str(domain))
+                for e in kids[-1].children:
+                    self.expr(e, inner, None)
+            else:
+                for e in kids[-1].children:
                     self.expr(e, {}, None)
 
     # ---- expressions ---------------------------------------------------------------

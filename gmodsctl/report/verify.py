@@ -223,6 +223,7 @@ def property_json(r: PropResult, trace: str | None, path: str | None, rep_path: 
             "states": r.states, "seconds": r.seconds, "notes": r.notes,
             "proof": r.proof, "lemma": p.lemma,
             "certificate": certificate_lines(r), "cti": r.cti,
+            "fairness": p.fair if p.live else None, "loop_start": r.loop_start,
             "operations": r.operations if r.ops is not None else None,
             "breaking_agents": r.breaking, "lost_goals": r.lost_goals or None,
             "trace": trace, "trace_path": path, "replay": r.replay,

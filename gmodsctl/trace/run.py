@@ -151,6 +151,10 @@ def _expect_property(engine: Engine, name: str) -> str | None:
     if prop is None:
         names = ", ".join(p.name for p in engine.model.properties) or "none"
         return f"no property {name} (the model's properties: {names})"
+    if prop.live:
+        return (f"property {name} is a liveness property ({prop.kind}): it is about whole "
+                "executions, not one state, so `expect property` cannot check it (verify "
+                "does, with a lasso)")
     if state_holds(prop, engine):
         return None
     if prop.kind == "robust":

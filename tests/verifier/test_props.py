@@ -75,9 +75,13 @@ def test_proved_when_the_state_space_closes() -> None:
 
 
 def test_bounded_is_never_called_proved() -> None:
-    r = check(IED, "PatrolInArea")
+    prop = next(p for p in IED.properties if p.name == "PatrolInArea")
+    r = VP.PropertySearch(IED, CORRECTED, prop, windows=False).run()
     assert r.verdict is PropVerdict.BOUNDED and r.complete_depth == 6
     assert "not a proof" in r.summary()
+    # the window proof (verifier/stateproof.py) turns the same search into a proof
+    proved = check(IED, "PatrolInArea")
+    assert proved.verdict is PropVerdict.PROVED and "state windows" in proved.summary()
 
 
 def test_shortest_counterexample_replays_to_the_violating_step() -> None:
@@ -180,7 +184,7 @@ def test_mutant_quantifier_skips_the_last_instance(monkeypatch: pytest.MonkeyPat
 
 def test_mutant_never_read_as_always(monkeypatch: pytest.MonkeyPatch) -> None:
     m = with_props(SMALL, "property NoRemoval : never R is removed")
-    assert check(m, "NoRemoval").verdict is PropVerdict.BOUNDED
+    assert check(m, "NoRemoval").verdict is PropVerdict.PROVED     # the root is never removed
     real = RP.state_holds
 
     def as_always(prop: object, engine: object, vacuity: object = None) -> bool:
@@ -191,7 +195,7 @@ def test_mutant_never_read_as_always(monkeypatch: pytest.MonkeyPatch) -> None:
         return real(prop, engine, vacuity)  # type: ignore[arg-type]
 
     monkeypatch.setattr(VP, "state_holds", as_always)
-    assert check(m, "NoRemoval").verdict is not PropVerdict.BOUNDED
+    assert check(m, "NoRemoval").verdict in (PropVerdict.VIOLATED, PropVerdict.UNKNOWN)
 
 
 MODIFIED = with_props("""model modified
@@ -252,7 +256,8 @@ def test_cli_property_selection_and_traces(tmp_path: Path) -> None:
     spec = ROOT / "specs/ied.gmods"
     cx = tmp_path / "cx.trace"
     res = CliRunner().invoke(cli, ["verify", str(spec), "--property", "PatrolInArea"])
-    assert res.exit_code == 0 and "HOLDS" in res.output and "C5.3" not in res.output
+    assert res.exit_code == 0 and "PROVED    property PatrolInArea" in res.output and \
+        "C5.3" not in res.output
     bad = tmp_path / "bad.gmods"
     bad.write_text(IED_TEXT.replace('@expect("violated")\n', ""), encoding="utf-8")
     res = CliRunner().invoke(cli, ["verify", str(bad), "--property", "NoSharedSector",

@@ -6,6 +6,7 @@ proved; C5.1 model bugs give counterexamples downstream."""
 from __future__ import annotations
 
 import pytest
+import z3
 
 from gmodsctl.parse import parse_model_file
 from gmodsctl.semantics.readings import CORRECTED, MUTANTS, Semantics
@@ -112,6 +113,8 @@ def test_unknown_is_never_proved(monkeypatch: pytest.MonkeyPatch) -> None:
                         Outcome(Verdict.UNKNOWN, None, 0.0, "timeout"))
     monkeypatch.setattr(Prover, "satisfiable", lambda self, *fs:
                         Outcome(Verdict.UNKNOWN, None, 0.0, "timeout"))
+    # the property proofs (declared values, state windows) ask z3 directly
+    monkeypatch.setattr(z3.Solver, "check", lambda self, *a: z3.unknown)
     result = CliRunner().invoke(cli, ["verify", "--bmc-budget", "2", "--depth", "2",
                                       str(ROOT / "specs/search.gmods")])
     assert result.exit_code == 3, result.output
