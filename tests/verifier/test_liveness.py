@@ -106,10 +106,11 @@ def test_a_fair_loop_is_a_counterexample_and_replays() -> None:
     raising it for another paper forever changes nothing - a fair loop."""
     r = check_property(CANCEL, CORRECTED, CANCEL.properties[0])
     assert r.verdict is PropVerdict.VIOLATED and r.loop_start is not None
+    assert r.ops is not None
     loop = r.ops[r.loop_start:]
     assert loop and all(isinstance(o, T.Event) and o.name == "cancel" for o in loop)
     text = r.trace_text("cancel.gmods", "corrected")
-    assert "// the loop" in text
+    assert text is not None and "// the loop" in text
     rep = run_trace(parse_trace(text, "<lasso>"), CANCEL, CORRECTED, keep_going=True)
     assert all(s.ok for s in rep.steps)
 
