@@ -341,6 +341,10 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
     return (insts, org, tuple(sorted(e.counters.items())))
 
 
+PROVED_SEARCH_BUDGET_S = 10.0
+"""Seconds the bounded search gets after a window proof (it only cross-checks it)."""
+
+
 class PropertySearch:
     def __init__(self, m: Model, sem: Semantics, prop: Property, depth: int = 6,
                  max_states: int = 200_000, budget_s: float = 30.0, windows: bool = True,
@@ -513,6 +517,52 @@ class PropertySearch:
             return robust(self.m, self.prop)
         if self.prop.live:
             return self._liveness()
+        self._sp: Any = None
+        if self.windows and not self.org_ops and self.prop.kind in ("always", "never"):
+            self._sp = self._attempt_windows()
+            if not isinstance(self._sp, str) and self._sp.proved:
+                # the proof stands on its own; the search is the engine's cross-check
+                self.budget_s = min(self.budget_s, PROVED_SEARCH_BUDGET_S)
+        r = self._search()
+        sp = self._sp
+        if sp is None or isinstance(sp, str) or not sp.proved:
+            return r
+        if r.verdict is PropVerdict.VIOLATED:
+            r.notes.append("internal error: the window proof said proved, but the search "
+                           "found this counterexample; please report this verifier bug")
+            return r
+        if r.verdict is PropVerdict.VACUOUS:
+            r.notes.append("an unbounded window proof also holds: the antecedent may never "
+                           "hold at all")
+            return r
+        if r.verdict is PropVerdict.UNKNOWN:       # the search did not finish depth 1
+            return self._window_proof(PropVerdict.BOUNDED, r.complete_depth, r.states,
+                                      r.seconds, r.notes)
+        return r
+
+    def _attempt_windows(self) -> Any:
+        """The window proof (a StateProof), or why it was not attempted; a proof is kept
+        only when the engine that runs conforms to the relations it used."""
+        from verifier.conformance import check
+        from verifier.stateproof import Unsupported, prove
+
+        prop = self.prop
+        try:
+            sp = prove(self.m, prop, [p for p in self.m.properties if p.lemma
+                                      and p.name != prop.name],
+                       use_templates=self.templates)
+        except Unsupported as unsupported:
+            return str(unsupported)
+        if sp.proved:
+            n, bad = check(self.m, self.sem, sp.used)
+            sp.conformance = n
+            if bad is not None:
+                sp.proved = False
+                sp.note = (f"the engine does not move windows as the proof assumes ({bad}); "
+                           "the proof is not used - please report this bug")
+        return sp
+
+    def _search(self) -> PropResult:
         t0 = time.perf_counter()
         deadline = t0 + self.budget_s
         prop = self.prop
@@ -653,16 +703,12 @@ class PropertySearch:
         """The unbounded proof over state windows (verifier/stateproof.py), beside the
         bounded search that found nothing: PROVED with its certificate, or the bounded
         verdict with the counterexample to induction."""
-        from verifier.stateproof import Unsupported, prove
-
         prop = self.prop
-        try:
-            sp = prove(self.m, prop, [p for p in self.m.properties if p.lemma
-                                      and p.name != prop.name],
-                       use_templates=self.templates)
-        except Unsupported as unsupported:
-            notes = [*notes, f"no unbounded proof attempted: {unsupported}"]
+        sp = self._sp
+        if isinstance(sp, str):
+            notes = [*notes, f"no unbounded proof attempted: {sp}"]
             return PropResult(prop, v, self.depth, complete, states, secs, notes=notes)
+        assert sp is not None
         secs += sp.seconds
         if sp.proved:
             n = len(sp.certificate)
@@ -670,7 +716,9 @@ class PropertySearch:
                    f"trace length ({sp.windows} abstract windows, {sp.obligations} solver "
                    f"queries; " + (f"certificate: {n} lemma{'s' if n != 1 else ''}"
                                    if n else "inductive by itself") + ")")
-            extra = [f"the bounded search agrees: no violation to depth {complete}"]
+            extra = [f"the bounded search agrees: no violation to depth {complete}",
+                     f"the engine conforms to the window relations on {sp.conformance} "
+                     "checked transitions (seeded walks of the menu)"]
             if sp.note:
                 extra.append(sp.note)
             return PropResult(prop, PropVerdict.PROVED, self.depth, complete, states, secs,

@@ -493,6 +493,10 @@ class StateProof:
     obligations: int
     seconds: float
     note: str = ""
+    used: list[Window] = field(default_factory=list)
+    """The windows the proof reasoned with (the conformance check walks them)."""
+    conformance: int = 0
+    """Transitions the conformance check saw the engine make (verifier/conformance.py)."""
 
 
 class Houdini:
@@ -682,7 +686,8 @@ def prove(m: Model, prop: Property, user: Iterable[Property] = (),
             cti.reached = False
     return StateProof(proved, norm.anchor, cert, [], cti, windows, queries,
                       time.perf_counter() - t0, "" if not user_names else
-                      "user lemmas: " + ", ".join(user_names))
+                      "user lemmas: " + ", ".join(user_names),
+                      used=list(ab.windows.values()))
 
 
 def _abstract_cti(ab: Abstract, norm: Normal) -> Cti | None:

@@ -132,3 +132,28 @@ def test_shapes_outside_the_window_are_not_attempted() -> None:
     prop = next(p for p in m.properties if p.name == "NoSharedSector")
     with pytest.raises(SP.Unsupported):
         SP.normalise(m, prop)
+
+
+def test_an_engine_that_breaks_a_relation_demotes_the_proof(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Seeded engine bug: a removal leaves the removed goal's subtree live. The window
+    proof of "a patrol is active only under an active area" reasons with the relations,
+    so it alone would still say proved; the conformance walk that verify runs beside it
+    sees the engine break them, and the verdict is not proved."""
+    from gmodsctl.runtime.engine import GoalEngine
+    from gmodsctl.runtime.instance import State
+    from verifier import conformance as C
+
+    real = GoalEngine._finish
+
+    def shallow(self: GoalEngine, inst: Any, state: State, only_self: bool = False) -> None:
+        real(self, inst, state, only_self or state is State.REMOVED)
+    m = parse_model_file(ROOT / "specs/ied.gmods")
+    prop = next(p for p in m.properties if p.name == "PatrolInArea")
+    assert check_property(m, semantics("corrected"), prop).verdict is PropVerdict.PROVED
+    monkeypatch.setattr(GoalEngine, "_finish", shallow)
+    sp = SP.prove(m, prop)
+    assert sp.proved                                   # the relations are unchanged ...
+    assert C.check(m, semantics("corrected"), sp.used, walks=40)[1] is not None
+    r = check_property(m, semantics("corrected"), prop)
+    assert r.verdict is not PropVerdict.PROVED, r.notes     # ... the engine is not
