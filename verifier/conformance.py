@@ -17,10 +17,7 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 from gmodsctl.model import Model
-from gmodsctl.model import expr as E
-from gmodsctl.model.prop import Property
 from gmodsctl.runtime import Refused
-from gmodsctl.semantics.readings import Semantics
 from gmodsctl.trace import ops as T
 from gmodsctl.trace.run import apply
 from verifier import window as W
@@ -35,19 +32,14 @@ def snap(w: W.Window, x: Any) -> dict[str, str] | None:
     return None if insts is None else {s: i.state.value for s, i in insts.items()}
 
 
-def walk(m: Model, sem: Semantics, rules: Mapping[str, W.Window], seed: int, steps: int,
+def walk(search: Any, rules: Mapping[str, W.Window], seed: int, steps: int,
          sources: Mapping[str, W.Window] | None = None) -> int:
-    """One seeded random walk of the property menu; raises Nonconformance at the first
-    transition the relations do not allow, else returns the transitions checked.
-    ``rules``: spec -> the window checked for its instances; ``sources``: the windows of
-    the spec goals whose events create them (default: ``rules``)."""
-    from verifier.props import PropertySearch
-
-    root = m.root
-    assert root is not None
+    """One seeded random walk of the menu of ``search`` (a PropertySearch: its menu and
+    initial state); raises Nonconformance at the first transition the relations do not
+    allow, else returns the transitions checked. ``rules``: spec -> the window checked for
+    its instances; ``sources``: the windows of the spec goals whose events create them
+    (default: ``rules``)."""
     srcs = rules if sources is None else sources
-    prop = Property("walk", "possible", E.Is(E.Ref((root.name,)), "achieved"))
-    search = PropertySearch(m, sem, prop)
     e = search.initial()
     rng = random.Random(seed)
     checked = 0
@@ -109,14 +101,14 @@ def _created(e: Any, w: W.Window, inst: Any, op: T.Op, pre_states: dict[str, str
                              "relation does not allow")
 
 
-def check(m: Model, sem: Semantics, windows: Iterable[W.Window], walks: int = 20,
+def check(m: Model, windows: Iterable[W.Window], search: Any, walks: int = 20,
           steps: int = 40, seed: int = 0) -> tuple[int, str | None]:
     """(transitions checked, the first nonconformance or None)."""
     rules = {w.anchor: w for w in windows}
     n = 0
     for k in range(walks):
         try:
-            n += walk(m, sem, rules, seed + k, steps)
+            n += walk(search, rules, seed + k, steps)
         except Nonconformance as why:
             return n, str(why)
     return n, None

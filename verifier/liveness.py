@@ -116,14 +116,12 @@ class Lasso:
 
 
 def explore(search: Any) -> tuple[list[Node], bool, bool]:
-    """The state graph to the search's depth and state budget: (nodes, closed, stopped)."""
-    from verifier.props import clone, signature
-
+    """The state graph to the search's depth and state budget: (nodes, closed, stopped).
+    ``search`` is a PropertySearch: its menu, initial state, clone and signature."""
     prop = search.prop
-    fixed = frozenset(search.fixed)
     start = search.initial()
     nodes = [Node(0, None, None, start, facts_of(start, prop), *fairness_facts(start))]
-    index = {signature(start, fixed): 0}
+    index = {search.signature(start): 0}
     frontier = [0]
     deadline = time.perf_counter() + search.budget_s
     stopped = False
@@ -136,12 +134,12 @@ def explore(search: Any) -> tuple[list[Node], bool, bool]:
                 if len(nodes) >= search.max_states or time.perf_counter() > deadline:
                     stopped = True
                     break
-                e2 = clone(e)
+                e2 = search.clone(e)
                 try:
                     apply(e2, op)
                 except Refused:
                     continue
-                sig = signature(e2, fixed)
+                sig = search.signature(e2)
                 j = index.get(sig)
                 if j is None:
                     j = len(nodes)
@@ -344,13 +342,10 @@ def _ops(nodes: list[Node], walk: list[int]) -> list[T.Op]:
 def replay(search: Any, lasso: Lasso) -> str | None:
     """Re-run the lasso on a fresh engine: None when it is what it claims (P then never Q,
     the loop returns to its first state and is fair), else what differs."""
-    from verifier.props import signature
-
     prop = search.prop
     e = search.initial()
-    fixed = frozenset(search.fixed)
     seen_p = False
-    sigs: list[Any] = [signature(e, fixed)]
+    sigs: list[Any] = [search.signature(e)]
     facts = [facts_of(e, prop)]
     fair = [fairness_facts(e)]
     for op in lasso.ops:
@@ -358,7 +353,7 @@ def replay(search: Any, lasso: Lasso) -> str | None:
             apply(e, op)
         except Refused as why:
             return f"the interpreter refused `{op}`: {why}"
-        sigs.append(signature(e, fixed))
+        sigs.append(search.signature(e))
         facts.append(facts_of(e, prop))
         fair.append(fairness_facts(e))
     b = lasso.binding

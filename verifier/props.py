@@ -512,6 +512,15 @@ class PropertySearch:
     def initial(self) -> Engine:
         return Engine(self.m, self.sem, reorganize=None, seed=0)
 
+    def signature(self, e: Engine) -> tuple[object, ...]:
+        """The state up to renaming of the values nothing names (what the search visits
+        once)."""
+        return signature(e, frozenset(self.fixed))
+
+    @staticmethod
+    def clone(e: Engine) -> Engine:
+        return clone(e)
+
     def run(self) -> PropResult:
         if self.prop.kind == "robust":
             return robust(self.m, self.prop)
@@ -554,7 +563,7 @@ class PropertySearch:
         except Unsupported as unsupported:
             return str(unsupported)
         if sp.proved:
-            n, bad = check(self.m, self.sem, sp.used)
+            n, bad = check(self.m, sp.used, self)     # this property's own menu
             sp.conformance = n
             if bad is not None:
                 sp.proved = False

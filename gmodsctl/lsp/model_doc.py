@@ -27,9 +27,9 @@ KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", 
             "characteristic", "table", "pmf", "moderates", "utilizes", "role", "achieves",
             "requires", "needs", "uses", "contains", "goodness", "gains", "when", "agenttype",
             "possesses", "has", "agent", "agents", "property", "lemma", "always", "never",
-            "possible", "eventually", "leads", "to", "under", "fairness", "robust", "against",
-            "loss", "of", "if", "then", "else", "let", "not", "is", "forall", "exists", "sum",
-            "count")
+            "possible", "eventually", "leads", "to", "under", "fairness", "leaf", "event",
+            "no", "robust", "against", "loss", "of", "if", "then", "else", "let", "not", "is",
+            "forall", "exists", "sum", "count")
 """Every keyword of grammar/gmods.lark (a test keeps this list and the grammar equal)."""
 
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")

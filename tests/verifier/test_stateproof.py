@@ -16,7 +16,7 @@ from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import run_trace
 from tests.conftest import ROOT
 from verifier import stateproof as SP
-from verifier.props import PropVerdict, check_property
+from verifier.props import PropertySearch, PropVerdict, check_property
 
 SPECS = sorted((ROOT / "specs").glob("*.gmods"))
 
@@ -154,6 +154,7 @@ def test_an_engine_that_breaks_a_relation_demotes_the_proof(
     monkeypatch.setattr(GoalEngine, "_finish", shallow)
     sp = SP.prove(m, prop)
     assert sp.proved                                   # the relations are unchanged ...
-    assert C.check(m, semantics("corrected"), sp.used, walks=40)[1] is not None
+    search = PropertySearch(m, semantics("corrected"), prop, windows=False)
+    assert C.check(m, sp.used, search, walks=40)[1] is not None
     r = check_property(m, semantics("corrected"), prop)
     assert r.verdict is not PropVerdict.PROVED, r.notes     # ... the engine is not

@@ -12,11 +12,14 @@ from typing import Any
 import pytest
 
 from gmodsctl.model import Model
+from gmodsctl.model import expr as E
+from gmodsctl.model.prop import Property
 from gmodsctl.parse import parse_model, parse_model_file
 from gmodsctl.semantics.readings import semantics
 from tests.conftest import ROOT
 from verifier import conformance as C
 from verifier import window as W
+from verifier.props import PropertySearch
 
 SHAPES = parse_model("""
 model shapes
@@ -58,7 +61,10 @@ def windows(m: Model) -> dict[str, W.Window]:
 
 
 def walk(m: Model, seed: int, steps: int, rules: dict[str, W.Window]) -> int:
-    return C.walk(m, semantics("corrected"), rules, seed, steps)
+    root = m.root
+    assert root is not None
+    prop = Property("walk", "possible", E.Is(E.Ref((root.name,)), "achieved"))
+    return C.walk(PropertySearch(m, semantics("corrected"), prop), rules, seed, steps)
 
 
 @pytest.mark.parametrize("path", MODELS, ids=lambda p: p.stem)
