@@ -341,7 +341,7 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
     return (insts, org, tuple(sorted(e.counters.items())))
 
 
-PROVED_SEARCH_BUDGET_S = 10.0
+PROVED_SEARCH_BUDGET_S = 1.0
 """Seconds the bounded search gets after a window proof (it only cross-checks it)."""
 
 
@@ -526,8 +526,14 @@ class PropertySearch:
             return robust(self.m, self.prop)
         if self.prop.live:
             return self._liveness()
+        from verifier.declared import proof
+
+        self._declared = proof(self.m, self.prop, self.sem)
+        if self._declared is not None:      # proved already: the search cross-checks it
+            self.budget_s = min(self.budget_s, PROVED_SEARCH_BUDGET_S)
         self._sp: Any = None
-        if self.windows and not self.org_ops and self.prop.kind in ("always", "never"):
+        if self.windows and self._declared is None and not self.org_ops and \
+                self.prop.kind in ("always", "never"):
             self._sp = self._attempt_windows()
             if not isinstance(self._sp, str) and self._sp.proved:
                 # the proof stands on its own; the search is the engine's cross-check
@@ -540,11 +546,9 @@ class PropertySearch:
             r.notes.append("internal error: the window proof said proved, but the search "
                            "found this counterexample; please report this verifier bug")
             return r
-        if r.verdict is PropVerdict.VACUOUS:
-            r.notes.append("an unbounded window proof also holds: the antecedent may never "
-                           "hold at all")
-            return r
-        if r.verdict is PropVerdict.UNKNOWN:       # the search did not finish depth 1
+        if r.verdict in (PropVerdict.VACUOUS, PropVerdict.UNKNOWN):
+            # the proof covers what the short search did not reach (a vacuous antecedent
+            # within the bound, or not even depth 1 of a large model): it is kept, noted
             return self._window_proof(PropVerdict.BOUNDED, r.complete_depth, r.states,
                                       r.seconds, r.notes)
         return r
@@ -644,10 +648,9 @@ class PropertySearch:
             notes += [f"never held: {expr_text(n.left)}" for n in vac.idle()]
         else:
             v = PropVerdict.PROVED if exhausted else PropVerdict.BOUNDED
-        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS, PropVerdict.NOT_FOUND):
-            from verifier.declared import proof
-
-            why = proof(self.m, prop, self.sem)
+        if v in (PropVerdict.BOUNDED, PropVerdict.VACUOUS, PropVerdict.NOT_FOUND,
+                 PropVerdict.UNKNOWN):
+            why = self._declared
             if why is not None:        # the search to this depth agrees (it found nothing)
                 v = PropVerdict.IMPOSSIBLE if prop.kind == "possible" else PropVerdict.PROVED
                 notes = [f"the bounded search agrees: no violation to depth {complete}"]
@@ -721,10 +724,11 @@ class PropertySearch:
         secs += sp.seconds
         if sp.proved:
             n = len(sp.certificate)
+            abstract = f"{sp.windows} abstract windows, " if sp.windows else ""
+            lemmas = f"certificate: {n} lemma{'s' if n != 1 else ''}" if n else \
+                "inductive by itself"
             why = (f"inductive over state windows, for any number of instances and any "
-                   f"trace length ({sp.windows} abstract windows, {sp.obligations} solver "
-                   f"queries; " + (f"certificate: {n} lemma{'s' if n != 1 else ''}"
-                                   if n else "inductive by itself") + ")")
+                   f"trace length ({abstract}{sp.obligations} solver queries; {lemmas})")
             extra = [f"the bounded search agrees: no violation to depth {complete}",
                      f"the engine conforms to the window relations on {sp.conformance} "
                      "checked transitions (seeded walks of the menu)"]

@@ -337,8 +337,8 @@ class Abstract:
 MAX_WINDOWS = 200_000
 
 
-def abstraction(m: Model, anchor: str, extra: Mapping[str, frozenset[str]] | None = None
-                ) -> Abstract:
+def abstraction(m: Model, anchor: str, extra: Mapping[str, frozenset[str]] | None = None,
+                close: bool = True) -> Abstract:
     facts = SpecFacts(m)
     want: dict[str, set[str]] = {a: set(s) for a, s in (extra or {}).items()}
     want.setdefault(anchor, set())
@@ -363,7 +363,8 @@ def abstraction(m: Model, anchor: str, extra: Mapping[str, frozenset[str]] | Non
                     want.setdefault(s, set()).update(need)
                     changed = True
     ab = Abstract(m, windows, sources, {a: set() for a in windows})
-    _close(ab)
+    if close:
+        _close(ab)
     return ab
 
 
@@ -646,35 +647,42 @@ def prove(m: Model, prop: Property, user: Iterable[Property] = (),
         user_norm.append((lp, un))
         extra.setdefault(un.anchor, set()).update(
             slots_of(un.formula) - set(_chain_names(m, un.anchor)))
-    ab = abstraction(m, norm.anchor, {a: frozenset(s) for a, s in extra.items()})
-    windows = sum(len(r) for r in ab.reach.values())
+    ab = abstraction(m, norm.anchor, {a: frozenset(s) for a, s in extra.items()},
+                     close=False)
     goal = Lemma(norm.anchor, norm.formula, prop.name)
-    # the abstract search already refutes a goal that fails in a reachable window
-    for d in ab.states(norm.anchor):
-        if not ev(PYS, norm.formula, d):
-            return StateProof(False, norm.anchor, [], [], _abstract_cti(ab, norm), windows, 0,
-                              time.perf_counter() - t0,
-                              "an abstract window violates it (the abstraction may be "
-                              "too coarse, or the property false)")
     cands: list[Lemma] = []
     for lp, un in user_norm:
         if un.anchor in ab.windows and slots_of(un.formula) <= set(ab.windows[un.anchor].slots):
             cands.append(Lemma(un.anchor, un.formula, lp.name))
-    pools: list[list[Lemma]] = [cands]
-    if use_templates:
-        pools = [cands, cands + strongest(ab), cands + filtered(ab)]
     queries = 0
     cert: list[Lemma] = []
     cti: Cti | None = None
     proved = False
-    for pool in pools:      # the strongest projections first: small certificates
+    windows = 0
+
+    def attempt(pool: list[Lemma]) -> bool:
+        nonlocal queries, cert, cti
         lemmas = [goal, *pool]
         h = Houdini(ab, lemmas)
         cert_ids, cti = h.run(0, set(range(1, len(lemmas))))
         queries += h.queries
-        if cert_ids is not None:
-            cert, proved = [lemmas[i] for i in cert_ids], True
-            break
+        if cert_ids is None:
+            return False
+        cert = [lemmas[i] for i in cert_ids]
+        return True
+
+    # the goal with the user's lemmas first: no abstract windows are needed for it
+    proved = attempt(cands)
+    if not proved and use_templates:
+        _close(ab)            # the abstract reachable windows: a CTI, or candidate lemmas
+        windows = sum(len(r) for r in ab.reach.values())
+        for d in ab.states(norm.anchor):
+            if not ev(PYS, norm.formula, d):
+                return StateProof(False, norm.anchor, [], [], _abstract_cti(ab, norm),
+                                  windows, queries, time.perf_counter() - t0,
+                                  "an abstract window violates it (the abstraction may be "
+                                  "too coarse, or the property false)")
+        proved = attempt(cands + strongest(ab)) or attempt(cands + filtered(ab))
     for c in cert:
         w = ab.windows[c.anchor]
         c.text = f"always forall x in {c.anchor}: {formula_text(m, w, c.formula)}"

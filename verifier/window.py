@@ -419,9 +419,13 @@ def successors(w: Window, cs: list[Constraint], pre: Mapping[str, str],
         due.setdefault(last, []).append(f)
     post: dict[str, str] = dict(fixed)
 
+    awake = tuple(x for x in STATES if x != "triggered")
+
     def options(s: str) -> tuple[str, ...]:
         if s in pre and pre[s] in FINAL:
-            return (pre[s],)
+            return (pre[s],)             # final is forever (step's first rule)
+        if s in pre and pre[s] == "active":
+            return awake                 # never waits again (step's second rule)
         return STATES
 
     def go(i: int) -> Iterator[dict[str, str]]:

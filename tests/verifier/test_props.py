@@ -120,9 +120,15 @@ def test_not_found_within_the_bound() -> None:
 
 def test_vacuous_antecedent_is_reported() -> None:
     m = with_props(SMALL, "property Vac : always forall b in B: b is removed => R is active")
-    r = check(m, "Vac")
+    prop = next(p for p in m.properties if p.name == "Vac")
+    r = VP.PropertySearch(m, CORRECTED, prop, windows=False).run()
     assert r.verdict is PropVerdict.VACUOUS and r.exit_code == 3
     assert any("b is removed" in n for n in r.notes)
+    # the window proof shows it holds for any trace (B is never removed): proved, and the
+    # note keeps the vacuity
+    proved = check(m, "Vac")
+    assert proved.verdict is PropVerdict.PROVED
+    assert any("never held: b is removed" in n for n in proved.notes)
 
 
 def test_robust_names_the_smallest_breaking_set() -> None:
