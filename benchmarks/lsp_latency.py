@@ -83,6 +83,7 @@ def main(goals: int) -> None:
                  ("a goal in the tree", "goal Task0_1(mission, spot)",
                   "goal Task0_1(mission, spott)"))
         version = 1
+        hovers: list[float] = []
         for label, old, typo in edits:
             waits = []
             for k in range(20):
@@ -96,6 +97,17 @@ def main(goals: int) -> None:
                 msg = c.until("textDocument/publishDiagnostics")
                 waits.append(time.perf_counter() - t0)
                 assert (len(msg["params"]["diagnostics"]) > 0) == (k % 2 == 0), msg
+                # the first hover after the edit (on a goal's name)
+                at = new.index("goal Task0_1")
+                line = new.count("\n", 0, at)
+                col = at - (new.rfind("\n", 0, at) + 1) + len("goal ") + 1
+                t1 = time.perf_counter()
+                hid = c.send("textDocument/hover", {"textDocument": {"uri": uri},
+                                                    "position": {"line": line,
+                                                                 "character": col}}, True)
+                got = c.until(id_=hid)
+                hovers.append(time.perf_counter() - t1)
+                assert got.get("result"), got
             figures.append((label, waits))
         rid = c.send("shutdown", None, True)
         c.until(id_=rid)
@@ -110,6 +122,8 @@ def main(goals: int) -> None:
         print(f"  edit in {label}: change -> diagnostics median "
               f"{statistics.median(waits) * 1000:.1f} ms, worst {max(waits) * 1000:.1f} ms "
               "(target 100 ms)")
+    print(f"  first hover after each edit: median {statistics.median(hovers) * 1000:.1f} ms, "
+          f"worst {max(hovers) * 1000:.1f} ms (target 50 ms)")
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000)

@@ -433,7 +433,18 @@ class PropertySearch:
     def _domains(self, specs: list[str], keys: tuple[str, ...]
                  ) -> dict[str, tuple[str, ...] | None]:
         """Per key, the values every spec goal with a domain for it accepts (a value
-        outside any of them is refused); for a key nothing observes, one of them."""
+        outside any of them is refused); for a key nothing observes, one of them.
+        Memoised: it reads only the model and the property (a 10k-goal menu asks it
+        for every instance and event)."""
+        memo = self.__dict__.setdefault("_domain_memo", {})
+        key = (tuple(specs), keys)
+        got = memo.get(key)
+        if got is None:
+            got = memo[key] = self._domains_of(specs, keys)
+        return dict(got)
+
+    def _domains_of(self, specs: list[str], keys: tuple[str, ...]
+                    ) -> dict[str, tuple[str, ...] | None]:
         out: dict[str, tuple[str, ...] | None] = {}
         for k in keys:
             typed = self._typed(specs, k, any((sp, k) in self.observed for sp in specs))
@@ -450,7 +461,14 @@ class PropertySearch:
 
     def _seen(self, specs: list[str], keys: tuple[str, ...]) -> set[str]:
         """Keys whose value the property reads, here or (an untyped key) through a typed
-        key of the same name it may be copied into."""
+        key of the same name it may be copied into (memoised like :meth:`_domains`)."""
+        memo = self.__dict__.setdefault("_seen_memo", {})
+        key = (tuple(specs), keys)
+        if key not in memo:
+            memo[key] = self._seen_of(specs, keys)
+        return set(memo[key])
+
+    def _seen_of(self, specs: list[str], keys: tuple[str, ...]) -> set[str]:
         out = {k for k in keys if any((sp, k) in self.observed for sp in specs)}
         for k in keys:
             own = [p for sp in specs if sp in self.m.goal_index

@@ -34,7 +34,7 @@ STATES = ("triggered", "active", "achieved", "failed", "obviated", "removed")
 LIVE = frozenset({"triggered", "active"})
 FINAL = frozenset(STATES) - LIVE
 
-MAX_SLOTS = 12
+MAX_SLOTS = 64
 """A window larger than this is not attempted (the search is exponential in it)."""
 
 V = TypeVar("V", contravariant=True)

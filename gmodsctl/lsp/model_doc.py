@@ -19,7 +19,7 @@ from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_
 from gmodsctl.model.span import Span
 from gmodsctl.model.types import expected
 from gmodsctl.parse.gmods import IncrementalParser
-from gmodsctl.parse.symbols import Occurrence, SymbolIndex, build_index
+from gmodsctl.parse.symbols import IncrementalIndex, Occurrence, SymbolIndex, build_index
 from gmodsctl.report.diagnostics import Diagnostic
 
 KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", "capability",
@@ -70,6 +70,9 @@ class ModelDoc:
     config: Config | None = None
     parser: IncrementalParser | None = field(default=None, repr=False)
     """The document's parser across versions (re-parses only the edited declarations)."""
+    indexer: IncrementalIndex | None = field(default=None, repr=False)
+    """The document's symbol index across versions (the same: the first hover after an
+    edit re-parses only the edited declarations)."""
     _lint: LintResult | None = field(default=None, repr=False)
 
     @property
@@ -89,7 +92,10 @@ class ModelDoc:
 
     @cached_property
     def index(self) -> SymbolIndex | None:
-        return build_index(self.text) if self.model is not None else None
+        if self.model is None:
+            return None
+        return self.indexer.build(self.text) if self.indexer is not None else \
+            build_index(self.text)
 
     @cached_property
     def lines(self) -> list[str]:

@@ -28,7 +28,7 @@ from gmodsctl.lsp.files import LIVE_LIMIT, Unreadable, read_text
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse.gmods import IncrementalParser
-from gmodsctl.parse.symbols import Occurrence
+from gmodsctl.parse.symbols import IncrementalIndex, Occurrence
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
 _SEVERITY = {Severity.ERROR: L.DiagnosticSeverity.Error,
@@ -134,6 +134,7 @@ class GmodsServer(LanguageServer):
         self.last_good: dict[str, MD.ModelDoc] = {}
         self.traces: dict[str, TD.TraceDoc] = {}
         self.parsers: dict[str, IncrementalParser] = {}
+        self.indexers: dict[str, IncrementalIndex] = {}
 
     def text(self, uri: str) -> str:
         """An open document's text; a document that is not open is read from disk only
@@ -168,7 +169,8 @@ class GmodsServer(LanguageServer):
         if doc is None or doc.text != text:
             path = path_of(uri)
             doc = MD.ModelDoc(text, str(path), _config(path),
-                              self.parsers.setdefault(uri, IncrementalParser()))
+                              self.parsers.setdefault(uri, IncrementalParser()),
+                              self.indexers.setdefault(uri, IncrementalIndex()))
             self.models[uri] = doc
             if doc.model is not None:
                 self.last_good[uri] = doc
@@ -273,6 +275,7 @@ def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
     ls.models.pop(uri, None)
     ls.traces.pop(uri, None)
     ls.parsers.pop(uri, None)
+    ls.indexers.pop(uri, None)
     ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
 
 

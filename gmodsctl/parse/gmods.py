@@ -520,6 +520,14 @@ def _parser() -> Lark:
 
 
 @cache
+def bare_chunk_parser() -> Lark:
+    """Tree-building, with positions, for one declaration chunk (the symbol index of an
+    edited document re-parses only the chunks that changed)."""
+    return Lark(grammar_text("gmods.lark"), parser="lalr", propagate_positions=True,
+                start=["start", "statements"])
+
+
+@cache
 def bare_parser() -> Lark:
     """The baseline for benchmarks: the same grammar, tree-building, with positions."""
     return Lark(grammar_text("gmods.lark"), parser="lalr", propagate_positions=True)
@@ -554,7 +562,7 @@ def _chunk_parser() -> Lark:
 
 
 _CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"
-                          r"role|agenttype|agents?|property|title)\b)")
+                          r"lemma|role|agenttype|agents?|property|title)\b)")
 
 
 def split_chunks(text: str) -> list[tuple[int, str]] | None:

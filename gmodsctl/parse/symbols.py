@@ -351,6 +351,47 @@ class _Walk:
             self.add(kind, tok, False, scope)
 
 
+class IncrementalIndex:
+    """:func:`build_index` that remembers the parse trees of the previous text's top-level
+    declarations (``split_chunks``): after an edit only the changed declarations are
+    parsed again, then the index is walked and resolved as a whole. The result equals
+    ``build_index``'s (tested); a piece that does not parse falls back to it."""
+
+    def __init__(self) -> None:
+        self._memo: dict[tuple[int, str], list[Tree[Any]]] = {}
+
+    def build(self, text: str) -> SymbolIndex | None:
+        from gmodsctl.parse.gmods import bare_chunk_parser, split_chunks
+
+        chunks = split_chunks(text)
+        if chunks is None:
+            return build_index(text)
+        import gc
+
+        parser = bare_chunk_parser()
+        memo: dict[tuple[int, str], list[Tree[Any]]] = {}
+        statements: list[Tree[Any]] = []
+        was_enabled = gc.isenabled()
+        gc.disable()     # trees and occurrences are acyclic: collections are wasted work
+        try:
+            for i, (line, chunk) in enumerate(chunks):
+                got = self._memo.get((line, chunk))
+                if got is None:
+                    tree = parser.parse("\n" * (line - 1) + chunk,
+                                        start="start" if i == 0 else "statements")
+                    got = [st for st in tree.children if isinstance(st, Tree)]
+                memo[(line, chunk)] = got
+                statements.extend(got)
+            self._memo = memo
+            return _index_of(statements)
+        except LarkError:
+            self._memo = {}
+            return build_index(text)
+        finally:
+            if was_enabled:
+                gc.enable()
+
+
 def build_index(text: str) -> SymbolIndex | None:
     """The symbol index of ``.gmods`` text, or None when it does not parse."""
     from gmodsctl.parse.gmods import bare_parser
@@ -359,11 +400,14 @@ def build_index(text: str) -> SymbolIndex | None:
         tree = bare_parser().parse(text)
     except LarkError:
         return None
+    return _index_of([st for st in tree.children if isinstance(st, Tree)])
+
+
+def _index_of(statements: list[Tree[Any]]) -> SymbolIndex | None:
     walk = _Walk()
     try:
-        for st in tree.children:
-            if isinstance(st, Tree):
-                walk.statement(st)
+        for st in statements:
+            walk.statement(st)
     except RecursionError:  # nesting beyond what parse_model accepts: no index
         return None
     walk.resolve()

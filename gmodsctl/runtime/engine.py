@@ -16,7 +16,7 @@ from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.organization import Org, OrgMixin
 from gmodsctl.runtime.results import Refused as Refused
 from gmodsctl.runtime.results import StepResult as StepResult
-from gmodsctl.runtime.static import SpecFacts
+from gmodsctl.runtime.static import facts_of
 from gmodsctl.runtime.values import CONCRETE, ValueDomain
 from gmodsctl.semantics import rules
 from gmodsctl.semantics.algebra import PY, Algebra
@@ -33,7 +33,7 @@ class GoalEngine:
         self.model = model
         self.sem = semantics
         self.lenient = lenient
-        self.facts = SpecFacts(model)
+        self.facts = facts_of(model)
         self.instances: dict[str, Instance] = {}
         self.by_spec: dict[str, list[Instance]] = {}
         self.counters: dict[str, int] = {}

@@ -7,6 +7,23 @@ from functools import cached_property
 
 from gmodsctl.model import Model, Trigger
 
+_SHARED: dict[int, tuple[Model, SpecFacts]] = {}
+
+
+def facts_of(model: Model) -> SpecFacts:
+    """One SpecFacts per model object (engines of one model share what it derives: a
+    verifier makes thousands of engines of a 10k-goal model). Keyed by identity; the
+    entry holds the model, so an id is never reused while it is cached; at most a few
+    models are kept."""
+    got = _SHARED.get(id(model))
+    if got is not None and got[0] is model:
+        return got[1]
+    if len(_SHARED) >= 8:
+        _SHARED.pop(next(iter(_SHARED)))
+    facts = SpecFacts(model)
+    _SHARED[id(model)] = (model, facts)
+    return facts
+
 
 @dataclass
 class SpecFacts:

@@ -76,3 +76,20 @@ def test_keyword_list_matches_the_grammar() -> None:
 
 def test_unparsable_text_has_no_index() -> None:
     assert build_index("model m\ngoal A and {\n") is None
+
+
+def test_the_incremental_index_equals_the_whole_one() -> None:
+    """The language server's index after edits (only changed declarations re-parsed)
+    equals build_index of the whole text: specs, an edit inside a goal block, an added
+    and a removed declaration, a piece that does not parse (the whole-text fallback)."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    ix = IncrementalIndex()
+    for path in sorted((ROOT / "specs").glob("*.gmods")):
+        text = path.read_text(encoding="utf-8")
+        edits = [text, text.replace("goal ", "goal  ", 2),
+                 text + "capability extra_one\n",
+                 text.replace("\ncapability ", "\n// capability ", 1),
+                 text + "role Broken {\n"]
+        for t in edits:
+            assert ix.build(t) == build_index(t), (path.name, t[-40:])
