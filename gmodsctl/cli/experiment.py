@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from gmodsctl.cli.common import UsageFailure
+from gmodsctl.semantics.readings import ALL
 
 
 @click.group()
@@ -206,10 +207,15 @@ def search(out: str, move: int, search_cost: int, slow: int, deal: str = "blocks
               show_default=True,
               help="Tie-breaking agent order: one per run, or a new one per allocation "
                    "(both seeded).")
+@click.option("--semantics", "sem_name", type=click.Choice(list(ALL)), default="corrected",
+              show_default=True,
+              help="The reading the goal engine runs under (gmods-2.1.02: as the GMoDS "
+                   "runtime; docs/compatibility.md).")
 @click.option("--force", is_flag=True, help="Overwrite an earlier run in the output folder.")
 def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
               scheduler: str | None, omacs_phi: str, relays: float = 0.5,
-              queueing: str = "serial", ties: str = "fixed", force: bool = False) -> None:
+              queueing: str = "serial", ties: str = "fixed", force: bool = False,
+              sem_name: str = "corrected") -> None:
     """The retrieval evaluation of §4.5 (Figs. 4.13-4.15)."""
     guard_output(Path(out), force, "--force")
     from gmodsctl.experiments.retrieval_run import RetrievalSetup
@@ -225,7 +231,8 @@ def retrieval(runs: int, tasks: str, seed: int, out: str, workers: int | None,
     if relays < 0:
         raise UsageFailure("--relays must be 0 or more")
     files = run(counts, runs, seed, Path(out), workers, scheduler, omacs_phi,
-                RetrievalSetup(relays, queueing, ties), f"gmodsctl {' '.join(sys.argv[1:])}",
+                RetrievalSetup(relays, queueing, ties, sem_name),
+                f"gmodsctl {' '.join(sys.argv[1:])}",
                 tasks, click.echo)
     for f in files:
         click.echo(f"wrote {f}")

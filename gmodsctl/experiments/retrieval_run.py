@@ -43,16 +43,31 @@ class RetrievalSetup:
     retrieval it holds progresses each time unit, slowed by Eq. 4.27's over-100 %
     workload term (what Eq. 4.30 charges a queued task).
     ``ties``: ``fixed`` - each run's allocations break ties in one seeded agent order;
-    ``fresh`` - every allocation draws a new seeded order."""
+    ``fresh`` - every allocation draws a new seeded order.
+    ``semantics``: the reading the goal engine runs under (issue 25: ``gmods-2.1.02``
+    behaves as the GMoDS runtime; the run raises events carrying all their keys and
+    achieves leaves only, so no D row applies and the figures are the same - a test)."""
 
     relays: float = 0.5
     queueing: str = "serial"
     ties: str = "fixed"
+    semantics: str = "corrected"
 
     def __post_init__(self) -> None:
+        from gmodsctl.semantics.readings import ALL
+
         if self.relays < 0 or self.queueing not in ("serial", "concurrent") or \
-                self.ties not in ("fixed", "fresh"):
+                self.ties not in ("fixed", "fresh") or self.semantics not in ALL:
             raise ValueError(f"bad retrieval setup {self}")
+
+    @property
+    def described(self) -> str:
+        """The setup as the CSV header and the figure name it (the default reading is
+        left unsaid, so committed results stay byte-identical)."""
+        text = (f"relays {self.relays:g} per retrieval, queueing {self.queueing}, "
+                f"ties {self.ties}")
+        return text if self.semantics == "corrected" else \
+            f"{text}, semantics {self.semantics}"
 
 
 @dataclass
@@ -74,7 +89,9 @@ def tasks_for(n_retrieve: int, seed: int, relays: float = 0.5) -> list[Task]:
 def simulate(m: Model, tasks: list[Task], allocator: str, perfect: bool = False,
              seed: int = 0, setup: RetrievalSetup = RetrievalSetup()) -> int:
     """Completion time of all tasks."""
-    e = Engine(m, reorganize=None, seed=seed)
+    from gmodsctl.semantics.readings import semantics
+
+    e = Engine(m, semantics(setup.semantics), reorganize=None, seed=seed)
     e.start({})
     if perfect:  # best ability; never tired; the allocator still sees their workload
         for a in e.org.agents.values():
@@ -233,8 +250,7 @@ def experiment(counts: list[int], runs: int, seed: int, d: Path, workers: int | 
     head = [f"# command: {command}", f"# seed: {seed}",
             f"# gmodsctl: {__version__}", f"# model sha256: {mhash}",
             f"# omacs: {omacs}",
-            f"# setup: relays {setup.relays:g} per retrieval, queueing {setup.queueing}, "
-            f"ties {setup.ties}",
+            f"# setup: {setup.described}",
             "tasks,allocator,mean_completion,sd,runs"]
     body = [f"{r[0]},{r[1]},{r[2]:.6f},{r[3]:.6f},{r[4]}" for r in rows if r[1] != "cases"]
     atomic_write(d / "retrieval.csv", "\n".join(head + body) + "\n")
@@ -247,7 +263,10 @@ def experiment(counts: list[int], runs: int, seed: int, d: Path, workers: int | 
                               model_path().parent / "retrieval.gmods",
                               {"runs": runs, "tasks": tasks, "omacs_phi": omacs_phi,
                                "relays": setup.relays, "queueing": setup.queueing,
-                               "ties": setup.ties}, [d / n for n in names])
+                               "ties": setup.ties,
+                               **({"semantics": setup.semantics}
+                                  if setup.semantics != "corrected" else {})},
+                              [d / n for n in names])
     return [*(d / n for n in names), manifest]
 
 
@@ -281,8 +300,8 @@ def plot(rows: list[tuple[Any, ...]], runs: int, seed: int, setup: RetrievalSetu
     ax[1].legend(fontsize=8)
     f.text(0.01, -0.04, f"{runs} runs per point (seed {seed}); left: runs in which CzM is "
            "worse, equal, better than OMACS; right: mean completion time, bands ± 1 "
-           f"standard deviation; setup: {setup.relays:g} relays per retrieval, queueing "
-           f"{setup.queueing}, ties {setup.ties}, Φ {omacs_phi}", fontsize=7, va="top")
+           f"standard deviation; setup: {setup.described}, Φ {omacs_phi}", fontsize=7,
+           va="top")
     for ext in ("png", "svg"):
         save_figure(f, d / f"retrieval.{ext}")
     plt.close(f)

@@ -83,3 +83,25 @@ def test_setup_choices_change_the_run_and_are_recorded(tmp_path: Path) -> None:
     assert '"queueing": "concurrent"' in manifest and '"relays": 2.0' in manifest
     bad = CliRunner().invoke(cli, ["experiment", "retrieval", "--relays", "-1"])
     assert bad.exit_code == 2 and "--relays" in bad.output
+
+
+def test_the_gmods_runtime_reading_runs_and_gives_the_same_times(tmp_path: Path) -> None:
+    """--semantics gmods-2.1.02 (issue 25): the run raises events with all their keys and
+    achieves leaves only, so no documented difference applies - the same completion
+    times - and the reading is recorded where a default run records nothing."""
+    from gmodsctl.experiments.retrieval_run import RetrievalSetup
+
+    runtime = RetrievalSetup(semantics="gmods-2.1.02")
+    for s in range(3):
+        ts = tasks_for(10, s)
+        assert simulate(M, ts, "exact", seed=s, setup=runtime) == \
+            simulate(M, ts, "exact", seed=s)
+    res = CliRunner().invoke(cli, ["experiment", "retrieval", "--runs", "1", "--tasks", "5:5",
+                                   "--semantics", "gmods-2.1.02", "-o", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    csv = next(tmp_path.rglob("retrieval.csv")).read_text(encoding="utf-8")
+    assert "semantics gmods-2.1.02" in csv
+    default = tmp_path / "default"
+    res = CliRunner().invoke(cli, ["experiment", "retrieval", "--runs", "1", "--tasks", "5:5",
+                                   "-o", str(default)])
+    assert "semantics" not in next(default.rglob("retrieval.csv")).read_text(encoding="utf-8")
