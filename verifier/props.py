@@ -578,10 +578,10 @@ class PropertySearch:
         from verifier.stateproof import Unsupported, prove
 
         prop = self.prop
+        lemmas = [p for p in self.m.properties if p.lemma and p.name != prop.name and
+                  (not prop.assuming or p.name in prop.assuming)]
         try:
-            sp = prove(self.m, prop, [p for p in self.m.properties if p.lemma
-                                      and p.name != prop.name],
-                       use_templates=self.templates)
+            sp = prove(self.m, prop, lemmas, use_templates=self.templates)
         except Unsupported as unsupported:
             return str(unsupported)
         if sp.proved:

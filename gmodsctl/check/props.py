@@ -41,6 +41,14 @@ class PropChecker:
         if p.expected is not None and p.expected not in EXPECTS:
             self.out.append(diag("property-scope", f"{self.where}: @expect(\"{p.expected}\") "
                                  f"is not an outcome; write @expect(\"violated\")", p.span))
+        if p.assuming:
+            lemmas = {q.name for q in self.m.properties if q.lemma}
+            for name in p.assuming:
+                if name not in lemmas:
+                    self.out.append(diag(
+                        "property-scope", f"{self.where}: assuming '{name}', which is not "
+                        f"a lemma of the model{did_you_mean(name, lemmas)}", p.span,
+                        "declare it: lemma NAME : always ..."))
         if p.kind == "robust":
             if p.lose_capability is not None and \
                     p.lose_capability not in self.m.capability_names:

@@ -23,13 +23,13 @@ from gmodsctl.parse.symbols import IncrementalIndex, Occurrence, SymbolIndex, bu
 from gmodsctl.report.diagnostics import Diagnostic
 
 KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", "capability",
-            "attribute", "quality", "quantity", "unbounded", "higher", "lower",
-            "characteristic", "table", "pmf", "moderates", "utilizes", "role", "achieves",
-            "requires", "needs", "uses", "contains", "goodness", "gains", "when", "agenttype",
-            "possesses", "has", "agent", "agents", "property", "lemma", "always", "never",
-            "possible", "eventually", "leads", "to", "under", "fairness", "leaf", "event",
-            "no", "robust", "against", "loss", "of", "if", "then", "else", "let", "not", "is",
-            "forall", "exists", "sum", "count")
+            "attribute", "quality", "quantity", "unbounded", "higher", "lower", "characteristic",
+            "table", "pmf", "moderates", "utilizes", "role", "achieves", "requires", "needs",
+            "uses", "contains", "goodness", "gains", "when", "agenttype", "possesses", "has",
+            "agent", "agents", "property", "lemma", "assuming", "always", "never", "possible",
+            "eventually", "leads", "to", "under", "fairness", "leaf", "event", "no", "robust",
+            "against", "loss", "of", "if", "then", "else", "let", "not", "is", "forall", "exists",
+            "sum", "count")
 """Every keyword of grammar/gmods.lark (a test keeps this list and the grammar equal)."""
 
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")

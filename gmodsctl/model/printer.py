@@ -196,7 +196,9 @@ def model_text(m: Model, origin: Origin = _no_origin) -> str:
         out.append(f"agent {ag.name}{typ}" + (f" {{{body} }}" if body else ""))
     for pr in m.properties:
         kw = "lemma" if pr.lemma else "property"
-        out.append(f"{annotations_text(pr.meta)}{kw} {pr.name} : {property_text(pr)}")
+        assuming = f" assuming {', '.join(pr.assuming)}" if pr.assuming else ""
+        out.append(f"{annotations_text(pr.meta)}{kw} {pr.name} : {property_text(pr)}"
+                   f"{assuming}")
     return "\n".join(out) + "\n"
 
 

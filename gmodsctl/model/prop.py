@@ -34,6 +34,9 @@ class Property:
     name_span: Span = span_field()
     detail_span: Span = span_field()
     meta: Meta = ()
+    assuming: tuple[str, ...] = ()
+    """``property ... assuming L1, L2``: the lemmas its unbounded proof may use (none
+    named: every lemma of the model)."""
     fairness: str | None = None
     """Liveness only: ``leaf`` (the default), ``event`` or ``no`` (FAIRNESS)."""
     lemma: bool = False

@@ -439,10 +439,15 @@ class _Build(Transformer[Token, Any]):
     # ---- properties ----------------------------------------------------------------------
     def property_decl(self, c: list[Any]) -> Property:
         meta, c = _split_meta(c)
-        kw, name, body = c
+        kw, name, body, *rest = c
         kind, expr, n, cap, detail, *fair = body
+        assuming = tuple(rest[0]) if rest and rest[0] is not None else ()
         return Property(str(name), kind, expr, n, cap, tok_span(kw).to(detail),
-                        tok_span(name), detail, meta, fairness=fair[0] if fair else None)
+                        tok_span(name), detail, meta, fairness=fair[0] if fair else None,
+                        assuming=assuming)
+
+    def assuming(self, c: list[Any]) -> list[str]:
+        return [str(t) for t in c]
 
     def eventually(self, c: list[Any]) -> tuple[Any, ...]:
         fair = c[2] if len(c) > 2 else None

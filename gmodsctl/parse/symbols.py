@@ -145,7 +145,11 @@ class _Walk:
         elif d in ("property_decl", "lemma_decl"):
             self.add("property", body[1], True)
             for c in body[2:]:
-                if isinstance(c, Tree):
+                if isinstance(c, Tree) and c.data == "assuming":
+                    for tok in c.children:      # lemma names: references
+                        if _tok(tok) and tok.type == "NAME":
+                            self.add("property", tok)
+                elif isinstance(c, Tree):
                     self.property_body(c)
 
     def goal(self, t: Tree[Any], parent: str | None) -> None:

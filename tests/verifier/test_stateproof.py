@@ -158,3 +158,26 @@ def test_an_engine_that_breaks_a_relation_demotes_the_proof(
     assert C.check(m, sp.used, search, walks=40)[1] is not None
     r = check_property(m, semantics("corrected"), prop)
     assert r.verdict is not PropVerdict.PROVED, r.notes     # ... the engine is not
+
+
+def test_assuming_names_the_lemmas_a_proof_may_use() -> None:
+    """`property ... assuming L1, L2`: only those lemmas; the certificate's lemmas all
+    named prove it again, one of them alone does not."""
+    prop = next(p for p in parse_model(CMS).properties if p.name == "ReviewAfterPartition")
+    sp = SP.prove(parse_model(CMS), prop)
+    assert len(sp.certificate) >= 2
+    lemmas = "".join(f"lemma C{i} : {c.text}\n" for i, c in enumerate(sp.certificate))
+    names = [f"C{i}" for i in range(len(sp.certificate))]
+
+    def verdict(assuming: list[str]) -> PropVerdict:
+        text = CMS.replace("property ReviewAfterPartition : always forall r in ReviewPaper:\n"
+                           "    r is live => PartitionPapers is achieved",
+                           "property ReviewAfterPartition : always forall r in ReviewPaper:\n"
+                           "    r is live => PartitionPapers is achieved assuming "
+                           + ", ".join(assuming))
+        m = parse_model(text + lemmas)
+        p = next(q for q in m.properties if q.name == "ReviewAfterPartition")
+        assert p.assuming == tuple(assuming)
+        return check_property(m, semantics("corrected"), p, templates=False).verdict
+    assert verdict(names) is PropVerdict.PROVED
+    assert verdict(names[:1]) is not PropVerdict.PROVED
