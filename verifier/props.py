@@ -556,6 +556,11 @@ class PropertySearch:
             if not isinstance(self._sp, str) and self._sp.proved:
                 # the proof stands on its own; the search is the engine's cross-check
                 self.budget_s = min(self.budget_s, PROVED_SEARCH_BUDGET_S)
+        self._cti_probe = None
+        self._cti_seen = False
+        if self._sp is not None and not isinstance(self._sp, str) and \
+                self._sp.cti is not None and self._sp.cti.pre:
+            self._cti_probe = _probe(self._sp)
         r = self._search()
         sp = self._sp
         if sp is None or isinstance(sp, str) or not sp.proved:
@@ -635,6 +640,8 @@ class PropertySearch:
                                           time.perf_counter() - t0,
                                           [*pre, *_unwind(here), _expect(prop)])
                     nxt.append((e2, here))
+                    if self._cti_probe is not None and not self._cti_seen:
+                        self._cti_seen = self._cti_probe(e2)
                 if stopped:
                     break
             if stopped:
@@ -758,7 +765,8 @@ class PropertySearch:
         cti = None
         if sp.cti is not None:
             cti = {"anchor": sp.cti.anchor, "operation": sp.cti.operation,
-                   "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached}
+                   "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached,
+                   "search_reached": self._cti_seen}
             notes = [*notes, cti_text(cti)]
         elif sp.note:
             notes = [*notes, f"no unbounded proof: {sp.note}"]
@@ -779,9 +787,31 @@ def cti_text(cti: Mapping[str, Any]) -> str:
     where = ("an abstract window the search reached" if cti["reached"] else
              "a window that satisfies the property and every surviving lemma, which the "
              "abstract search did not reach")
+    seen = ("; the bounded search reached a state with an instance whose window is the one "
+            "before" if cti.get("search_reached") else
+            "; the bounded search reached no state with that window")
     return (f"counterexample to induction at an instance of {cti['anchor']} ({where}): "
             f"before [{states(cti['before'])}], {cti['operation']}, after "
-            f"[{states(cti['after'])}] - the property fails after")
+            f"[{states(cti['after'])}] - the property fails after{seen}")
+
+
+def _probe(sp: Any) -> Any:
+    """Does an engine state hold an instance whose window is the CTI's state before?"""
+    from verifier import window as W
+
+    cti = sp.cti
+    w = next((x for x in sp.used if x.anchor == cti.anchor), None)
+    if w is None:
+        return None
+    want = {s: v for s, v in cti.pre.items() if s in w.slots}
+
+    def seen(e: Engine) -> bool:
+        for inst in e.by_spec.get(cti.anchor, ()):
+            insts = W.instances(w, inst)
+            if insts is not None and {s: i.state.value for s, i in insts.items()} == want:
+                return True
+        return False
+    return seen
 
 
 def _unwind(path: tuple[object, ...] | None) -> list[T.Op]:

@@ -681,7 +681,8 @@ def prove(m: Model, prop: Property, user: Iterable[Property] = (),
                 return StateProof(False, norm.anchor, [], [], _abstract_cti(ab, norm),
                                   windows, queries, time.perf_counter() - t0,
                                   "an abstract window violates it (the abstraction may be "
-                                  "too coarse, or the property false)")
+                                  "too coarse, or the property false)",
+                                  used=list(ab.windows.values()))
         proved = attempt(cands + strongest(ab)) or attempt(cands + filtered(ab))
     for c in cert:
         w = ab.windows[c.anchor]

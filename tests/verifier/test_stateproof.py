@@ -77,6 +77,11 @@ def test_a_property_false_only_beyond_the_bound_is_never_proved() -> None:
     r = check_property(DEEP, semantics("corrected"), prop, depth=6)
     assert r.verdict is PropVerdict.BOUNDED
     assert r.cti is not None and "not inductive" in r.summary()
+    # the window before has an S9 instance, which takes ten operations: the search to
+    # depth 6 reached no state like it, and says so
+    assert r.cti["search_reached"] is False
+    assert any("the bounded search reached no state with that window" in n
+               for n in r.notes)
     # and it is false, after ten operations
     ops = "start\n" + "".join(f"event t{i} by S{i - 1}[1]\n" for i in range(1, 10))
     trace = parse_trace(ops + "expect property Late\n", "<deep>")
