@@ -329,9 +329,16 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
     names: dict[str, str] = {}
 
     def c(v: str) -> str:
-        return v if v in consts else names.setdefault(v, f"#{len(names)}")
+        if v in consts:
+            return v
+        got = names.get(v)
+        if got is None:                 # named in order of first appearance
+            got = names[v] = f"#{len(names)}"
+        return got
 
     def part(d: dict[str, str]) -> tuple[tuple[str, str], ...]:
+        if len(d) < 2:                  # most parts: nothing to sort (the hot path)
+            return tuple((k, c(v)) for k, v in d.items())
         return tuple((k, c(d[k])) for k in sorted(d))
 
     insts = tuple((i.id, i.spec, i.parent.id if i.parent else "", i.state.value, part(i.values),
