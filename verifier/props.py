@@ -33,6 +33,7 @@ from gmodsctl.model.types import fmt_bound, problem
 from gmodsctl.runtime.engine import Engine, Refused
 from gmodsctl.runtime.organization import AgentState, Org
 from gmodsctl.runtime.props import Vacuity, mentions_organization, state_holds
+from gmodsctl.runtime.results import StepResult
 from gmodsctl.semantics.readings import Semantics
 from gmodsctl.trace import ops as T
 from gmodsctl.trace.printer import op_text
@@ -343,9 +344,32 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
 
     insts = tuple((i.id, i.spec, i.parent.id if i.parent else "", i.state.value, part(i.values),
                    part(i.trig), part(i.mod), part(i.init)) for i in e.instances.values())
-    org = (tuple(sorted(e.org.agents)),
-           tuple(sorted((a.agent, a.role, a.goal) for a in e.org.assignments)))
-    return (insts, org, tuple(sorted(e.counters.items())))
+    return (insts, _org_part(e), tuple(sorted(e.counters.items())))
+
+
+def _org_part(e: Engine) -> tuple[object, ...]:
+    return (tuple(sorted(e.org.agents)),
+            tuple(sorted((a.agent, a.role, a.goal) for a in e.org.assignments)))
+
+
+SETTLES = (T.Achieve, T.Fail)
+"""Operations that change goal states only: no value, no instance, no counter."""
+
+
+def settled_signature(before: tuple[object, ...], e: Engine, res: StepResult
+                      ) -> tuple[object, ...]:
+    """:func:`signature` after an achieve or fail, from the signature before it: only the
+    states in ``res.states`` changed (values, instances and counters did not, so the
+    renaming of values is the same). Equal to ``signature(e, ...)`` (a test walks the
+    menu and compares); the search's hot path, since most of its steps settle leaves."""
+    insts, _org, counters = before
+    row = list(insts)                           # type: ignore[call-overload]
+    instances = e.instances
+    for iid, st in res.states.items():
+        i = instances[iid]
+        old = row[i.seq]
+        row[i.seq] = (*old[:3], st.value, *old[4:])
+    return (tuple(row), _org_part(e), counters)
 
 
 PROVED_SEARCH_BUDGET_S = 1.0
@@ -361,6 +385,9 @@ class PropertySearch:
         self.templates = templates
         """The window proof may search its template lemmas (off: the model's own lemmas
         only - how a certificate is re-checked)."""
+        from gmodsctl.runtime.static import read_model
+
+        m = read_model(m, sem)                  # D10 under gmods-2.1.02: as the engine
         self.m = m
         self.sem = sem
         self.prop = prop
@@ -559,7 +586,9 @@ class PropertySearch:
         self._sp: Any = None
         if self.windows and self._declared is None and not self.org_ops and \
                 self.prop.kind in ("always", "never"):
-            self._sp = self._attempt_windows()
+            self._sp = self._attempt_windows() if self.sem.standard_states else (
+                f"the window relations are the corrected reading's goal-state rules; "
+                f"{self.sem.name} changes them (docs/compatibility.md)")
             if not isinstance(self._sp, str) and self._sp.proved:
                 # the proof stands on its own; the search is the engine's cross-check
                 self.budget_s = min(self.budget_s, PROVED_SEARCH_BUDGET_S)
@@ -611,26 +640,31 @@ class PropertySearch:
         prop = self.prop
         vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
         start = self.initial()
-        seen = {signature(start, frozenset(self.fixed))}
-        # a frontier entry: (engine, path as a linked list of operations)
-        frontier: list[tuple[Engine, tuple[object, ...] | None]] = [(start, None)]
+        fixed = frozenset(self.fixed)
+        sig0 = signature(start, fixed)
+        seen = {sig0}
+        # a frontier entry: (engine, path as a linked list of operations, signature)
+        frontier: list[tuple[Engine, tuple[object, ...] | None, tuple[object, ...]]] = [
+            (start, None, sig0)]
         states = 0
         complete = 0
         exhausted = False
         stopped = False
         for d in range(1, self.depth + 1):
-            nxt: list[tuple[Engine, tuple[object, ...] | None]] = []
-            for e, path in frontier:
+            nxt: list[tuple[Engine, tuple[object, ...] | None, tuple[object, ...]]] = []
+            for e, path, sig1 in frontier:
                 for op in self.menu(e):
                     if states >= self.max_states or time.perf_counter() > deadline:
                         stopped = True
                         break
                     e2 = clone(e)
                     try:
-                        apply(e2, op)
+                        res = apply(e2, op)
                     except Refused:
                         continue
-                    sig = signature(e2, frozenset(self.fixed))
+                    sig = settled_signature(sig1, e2, res) \
+                        if isinstance(op, SETTLES) and res is not None \
+                        else signature(e2, fixed)
                     if sig in seen:
                         continue
                     seen.add(sig)
@@ -646,7 +680,7 @@ class PropertySearch:
                         return PropResult(prop, verdict, self.depth, d - 1, states,
                                           time.perf_counter() - t0,
                                           [*pre, *_unwind(here), _expect(prop)])
-                    nxt.append((e2, here))
+                    nxt.append((e2, here, sig))
                     if self._cti_probe is not None and not self._cti_seen:
                         self._cti_seen = self._cti_probe(e2)
                 if stopped:
@@ -727,11 +761,15 @@ class PropertySearch:
                                   if lasso.loop_start is None else
                                   "replayed: the loop returns to its first state (up to a "
                                   "renaming of values nothing names) and is fair"))
+        if closed and self.sem.partial_event_keys:
+            closed = False
+            notes.append("events with only some of their keys (D11, this reading) were "
+                         "not explored: not a proof")
         if closed:
             return PropResult(prop, PropVerdict.PROVED, self.depth, complete, len(nodes),
                               secs, notes=notes, proof=f"the state graph closed ({len(nodes)} "
                               "states, up to renaming of values) with no fair lasso")
-        why = ranking(self.m, prop)
+        why = ranking(self.m, prop) if self.sem.standard_states else None
         if why is not None:
             return PropResult(prop, PropVerdict.PROVED, self.depth, complete, len(nodes),
                               secs, notes=[*notes, f"the bounded lasso search agrees to "

@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass, field
 
 from gmodsctl.model import Model
+from gmodsctl.runtime.static import read_model
 from gmodsctl.semantics.readings import Semantics
 from verifier.bmc import Bmc, BmcReport
 from verifier.czm import CzmChecker, CzmObligation
@@ -84,7 +85,10 @@ class FileReport:
 
 
 def verify_model(m: Model, path: str, sem: Semantics, opts: Options) -> FileReport:
+    """C5.1-C5.5 and the model's properties, on the model as the reading reads it
+    (read_model: D10 under gmods-2.1.02), so that the proofs and the engine agree."""
     t0 = time.perf_counter()
+    m = read_model(m, sem)
     if opts.properties is not None:
         rep = FileReport(path, sem, [], InductionReport([], 0, 0.0, 0), None, [], 0.0,
                          constraints=False)

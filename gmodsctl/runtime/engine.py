@@ -16,7 +16,7 @@ from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.organization import Org, OrgMixin
 from gmodsctl.runtime.results import Refused as Refused
 from gmodsctl.runtime.results import StepResult as StepResult
-from gmodsctl.runtime.static import facts_of
+from gmodsctl.runtime.static import facts_of, read_model
 from gmodsctl.runtime.values import CONCRETE, ValueDomain
 from gmodsctl.semantics import rules
 from gmodsctl.semantics.algebra import PY, Algebra
@@ -30,6 +30,7 @@ class GoalEngine:
                  lenient: bool = False) -> None:
         if model.root is None:
             raise Refused("the model has no goals")
+        model = read_model(model, semantics)      # D10, under gmods-2.1.02 only
         self.model = model
         self.sem = semantics
         self.lenient = lenient
@@ -205,7 +206,11 @@ class GoalEngine:
             self.root = inst
         if inst.live:
             self._count(inst, +1)
-            if state is State.ACTIVE and self._blocked(inst):
+            if state is State.ACTIVE and self.sem.preceded_start_triggered and \
+                    spec in self.facts.blockers:
+                inst.state = State.TRIGGERED     # D5: held until the next re-evaluation
+                self.unblock = True
+            elif state is State.ACTIVE and self._blocked(inst):
                 inst.state = State.TRIGGERED
             if inst.state is State.TRIGGERED:
                 self.triggered[inst.id] = inst
@@ -272,6 +277,19 @@ class GoalEngine:
             verdict = self._verdict(parent)
             if verdict is not None:
                 self._finish(parent, verdict)
+        if self.sem.and_waits_all and parent is not None:
+            self._release_waiting(parent.spec)
+
+    def _release_waiting(self, spec: str) -> None:
+        """D6: AND instances of ``spec`` whose own children are all final wait for every
+        instance of the child specs; when the last ends, they are evaluated again."""
+        if (self.model.goal(spec).decomposition or "and") != "and":
+            return
+        for g in list(self.live_by_spec.get(spec, {}).values()):
+            if g.live and not g.live_kids:
+                verdict = self._verdict(g)
+                if verdict is not None:
+                    self._finish(g, verdict)
 
     def _on_final(self, inst: Instance) -> None:
         """Hook for the organization: assignments of a final goal end."""
@@ -285,9 +303,12 @@ class GoalEngine:
         if decomposition == "and":
             if g.failed_kids:
                 return State.FAILED
-            if not g.live_kids:
-                return State.ACHIEVED
-            return None
+            if g.live_kids:
+                return None
+            if self.sem.and_waits_all and any(
+                    self.live_by_spec.get(c) for c in self.model.goal(g.spec).children):
+                return None                  # D6: another instance's subtree is live
+            return State.ACHIEVED
         if g.achieved_kids:
             return State.ACHIEVED
         if not g.live_kids:
@@ -333,9 +354,13 @@ class GoalEngine:
         """An event raised by an active instance fires every trigger of that name whose
         source is spec(by) (Def. 3.2): every check runs before anything changes."""
         self._started()
-        src = self.get(by)
+        raiser = src = self.get(by)
         if src.state is not State.ACTIVE:
             raise Refused(f"{by} is {src.state}, not active: only active goals raise events")
+        if self.sem.descendant_raises and not self.facts.triggers_for(name, src.spec):
+            # D8: the nearest ancestor that is a source of the event raises it
+            src = next((a for a in src.ancestors_or_self()
+                        if self.facts.triggers_for(name, a.spec)), src)
         triggers = self._event_triggers(name, src)
         vals = self._event_values(name, src, values)
         taken = {id(t): self.model.taken_keys(t) for t in triggers}
@@ -357,8 +382,20 @@ class GoalEngine:
                 self._finish(inst, State.REMOVED)
         if not plans and not removals:
             res.messages.append(f"event '{name}' removed nothing")
-        self._activate()
+        if raiser is not src:
+            res.messages.append(f"raised for {src.id}, the nearest source of '{name}' "
+                                f"above {raiser.id} (D8)")
+        if self.sem.crash_notes and src.parent is None:
+            res.messages.append("the GMoDS 2.1.02 runtime throws on an event raised by the "
+                                "root (D9); gmodsctl runs it as the corrected reading does")
+        self._settled_only_activate()
         return res
+
+    def _settled_only_activate(self) -> None:
+        """After an operation that is not an achieve or fail: waiting instances are
+        re-evaluated, except under D4 (the runtime waits for the next achieve/fail)."""
+        if not self.sem.precedes_on_settle:
+            self._activate()
 
     def _event_triggers(self, name: str, src: Instance) -> list[Trigger]:
         triggers = self.facts.triggers_for(name, src.spec)
@@ -416,6 +453,8 @@ class GoalEngine:
             candidates: Iterable[Instance] = [bucket[q] for q in sorted(bucket)]
         else:
             candidates = self.live_by_spec.get(t.target, {}).values()
+        if self.sem.global_removal:      # D7: anywhere, not only in the source's scope
+            scope = self._started()
         if self.sem.whole_set_removal:   # D3/D12: the instance's whole parameter set
             return [inst for inst in candidates
                     if inst.live and inst.is_under(scope) and inst.values == vals]
@@ -470,7 +509,7 @@ class GoalEngine:
             self._check_created(spec, parent.values, values)   # what it inherits, too
         res = self._begin()
         self._new(spec, parent, values, "create")
-        self._activate()
+        self._settled_only_activate()
         return res
 
     def remove(self, ref: str) -> StepResult:
@@ -481,7 +520,7 @@ class GoalEngine:
             raise Refused(f"{ref} is the root; achieve or fail it instead")
         res = self._begin()
         self._finish(inst, State.REMOVED)
-        self._activate()
+        self._settled_only_activate()
         return res
 
     def modify(self, ref: str, values: Mapping[str, str]) -> StepResult:

@@ -2,12 +2,47 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 from gmodsctl.model import Model, Trigger
+from gmodsctl.semantics.readings import Semantics
 
 _SHARED: dict[int, tuple[Model, SpecFacts]] = {}
+_READ: dict[int, tuple[Model, Model]] = {}
+
+
+def read_model(model: Model, sem: Semantics) -> Model:
+    """The model as the reading's parser reads it. Only D10 changes anything: the GMoDS
+    2.1.02 runtime reads a negative trigger whose event and source also have a positive
+    trigger as a positive one (a duplicate of an existing trigger is dropped). The
+    interpreter and the verifier both start from this model, so they agree on it."""
+    if not sem.negative_as_positive:
+        return model
+    got = _READ.get(id(model))
+    if got is not None and got[0] is model:
+        return got[1]
+    positive = {(t.event, t.source) for t in model.triggers if t.positive}
+    if not any(not t.positive and (t.event, t.source) in positive for t in model.triggers):
+        out = model
+    else:
+        triggers: list[Trigger] = []
+        seen: set[tuple[str, str, str, tuple[str, ...]]] = set()
+        for t in model.triggers:
+            if not t.positive and (t.event, t.source) in positive:
+                t = replace(t, positive=True)
+            ident = (t.event, t.source, t.target, t.keys) if t.positive else None
+            if ident is not None:
+                if ident in seen:
+                    continue
+                seen.add(ident)
+            triggers.append(t)
+        out = replace(model, triggers=tuple(triggers))
+    if len(_READ) >= 8:
+        _READ.pop(next(iter(_READ)))
+    _READ[id(model)] = (model, out)
+    _READ[id(out)] = (out, out)
+    return out
 
 
 def facts_of(model: Model) -> SpecFacts:

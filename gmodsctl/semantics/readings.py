@@ -40,9 +40,38 @@ class Semantics:
     partial_event_keys: bool = False
     """D11: an event may carry only some of its triggers' keys; the others are null."""
     null_missing: bool = False
-    """A key with no source is null (gmodsctl: a fresh value ``?freshN``)."""
+    """D14: a key with no source is null (gmodsctl: a fresh value ``?freshN``)."""
+    precedes_on_settle: bool = False
+    """D4: waiting instances are re-evaluated only after an ``achieve`` or ``fail``."""
+    preceded_start_triggered: bool = False
+    """D5: an instance of a spec some ``precedes`` holds back starts triggered, even when
+    nothing it waits for is live (released at the next re-evaluation, D4)."""
+    and_waits_all: bool = False
+    """D6: an AND goal is achieved only when no instance of its child specs is live
+    anywhere (other instances' subtrees included)."""
+    global_removal: bool = False
+    """D7: a negative trigger removes matching instances anywhere, not only in the
+    source's scope."""
+    descendant_raises: bool = False
+    """D8: a descendant of a trigger's source may raise its event (as the nearest
+    ancestor that is a source of it)."""
+    crash_notes: bool = False
+    """D9: say where the runtime would throw instead of answering (an event raised by
+    the root); gmodsctl still runs the step."""
+    negative_as_positive: bool = False
+    """D10: a negative trigger whose event and source also have a positive trigger is
+    read as a positive one (the runtime's parser)."""
     visible: bool = True
     """False for a bug that Constraints 5.2-5.5 cannot see (documented, not caught)."""
+
+    @property
+    def standard_states(self) -> bool:
+        """The goal-state rules are the corrected reading's (the window relations of
+        verifier/window.py and the liveness ranking argument are written for these)."""
+        return not (self.keep_subtree_live or self.whole_set_removal or
+                    self.precedes_on_settle or self.preceded_start_triggered or
+                    self.and_waits_all or self.global_removal or self.descendant_raises or
+                    self.negative_as_positive)
 
 
 CORRECTED = Semantics(
@@ -66,13 +95,20 @@ FLAT = Semantics(
 GMODS_2_1_02 = Semantics(
     "gmods-2.1.02",
     "The GMoDS 2.1.02 Java runtime's observable behaviour where it differs from the "
-    "corrected reading in what a replay hits first (docs/compatibility.md D1, D2, D3/D12, "
-    "D11): a non-leaf achieved or failed keeps its live subtree, a final goal can be "
-    "modified, a negative trigger matches an instance's whole parameter set, an event may "
-    "carry only some keys (the rest null), and a key with no source is null. Values and "
-    "modifications follow the corrected Eq. 5.7.",
+    "corrected reading (docs/compatibility.md D1-D14): a non-leaf achieved or failed keeps "
+    "its live subtree (D1), a final goal can be modified (D2), a negative trigger matches "
+    "an instance's whole parameter set (D3/D12), `precedes` is re-evaluated only after an "
+    "achieve or fail (D4) and a preceded goal starts triggered (D5), an AND goal waits for "
+    "every instance of its child specs (D6), a negative trigger removes anywhere (D7), a "
+    "descendant of a trigger's source may raise its event (D8), an event from the root is "
+    "noted as a runtime crash (D9), a negative trigger sharing a positive one's event and "
+    "source is positive (D10), an event may carry only some keys, the rest null (D11), and "
+    "a key with no source is null (D14). Values and modifications follow the corrected "
+    "Eq. 5.7.",
     keep_subtree_live=True, modify_final=True, whole_set_removal=True,
-    partial_event_keys=True, null_missing=True)
+    partial_event_keys=True, null_missing=True, precedes_on_settle=True,
+    preceded_start_triggered=True, and_waits_all=True, global_removal=True,
+    descendant_raises=True, crash_notes=True, negative_as_positive=True)
 
 READINGS: dict[str, Semantics] = {s.name: s for s in (CORRECTED, LITERAL, FLAT,
                                                        GMODS_2_1_02)}
