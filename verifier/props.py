@@ -347,6 +347,72 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
     return (insts, _org_part(e), tuple(sorted(e.counters.items())))
 
 
+def canonical_signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
+    """The state up to a renaming of the values no expression names *and* a permutation of
+    instance numbers within a spec (symmetry reduction, docs/verifier.md). Siblings are
+    ordered by their value-blind shape (spec, state, the named values, their subtrees'
+    shapes; creation order among equal shapes), instances are numbered per spec in that
+    order and values renamed in it. The result lists every instance's whole data under
+    those numbers, so two states with the same canonical signature are isomorphic: one
+    maps onto the other by renumbering instances and renaming values. Neither changes what
+    happens next (an operation names instances only to pick them, and counters, which give
+    the next numbers, are kept) nor what a property says (it quantifies over instances
+    and never names one): visiting one state of each class visits every behaviour.
+    Any sibling order would be sound; this one makes isomorphic states meet."""
+    root = e.root
+    if root is None:
+        return signature(e, consts)
+
+    def blind(d: dict[str, str]) -> tuple[str, ...]:
+        if len(d) < 2:
+            return tuple(v if v in consts else "" for v in d.values())
+        return tuple(d[k] if d[k] in consts else "" for k in sorted(d))
+
+    shape: dict[int, tuple[object, ...]] = {}
+    for i in reversed(e.instances.values()):       # children before their parents
+        kids = tuple(sorted([shape[id(c)] for c in i.children])) if i.children else ()
+        shape[id(i)] = (i.spec, i.state.value, blind(i.values),
+                        blind(i.trig) if i.trig else (), blind(i.mod) if i.mod else (),
+                        blind(i.init), kids)
+    names: dict[str, str] = {}
+    get = names.get
+
+    def part(d: dict[str, str]) -> tuple[tuple[str, str], ...]:
+        out = []
+        for k in (d if len(d) < 2 else sorted(d)):
+            v = d[k]
+            if v not in consts:
+                got = get(v)
+                if got is None:
+                    got = names[v] = f"#{len(names)}"
+                v = got
+            out.append((k, v))
+        return tuple(out)
+
+    number: dict[str, int] = {}
+    canon: dict[int, str] = {}
+    rows: list[tuple[object, ...]] = []
+    stack = [root]
+    while stack:
+        i = stack.pop()
+        n = number[i.spec] = number.get(i.spec, 0) + 1
+        cid = canon[id(i)] = f"{i.spec}#{n}"
+        rows.append((cid, canon[id(i.parent)] if i.parent is not None else "",
+                     i.state.value, part(i.values) if i.values else (),
+                     part(i.trig) if i.trig else (), part(i.mod) if i.mod else (),
+                     part(i.init) if i.init else ()))
+        if i.children:
+            kids_ = i.children
+            if len(kids_) > 1:
+                kids_ = sorted(kids_, key=lambda x: shape[id(x)])   # stable: ties by age
+            stack.extend(reversed(kids_))
+    org = (tuple(sorted(e.org.agents)),
+           tuple(sorted((a.agent, a.role, canon.get(id(e.instances[a.goal]), a.goal)
+                         if a.goal in e.instances else a.goal)
+                        for a in e.org.assignments)))
+    return (tuple(rows), org, tuple(sorted(e.counters.items())))
+
+
 def _org_part(e: Engine) -> tuple[object, ...]:
     return (tuple(sorted(e.org.agents)),
             tuple(sorted((a.agent, a.role, a.goal) for a in e.org.assignments)))
@@ -382,6 +448,9 @@ class PropertySearch:
                  templates: bool = True) -> None:
         self.windows = windows
         """Try the unbounded window proof when the search finds nothing."""
+        self.symmetry = True
+        """Visit one state per class of states equal up to instance numbering
+        (:func:`canonical_signature`)."""
         self.templates = templates
         """The window proof may search its template lemmas (off: the model's own lemmas
         only - how a certificate is re-checked)."""
@@ -641,7 +710,9 @@ class PropertySearch:
         vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
         start = self.initial()
         fixed = frozenset(self.fixed)
-        sig0 = signature(start, fixed)
+        symmetric = self.symmetry
+        canon = canonical_signature
+        sig0 = canon(start, fixed) if symmetric else signature(start, fixed)
         seen = {sig0}
         # a frontier entry: (engine, path as a linked list of operations, signature)
         frontier: list[tuple[Engine, tuple[object, ...] | None, tuple[object, ...]]] = [
@@ -662,7 +733,8 @@ class PropertySearch:
                         res = apply(e2, op)
                     except Refused:
                         continue
-                    sig = settled_signature(sig1, e2, res) \
+                    sig = canon(e2, fixed) if symmetric else \
+                        settled_signature(sig1, e2, res) \
                         if isinstance(op, SETTLES) and res is not None \
                         else signature(e2, fixed)
                     if sig in seen:
