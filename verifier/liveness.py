@@ -119,6 +119,7 @@ def explore(search: Any) -> tuple[list[Node], bool, bool]:
     """The state graph to the search's depth and state budget: (nodes, closed, stopped).
     ``search`` is a PropertySearch: its menu, initial state, clone and signature."""
     prop = search.prop
+    search.prime()                      # every never-renamed value known before a signature
     start = search.initial()
     nodes = [Node(0, None, None, start, facts_of(start, prop), *fairness_facts(start))]
     index = {search.signature(start): 0}

@@ -581,6 +581,26 @@ class PropertySearch:
                 out.add(k)
         return out
 
+    def prime(self) -> None:
+        """Ask every domain the menu can ask, before the search: :meth:`_typed` adds the
+        numbers it gives to the values the signature never renames, so all of them are
+        known before the first signature (a value renamed in one state and kept in the
+        next would let states that differ in a number meet), and the same in every
+        process of a distributed search."""
+        m = self.m
+        root = m.root
+        if root is None:
+            return
+        self._domains([root.name], root.keys)
+        for g in m.goals:
+            for ev in m.events_from(g.name):
+                keys = m.event_keys(ev, g.name)
+                targets = [t.target for t in m.event_triggers(ev, g.name)]
+                self._domains(targets, keys)
+        for sp, k in sorted(self.observed):
+            if sp in m.goal_index:
+                self._domains([sp], (k,))
+
     def menu(self, e: Engine) -> Iterator[T.Op]:
         """Every operation of the environment in this state: events, achieve, fail,
         modify, and (when the property reads assignments or capability) assign,
@@ -709,6 +729,7 @@ class PropertySearch:
         prop = self.prop
         vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
         start = self.initial()
+        self.prime()
         fixed = frozenset(self.fixed)
         symmetric = self.symmetry
         canon = canonical_signature

@@ -65,3 +65,23 @@ def test_same_answers_with_and_without_symmetry(path: Path) -> None:
         assert (on.verdict, on.complete_depth, len(on.ops or ())) == \
             (off.verdict, off.complete_depth, len(off.ops or ())), p.name
         assert on.states <= off.states
+
+
+NUMBERS = """model numbers
+goal Root and {
+    goal Control
+    goal Task(distance: number in [0, 100])
+}
+trigger order(distance) : Control -> Task
+property Middle : never exists t in Task: t.distance > 40 and t.distance < 60
+"""
+
+
+def test_a_representative_number_is_never_renamed() -> None:
+    """50 (the range's midpoint) is the only violating value; it becomes a value the
+    signature keeps only when the menu first asks for Task's domain. Were it renamed, the
+    state with 50 would meet the state with 0 (both '#0') and the violation be lost."""
+    m = parse_model(NUMBERS)
+    r = PropertySearch(m, CORRECTED, m.properties[0], depth=3, windows=False).run()
+    assert r.verdict.value == "violated", r.verdict
+    assert any('distance="50"' in str(op) or "50" in str(op) for op in r.ops or ())
