@@ -438,6 +438,10 @@ def settled_signature(before: tuple[object, ...], e: Engine, res: StepResult
     return (tuple(row), _org_part(e), counters)
 
 
+Explored = tuple["PropResult | None", int, int, bool, bool, Vacuity]
+"""What a breadth-first exploration gives the verdict: a counterexample or witness found,
+states, complete depth, exhausted, stopped, and which antecedents held."""
+
 PROVED_SEARCH_BUDGET_S = 1.0
 """Seconds the bounded search gets after a window proof (it only cross-checks it)."""
 
@@ -448,6 +452,9 @@ class PropertySearch:
                  templates: bool = True) -> None:
         self.windows = windows
         """Try the unbounded window proof when the search finds nothing."""
+        self.scheduler: Any = None
+        """A dask scheduler address or cluster: each depth's frontier is expanded there
+        (verifier/distributed.py); None: in this process."""
         self.symmetry = True
         """Visit one state per class of states equal up to instance numbering
         (:func:`canonical_signature`)."""
@@ -683,6 +690,7 @@ class PropertySearch:
                 self.budget_s = min(self.budget_s, PROVED_SEARCH_BUDGET_S)
         self._cti_probe = None
         self._cti_seen = False
+        self._cti_path: tuple[object, ...] | None = None
         if self._sp is not None and not isinstance(self._sp, str) and \
                 self._sp.cti is not None and self._sp.cti.pre:
             self._cti_probe = _probe(self._sp)
@@ -723,9 +731,8 @@ class PropertySearch:
                            "the proof is not used - please report this bug")
         return sp
 
-    def _search(self) -> PropResult:
-        t0 = time.perf_counter()
-        deadline = t0 + self.budget_s
+    def _explore(self, t0: float, deadline: float) -> Explored:
+        """Breadth first in this process (the loop the distributed search mirrors)."""
         prop = self.prop
         vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
         start = self.initial()
@@ -770,12 +777,15 @@ class PropertySearch:
                         # the search lets agents go without reorganization: so does
                         # the replay
                         pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
-                        return PropResult(prop, verdict, self.depth, d - 1, states,
-                                          time.perf_counter() - t0,
-                                          [*pre, *_unwind(here), _expect(prop)])
+                        return (PropResult(prop, verdict, self.depth, d - 1, states,
+                                           time.perf_counter() - t0,
+                                           [*pre, *_unwind(here), _expect(prop)]),
+                                states, complete, exhausted, stopped, vac)
                     nxt.append((e2, here, sig))
                     if self._cti_probe is not None and not self._cti_seen:
                         self._cti_seen = self._cti_probe(e2)
+                        if self._cti_seen:
+                            self._cti_path = here
                 if stopped:
                     break
             if stopped:
@@ -785,6 +795,79 @@ class PropertySearch:
             if not frontier:
                 exhausted = True
                 break
+        return None, states, complete, exhausted, stopped, vac
+
+    def _explore_cluster(self, t0: float, deadline: float) -> Explored:
+        """Breadth first with each depth's frontier expanded on a dask cluster
+        (verifier/distributed.py) and merged here in frontier order: the same visits,
+        in the same order, as :meth:`_explore`."""
+        from verifier.distributed import Cluster, Job, implications
+
+        prop = self.prop
+        vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
+        ids = implications(prop)
+        self.prime()
+        fixed = frozenset(self.fixed)
+        start = self.initial()
+        seen = {canonical_signature(start, fixed) if self.symmetry else
+                signature(start, fixed)}
+        probe = _probe_args(self._sp) if self._cti_probe is not None else None
+        job = Job(self.m, self.sem.name, prop, self.symmetry, probe)
+        frontier: list[tuple[object, ...] | None] = [None]
+        states = complete = 0
+        exhausted = stopped = False
+        cluster = Cluster(self.scheduler)
+        try:
+            for d in range(1, self.depth + 1):
+                if time.perf_counter() > deadline:
+                    stopped = True
+                    break
+                kids = cluster.map_chunks(job, [_unwind(p) for p in frontier])
+                nxt: list[tuple[object, ...] | None] = []
+                for path, children in zip(frontier, kids, strict=True):
+                    for ch in children:
+                        if states >= self.max_states:
+                            stopped = True
+                            break
+                        if ch.sig in seen:
+                            continue
+                        seen.add(ch.sig)
+                        states += 1
+                        here = (ch.op, path)
+                        vac.fired.update(ids[n] for n in ch.fired)
+                        if ch.holds if prop.kind == "possible" else not ch.holds:
+                            verdict = PropVerdict.WITNESSED if prop.kind == "possible" \
+                                else PropVerdict.VIOLATED
+                            pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
+                            return (PropResult(prop, verdict, self.depth, d - 1, states,
+                                               time.perf_counter() - t0,
+                                               [*pre, *_unwind(here), _expect(prop)]),
+                                    states, complete, exhausted, stopped, vac)
+                        nxt.append(here)
+                        if ch.probe and not self._cti_seen:
+                            self._cti_seen = True
+                            self._cti_path = here
+                    if stopped:
+                        break
+                if stopped:
+                    break
+                complete = d
+                frontier = nxt
+                if not frontier:
+                    exhausted = True
+                    break
+        finally:
+            cluster.close()
+        return None, states, complete, exhausted, stopped, vac
+
+    def _search(self) -> PropResult:
+        t0 = time.perf_counter()
+        deadline = t0 + self.budget_s
+        prop = self.prop
+        explore = self._explore_cluster if self.scheduler is not None else self._explore
+        found, states, complete, exhausted, stopped, vac = explore(t0, deadline)
+        if found is not None:
+            return found
         secs = time.perf_counter() - t0
         notes = [] if not stopped else [
             f"stopped at {states} states (--max-states {self.max_states}, budget "
@@ -873,6 +956,25 @@ class PropertySearch:
         return PropResult(prop, PropVerdict.BOUNDED, self.depth, complete, len(nodes), secs,
                           notes=[*notes, "no fair lasso in the explored graph"])
 
+    def _beyond(self, path: tuple[object, ...]) -> list[T.Op] | None:
+        """From the state the search reached by ``path``, the first menu operation after
+        which the property fails, as a whole trace (None: none does)."""
+        e = self.initial()
+        ops = _unwind(path)
+        for op in ops:
+            apply(e, op)
+        for op in self.menu(e):
+            e2 = clone(e)
+            try:
+                apply(e2, op)
+            except Refused:
+                continue
+            holds = state_holds(self.prop, e2)
+            if not holds:
+                pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
+                return [*pre, *ops, op, _expect(self.prop)]
+        return None
+
     def _window_proof(self, v: PropVerdict, complete: int, states: int, secs: float,
                       notes: list[str]) -> PropResult:
         """The unbounded proof over state windows (verifier/stateproof.py), beside the
@@ -904,8 +1006,19 @@ class PropertySearch:
         if sp.cti is not None:
             cti = {"anchor": sp.cti.anchor, "operation": sp.cti.operation,
                    "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached,
-                   "search_reached": self._cti_seen}
+                   "search_reached": self._cti_seen,
+                   "trace": [op_text(o) for o in _unwind(self._cti_path)]
+                   if self._cti_path is not None else None}
             notes = [*notes, cti_text(cti)]
+            beyond = self._beyond(self._cti_path) if self._cti_path is not None else None
+            if beyond is not None:
+                # the CTI's state before is reachable and one operation from it breaks
+                # the property: a real counterexample, one operation past the bound
+                return PropResult(prop, PropVerdict.VIOLATED, self.depth, complete,
+                                  states, secs, beyond, notes=[
+                                      *notes, f"found from the counterexample to induction: "
+                                      f"one operation beyond the bound ({len(beyond) - 1} "
+                                      "operations)"], cti=cti)
         elif sp.note:
             notes = [*notes, f"no unbounded proof: {sp.note}"]
         else:
@@ -928,28 +1041,39 @@ def cti_text(cti: Mapping[str, Any]) -> str:
     seen = ("; the bounded search reached a state with an instance whose window is the one "
             "before" if cti.get("search_reached") else
             "; the bounded search reached no state with that window")
+    if cti.get("trace"):
+        seen += f", by the trace: {'; '.join(cti['trace'])}"
     return (f"counterexample to induction at an instance of {cti['anchor']} ({where}): "
             f"before [{states(cti['before'])}], {cti['operation']}, after "
             f"[{states(cti['after'])}] - the property fails after{seen}")
 
 
-def _probe(sp: Any) -> Any:
-    """Does an engine state hold an instance whose window is the CTI's state before?"""
-    from verifier import window as W
-
+def _probe_args(sp: Any) -> tuple[str, Any, dict[str, str]] | None:
+    """What :func:`probe_of` needs, picklable (a distributed search sends it)."""
     cti = sp.cti
     w = next((x for x in sp.used if x.anchor == cti.anchor), None)
     if w is None:
         return None
-    want = {s: v for s, v in cti.pre.items() if s in w.slots}
+    return cti.anchor, w, {s: v for s, v in cti.pre.items() if s in w.slots}
+
+
+def probe_of(anchor: str, w: Any, want: dict[str, str]) -> Any:
+    """Does an engine state hold an instance of ``anchor`` whose window is ``want``?"""
+    from verifier import window as W
 
     def seen(e: Engine) -> bool:
-        for inst in e.by_spec.get(cti.anchor, ()):
+        for inst in e.by_spec.get(anchor, ()):
             insts = W.instances(w, inst)
             if insts is not None and {s: i.state.value for s, i in insts.items()} == want:
                 return True
         return False
     return seen
+
+
+def _probe(sp: Any) -> Any:
+    """Does an engine state hold an instance whose window is the CTI's state before?"""
+    args = _probe_args(sp)
+    return probe_of(*args) if args is not None else None
 
 
 def _unwind(path: tuple[object, ...] | None) -> list[T.Op]:
@@ -1026,9 +1150,10 @@ def confirm(m: Model, sem: Semantics, r: PropResult) -> None:
 
 def check_property(m: Model, sem: Semantics, prop: Property, depth: int = 6,
                    max_states: int = 200_000, budget_s: float = 30.0,
-                   templates: bool = True) -> PropResult:
-    return PropertySearch(m, sem, prop, depth, max_states, budget_s,
-                          templates=templates).run()
+                   templates: bool = True, scheduler: Any = None) -> PropResult:
+    search = PropertySearch(m, sem, prop, depth, max_states, budget_s, templates=templates)
+    search.scheduler = scheduler
+    return search.run()
 
 
 __all__ = ["PropResult", "PropVerdict", "PropertySearch", "check_property", "confirm",

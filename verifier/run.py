@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 from gmodsctl.model import Model
 from gmodsctl.runtime.static import read_model
@@ -42,6 +43,8 @@ class Options:
     """Processes for the bounded search's passes (results do not depend on it)."""
     templates: bool = True
     """Window proofs may search template lemmas (False: the model's own lemmas only)."""
+    scheduler: Any = None
+    """A dask scheduler (address or cluster) for the property search's frontiers."""
 
 
 @dataclass
@@ -132,7 +135,7 @@ def check_properties(m: Model, sem: Semantics, opts: Options, names: tuple[str, 
     for p in m.properties:
         if p.name in names:
             r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s,
-                               templates=opts.templates)
+                               templates=opts.templates, scheduler=opts.scheduler)
             confirm(m, sem, r)
             out.append(r)
     return out

@@ -73,6 +73,10 @@ from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
 @click.option("--no-templates", is_flag=True,
               help="Unbounded property proofs use the model's own lemmas only, not the "
                    "template lemmas gmodsctl searches (how a certificate is re-checked).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="A Dask scheduler (e.g. tcp://host:8786): each depth of the property "
+                   "search is expanded on its workers and merged here in order, with the "
+                   "results of one process.")
 @roles_option
 def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, timeout: float,
            bmc_budget: float, bmc_traces: int, workers: int, bmc_mode: str,
@@ -81,7 +85,8 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
            fmt: str, explain: bool, no_czm: bool, prop_names: tuple[str, ...] = (),
            max_states: int = 200_000, witness_dir: str | None = None,
            html_file: str | None = None, cert_file: str | None = None,
-           no_templates: bool = False, roles: tuple[str, ...] = ()) -> None:
+           no_templates: bool = False, roles: tuple[str, ...] = (),
+           scheduler: str | None = None) -> None:
     """Verify .gmods models (directories are searched for *.gmods).
 
     Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
@@ -111,7 +116,7 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
             raise UsageFailure("--certificate takes one model file")
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
                    prop_names or None, max_states, bmc_traces, workers,
-                   templates=not no_templates)
+                   templates=not no_templates, scheduler=scheduler)
     if witness_dir is not None:
         check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
     if prop_names and len(files) > 1:

@@ -13,6 +13,7 @@ from gmodsctl.model import Model
 from gmodsctl.parse import parse_model, parse_model_file
 from gmodsctl.semantics.readings import semantics
 from gmodsctl.trace.parse import parse_trace
+from gmodsctl.trace.printer import op_text
 from gmodsctl.trace.run import run_trace
 from tests.conftest import ROOT
 from verifier import stateproof as SP
@@ -186,3 +187,23 @@ def test_assuming_names_the_lemmas_a_proof_may_use() -> None:
         return check_property(m, semantics("corrected"), p, templates=False).verdict
     assert verdict(names) is PropVerdict.PROVED
     assert verdict(names[:1]) is not PropVerdict.PROVED
+
+
+SHORT = """model short
+goal Root and { goal A goal B }
+trigger go : A -> B
+property NeverDone : never exists b in B: b is achieved
+"""
+
+
+def test_a_reached_cti_is_a_trace_and_one_more_operation_is_a_counterexample() -> None:
+    m = parse_model(SHORT)
+    r = check_property(m, semantics("corrected"), m.properties[0], depth=2)
+    assert r.cti is not None and r.cti["search_reached"] is True
+    assert r.cti["trace"] == ["start", "event go by A[1]"]
+    # the trace reaches the CTI's state before; one operation past the bound breaks it
+    assert r.verdict is PropVerdict.VIOLATED and r.complete_depth == 2
+    assert len(r.ops or ()) == 4                       # start, event, achieve, expect
+    text = "\n".join(op_text(o) for o in r.ops or ()) + "\n"
+    rep = run_trace(parse_trace(text, "<short>"), m, semantics("corrected"), keep_going=True)
+    assert [s.ok for s in rep.steps] == [True, True, True, False]
