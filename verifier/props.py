@@ -596,8 +596,8 @@ class PropertySearch:
         process of a distributed search."""
         m = self.m
         root = m.root
-        if root is None:
-            return
+        if root is None or not m.typed_params:
+            return          # only typed keys' representatives join the values kept
         self._domains([root.name], root.keys)
         for g in m.goals:
             for ev in m.events_from(g.name):
