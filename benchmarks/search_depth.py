@@ -54,7 +54,11 @@ def main(depth: int, use_dask: bool) -> None:
                 r2, secs2 = run(m, p, depth, cluster)
                 same = (r2.verdict, r2.states, r2.complete_depth, r2.ops) == \
                     (r.verdict, r.states, r.complete_depth, r.ops)
-                line += f" {secs2:>7.1f}s {'yes' if same else 'NO'}"
+                timed = any(n.startswith("stopped at") or "agrees" in n
+                            for n in (*r.notes, *r2.notes))
+                line += f" {secs2:>7.1f}s " + ("yes" if same else
+                                               "n/a (a time budget stopped it)" if timed
+                                               else "NO")
             print(line + ("   OVER BUDGET" if secs > BUDGET_S else ""), flush=True)
     if cluster is not None:
         cluster.close()  # type: ignore[no-untyped-call]

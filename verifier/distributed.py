@@ -81,7 +81,10 @@ def expand(job: Job, paths: list[list[T.Op]]) -> list[list[Child]]:
 
     search = _search_for(job)
     fixed = frozenset(search.fixed)
-    sig_of = canonical_signature if job.symmetry else signature
+    memo = search.__dict__.setdefault("_canon_memo", {})
+
+    def sig_of(e: Any, fixed: frozenset[str]) -> tuple[object, ...]:
+        return canonical_signature(e, fixed, memo) if job.symmetry else signature(e, fixed)
     probe = probe_of(*job.probe) if job.probe is not None else None
     where = {k: n for n, k in enumerate(implications(search.prop))}
     out: list[list[Child]] = []

@@ -347,7 +347,9 @@ def signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
     return (insts, _org_part(e), tuple(sorted(e.counters.items())))
 
 
-def canonical_signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]:
+def canonical_signature(e: Engine, consts: frozenset[str],
+                        memo: dict[int, tuple[object, tuple[str, ...]]] | None = None
+                        ) -> tuple[object, ...]:
     """The state up to a renaming of the values no expression names *and* a permutation of
     instance numbers within a spec (symmetry reduction, docs/verifier.md). Siblings are
     ordered by their value-blind shape (spec, state, the named values, their subtrees'
@@ -358,7 +360,9 @@ def canonical_signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]
     happens next (an operation names instances only to pick them, and counters, which give
     the next numbers, are kept) nor what a property says (it quantifies over instances
     and never names one): visiting one state of each class visits every behaviour.
-    Any sibling order would be sound; this one makes isomorphic states meet."""
+    Any sibling order would be sound; this one makes isomorphic states meet.
+    ``memo``: a search's cache of the shapes of trigger and initial values, which forks
+    share and never change (keyed by the dict's identity; the entry keeps it alive)."""
     root = e.root
     if root is None:
         return signature(e, consts)
@@ -368,12 +372,21 @@ def canonical_signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]
             return tuple(v if v in consts else "" for v in d.values())
         return tuple(d[k] if d[k] in consts else "" for k in sorted(d))
 
+    if memo is None:
+        memo = {}
+
+    def shared(d: dict[str, str]) -> tuple[str, ...]:
+        got = memo.get(id(d))
+        if got is None or got[0] is not d:
+            got = memo[id(d)] = (d, blind(d))
+        return got[1]
+
     shape: dict[int, tuple[object, ...]] = {}
     for i in reversed(e.instances.values()):       # children before their parents
         kids = tuple(sorted([shape[id(c)] for c in i.children])) if i.children else ()
-        shape[id(i)] = (i.spec, i.state.value, blind(i.values),
-                        blind(i.trig) if i.trig else (), blind(i.mod) if i.mod else (),
-                        blind(i.init), kids)
+        shape[id(i)] = (i.spec, i.state._value_, blind(i.values),
+                        shared(i.trig) if i.trig else (), blind(i.mod) if i.mod else (),
+                        shared(i.init), kids)
     names: dict[str, str] = {}
     get = names.get
 
@@ -398,7 +411,7 @@ def canonical_signature(e: Engine, consts: frozenset[str]) -> tuple[object, ...]
         n = number[i.spec] = number.get(i.spec, 0) + 1
         cid = canon[id(i)] = f"{i.spec}#{n}"
         rows.append((cid, canon[id(i.parent)] if i.parent is not None else "",
-                     i.state.value, part(i.values) if i.values else (),
+                     i.state._value_, part(i.values) if i.values else (),
                      part(i.trig) if i.trig else (), part(i.mod) if i.mod else (),
                      part(i.init) if i.init else ()))
         if i.children:
@@ -739,7 +752,10 @@ class PropertySearch:
         self.prime()
         fixed = frozenset(self.fixed)
         symmetric = self.symmetry
-        canon = canonical_signature
+        memo: dict[int, tuple[object, tuple[str, ...]]] = {}
+
+        def canon(e: Engine, fixed: frozenset[str]) -> tuple[object, ...]:
+            return canonical_signature(e, fixed, memo)
         sig0 = canon(start, fixed) if symmetric else signature(start, fixed)
         seen = {sig0}
         # a frontier entry: (engine, path as a linked list of operations, signature)
