@@ -19,7 +19,6 @@ from typing import Any
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
 from gmodsctl.model.prop import Property
-from gmodsctl.runtime.engine import Refused
 from gmodsctl.runtime.props import Vacuity, state_holds
 from gmodsctl.semantics.readings import semantics
 from gmodsctl.trace import ops as T
@@ -77,7 +76,7 @@ def implications(prop: Property) -> list[int]:
 
 def expand(job: Job, paths: list[list[T.Op]]) -> list[list[Child]]:
     """Every successor of every path's state, in menu order (the worker's task)."""
-    from verifier.props import canonical_signature, clone, probe_of, signature
+    from verifier.props import canonical_signature, probe_of, signature
 
     search = _search_for(job)
     fixed = frozenset(search.fixed)
@@ -93,12 +92,7 @@ def expand(job: Job, paths: list[list[T.Op]]) -> list[list[Child]]:
         for op in path:
             apply(e, op)
         kids: list[Child] = []
-        for op in search.menu(e):
-            e2 = clone(e)
-            try:
-                apply(e2, op)
-            except Refused:
-                continue
+        for op, e2 in search.successors(e):
             vac = Vacuity.of(search.prop.body) if search.prop.body is not None else Vacuity()
             holds = state_holds(search.prop, e2, vac)
             kids.append(Child(op, sig_of(e2, fixed), holds,

@@ -673,6 +673,16 @@ class PropertySearch:
     def initial(self) -> Engine:
         return Engine(self.m, self.sem, reorganize=None, seed=0)
 
+    def successors(self, e: Engine) -> Iterator[tuple[T.Op, Engine]]:
+        """Each menu operation the engine carries out, with the state after it."""
+        for op in self.menu(e):
+            e2 = clone(e)
+            try:
+                apply(e2, op)
+            except Refused:
+                continue
+            yield op, e2
+
     def signature(self, e: Engine) -> tuple[object, ...]:
         """The state up to renaming of the values nothing names (what the search visits
         once)."""
@@ -744,6 +754,16 @@ class PropertySearch:
                            "the proof is not used - please report this bug")
         return sp
 
+    def _found(self, d: int, states: int, here: tuple[object, ...], t0: float
+               ) -> PropResult:
+        """The counterexample or witness the search met at depth ``d``, as a trace. The
+        search lets agents go without reorganization: so does the replay."""
+        prop = self.prop
+        verdict = PropVerdict.WITNESSED if prop.kind == "possible" else PropVerdict.VIOLATED
+        pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
+        return PropResult(prop, verdict, self.depth, d - 1, states, time.perf_counter() - t0,
+                          [*pre, *_unwind(here), _expect(prop)])
+
     def _explore(self, t0: float, deadline: float) -> Explored:
         """Breadth first in this process (the loop the distributed search mirrors)."""
         prop = self.prop
@@ -788,15 +808,8 @@ class PropertySearch:
                     here = (op, path)
                     holds = state_holds(prop, e2, vac)
                     if holds if prop.kind == "possible" else not holds:
-                        verdict = PropVerdict.WITNESSED if prop.kind == "possible" \
-                            else PropVerdict.VIOLATED
-                        # the search lets agents go without reorganization: so does
-                        # the replay
-                        pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
-                        return (PropResult(prop, verdict, self.depth, d - 1, states,
-                                           time.perf_counter() - t0,
-                                           [*pre, *_unwind(here), _expect(prop)]),
-                                states, complete, exhausted, stopped, vac)
+                        return (self._found(d, states, here, t0), states, complete,
+                                exhausted, stopped, vac)
                     nxt.append((e2, here, sig))
                     if self._cti_probe is not None and not self._cti_seen:
                         self._cti_seen = self._cti_probe(e2)
@@ -852,13 +865,8 @@ class PropertySearch:
                         here = (ch.op, path)
                         vac.fired.update(ids[n] for n in ch.fired)
                         if ch.holds if prop.kind == "possible" else not ch.holds:
-                            verdict = PropVerdict.WITNESSED if prop.kind == "possible" \
-                                else PropVerdict.VIOLATED
-                            pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
-                            return (PropResult(prop, verdict, self.depth, d - 1, states,
-                                               time.perf_counter() - t0,
-                                               [*pre, *_unwind(here), _expect(prop)]),
-                                    states, complete, exhausted, stopped, vac)
+                            return (self._found(d, states, here, t0), states, complete,
+                                    exhausted, stopped, vac)
                         nxt.append(here)
                         if ch.probe and not self._cti_seen:
                             self._cti_seen = True
@@ -979,14 +987,8 @@ class PropertySearch:
         ops = _unwind(path)
         for op in ops:
             apply(e, op)
-        for op in self.menu(e):
-            e2 = clone(e)
-            try:
-                apply(e2, op)
-            except Refused:
-                continue
-            holds = state_holds(self.prop, e2)
-            if not holds:
+        for op, e2 in self.successors(e):
+            if not state_holds(self.prop, e2):
                 pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
                 return [*pre, *ops, op, _expect(self.prop)]
         return None
