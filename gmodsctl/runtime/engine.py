@@ -56,6 +56,9 @@ class GoalEngine:
         """(spec, value of its removal key) -> candidate instances: every live instance
         with that value is there (entries whose value has changed since, or that ended,
         are dropped when met). Concrete values only (the BMC does not remove)."""
+        self.and_waiting: dict[str, dict[int, Instance]] = {}
+        """D6 (gmods-2.1.02): AND instances whose own children are final, waiting for
+        other instances of their child specs."""
         self.fresh_counter = 0
         self.symbolic_fresh = 0
         self._result = StepResult()
@@ -90,6 +93,8 @@ class GoalEngine:
                             for k, v in self.live_by_spec.items()}
         new.by_value = {k: {q: twin[id(x)] for q, x in v.items() if id(x) in twin}
                         for k, v in self.by_value.items()}
+        new.and_waiting = {k: {q: twin[id(x)] for q, x in v.items()}
+                           for k, v in self.and_waiting.items()}
         new._result = StepResult()
         if "org" in self.__dict__:
             new.org = Org()  # type: ignore[attr-defined]
@@ -277,19 +282,23 @@ class GoalEngine:
             verdict = self._verdict(parent)
             if verdict is not None:
                 self._finish(parent, verdict)
-        if self.sem.and_waits_all and parent is not None:
+        if self.sem.and_waits_all and parent is not None and \
+                self.and_waiting.get(parent.spec):
             self._release_waiting(parent.spec)
 
     def _release_waiting(self, spec: str) -> None:
         """D6: AND instances of ``spec`` whose own children are all final wait for every
-        instance of the child specs; when the last ends, they are evaluated again."""
-        if (self.model.goal(spec).decomposition or "and") != "and":
-            return
-        for g in list(self.live_by_spec.get(spec, {}).values()):
-            if g.live and not g.live_kids:
-                verdict = self._verdict(g)
-                if verdict is not None:
-                    self._finish(g, verdict)
+        instance of the child specs (``and_waiting``); when one ends, they are evaluated
+        again."""
+        waiting = self.and_waiting.get(spec, {})
+        for seq, g in list(waiting.items()):
+            if not g.live or g.live_kids:
+                waiting.pop(seq, None)
+                continue
+            verdict = self._verdict(g)
+            if verdict is not None:
+                waiting.pop(seq, None)
+                self._finish(g, verdict)
 
     def _on_final(self, inst: Instance) -> None:
         """Hook for the organization: assignments of a final goal end."""
@@ -307,7 +316,9 @@ class GoalEngine:
                 return None
             if self.sem.and_waits_all and any(
                     self.live_by_spec.get(c) for c in self.model.goal(g.spec).children):
-                return None                  # D6: another instance's subtree is live
+                # D6: another instance's subtree is live; evaluated again when one ends
+                self.and_waiting.setdefault(g.spec, {})[g.seq] = g
+                return None
             return State.ACHIEVED
         if g.achieved_kids:
             return State.ACHIEVED
