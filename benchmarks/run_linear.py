@@ -16,6 +16,7 @@ import time
 from gmodsctl.parse import parse_model
 from gmodsctl.runtime import Engine, Refused
 from gmodsctl.runtime.constraints import check_instances
+from gmodsctl.trace.run import for_long_runs
 
 MODEL = parse_model("""
 model linear
@@ -65,6 +66,7 @@ def run(n: int, check: bool, seed: int = 0) -> float:
 
 
 def main(top: int) -> None:
+    for_long_runs()                     # what `gmodsctl run` does before a trace
     sizes = [n for n in (10_000, 100_000, 1_000_000) if n <= top]
     base: float | None = None
     for n in sizes:

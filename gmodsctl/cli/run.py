@@ -26,7 +26,7 @@ from gmodsctl.report.text import render_diagnostic
 from gmodsctl.semantics.readings import ALL, semantics
 from gmodsctl.trace.ops import Trace
 from gmodsctl.trace.parse import parse_trace
-from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
+from gmodsctl.trace.run import TraceError, for_long_runs, resolve_model_path, run_trace
 
 
 def read_trace(path: str) -> Trace:
@@ -148,6 +148,7 @@ def run(trace_file: str, model_path: str | None, sem_name: str | None, keep_goin
         raise UsageFailure(str(err)) from None
     model = load_model(mpath, role_paths(roles))
     require_clean(model, mpath)
+    for_long_runs()
     report = run_trace(trace, model, sem, keep_going=keep_going, until=until,
                        check_constraints=check_constraints, lenient=lenient, seed=seed)
     if log_fmt == "text":

@@ -70,6 +70,22 @@ def resolve_model_path(trace: T.Trace, override: str | None = None) -> Path:
     return p
 
 
+LONG_RUN_GC = (50_000, 20, 100)
+"""Collector thresholds for a batch run (issue 24): an instance model keeps every
+instance for the whole run, so young-generation collections find almost nothing and
+their cost grows with the state; fewer of them keep the time per operation flat
+(run_linear: 100k operations at 0.93-0.99x the time per operation of 10k, against
+1.05-1.07x with the defaults)."""
+
+
+def for_long_runs() -> None:
+    """Set :data:`LONG_RUN_GC` (``gmodsctl run`` does, once per process; a library user
+    running long traces may)."""
+    import gc
+
+    gc.set_threshold(*LONG_RUN_GC)
+
+
 def run_trace(trace: T.Trace, model: Model, semantics: Semantics = CORRECTED, *,
               keep_going: bool = False, until: int | None = None,
               check_constraints: bool = True, lenient: bool = False,
