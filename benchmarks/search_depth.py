@@ -26,7 +26,10 @@ def run(m: Any, p: Any, depth: int, scheduler: Any, symmetry: bool = True) -> An
     s = PropertySearch(m, CORRECTED, p, depth, max_states=5_000_000, budget_s=BUDGET_S,
                        windows=False)
     s.symmetry = symmetry
-    s.scheduler = scheduler
+    if scheduler is not None:
+        from verifier.distributed import ClusterExplorer
+
+        s.explorer = ClusterExplorer(scheduler)
     t0 = time.perf_counter()
     r = s.run()
     return r, time.perf_counter() - t0

@@ -13,6 +13,7 @@ where a time budget stops a search can the two stop at different places.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +24,15 @@ from gmodsctl.runtime.props import Vacuity, state_holds
 from gmodsctl.semantics.readings import semantics
 from gmodsctl.trace import ops as T
 from gmodsctl.trace.run import apply
+from verifier.props import (
+    Explored,
+    PropertySearch,
+    canonical_signature,
+    probe_args,
+    probe_of,
+    signature,
+    unwind,
+)
 
 
 @dataclass(frozen=True)
@@ -53,8 +63,6 @@ _SEARCHES: dict[tuple[int, str, str, bool], Any] = {}
 
 
 def _search_for(job: Job) -> Any:
-    from verifier.props import PropertySearch
-
     key = (id(job.model), job.sem, job.prop.name, job.symmetry)
     got = _SEARCHES.get(key)
     if got is None or got[0] is not job.model:
@@ -76,8 +84,6 @@ def implications(prop: Property) -> list[int]:
 
 def expand(job: Job, paths: list[list[T.Op]]) -> list[list[Child]]:
     """Every successor of every path's state, in menu order (the worker's task)."""
-    from verifier.props import canonical_signature, probe_of, signature
-
     search = _search_for(job)
     fixed = frozenset(search.fixed)
     memo = search.__dict__.setdefault("_canon_memo", {})
@@ -114,6 +120,70 @@ def chunks(n: int, parts: int) -> list[range]:
     return out
 
 
+class ClusterExplorer:
+    """:attr:`PropertySearch.explorer` on a dask scheduler (an address or a cluster)."""
+
+    def __init__(self, scheduler: Any) -> None:
+        self.scheduler = scheduler
+
+    def explore(self, search: PropertySearch, t0: float, deadline: float) -> Explored:
+        """Breadth first with each depth's frontier expanded on the cluster and merged
+        here in frontier order: the same visits, in the same order, as
+        :meth:`PropertySearch._explore`."""
+        prop = search.prop
+        vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
+        ids = implications(prop)
+        search.prime()
+        fixed = frozenset(search.fixed)
+        start = search.initial()
+        seen = {canonical_signature(start, fixed) if search.symmetry else
+                signature(start, fixed)}
+        probe = probe_args(search._sp) if search._cti_probe is not None else None
+        job = Job(search.m, search.sem.name, prop, search.symmetry, probe)
+        frontier: list[tuple[object, ...] | None] = [None]
+        states = complete = 0
+        exhausted = stopped = False
+        cluster = Cluster(self.scheduler)
+        try:
+            for d in range(1, search.depth + 1):
+                if time.perf_counter() > deadline:
+                    stopped = True
+                    break
+                kids = cluster.map_chunks(job, [unwind(p) for p in frontier])
+                nxt: list[tuple[object, ...] | None] = []
+                for path, children in zip(frontier, kids, strict=True):
+                    for ch in children:
+                        if states >= search.max_states:
+                            stopped = True
+                            break
+                        if ch.sig in seen:
+                            continue
+                        seen.add(ch.sig)
+                        states += 1
+                        here = (ch.op, path)
+                        vac.fired.update(ids[n] for n in ch.fired)
+                        if ch.holds if prop.kind == "possible" else not ch.holds:
+                            return (search._found(d, states, here, t0), states, complete,
+                                    exhausted, stopped, vac)
+                        nxt.append(here)
+                        if ch.probe and not search._cti_seen:
+                            search._cti_seen = True
+                            search._cti_path = here
+                    if stopped:
+                        break
+                if stopped:
+                    break
+                complete = d
+                frontier = nxt
+                if not frontier:
+                    exhausted = True
+                    break
+        finally:
+            cluster.close()
+        return None, states, complete, exhausted, stopped, vac
+
+
+
 class Cluster:
     """A connection to a scheduler address or a ``LocalCluster`` object; closed with the
     search."""
@@ -141,4 +211,4 @@ class Cluster:
         self.client.close()  # type: ignore[no-untyped-call]
 
 
-__all__ = ["Child", "Cluster", "Job", "chunks", "expand", "implications"]
+__all__ = ["Child", "Cluster", "ClusterExplorer", "Job", "chunks", "expand", "implications"]

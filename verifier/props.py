@@ -23,7 +23,7 @@ import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
+from typing import Any, Protocol
 
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
@@ -455,6 +455,12 @@ Explored = tuple["PropResult | None", int, int, bool, bool, Vacuity]
 """What a breadth-first exploration gives the verdict: a counterexample or witness found,
 states, complete depth, exhausted, stopped, and which antecedents held."""
 
+class Explorer(Protocol):
+    """A breadth-first exploration with :meth:`PropertySearch._explore`'s answers."""
+
+    def explore(self, search: PropertySearch, t0: float, deadline: float) -> Explored: ...
+
+
 PROVED_SEARCH_BUDGET_S = 1.0
 """Seconds the bounded search gets after a window proof (it only cross-checks it)."""
 
@@ -465,9 +471,10 @@ class PropertySearch:
                  templates: bool = True) -> None:
         self.windows = windows
         """Try the unbounded window proof when the search finds nothing."""
-        self.scheduler: Any = None
-        """A dask scheduler address or cluster: each depth's frontier is expanded there
-        (verifier/distributed.py); None: in this process."""
+        self.explorer: Explorer | None = None
+        """Another breadth-first exploration with :meth:`_explore`'s answers (an object
+        with ``explore(search, t0, deadline)``: verifier/distributed.py's, on a dask
+        cluster); None: :meth:`_explore`, in this process."""
         self.symmetry = True
         """Visit one state per class of states equal up to instance numbering
         (:func:`canonical_signature`)."""
@@ -762,7 +769,7 @@ class PropertySearch:
         verdict = PropVerdict.WITNESSED if prop.kind == "possible" else PropVerdict.VIOLATED
         pre: list[T.Op] = [T.Reorganize(None)] if self.org_ops else []
         return PropResult(prop, verdict, self.depth, d - 1, states, time.perf_counter() - t0,
-                          [*pre, *_unwind(here), _expect(prop)])
+                          [*pre, *unwind(here), _expect(prop)])
 
     def _explore(self, t0: float, deadline: float) -> Explored:
         """Breadth first in this process (the loop the distributed search mirrors)."""
@@ -826,70 +833,15 @@ class PropertySearch:
                 break
         return None, states, complete, exhausted, stopped, vac
 
-    def _explore_cluster(self, t0: float, deadline: float) -> Explored:
-        """Breadth first with each depth's frontier expanded on a dask cluster
-        (verifier/distributed.py) and merged here in frontier order: the same visits,
-        in the same order, as :meth:`_explore`."""
-        from verifier.distributed import Cluster, Job, implications
-
-        prop = self.prop
-        vac = Vacuity.of(prop.body) if prop.body is not None else Vacuity()
-        ids = implications(prop)
-        self.prime()
-        fixed = frozenset(self.fixed)
-        start = self.initial()
-        seen = {canonical_signature(start, fixed) if self.symmetry else
-                signature(start, fixed)}
-        probe = _probe_args(self._sp) if self._cti_probe is not None else None
-        job = Job(self.m, self.sem.name, prop, self.symmetry, probe)
-        frontier: list[tuple[object, ...] | None] = [None]
-        states = complete = 0
-        exhausted = stopped = False
-        cluster = Cluster(self.scheduler)
-        try:
-            for d in range(1, self.depth + 1):
-                if time.perf_counter() > deadline:
-                    stopped = True
-                    break
-                kids = cluster.map_chunks(job, [_unwind(p) for p in frontier])
-                nxt: list[tuple[object, ...] | None] = []
-                for path, children in zip(frontier, kids, strict=True):
-                    for ch in children:
-                        if states >= self.max_states:
-                            stopped = True
-                            break
-                        if ch.sig in seen:
-                            continue
-                        seen.add(ch.sig)
-                        states += 1
-                        here = (ch.op, path)
-                        vac.fired.update(ids[n] for n in ch.fired)
-                        if ch.holds if prop.kind == "possible" else not ch.holds:
-                            return (self._found(d, states, here, t0), states, complete,
-                                    exhausted, stopped, vac)
-                        nxt.append(here)
-                        if ch.probe and not self._cti_seen:
-                            self._cti_seen = True
-                            self._cti_path = here
-                    if stopped:
-                        break
-                if stopped:
-                    break
-                complete = d
-                frontier = nxt
-                if not frontier:
-                    exhausted = True
-                    break
-        finally:
-            cluster.close()
-        return None, states, complete, exhausted, stopped, vac
-
     def _search(self) -> PropResult:
         t0 = time.perf_counter()
         deadline = t0 + self.budget_s
         prop = self.prop
-        explore = self._explore_cluster if self.scheduler is not None else self._explore
-        found, states, complete, exhausted, stopped, vac = explore(t0, deadline)
+        if self.explorer is not None:
+            found, states, complete, exhausted, stopped, vac = self.explorer.explore(
+                self, t0, deadline)
+        else:
+            found, states, complete, exhausted, stopped, vac = self._explore(t0, deadline)
         if found is not None:
             return found
         secs = time.perf_counter() - t0
@@ -984,7 +936,7 @@ class PropertySearch:
         """From the state the search reached by ``path``, the first menu operation after
         which the property fails, as a whole trace (None: none does)."""
         e = self.initial()
-        ops = _unwind(path)
+        ops = unwind(path)
         for op in ops:
             apply(e, op)
         for op, e2 in self.successors(e):
@@ -1025,7 +977,7 @@ class PropertySearch:
             cti = {"anchor": sp.cti.anchor, "operation": sp.cti.operation,
                    "before": sp.cti.pre, "after": sp.cti.post, "reached": sp.cti.reached,
                    "search_reached": self._cti_seen,
-                   "trace": [op_text(o) for o in _unwind(self._cti_path)]
+                   "trace": [op_text(o) for o in unwind(self._cti_path)]
                    if self._cti_path is not None else None}
             notes = [*notes, cti_text(cti)]
             beyond = self._beyond(self._cti_path) if self._cti_path is not None else None
@@ -1066,7 +1018,7 @@ def cti_text(cti: Mapping[str, Any]) -> str:
             f"[{states(cti['after'])}] - the property fails after{seen}")
 
 
-def _probe_args(sp: Any) -> tuple[str, Any, dict[str, str]] | None:
+def probe_args(sp: Any) -> tuple[str, Any, dict[str, str]] | None:
     """What :func:`probe_of` needs, picklable (a distributed search sends it)."""
     cti = sp.cti
     w = next((x for x in sp.used if x.anchor == cti.anchor), None)
@@ -1090,11 +1042,11 @@ def probe_of(anchor: str, w: Any, want: dict[str, str]) -> Any:
 
 def _probe(sp: Any) -> Any:
     """Does an engine state hold an instance whose window is the CTI's state before?"""
-    args = _probe_args(sp)
+    args = probe_args(sp)
     return probe_of(*args) if args is not None else None
 
 
-def _unwind(path: tuple[object, ...] | None) -> list[T.Op]:
+def unwind(path: tuple[object, ...] | None) -> list[T.Op]:
     out: list[T.Op] = []
     while path is not None:
         op, path = path  # type: ignore[assignment]
@@ -1168,9 +1120,11 @@ def confirm(m: Model, sem: Semantics, r: PropResult) -> None:
 
 def check_property(m: Model, sem: Semantics, prop: Property, depth: int = 6,
                    max_states: int = 200_000, budget_s: float = 30.0,
-                   templates: bool = True, scheduler: Any = None) -> PropResult:
+                   templates: bool = True, explorer: Explorer | None = None
+                   ) -> PropResult:
+    """``explorer``: see :attr:`PropertySearch.explorer`."""
     search = PropertySearch(m, sem, prop, depth, max_states, budget_s, templates=templates)
-    search.scheduler = scheduler
+    search.explorer = explorer
     return search.run()
 
 

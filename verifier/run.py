@@ -132,10 +132,15 @@ def check_properties(m: Model, sem: Semantics, opts: Options, names: tuple[str, 
     """The selected properties, in declaration order; each replayed on the interpreter
     (:func:`verifier.props.confirm`)."""
     out = []
+    explorer = None
+    if opts.scheduler is not None:
+        from verifier.distributed import ClusterExplorer
+
+        explorer = ClusterExplorer(opts.scheduler)
     for p in m.properties:
         if p.name in names:
             r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s,
-                               templates=opts.templates, scheduler=opts.scheduler)
+                               templates=opts.templates, explorer=explorer)
             confirm(m, sem, r)
             out.append(r)
     return out

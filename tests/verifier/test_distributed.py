@@ -11,7 +11,7 @@ import pytest
 from gmodsctl.parse import parse_model_file
 from gmodsctl.semantics.readings import CORRECTED
 from tests.conftest import ROOT
-from verifier.distributed import chunks
+from verifier.distributed import ClusterExplorer, chunks
 from verifier.props import PropertySearch
 
 
@@ -36,7 +36,7 @@ def answer(path: str, name: str, scheduler: Any, depth: int) -> tuple[object, ..
     m = parse_model_file(ROOT / path)
     prop = next(p for p in m.properties if p.name == name)
     s = PropertySearch(m, CORRECTED, prop, depth=depth, budget_s=300, windows=False)
-    s.scheduler = scheduler
+    s.explorer = ClusterExplorer(scheduler) if scheduler is not None else None
     r = s.run()
     return (r.verdict, r.states, r.complete_depth, [str(o) for o in r.ops or ()], r.notes)
 
@@ -61,7 +61,7 @@ def test_the_cti_probe_runs_on_the_workers(cluster: Any) -> None:
     runs = []
     for scheduler in (None, cluster):
         s = PropertySearch(m, CORRECTED, m.properties[0], depth=2, budget_s=60)
-        s.scheduler = scheduler
+        s.explorer = ClusterExplorer(scheduler) if scheduler is not None else None
         r = s.run()
         runs.append((r.verdict, r.cti, [str(o) for o in r.ops or ()]))
     assert runs[0] == runs[1]
