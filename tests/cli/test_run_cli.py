@@ -86,3 +86,18 @@ def test_usage_and_syntax_errors(tmp_path: Path) -> None:
     nomodel.write_text("start\n")
     code, out = invoke("run", str(nomodel))
     assert code == 2 and "names no model" in out
+
+
+def test_run_sets_the_collector_for_a_long_run(in_root: Path) -> None:
+    import gc
+
+    from gmodsctl.trace.run import LONG_RUN_GC
+
+    before = gc.get_threshold()
+    try:
+        gc.set_threshold(700, 10, 10)
+        code, _ = invoke("run", "examples/recon/level-change.trace")
+        assert code == 0
+        assert gc.get_threshold() == LONG_RUN_GC
+    finally:
+        gc.set_threshold(*before)
