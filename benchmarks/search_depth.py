@@ -26,12 +26,15 @@ def run(m: Any, p: Any, depth: int, scheduler: Any, symmetry: bool = True) -> An
     s = PropertySearch(m, CORRECTED, p, depth, max_states=5_000_000, budget_s=BUDGET_S,
                        windows=False)
     s.symmetry = symmetry
+    explorer = None
     if scheduler is not None:
         from verifier.distributed import ClusterExplorer
 
-        s.explorer = ClusterExplorer(scheduler)
+        s.explorer = explorer = ClusterExplorer(scheduler)
     t0 = time.perf_counter()
     r = s.run()
+    if explorer is not None:
+        explorer.close()
     return r, time.perf_counter() - t0
 
 

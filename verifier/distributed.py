@@ -120,11 +120,32 @@ def chunks(n: int, parts: int) -> list[range]:
     return out
 
 
+class SchedulerUnavailable(Exception):
+    """The Dask scheduler could not be reached (the message says why)."""
+
+
 class ClusterExplorer:
-    """:attr:`PropertySearch.explorer` on a dask scheduler (an address or a cluster)."""
+    """:attr:`PropertySearch.explorer` on a dask scheduler (an address or a cluster): one
+    connection for every search it runs, made by :meth:`connect` (``verify`` connects
+    before any work, so an unreachable scheduler is a usage error, not a late failure)."""
 
     def __init__(self, scheduler: Any) -> None:
         self.scheduler = scheduler
+        self.cluster: Cluster | None = None
+
+    def connect(self) -> Cluster:
+        if self.cluster is None:
+            try:
+                self.cluster = Cluster(self.scheduler)
+            except (OSError, TimeoutError, ValueError, TypeError) as err:
+                raise SchedulerUnavailable(
+                    f"cannot reach the Dask scheduler {self.scheduler}: {err}") from None
+        return self.cluster
+
+    def close(self) -> None:
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
 
     def explore(self, search: PropertySearch, t0: float, deadline: float) -> Explored:
         """Breadth first with each depth's frontier expanded on the cluster and merged
@@ -143,43 +164,40 @@ class ClusterExplorer:
         frontier: list[tuple[object, ...] | None] = [None]
         states = complete = 0
         exhausted = stopped = False
-        cluster = Cluster(self.scheduler)
-        try:
-            for d in range(1, search.depth + 1):
-                if time.perf_counter() > deadline:
-                    stopped = True
-                    break
-                kids = cluster.map_chunks(job, [unwind(p) for p in frontier])
-                nxt: list[tuple[object, ...] | None] = []
-                for path, children in zip(frontier, kids, strict=True):
-                    for ch in children:
-                        if states >= search.max_states:
-                            stopped = True
-                            break
-                        if ch.sig in seen:
-                            continue
-                        seen.add(ch.sig)
-                        states += 1
-                        here = (ch.op, path)
-                        vac.fired.update(ids[n] for n in ch.fired)
-                        if ch.holds if prop.kind == "possible" else not ch.holds:
-                            return (search._found(d, states, here, t0), states, complete,
-                                    exhausted, stopped, vac)
-                        nxt.append(here)
-                        if ch.probe and not search._cti_seen:
-                            search._cti_seen = True
-                            search._cti_path = here
-                    if stopped:
+        cluster = self.connect()
+        for d in range(1, search.depth + 1):
+            if time.perf_counter() > deadline:
+                stopped = True
+                break
+            kids = cluster.map_chunks(job, [unwind(p) for p in frontier])
+            nxt: list[tuple[object, ...] | None] = []
+            for path, children in zip(frontier, kids, strict=True):
+                for ch in children:
+                    if states >= search.max_states:
+                        stopped = True
                         break
+                    if ch.sig in seen:
+                        continue
+                    seen.add(ch.sig)
+                    states += 1
+                    here = (ch.op, path)
+                    vac.fired.update(ids[n] for n in ch.fired)
+                    if ch.holds if prop.kind == "possible" else not ch.holds:
+                        return (search._found(d, states, here, t0), states, complete,
+                                exhausted, stopped, vac)
+                    nxt.append(here)
+                    if ch.probe and not search._cti_seen:
+                        search._cti_seen = True
+                        search._cti_path = here
                 if stopped:
                     break
-                complete = d
-                frontier = nxt
-                if not frontier:
-                    exhausted = True
-                    break
-        finally:
-            cluster.close()
+            if stopped:
+                break
+            complete = d
+            frontier = nxt
+            if not frontier:
+                exhausted = True
+                break
         return None, states, complete, exhausted, stopped, vac
 
 
@@ -191,7 +209,7 @@ class Cluster:
     def __init__(self, scheduler: Any) -> None:
         from dask.distributed import Client
 
-        self.client = Client(scheduler)  # type: ignore[no-untyped-call]
+        self.client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
         info = self.client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
 
@@ -211,4 +229,5 @@ class Cluster:
         self.client.close()  # type: ignore[no-untyped-call]
 
 
-__all__ = ["Child", "Cluster", "ClusterExplorer", "Job", "chunks", "expand", "implications"]
+__all__ = ["Child", "Cluster", "ClusterExplorer", "Job", "SchedulerUnavailable", "chunks",
+           "expand", "implications"]

@@ -43,8 +43,9 @@ class Options:
     """Processes for the bounded search's passes (results do not depend on it)."""
     templates: bool = True
     """Window proofs may search template lemmas (False: the model's own lemmas only)."""
-    scheduler: Any = None
-    """A dask scheduler (address or cluster) for the property search's frontiers."""
+    explorer: Any = None
+    """The property searches' exploration (verifier/distributed.py's ClusterExplorer for
+    ``--scheduler``); None: in this process."""
 
 
 @dataclass
@@ -132,11 +133,7 @@ def check_properties(m: Model, sem: Semantics, opts: Options, names: tuple[str, 
     """The selected properties, in declaration order; each replayed on the interpreter
     (:func:`verifier.props.confirm`)."""
     out = []
-    explorer = None
-    if opts.scheduler is not None:
-        from verifier.distributed import ClusterExplorer
-
-        explorer = ClusterExplorer(opts.scheduler)
+    explorer = opts.explorer
     for p in m.properties:
         if p.name in names:
             r = check_property(m, sem, p, opts.depth, opts.max_states, opts.bmc_budget_s,

@@ -19,7 +19,7 @@ from gmodsctl.cli.common import (
 )
 from gmodsctl.cli.run import load_model, read_trace, require_clean
 from gmodsctl.report.diagnostics import Diagnostic
-from gmodsctl.semantics.readings import ALL, semantics
+from gmodsctl.semantics.readings import ALL, Semantics, semantics
 from gmodsctl.trace.parse import parse_trace
 from gmodsctl.trace.run import TraceError, resolve_model_path, run_trace
 
@@ -92,9 +92,6 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
     Exit 0: everything proved; 1: something violated; 2: usage error; 3: nothing violated
     but something unknown (a timeout or an invariant that is not inductive).
     """
-    from gmodsctl.report.verify import render_json, render_text, report_json
-    from verifier.run import Options, verify_model
-
     sem = semantics(sem_name)
     if trace_file is not None:
         raise SystemExit(_trace_mode(trace_file, sem_name if sem_name != "corrected" else None,
@@ -114,9 +111,38 @@ def verify(paths: tuple[str, ...], sem_name: str, depth: int, instances: int, ti
         check_writable(cert_file, "--certificate")
         if len(files) > 1:
             raise UsageFailure("--certificate takes one model file")
+    explorer = None
+    if scheduler is not None:
+        from verifier.distributed import ClusterExplorer, SchedulerUnavailable
+
+        explorer = ClusterExplorer(scheduler)
+        try:
+            explorer.connect()          # before any work: a usage error, said at once
+        except SchedulerUnavailable as err:
+            raise UsageFailure(str(err)) from None
+    try:
+        _verify_files(paths, sem, depth, instances, timeout, bmc_budget, bmc_traces, workers,
+                      bmc_mode, cx_file, fmt, explain, no_czm, prop_names, max_states,
+                      witness_dir, html_file, cert_file, no_templates, roles, explorer)
+    finally:
+        if explorer is not None:
+            explorer.close()
+
+
+def _verify_files(paths: tuple[str, ...], sem: Semantics, depth: int, instances: int,
+                  timeout: float, bmc_budget: float, bmc_traces: int, workers: int,
+                  bmc_mode: str, cx_file: str | None, fmt: str, explain: bool,
+                  no_czm: bool, prop_names: tuple[str, ...], max_states: int,
+                  witness_dir: str | None, html_file: str | None, cert_file: str | None,
+                  no_templates: bool, roles: tuple[str, ...], explorer: Any) -> None:
+    """The files one by one (``verify`` after its usage checks); exits with the worst."""
+    from gmodsctl.report.verify import render_json, render_text, report_json
+    from verifier.run import Options, verify_model
+
+    files = collect_models(paths)
     opts = Options(depth, instances, timeout, bmc_budget, bmc_mode, not no_czm,
                    prop_names or None, max_states, bmc_traces, workers,
-                   templates=not no_templates, scheduler=scheduler)
+                   templates=not no_templates, explorer=explorer)
     if witness_dir is not None:
         check_writable(str(Path(witness_dir) / "x.trace"), "--witness-dir")
     if prop_names and len(files) > 1:

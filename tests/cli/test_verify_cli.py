@@ -74,3 +74,11 @@ def test_usage_errors() -> None:
 def test_bmc_always_cross_checks_a_proved_model(in_root: Path) -> None:
     code, out = invoke("verify", "--bmc", "always", "--bmc-budget", "5", "specs/search.gmods")
     assert code == 0 and "complete to depth 6 of 6" in out and "no counterexample" in out
+
+
+def test_an_unreachable_scheduler_is_a_usage_error_before_any_work() -> None:
+    result = CliRunner().invoke(cli, ["verify", str(ROOT / "specs/search.gmods"),
+                                      "--scheduler", "foo://nowhere"])
+    assert result.exit_code == 2
+    assert "cannot reach the Dask scheduler foo://nowhere" in result.output
+    assert "Traceback" not in result.output and "verify specs" not in result.output

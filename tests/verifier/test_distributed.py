@@ -36,8 +36,10 @@ def answer(path: str, name: str, scheduler: Any, depth: int) -> tuple[object, ..
     m = parse_model_file(ROOT / path)
     prop = next(p for p in m.properties if p.name == name)
     s = PropertySearch(m, CORRECTED, prop, depth=depth, budget_s=300, windows=False)
-    s.explorer = ClusterExplorer(scheduler) if scheduler is not None else None
+    s.explorer = explorer = ClusterExplorer(scheduler) if scheduler is not None else None
     r = s.run()
+    if explorer is not None:
+        explorer.close()
     return (r.verdict, r.states, r.complete_depth, [str(o) for o in r.ops or ()], r.notes)
 
 
@@ -61,8 +63,10 @@ def test_the_cti_probe_runs_on_the_workers(cluster: Any) -> None:
     runs = []
     for scheduler in (None, cluster):
         s = PropertySearch(m, CORRECTED, m.properties[0], depth=2, budget_s=60)
-        s.explorer = ClusterExplorer(scheduler) if scheduler is not None else None
+        s.explorer = explorer = ClusterExplorer(scheduler) if scheduler is not None else None
         r = s.run()
+        if explorer is not None:
+            explorer.close()
         runs.append((r.verdict, r.cti, [str(o) for o in r.ops or ()]))
     assert runs[0] == runs[1]
     assert runs[0][1] is not None and runs[0][1]["trace"] == ["start", "event go by A[1]"]
