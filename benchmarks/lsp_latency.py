@@ -75,9 +75,11 @@ def main(goals: int) -> None:
                      True)
         c.until(id_=rid)
         c.send("initialized", {})
+        t_open = time.perf_counter()
         c.send("textDocument/didOpen", {"textDocument": {
             "uri": uri, "languageId": "gmods", "version": 1, "text": text}})
         c.until("textDocument/publishDiagnostics")
+        opened = time.perf_counter() - t_open
         figures = []
         edits = (("a role (outside the goal tree)", "achieves Lead0", "achieves Laed0"),
                  ("a goal in the tree", "goal Task0_1(mission, spot)",
@@ -109,6 +111,13 @@ def main(goals: int) -> None:
                 hovers.append(time.perf_counter() - t1)
                 assert got.get("result"), got
             figures.append((label, waits))
+        peak_kb = 0
+        try:
+            status = Path(f"/proc/{c.proc.pid}/status").read_text()
+            peak_kb = int(next(ln.split()[1] for ln in status.splitlines()
+                               if ln.startswith("VmHWM:")))
+        except (OSError, StopIteration, ValueError):
+            pass
         rid = c.send("shutdown", None, True)
         c.until(id_=rid)
         c.send("exit", None)
@@ -118,6 +127,8 @@ def main(goals: int) -> None:
     inproc = time.perf_counter() - t0
     print(f"{n} goals, {text.count(chr(10))} lines; lint_text in process "
           f"{inproc * 1000:.1f} ms")
+    print(f"  didOpen -> diagnostics {opened * 1000:.0f} ms (target 1 s); server peak "
+          f"memory {peak_kb / 1024:.0f} MB (target 300 MB)")
     for label, waits in figures:
         print(f"  edit in {label}: change -> diagnostics median "
               f"{statistics.median(waits) * 1000:.1f} ms, worst {max(waits) * 1000:.1f} ms "

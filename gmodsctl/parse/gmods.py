@@ -539,10 +539,59 @@ def bare_parser() -> Lark:
 
 
 def parse_model(text: str) -> Model:
-    """Parse ``.gmods`` text; raise :class:`ParseFailure` with a span on bad input."""
-    parser = _parser()
+    """Parse ``.gmods`` text; raise :class:`ParseFailure` with a span on bad input.
+    Declarations are read one by one, by the fast reader where it applies
+    (:mod:`gmodsctl.parse.fast`: goal trees, triggers, precedes) and by lark otherwise;
+    when any declaration does not parse, the whole text goes to lark, so an error is
+    reported as the grammar sees it."""
     was_enabled = gc.isenabled()
     gc.disable()  # the parse allocates only acyclic objects; collections would be wasted work
+    try:
+        statements = _read_chunks(text, {}, {})
+    finally:
+        if was_enabled:
+            gc.enable()
+    if statements is None:
+        return _parse_whole(text)
+    model = _assemble(statements)
+    _check_expression_depth(model)
+    return model
+
+
+def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
+                 memo: dict[tuple[int, str], list[Any]]) -> list[Any] | None:
+    """The statements of every top-level declaration (reused from ``old`` when the same
+    text stands at the same line; every piece read is put in ``memo``), or None when
+    there is nothing to cut or some piece does not parse."""
+    from gmodsctl.parse import fast
+
+    chunks = split_chunks(text)
+    if chunks is None:
+        return None
+    parser: Lark | None = None
+    statements: list[Any] = []
+    for i, (line, chunk) in enumerate(chunks):
+        got: Any = old.get((line, chunk))
+        if got is None:
+            got = fast.read(chunk, line, i == 0)
+        if got is None:
+            if parser is None:
+                parser = _chunk_parser()
+            try:
+                got = parser.parse("\n" * (line - 1) + chunk,
+                                   start="start" if i == 0 else "statements")
+            except (UnexpectedInput, VisitError, RecursionError):
+                return None
+        memo[(line, chunk)] = got
+        statements.extend(got)
+    return statements
+
+
+def _parse_whole(text: str) -> Model:
+    """The whole text through lark in one parse (what every error message comes from)."""
+    parser = _parser()
+    was_enabled = gc.isenabled()
+    gc.disable()
     try:
         statements: list[Any] = parser.parse(text)  # type: ignore[assignment]
     except UnexpectedInput as err:
@@ -605,28 +654,17 @@ class IncrementalParser:
         self._memo: dict[tuple[int, str], list[Any]] = {}
 
     def parse(self, text: str) -> Model:
-        chunks = split_chunks(text)
-        if chunks is None:
-            return parse_model(text)
-        parser = _chunk_parser()
         memo: dict[tuple[int, str], list[Any]] = {}
-        statements: list[Any] = []
         was_enabled = gc.isenabled()
         gc.disable()
         try:
-            for i, (line, chunk) in enumerate(chunks):
-                got: Any = self._memo.get((line, chunk))
-                if got is None:
-                    got = parser.parse("\n" * (line - 1) + chunk,
-                                       start="start" if i == 0 else "statements")
-                memo[(line, chunk)] = got
-                statements.extend(got)
-        except (UnexpectedInput, VisitError, RecursionError):
-            self._memo = {}
-            return parse_model(text)
+            statements = _read_chunks(text, self._memo, memo)
         finally:
             if was_enabled:
                 gc.enable()
+        if statements is None:
+            self._memo = {}
+            return _parse_whole(text)
         self._memo = memo
         model = _assemble(statements)
         _check_expression_depth(model)

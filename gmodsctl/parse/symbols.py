@@ -16,6 +16,7 @@ from lark import Token, Tree
 from lark.exceptions import LarkError
 
 from gmodsctl.model.span import Span
+from gmodsctl.parse.fast import Symbols
 
 KINDS = ("model", "goal", "key", "event", "capability", "attribute", "characteristic",
          "table", "pmf", "role", "agenttype", "agent", "property", "variable")
@@ -362,9 +363,14 @@ class IncrementalIndex:
     ``build_index``'s (tested); a piece that does not parse falls back to it."""
 
     def __init__(self) -> None:
-        self._memo: dict[tuple[int, str], list[Tree[Any]]] = {}
+        self._memo: dict[tuple[int, str], list[Tree[Any]] | Symbols] = {}
 
     def build(self, text: str) -> SymbolIndex | None:
+        """A chunk in the one-declaration-per-line layout of goals, triggers and
+        ``precedes`` gives its symbols straight from the fast reader
+        (:func:`gmodsctl.parse.fast.read_symbols`, equal to the walk of its tree: tested);
+        every other chunk is parsed by lark and walked."""
+        from gmodsctl.parse.fast import read_symbols
         from gmodsctl.parse.gmods import bare_chunk_parser, split_chunks
 
         chunks = split_chunks(text)
@@ -372,22 +378,26 @@ class IncrementalIndex:
             return build_index(text)
         import gc
 
-        parser = bare_chunk_parser()
-        memo: dict[tuple[int, str], list[Tree[Any]]] = {}
-        statements: list[Tree[Any]] = []
+        parser: Any = None
+        memo: dict[tuple[int, str], list[Tree[Any]] | Symbols] = {}
+        pieces: list[list[Tree[Any]] | Symbols] = []
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         try:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
                 if got is None:
+                    got = read_symbols(chunk, line, i == 0)
+                if got is None:
+                    if parser is None:
+                        parser = bare_chunk_parser()
                     tree = parser.parse("\n" * (line - 1) + chunk,
                                         start="start" if i == 0 else "statements")
                     got = [st for st in tree.children if isinstance(st, Tree)]
                 memo[(line, chunk)] = got
-                statements.extend(got)
+                pieces.append(got)
             self._memo = memo
-            return _index_of(statements)
+            return _index_of_pieces(pieces)
         except LarkError:
             self._memo = {}
             return build_index(text)
@@ -408,10 +418,20 @@ def build_index(text: str) -> SymbolIndex | None:
 
 
 def _index_of(statements: list[Tree[Any]]) -> SymbolIndex | None:
+    return _index_of_pieces([statements])
+
+
+def _index_of_pieces(pieces: list[list[Tree[Any]] | Symbols]) -> SymbolIndex | None:
+    """The walk of each piece's trees, or its symbols as the fast reader gave them."""
     walk = _Walk()
     try:
-        for st in statements:
-            walk.statement(st)
+        for piece in pieces:
+            if isinstance(piece, Symbols):
+                walk.out.extend(Occurrence(*o) for o in piece.out)
+                walk.parents.extend(piece.parents)
+                continue
+            for st in piece:
+                walk.statement(st)
     except RecursionError:  # nesting beyond what parse_model accepts: no index
         return None
     walk.resolve()

@@ -291,7 +291,7 @@ class GoalEngine:
         instance of the child specs (``and_waiting``); when one ends, they are evaluated
         again."""
         waiting = self.and_waiting.get(spec, {})
-        for seq, g in list(waiting.items()):
+        for seq, g in sorted(waiting.items()):          # in creation order
             if not g.live or g.live_kids:
                 waiting.pop(seq, None)
                 continue

@@ -1,0 +1,420 @@
+"""A hand-written reader for the declarations that make up most of a large model: goal trees
+whose keys are plain or typed names, triggers and ``precedes`` (issue 24: lark's LALR
+parse was most of the time of ``check`` and of the language server at 10,000 goals).
+
+It builds exactly what the grammar's callbacks in :mod:`gmodsctl.parse.gmods` build for
+the same text - the same objects with the same spans - or gives up (None) at the first
+thing outside that subset (an annotation, a string, a number, a block comment, a keyword
+where a name stands, a syntax error), and the chunk goes to lark. So it can only be
+faster, never different; ``tests/parse/test_fast.py`` compares the two, spans included,
+on every shipped model, generated models and random goal trees.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import cache
+from typing import Any
+
+from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.model.spec import Param, Precedes, Trigger
+from gmodsctl.model.types import PARAM_TYPES
+
+_TOKEN = re.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
+"""Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
+_ODD_SPACE = re.compile(r"[^\S \t\r\f\n]")
+"""Whitespace the grammar does not skip (a vertical tab, Unicode spaces)."""
+
+
+@cache
+def _reserved() -> frozenset[str]:
+    """Every word the grammar spells (a name equal to one is left to lark)."""
+    from gmodsctl.parse.grammars import grammar_text
+
+    return frozenset(re.findall(r'"([A-Za-z_][A-Za-z0-9_]*)"',
+                                grammar_text("gmods.lark")))
+
+
+class _GiveUp(Exception):
+    pass
+
+
+Tok = tuple[str, str, int, int]
+"""(kind, text, line, column): one token (kind ``name``, ``arrow`` or the punctuation
+itself); columns count from 1, as lark's do."""
+
+
+def _tokens(text: str, line: int) -> list[Tok] | None:
+    if _ODD_SPACE.search(text) is not None:
+        return None
+    out: list[Tok] = []
+    add = out.append
+    for n, row in enumerate(text.split("\n"), line):
+        for m in _TOKEN.finditer(row):
+            comment, name, arrow, punct, other = m.groups()
+            if name is not None:
+                add(("name", name, n, m.start() + 1))
+            elif punct is not None:
+                add((punct, punct, n, m.start() + 1))
+            elif arrow is not None:
+                add(("arrow", arrow, n, m.start() + 1))
+            elif other is not None:
+                return None
+    return out
+
+
+def _span(t: Tok) -> Span:
+    return Span(t[2], t[3], t[2], t[3] + len(t[1]))
+
+
+def _between(a: Tok, b: Tok) -> Span:
+    return Span(a[2], a[3], b[2], b[3] + len(b[1]))
+
+
+class _Reader:
+    def __init__(self, toks: list[Tok], node: Any) -> None:
+        self.toks = toks
+        self.i = 0
+        self.reserved = _reserved()
+        self.node = node
+        """gmodsctl.parse.gmods._GoalNode (passed in: that module imports this one)."""
+
+    def peek(self) -> Tok | None:
+        return self.toks[self.i] if self.i < len(self.toks) else None
+
+    def take(self, kind: str) -> Tok:
+        t = self.peek()
+        if t is None or t[0] != kind:
+            raise _GiveUp
+        self.i += 1
+        return t
+
+    def word(self, text: str) -> Tok:
+        t = self.take("name")
+        if t[1] != text:
+            raise _GiveUp
+        return t
+
+    def name(self) -> Tok:
+        t = self.take("name")
+        if t[1] in self.reserved:
+            raise _GiveUp
+        return t
+
+    def at(self, kind: str, text: str | None = None) -> bool:
+        t = self.peek()
+        return t is not None and t[0] == kind and (text is None or t[1] == text)
+
+    # ---- the subset -------------------------------------------------------------------
+    def statements(self) -> list[Any]:
+        out: list[Any] = []
+        while self.peek() is not None:
+            if self.at("name", "goal"):
+                out.append(self.goal())
+            elif self.at("name", "trigger"):
+                out.append(self.trigger())
+            else:
+                out.append(self.precedes())
+        return out
+
+    def goal(self) -> Any:
+        # an explicit stack: trees are deep and wide (GoalNodes are built when closed)
+        kw = self.word("goal")
+        root = self._goal_head(kw)
+        stack = [root]
+        while stack:
+            node = stack[-1]
+            if node[4] is None:                # no body: done
+                stack.pop()
+                self._close(stack, node)
+                continue
+            if self.at("name", "goal"):
+                stack.append(self._goal_head(self.word("goal")))
+                continue
+            rb = self.take("}")
+            node[5] = rb
+            stack.pop()
+            self._close(stack, node)
+        return root[6]
+
+    def _goal_head(self, kw: Tok) -> list[Any]:
+        """[kw, name, params, decomposition, '{' or None, '}', node, children]."""
+        name = self.name()
+        params: tuple[Param, ...] = ()
+        if self.at("("):
+            params = self.params()
+        decomp = None
+        if self.at("name", "and") or self.at("name", "or"):
+            decomp = self.take("name")[1]
+        lb = self.take("{") if self.at("{") else None
+        return [kw, name, params, decomp, lb, None, None, []]
+
+    def _close(self, stack: list[list[Any]], node: list[Any]) -> None:
+        kw, name, params, decomp, lb, rb, _, kids = node
+        built = self.node(name[1], params, decomp, kids, _between(kw, name),
+                          _between(lb, rb) if lb is not None else NO_SPAN, ())
+        node[6] = built
+        if stack:
+            stack[-1][7].append(built)
+
+    def params(self) -> tuple[Param, ...]:
+        self.take("(")
+        out = [self.param()]
+        while self.at(","):
+            self.take(",")
+            out.append(self.param())
+        self.take(")")
+        return tuple(out)
+
+    def param(self) -> Param:
+        name = self.name()
+        if self.at(":"):
+            self.take(":")
+            ty = self.name()
+            if ty[1] not in PARAM_TYPES or self.at("name", "in"):
+                raise _GiveUp            # an error, or a range: lark says it
+            return Param(name[1], None, _between(name, ty), (), ty[1], None)
+        if self.at("name", "in"):
+            raise _GiveUp                # a finite domain: strings, left to lark
+        return Param(name[1], None, _span(name), (), "string", None)
+
+    def trigger(self) -> Trigger:
+        kw = self.word("trigger")
+        event = self.name()
+        keys: list[Tok] = []
+        if self.at("("):
+            self.take("(")
+            if not self.at(")"):
+                keys.append(self.name())
+                while self.at(","):
+                    self.take(",")
+                    keys.append(self.name())
+            self.take(")")
+        self.take(":")
+        source = self.name()
+        arrow = self.take("arrow")
+        target = self.name()
+        return Trigger(event[1], tuple(k[1] for k in keys), source[1], target[1],
+                       arrow[1] == "->", _between(kw, target), _span(source), _span(target),
+                       (), _span(event), tuple(_span(k) for k in keys))
+
+    def precedes(self) -> list[Precedes]:
+        before = self.name()
+        self.word("precedes")
+        after = [self.name()]
+        while self.at(","):
+            self.take(",")
+            after.append(self.name())
+        return [Precedes(before[1], a[1], _between(before, a), _span(a)) for a in after]
+
+
+_W = r"[ \t\f\r]*"
+_N = r"([A-Za-z_][A-Za-z0-9_]*)"
+_END = _W + r"(?://[^\n]*)?"
+_GOAL_LINE = re.compile(_W + r"(goal)[ \t\f\r]+" + _N + _W + r"(?:(\()([^()\n]*)\))?" + _W +
+                        r"(?:(and|or)(?![A-Za-z0-9_]))?" + _W + r"(\{)?" + _END)
+_CLOSE_LINE = re.compile(_W + r"(\})" + _END)
+_TRIGGER_LINE = re.compile(_W + r"(trigger)[ \t\f\r]+" + _N + _W +
+                           r"(?:(\()([^()\n]*)\))?" + _W + ":" + _W + _N + _W +
+                           r"(->|-x)" + _W + _N + _END)
+_PRECEDES_LINE = re.compile(_W + _N + r"[ \t\f\r]+precedes[ \t\f\r]+(" + _N[1:-1] +
+                            r"(?:" + _W + "," + _W + _N[1:-1] + r")*)" + _END)
+_MODEL_LINE = re.compile(_W + r"(model)[ \t\f\r]+" + _N + _END)
+_BLANK_LINE = re.compile(_END)
+_PIECE = re.compile(_W + _N + _W + r"(?::" + _W + _N + _W + r")?")
+_NAMES = re.compile(_N)
+
+
+Symbol = tuple[str, str, Span, bool, str | None]
+"""(kind, name, span, definition, scope): an occurrence for the symbol index, as
+:class:`gmodsctl.parse.symbols._Walk` records it from a parse tree."""
+
+
+class Symbols:
+    """The occurrences and the goal-parent pairs of a chunk, in the walk's order."""
+
+    def __init__(self) -> None:
+        self.out: list[Symbol] = []
+        self.parents: list[tuple[str, str | None]] = []
+
+
+def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None
+           ) -> list[Any] | None:
+    """The common layout, a declaration per line (what ``gmodsctl fmt`` and the
+    generators write), read with one match per line; None for anything else. ``sym``
+    collects the chunk's symbols on the way."""
+    reserved = _reserved()
+    out: list[Any] = []
+    stack: list[list[Any]] = []      # open goals: [span, name, params, decomp, '{', kids]
+    expect_model = first
+    for n, row in enumerate(chunk.split("\n"), line):
+        if _BLANK_LINE.fullmatch(row):
+            continue
+        if expect_model:
+            m = _MODEL_LINE.fullmatch(row)
+            if m is None or m.group(2) in reserved:
+                return None
+            out.append(("model", m.group(2), Span(n, m.start(1) + 1, n, m.end(2) + 1), ()))
+            if sym is not None:
+                sym.out.append(("model", m.group(2), Span(n, m.start(2) + 1, n, m.end(2) + 1),
+                                True, None))
+            expect_model = False
+            continue
+        m = _GOAL_LINE.fullmatch(row)
+        if m is not None:
+            name = m.group(2)
+            if name in reserved:
+                return None
+            params: tuple[Param, ...] = ()
+            names: list[Span] = []
+            if m.group(3) is not None:
+                got = _params(m.group(4), n, m.start(4), reserved, names)
+                if got is None:
+                    return None
+                params = got
+            head = Span(n, m.start(1) + 1, n, m.end(2) + 1)
+            if sym is not None:
+                parent = stack[-1][1] if stack else None
+                sym.out.append(("goal", name, Span(n, m.start(2) + 1, n, m.end(2) + 1), True,
+                                parent))
+                sym.parents.append((name, parent))
+                sym.out.extend(("key", p.name, sp, True, name)
+                               for p, sp in zip(params, names, strict=True))
+            if m.group(6) is not None:
+                stack.append([head, name, params, m.group(5), Span(n, m.start(6) + 1, n,
+                                                                    m.end(6) + 1), []])
+            else:
+                leaf = node(name, params, m.group(5), [], head, NO_SPAN, ())
+                (stack[-1][5] if stack else out).append(leaf)
+            continue
+        m = _CLOSE_LINE.fullmatch(row)
+        if m is not None:
+            if not stack:
+                return None
+            head, name, params, decomp, lb, kids = stack.pop()
+            body = Span(lb.line, lb.col, n, m.end(1) + 1)
+            built = node(name, params, decomp, kids, head, body, ())
+            (stack[-1][5] if stack else out).append(built)
+            continue
+        if stack:
+            return None                  # only goals inside a goal's body
+        m = _TRIGGER_LINE.fullmatch(row)
+        if m is not None:
+            trig = _trigger(m, n, reserved)
+            if trig is None:
+                return None
+            out.append(trig)
+            if sym is not None:
+                sym.out.append(("event", trig.event, trig.event_span, True, trig.source))
+                sym.out.extend(("key", k, sp, False, trig.target)
+                               for k, sp in zip(trig.keys, trig.key_spans, strict=True))
+                sym.out.append(("goal", trig.source, trig.source_span, False, None))
+                sym.out.append(("goal", trig.target, trig.target_span, False, None))
+            continue
+        m = _PRECEDES_LINE.fullmatch(row)
+        if m is not None:
+            before = m.group(1)
+            after = [(a.group(1), a.start() + m.start(2)) for a in _NAMES.finditer(m.group(2))]
+            if before in reserved or reserved.intersection(a for a, _ in after):
+                return None
+            out.append([Precedes(before, a, Span(n, m.start(1) + 1, n, c + len(a) + 1),
+                                 Span(n, c + 1, n, c + len(a) + 1)) for a, c in after])
+            if sym is not None:
+                sym.out.append(("goal", before, Span(n, m.start(1) + 1, n, m.end(1) + 1),
+                                False, None))
+                sym.out.extend(("goal", a, Span(n, c + 1, n, c + len(a) + 1), False, None)
+                               for a, c in after)
+            continue
+        return None
+    if stack or expect_model:
+        return None
+    return out
+
+
+_KEYS = re.compile(_W + "(?:" + _N[1:-1] + "(?:" + _W + "," + _W + _N[1:-1] + ")*" + _W + ")?")
+
+
+def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | None:
+    """A trigger line's Trigger (the grammar's ``trigger`` callback, spans included)."""
+    event, source, arrow, target = m.group(2), m.group(5), m.group(6), m.group(7)
+    if reserved.intersection((event, source, target)):
+        return None
+    keys: list[tuple[str, Span]] = []
+    if m.group(3) is not None:
+        if _KEYS.fullmatch(m.group(4)) is None:
+            return None
+        base = m.start(4) + 1
+        keys = [(k.group(1), Span(n, base + k.start(), n, base + k.end()))
+                for k in _NAMES.finditer(m.group(4))]
+        if reserved.intersection(k for k, _ in keys):
+            return None
+
+    def at(g: int) -> Span:
+        return Span(n, m.start(g) + 1, n, m.end(g) + 1)
+    return Trigger(event, tuple(k for k, _ in keys), source, target, arrow == "->",
+                   Span(n, m.start(1) + 1, n, m.end(7) + 1), at(5), at(7), (), at(2),
+                   tuple(sp for _, sp in keys))
+
+
+def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[Span]
+            ) -> tuple[Param, ...] | None:
+    """The params; ``names`` gets each key's name span."""
+    out: list[Param] = []
+    pos = 0
+    for piece in text.split(","):
+        m = _PIECE.fullmatch(piece)
+        if m is None:
+            return None
+        name, ty = m.group(1), m.group(2)
+        start = base + pos + m.start(1) + 1
+        if name in reserved or (ty is not None and (ty in reserved or ty not in PARAM_TYPES)):
+            return None
+        names.append(Span(n, start, n, start + len(name)))
+        if ty is None:
+            out.append(Param(name, None, names[-1], (), "string", None))
+        else:
+            end = base + pos + m.end(2) + 1
+            out.append(Param(name, None, Span(n, start, n, end), (), ty, None))
+        pos += len(piece) + 1
+    return tuple(out)
+
+
+def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
+    """The chunk's symbols, as the symbol index's walk of its parse tree gives them, when
+    the chunk has the one-declaration-per-line layout; None otherwise (lark then)."""
+    from gmodsctl.parse.gmods import _GoalNode
+
+    if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
+        return None
+    sym = Symbols()
+    return sym if _lines(chunk, line, first, _GoalNode, sym) is not None else None
+
+
+def read(chunk: str, line: int, first: bool) -> list[Any] | None:
+    """What the grammar's callbacks give for ``chunk`` (a piece of
+    :func:`~gmodsctl.parse.gmods.split_chunks`, starting at ``line``): the statements,
+    and for the ``first`` chunk the model declaration before them; None when the chunk is
+    outside the subset (lark reads it then)."""
+    from gmodsctl.parse.gmods import _GoalNode
+
+    if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
+        return None
+    got = _lines(chunk, line, first, _GoalNode)
+    if got is not None:
+        return got
+    toks = _tokens(chunk, line)
+    if toks is None:
+        return None
+    r = _Reader(toks, _GoalNode)
+    try:
+        out: list[Any] = []
+        if first:
+            kw = r.word("model")
+            name = r.name()
+            out.append(("model", name[1], _between(kw, name), ()))
+        return out + r.statements()
+    except _GiveUp:
+        return None
+
+
+__all__ = ["Symbols", "read", "read_symbols"]

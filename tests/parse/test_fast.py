@@ -1,0 +1,134 @@
+"""The fast reader (gmodsctl/parse/fast.py) gives exactly what lark gives - every object
+and every span - or gives up; a text with an error gets lark's error either way."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+from typing import Any
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gmodsctl.parse import ParseFailure, fast, parse_model
+from gmodsctl.parse.gmods import IncrementalParser, _parse_whole, split_chunks
+from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+
+def deep(a: Any, b: Any, where: str = "model") -> None:
+    """Equal, spans and every other field included (== skips spans)."""
+    assert type(a) is type(b), (where, a, b)
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        for f in dataclasses.fields(a):
+            deep(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, list | tuple):
+        assert len(a) == len(b), (where, a, b)
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            deep(x, y, f"{where}[{i}]")
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            deep(a[k], b[k], f"{where}[{k!r}]")
+    else:
+        assert a == b, (where, a, b)
+
+
+def outcome(parse: Any, text: str) -> Any:
+    try:
+        return parse(text)
+    except ParseFailure as f:
+        return ("error", f.message, f.span, f.hint)
+
+
+def same(text: str) -> None:
+    lark, ours = outcome(_parse_whole, text), outcome(parse_model, text)
+    deep(lark, ours)
+    deep(lark, outcome(IncrementalParser().parse, text))
+    # the symbol index: the fast reader's symbols are the walk of lark's trees
+    whole = build_index(text)
+    deep(whole, IncrementalIndex().build(text))
+
+
+MODELS = sorted([*ROOT.glob("specs/*.gmods"), *ROOT.glob("examples/**/*.gmods"),
+                 *ROOT.glob("tests/models/**/*.gmods")])
+
+
+def test_every_shipped_model() -> None:
+    assert len(MODELS) >= 40
+    for p in MODELS:
+        try:
+            text = p.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue                    # the invalid-encoding fixtures: no text to parse
+        same(text)
+
+
+def test_generated_models_and_the_reader_is_used() -> None:
+    from lint_scale import generate as lint_model  # type: ignore[import-not-found]
+    from verify_scale import generate as verify_model  # type: ignore[import-not-found]
+
+    for text in (lint_model(300), verify_model(300)):
+        same(text)
+        chunks = split_chunks(text)
+        assert chunks is not None
+        read = [fast.read(c, line, i == 0) is not None for i, (line, c) in enumerate(chunks)]
+        goal_tree = next(i for i, (_, c) in enumerate(chunks) if c.startswith("goal"))
+        assert read[goal_tree], "the goal tree went to lark"
+        line, tree = chunks[goal_tree]
+        assert fast.read_symbols(tree, line, False) is not None, "the index went to lark"
+
+
+def test_it_gives_up_outside_its_subset() -> None:
+    for chunk in ['goal A(k in {"x"})\n', "goal A(k : number in [0, 1])\n",
+                  '@label("a")\ngoal A\n', "goal A /* c */\n", "goal and\n",
+                  "goal A(k : colour)\n", "trigger t : A => B\n", "goal A {\n",
+                  "goal A\u00e9\n", "goal A\vB\n"]:
+        assert fast.read(chunk, 1, False) is None, chunk
+
+
+NAMES = st.sampled_from(["A", "B", "Cx", "d_1", "goal", "and", "or", "in", "model",
+                         "precedes", "trigger", "Ünï"])
+SEP = st.sampled_from([" ", "  ", "\t", "\n", "\r\n", " // note\n", "\n\n", "\f"])
+PARAM = st.one_of(NAMES, st.tuples(NAMES, st.sampled_from(["number", "int", "bool",
+                                                             "string", "colour"])
+                                   ).map(lambda t: f"{t[0]} : {t[1]}"))
+
+
+@st.composite
+def goal_tree(draw: Any, depth: int = 0) -> str:
+    s = draw(SEP)
+    out = f"goal{s}{draw(NAMES)}"
+    if draw(st.booleans()):
+        out += "(" + ", ".join(draw(st.lists(PARAM, min_size=1, max_size=3))) + ")"
+    if draw(st.booleans()):
+        out += f"{draw(SEP)}{draw(st.sampled_from(['and', 'or']))}"
+    if depth < 3 and draw(st.booleans()):
+        kids = draw(st.lists(goal_tree(depth + 1), max_size=3))
+        out += " {" + draw(SEP) + draw(SEP).join(kids) + draw(SEP) + "}"
+    return out + "\n"
+
+
+@st.composite
+def model_text(draw: Any) -> str:
+    parts = [f"model {draw(NAMES)}\n", draw(goal_tree())]
+    for _ in range(draw(st.integers(0, 3))):
+        keys = draw(st.lists(NAMES, max_size=2))
+        arrow = draw(st.sampled_from(["->", "-x", "=>"]))
+        parts.append(f"trigger {draw(NAMES)}({', '.join(keys)}) : {draw(NAMES)} {arrow} "
+                     f"{draw(NAMES)}\n")
+    if draw(st.booleans()):
+        parts.append(f"{draw(NAMES)} precedes {draw(NAMES)}, {draw(NAMES)}\n")
+    if draw(st.booleans()):
+        parts.append(draw(st.sampled_from(["capability c\n", "role R { achieves A }\n",
+                                           "goal\n", "}\n", "trigger\n"])))
+    return "".join(parts)
+
+
+@settings(max_examples=300, deadline=None)
+@given(model_text())
+def test_random_models_read_as_lark_reads_them(text: str) -> None:
+    same(text)
