@@ -19,6 +19,7 @@ from typing import Any
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.spec import Param, Precedes, Trigger
 from gmodsctl.model.types import PARAM_TYPES
+from gmodsctl.parse.nodes import GoalNode
 
 _TOKEN = re.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
 """Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
@@ -77,7 +78,7 @@ class _Reader:
         self.i = 0
         self.reserved = _reserved()
         self.node = node
-        """gmodsctl.parse.gmods._GoalNode (passed in: that module imports this one)."""
+        """The goal node class (gmodsctl.parse.nodes.GoalNode)."""
 
     def peek(self) -> Tok | None:
         return self.toks[self.i] if self.i < len(self.toks) else None
@@ -382,12 +383,10 @@ def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[
 def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
     """The chunk's symbols, as the symbol index's walk of its parse tree gives them, when
     the chunk has the one-declaration-per-line layout; None otherwise (lark then)."""
-    from gmodsctl.parse.gmods import _GoalNode
-
     if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
         return None
     sym = Symbols()
-    return sym if _lines(chunk, line, first, _GoalNode, sym) is not None else None
+    return sym if _lines(chunk, line, first, GoalNode, sym) is not None else None
 
 
 def read(chunk: str, line: int, first: bool) -> list[Any] | None:
@@ -395,17 +394,15 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
     :func:`~gmodsctl.parse.gmods.split_chunks`, starting at ``line``): the statements,
     and for the ``first`` chunk the model declaration before them; None when the chunk is
     outside the subset (lark reads it then)."""
-    from gmodsctl.parse.gmods import _GoalNode
-
     if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
         return None
-    got = _lines(chunk, line, first, _GoalNode)
+    got = _lines(chunk, line, first, GoalNode)
     if got is not None:
         return got
     toks = _tokens(chunk, line)
     if toks is None:
         return None
-    r = _Reader(toks, _GoalNode)
+    r = _Reader(toks, GoalNode)
     try:
         out: list[Any] = []
         if first:

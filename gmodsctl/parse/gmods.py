@@ -28,6 +28,7 @@ from gmodsctl.model.types import PARAM_TYPES, ParamType
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text, lark_parser
 from gmodsctl.parse.lexical import segments
+from gmodsctl.parse.nodes import GoalNode as _GoalNode
 
 MAX_GOAL_DEPTH = 256
 MAX_EXPR_DEPTH = 256
@@ -89,19 +90,6 @@ def number(tok: str) -> float:
         raise ParseFailure(f"the number {tok} is outside the range of IEEE doubles "
                            "(about ±1.8e308)", span, "write a smaller number")
     return value
-
-
-@dataclass
-class _GoalNode:
-    """A goal as written, before the tree is flattened (mutable scratch only)."""
-
-    name: str
-    params: tuple[Param, ...]
-    decomposition: str | None
-    body: list[_GoalNode]
-    span: Span
-    body_span: Span = NO_SPAN
-    meta: Meta = ()
 
 
 @dataclass(frozen=True)
