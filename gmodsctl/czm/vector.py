@@ -4,14 +4,20 @@ agents, or many experiment runs, at once (issue 6's CMS runs).
 Agent values are float arrays; goal keys are object arrays of strings; ``sums`` gives the
 value of each `sum(...)` node as an array (the caller maintains them incrementally, as in
 :mod:`gmodsctl.czm.scoring`); ``count`` the number of assignments. Booleans are bool
-arrays; strings may be numpy unicode arrays (fast) or object arrays. Evaluation is lazy
-exactly where the scalar evaluator is (masked `if`, `and`, `or`, `?`), so both raise the
-same errors for the same expression and environment (property-tested over the whole
-language, tests/czm/test_one_semantics.py).
+arrays; strings may be numpy unicode arrays (fast) or object arrays. ``n`` may be a shape
+instead of a count: the arrays then broadcast against it (the CMS runs give goal keys
+per run, ``(runs, 1)``, and attributes per reviewer, ``(1, reviewers)``), and every
+element of the shape is one evaluation - a value read from a smaller array stands for
+each element it broadcasts to, so an error is raised iff some live element raises it.
+Evaluation is lazy exactly where the scalar evaluator is (masked `if`, `and`, `or`,
+`?`), so both raise the same errors for the same expression and environment
+(property-tested over the whole language and over broadcast shapes,
+tests/czm/test_one_semantics.py).
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -30,7 +36,7 @@ Arr = Any  # numpy arrays (float, bool or object)
 @dataclass
 class VecEnv:
     model: Model
-    n: int
+    n: int | tuple[int, ...]
     agent: Mapping[str, Arr]
     goal: Mapping[str, Arr]
     spec: Arr
@@ -112,19 +118,22 @@ def _default(x: E.Expr, d: E.Expr, env: VecEnv, live: Arr) -> Arr:
     except Missing:
         pass
     # some element's x is missing: decide element by element (rare; exact)
-    out: list[Any] = [None] * env.n
-    fallback = np.zeros(env.n, dtype=bool)
+    shape = live.shape
+    out: list[Any] = [None] * live.size
+    fallback = np.zeros(shape, dtype=bool)
     for i in np.flatnonzero(live):
-        one = np.zeros(env.n, dtype=bool)
-        one[i] = True
+        one = np.zeros(shape, dtype=bool)
+        one.flat[i] = True
         try:
-            out[i] = np.asarray(evaluate_vec(x, env, one))[i]
+            out[i] = np.broadcast_to(np.asarray(evaluate_vec(x, env, one)), shape).flat[i]
         except Missing:
-            fallback[i] = True
-    dv = evaluate_vec(d, env, fallback) if fallback.any() else np.zeros(env.n)
-    vals = [dv[i] if fallback[i] else (out[i] if out[i] is not None else 0.0)
-            for i in range(env.n)]
-    return np.asarray(vals, dtype=object if any(isinstance(v, str) for v in vals) else float)
+            fallback.flat[i] = True
+    dv = np.broadcast_to(np.asarray(evaluate_vec(d, env, fallback)), shape) \
+        if fallback.any() else np.zeros(shape)
+    vals = [dv.flat[i] if fallback.flat[i] else (out[i] if out[i] is not None else 0.0)
+            for i in range(live.size)]
+    return np.asarray(vals, dtype=object if any(isinstance(v, str) for v in vals)
+                      else float).reshape(shape)
 def _ref(path: tuple[str, ...], env: VecEnv) -> Arr:
     head = path[0]
     if len(path) == 1:
@@ -168,6 +177,9 @@ def _lookup(env: VecEnv, table: str, key: Arr, default: Callable[[Arr], Arr] | N
         covered |= mask
     missing = ~covered & live
     if missing.any():
+        if missing.shape != keys.shape:   # a smaller key array: per element from here on
+            keys = np.broadcast_to(keys, missing.shape)
+            out = np.broadcast_to(out, missing.shape).copy()
         if default is None:
             raise Missing(f"table '{table}' has no key {keys[missing].flat[0]!r}")
         dv = np.asarray(default(missing))
@@ -208,16 +220,16 @@ def _num_of(v: Any) -> float:
 
 def _call(fn: str, xs: list[Arr], live: Arr) -> Arr:
     if fn == "num":
-        raw = np.asarray(xs[0], dtype=object)
-        out = np.zeros(raw.shape, dtype=float)
+        raw = np.broadcast_to(np.asarray(xs[0], dtype=object), live.shape)
+        out = np.zeros(live.shape, dtype=float)
         for i in np.flatnonzero(live):
-            out[i] = _num_of(raw[i])
+            out.flat[i] = _num_of(raw.flat[i])
         return out
     ys = [np.asarray(x, dtype=float) for x in xs]
     if fn == "min":
-        return np.minimum.reduce(ys)
+        return functools.reduce(np.minimum, ys)
     if fn == "max":
-        return np.maximum.reduce(ys)
+        return functools.reduce(np.maximum, ys)
     if fn == "abs":
         return np.abs(ys[0])
     if fn == "sqrt":
@@ -227,11 +239,11 @@ def _call(fn: str, xs: list[Arr], live: Arr) -> Arr:
     if fn == "pow":
         import math
 
-        x, y = ys
-        out = np.zeros(np.broadcast(x, y).shape)
+        x, y = (np.broadcast_to(v, live.shape) for v in ys)
+        out = np.zeros(live.shape)
         for i in np.flatnonzero(live):  # math.pow element by element: its errors exactly
             try:
-                out[i] = math.pow(float(x[i]), float(y[i]))
+                out.flat[i] = math.pow(float(x.flat[i]), float(y.flat[i]))
             except (OverflowError, ValueError) as err:
                 raise EvalError(f"pow: {err}") from None
         return out

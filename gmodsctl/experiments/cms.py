@@ -87,35 +87,34 @@ class Evaluator:
         self.pmf = m.pmf_index[self.role.uses[0]]
         (self.sum_node,) = list(cacheable_sums(self.pmf.body))
         self.runs, self.n = runs, len(setup.names)
-        tile = (runs, 1)
-        self.agent = {"review": np.tile(setup.review, tile).ravel(),
-                      "stress": np.tile(setup.stress, tile).ravel(),
-                      "incentive": np.tile(setup.incentive, tile).ravel()}
-        self.spec = np.full(runs * self.n, "ReviewPaper")
+        # (runs, reviewers) by broadcasting: attributes per reviewer, goal keys per run
+        self.agent = {"review": setup.review[None, :], "stress": setup.stress[None, :],
+                      "incentive": setup.incentive[None, :]}
+        self.spec = np.full(1, "ReviewPaper")   # broadcasts to any shape
 
     def increment(self, kinds: np.ndarray) -> np.ndarray:
         """The `sum` body for one new assignment each: paper_workload[a.goal.type] (the
         incremental PMF sum), evaluated from the model with the bound assignment's goal."""
-        flat = np.asarray(kinds).ravel()
         body = _bind(self.sum_node.body, self.sum_node.var)
-        env = VecEnv(self.m, len(flat), agent={}, goal={"type": flat},
-                     spec=self.spec[: len(flat)])
-        out: np.ndarray = checked(evaluate_vec(body, env))
-        return out.reshape(np.shape(kinds))
+        env = VecEnv(self.m, np.shape(kinds), agent={}, goal={"type": np.asarray(kinds)},
+                     spec=self.spec)
+        out: np.ndarray = np.broadcast_to(checked(evaluate_vec(body, env)), np.shape(kinds))
+        return out
 
     def goodness(self, sums: np.ndarray, kinds: np.ndarray) -> np.ndarray:
         """goodness(Reviewer, agent, a paper of kind ``kinds``, current assignments);
         ``kinds`` per run (shape (runs,)) or per run and reviewer."""
-        goal_type = np.repeat(kinds, self.n) if np.ndim(kinds) == 1 else np.ravel(kinds)
-        env = VecEnv(self.m, self.runs * self.n, agent=self.agent,
-                     goal={"type": goal_type}, spec=self.spec,
-                     role_contains=dict(self.role.contains),
-                     sums={id(self.sum_node): sums.ravel()})
+        shape = (self.runs, self.n)
+        goal_type = kinds[:, None] if np.ndim(kinds) == 1 else kinds
+        env = VecEnv(self.m, shape, agent=self.agent, goal={"type": goal_type},
+                     spec=self.spec, role_contains=dict(self.role.contains),
+                     sums={id(self.sum_node): sums})
         workload = checked(evaluate_vec(self.pmf.body, env))
         env.agent = {**self.agent, self.pmf.moderates: workload}
         assert self.role.goodness is not None
-        out: np.ndarray = checked(evaluate_vec(self.role.goodness, env))
-        return out.reshape(self.runs, self.n)
+        out: np.ndarray = np.broadcast_to(checked(evaluate_vec(self.role.goodness, env)),
+                                          shape)
+        return out
 
     def current_at(self, sums: np.ndarray, count: np.ndarray, last: np.ndarray,
                    pick: np.ndarray) -> np.ndarray:
@@ -125,9 +124,9 @@ class Evaluator:
         c, lk, sm = count[rows, pick], last[rows, pick], sums[rows, pick]
         kind = np.where(c > 0, lk, KINDS[0])
         excl = sm - np.where(c > 0, self.increment(kind), 0.0)
-        per = {k: v.reshape(self.runs, self.n)[rows, pick] for k, v in self.agent.items()}
+        per = {k: v[0, pick] for k, v in self.agent.items()}
         env = VecEnv(self.m, self.runs, agent=per, goal={"type": kind},
-                     spec=self.spec[: self.runs], role_contains=dict(self.role.contains),
+                     spec=self.spec, role_contains=dict(self.role.contains),
                      sums={id(self.sum_node): excl})
         workload = checked(evaluate_vec(self.pmf.body, env))
         env.agent = {**per, self.pmf.moderates: workload}
@@ -240,7 +239,7 @@ class _Load:
     def empty(ev: Evaluator, runs: int, kind_dtype: Any, keep_quality: bool) -> _Load:
         sums, count = np.zeros((runs, ev.n)), np.zeros((runs, ev.n))
         last_kind = np.full((runs, ev.n), "", dtype=kind_dtype)
-        g_old = ev.current(sums, count, last_kind) if keep_quality else None
+        g_old = np.array(ev.current(sums, count, last_kind)) if keep_quality else None
         return _Load(sums, count, last_kind, g_old)
 
     def take(self, ev: Evaluator, pick: np.ndarray, inc: Any, k: np.ndarray) -> None:

@@ -150,6 +150,68 @@ def test_scalar_equals_vectorised(e: E.Expr, rows: list[tuple[float, float, floa
     agree(e, rows)
 
 
+# ---- shapes: an environment that broadcasts is the flat one ----------------------------------
+def grid(e: E.Expr, keys: list[str], agents: list[tuple[float, float, float]]) -> Any:
+    """``e`` over a (keys, agents) shape: goal keys per row, attributes per column (as the
+    CMS runs give them), flattened in row order."""
+    shape = (len(keys), len(agents))
+    col = {a: np.asarray([r[i] for r in agents], dtype=float)[None, :]
+           for i, a in enumerate("xyz")}
+    d = np.concatenate([V._goal_arr(MODEL, "G", "d", repr(r[0]), 1) for r in agents])
+    env = V.VecEnv(MODEL, shape, agent=col,
+                   goal={"k": np.asarray(keys, dtype=object)[:, None], "d": d[None, :]},
+                   spec=np.full(1, "G", dtype=object))
+    try:
+        out = np.broadcast_to(np.asarray(V.evaluate_vec(e, env)), shape)
+        return ("value", out.ravel().tolist())
+    except EvalError as err:
+        return ("error", kind(err))
+
+
+def agree_on_grid(e: E.Expr, keys: list[str], agents: list[tuple[float, float, float]]
+                  ) -> None:
+    rows = [(x, y, z, k) for k in keys for x, y, z in agents]
+    flat, each = vector(e, rows), [scalar(e, *r) for r in rows]
+    got = grid(e, keys, agents)
+    if flat[0] == "error":
+        assert got[0] == "error" and got[1] in {w[1] for w in each if w[0] == "error"}, \
+            (e, keys, agents, flat, got)
+    else:
+        assert got[0] == "value" and all(same(g, w) for g, w in
+                                         zip(got[1], flat[1], strict=True)), (e, flat, got)
+
+
+@PROPERTY
+@given(st.one_of(numbers(3), booleans(2)),
+       st.lists(st.sampled_from(KEYS), min_size=1, max_size=3),
+       st.lists(st.tuples(st.sampled_from(SMALL), st.sampled_from(SMALL),
+                          st.sampled_from(SMALL)), min_size=1, max_size=3))
+def test_broadcast_shape_equals_flat(e: E.Expr, keys: list[str],
+                                     agents: list[tuple[float, float, float]]) -> None:
+    agree_on_grid(e, keys, agents)
+
+
+def test_seeded_bug_a_lookup_blind_to_broadcast_liveness(monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    """A lookup that asks only its own (smaller) array whether a key is missing, instead of
+    every live element it stands for, makes the grid disagree with the flat evaluation."""
+    real = V._lookup
+
+    def blind(env: V.VecEnv, table: str, key: Any, default: Any, live: Any) -> Any:
+        keys = np.asarray(key)
+        small = np.ones(keys.shape, dtype=bool) if live.shape != keys.shape else live
+        if live.shape != keys.shape:
+            small = live.reshape(-1)[: keys.size].reshape(keys.shape)
+        return real(env, table, key, default, small)
+
+    monkeypatch.setattr(V, "_lookup", blind)
+    probe = E.If(E.Binary("==", E.Ref(("agent", "x")), E.Num(1.0)),
+                 E.Index("T", E.Ref(("goal", "k"))), E.Num(0.0))
+    agree_on_grid(probe, ["a"], [(1.0, 0.0, 0.0), (0.0, 0.0, 0.0)])   # no error either way
+    with pytest.raises(AssertionError):   # key 'd' is missing only where x == 1 (column 2)
+        agree_on_grid(probe, ["d"], [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)])
+
+
 # ---- seeded bugs ---------------------------------------------------------------------------
 @pytest.mark.parametrize("bug", ["eager-if", "eager-and", "numpy-pow"])
 def test_seeded_bugs_break_the_property(bug: str, monkeypatch: pytest.MonkeyPatch) -> None:
