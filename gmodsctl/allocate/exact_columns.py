@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gmodsctl.allocate import exact_batch
 from gmodsctl.allocate.exact_search import EPS, Search
 
 COLUMN_LIMIT = 200_000
@@ -85,14 +86,23 @@ def _columns(search: Search, counts: np.ndarray, limit: int) -> list[_Class] | N
         items = sorted({it for k in np.nonzero(counts)[0]
                         for (a2, _, it) in search.searched[int(k)] if a2 == a})
         found: list[tuple[float, tuple[int, ...]]] = []
-        stack: list[tuple[tuple[int, ...], int]] = [((), 0)]
-        while stack:
-            held, start = stack.pop()
-            for j in range(start, len(items)):
-                it = items[j]
-                if sum(1 for x in held if x % nk == it % nk) >= counts[it % nk]:
-                    continue
-                new = tuple(sorted(held + (it,)))
+        # by set size, each size's scores in batches (exact_batch); a set is extended only
+        # by items that extended its parent (with an index >= its own last one): if
+        # held + it' fails, every superset of it fails too under monotonicity
+        level: list[tuple[tuple[int, ...], list[int]]] = [((), list(range(len(items))))]
+        while level:
+            cands: list[tuple[int, tuple[int, ...], int, tuple[int, ...]]] = []
+            for parent, (held, allowed) in enumerate(level):
+                for j in allowed:
+                    it = items[j]
+                    if sum(1 for x in held if x % nk == it % nk) >= counts[it % nk]:
+                        continue
+                    cands.append((parent, held, j, tuple(sorted(held + (it,)))))
+            exact_batch.prefill(search, a, [(x, new[:i] + new[i + 1:])
+                                            for _, _, _, new in cands
+                                            for i, x in enumerate(new)])
+            passed: list[list[tuple[int, tuple[int, ...]]]] = [[] for _ in level]
+            for parent, held, j, new in cands:
                 if held:
                     search.check_monotone(a, held, new)
                 if not all(search.value(a, x, new[:i] + new[i + 1:]) >
@@ -103,7 +113,9 @@ def _columns(search: Search, counts: np.ndarray, limit: int) -> list[_Class] | N
                 total += 1
                 if total > limit:
                     return None
-                stack.append((new, j))
+                passed[parent].append((j, new))
+            level = [(new, [j2 for j2, _ in kids if j2 >= j])
+                     for kids in passed for j, new in kids]
         if not found:
             continue
         found.sort(key=lambda c: (-c[0], c[1]))

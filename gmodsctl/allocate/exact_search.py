@@ -50,6 +50,8 @@ class ExactStats:
     monotone: bool = True
     pool: int = 0        # agents handled in closed form
     columns: int = 0     # candidate sets (exact by columns)
+    batched: int = 0     # scores computed in batches (exact_batch), the same numbers
+    batch_mismatches: int = 0   # batches dropped: vectorised != scalar (expected 0)
 
     @property
     def proved(self) -> bool:
@@ -95,6 +97,8 @@ class Search:
         self._agent_signatures()
         self.memo: dict[tuple[int, int, tuple[int, ...]], float] = {}
         self.fmemo: dict[tuple[int, tuple[int, ...]], float] = {}
+        self.batch_nodes: dict[str, list[E.Sum] | None] = {}
+        self.batch_bodies: dict[tuple[int, int, str, int], float] = {}
         self._options()
         self._pool(use_pool)
         self._goal_order()
@@ -205,17 +209,21 @@ class Search:
         key = (self.asig[a], item, others)
         v = self.memo.get(key)
         if v is None:
-            nk = len(self.rep)
-            role, kind = self.roles[item // nk], item % nk
-            extra = [AssignmentView(self.roles[o // nk], self.p.views[self.rep[o % nk]])
-                     for o in others]
-            try:
-                v = self.p.scorer.score(self.alone_agent[self.asig[a]], role,
-                                        self.p.views[self.rep[kind]], extra).value
-            except EvalError:
-                v = 0.0
-            self.memo[key] = v
+            v = self.memo[key] = self.value_scalar(self.alone_agent[self.asig[a]], item,
+                                                   others)
         return v
+
+    def value_scalar(self, agent: str, item: int, others: tuple[int, ...]) -> float:
+        """:meth:`value` by the scalar evaluator, not memoised (exact_batch checks its
+        batches against it)."""
+        nk = len(self.rep)
+        role, kind = self.roles[item // nk], item % nk
+        extra = [AssignmentView(self.roles[o // nk], self.p.views[self.rep[o % nk]])
+                 for o in others]
+        try:
+            return self.p.scorer.score(agent, role, self.p.views[self.rep[kind]], extra).value
+        except EvalError:
+            return 0.0
 
     def agent_value(self, a: str, items: tuple[int, ...]) -> float:
         """Eq. 4.32 restricted to one agent: each item scored with the agent's others."""

@@ -30,12 +30,62 @@ CHECKERS: tuple[Checker, ...] = (
 )
 
 
-def check_model(m: Model) -> list[Diagnostic]:
-    """Every rule over one parsed model, in a stable order."""
+_ORG = ("capabilities", "attributes", "characteristics", "tables", "pmfs", "roles",
+        "agent_types", "agents")
+DEPENDS: dict[str, tuple[str, ...]] = {
+    "check_names": ("goals", "triggers", "precedes", *_ORG),
+    "check_params": ("goals", "triggers"),
+    "check_triggers": ("goals", "triggers"),
+    "check_precedes": ("goals", "precedes"),
+    "check_reachability": ("goals", "triggers"),
+    "check_czm": ("goals", "pmfs", "roles"),
+    "check_exprs": ("goals", "attributes", "capabilities", "characteristics", "tables",
+                    "pmfs", "roles"),
+    "check_coverage": ("goals", "capabilities", "attributes", "characteristics", "roles",
+                       "agent_types", "agents"),
+    "check_properties": ("goals", "triggers", "precedes", "properties"),
+    "check_ranges": ("goals", "attributes", "capabilities", "characteristics", "tables",
+                     "pmfs", "roles", "agents", "agent_types"),
+}
+"""The model's fields each checker reads (its diagnostics are a function of them alone).
+``tests/check/test_rule_cache.py`` records every field read while each checker runs over
+every shipped and test model and fails if one is missing here."""
+
+
+def check_model(m: Model, cache: RuleCache | None = None) -> list[Diagnostic]:
+    """Every rule over one parsed model, in a stable order. With ``cache`` (the language
+    server keeps one per document), a checker whose fields hold the very objects of the
+    previous version is not run again: its diagnostics are the previous ones."""
     out: list[Diagnostic] = []
     for checker in CHECKERS:
-        out.extend(checker(m))
+        out.extend(checker(m) if cache is None else cache.run(checker, m))
     return out
 
 
-__all__ = ["CHECKERS", "RULES", "Rule", "check_model"]
+class RuleCache:
+    """The last version's inputs and diagnostics per checker. The incremental parser keeps
+    the objects of every declaration whose text and line did not change, so the same
+    objects mean the same declarations at the same places: the same diagnostics, spans
+    included (docs/editors.md)."""
+
+    def __init__(self) -> None:
+        self._last: dict[str, tuple[tuple[tuple[object, ...], ...], list[Diagnostic]]] = {}
+        self.reused = 0
+
+    def run(self, checker: Checker, m: Model) -> list[Diagnostic]:
+        deps = DEPENDS.get(checker.__name__)
+        if deps is None:
+            return list(checker(m))
+        key = tuple(getattr(m, f) for f in deps)
+        old = self._last.get(checker.__name__)
+        if old is not None and all(len(a) == len(b) and
+                                   all(x is y for x, y in zip(a, b, strict=True))
+                                   for a, b in zip(old[0], key, strict=True)):
+            self.reused += 1
+            return list(old[1])
+        found = list(checker(m))
+        self._last[checker.__name__] = (key, found)
+        return list(found)
+
+
+__all__ = ["CHECKERS", "DEPENDS", "RULES", "Rule", "RuleCache", "check_model"]

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from gmodsctl.check.checkers import check_model
+from gmodsctl.check.checkers import RuleCache, check_model
 from gmodsctl.check.results import Config, LintResult, config_for
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
@@ -90,12 +90,15 @@ def suppressions(text: str) -> dict[int, set[str]]:
 
 
 def lint_text(text: str, path: str = "<input>", config: Config | None = None,
-              parse: Callable[[str], Model] | None = None) -> LintResult:
+              parse: Callable[[str], Model] | None = None,
+              cache: RuleCache | None = None) -> LintResult:
+    """``parse`` and ``cache``: the language server's per-document IncrementalParser and
+    RuleCache (an edit re-parses and re-checks only what it can change)."""
     m, problem = parse_text(text, parse)
     if problem is not None:
         return LintResult(path, [problem.at(path)], None, text)
     assert m is not None
-    found = check_model(m)
+    found = check_model(m, cache)
     return apply_config(LintResult(path, [d.at(path) for d in found], m, text), config)
 
 

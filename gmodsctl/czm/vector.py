@@ -264,12 +264,15 @@ def _goal_arr(m: Model, spec: str, key: str, text: str, n: int) -> Arr:
 
 
 def goodness_vec(m: Model, role: Any, agent: Mapping[str, float], goal: Mapping[str, str],
-                 spec: str, n: int, sums: Mapping[int, Arr], count: Arr) -> Arr:
+                 spec: str, n: int, sums: Mapping[int, Arr], count: Arr,
+                 finite_pmfs: bool = False) -> Arr:
     """goodness (Def. 4.12) of one (agent, role, goal) under ``n`` sets of assignments at
     once, given each set's `sum` values and sizes: the PMFs in `uses` order (the ones
     they utilize first, C4.9), then the role's expression - the scalar
     :func:`gmodsctl.czm.goodness.goodness` after its Constraint 4.13 zero cases. NaN
-    where a selected division by zero makes the scalar evaluator raise."""
+    where a selected division by zero makes the scalar evaluator raise; with
+    ``finite_pmfs`` also where a PMF it evaluated is not finite (the scalar evaluator
+    raises NonFinite there)."""
     base = {k: np.full(n, v, dtype=float) for k, v in agent.items()}
     goal_arr = {k: _goal_arr(m, spec, k, v, n) for k, v in goal.items()}
     spec_arr = np.full(n, spec, dtype=object)
@@ -280,16 +283,24 @@ def goodness_vec(m: Model, role: Any, agent: Mapping[str, float], goal: Mapping[
                       role_contains=dict(role.contains), sums=sums, count=count,
                       pmfs=pmf, pmf_names=names)
 
+    bad = np.zeros(n, dtype=bool)
+
     def pmf(name: str) -> Arr:
+        nonlocal bad
         if name not in memo:
             f = m.pmf_index[name]
             memo[name] = np.asarray(evaluate_vec(f.body, env(base, frozenset(f.utilizes))),
                                     dtype=float)
+            if finite_pmfs:
+                bad = bad | ~np.isfinite(memo[name])
         return memo[name]
 
     moderated = dict(base)
     for u in role.uses:
         if u in m.pmf_index:
             moderated[m.pmf_index[u].moderates] = pmf(u)
-    return np.asarray(evaluate_vec(role.goodness, env(moderated, frozenset(role.uses))),
-                      dtype=float)
+    out = np.asarray(evaluate_vec(role.goodness, env(moderated, frozenset(role.uses))),
+                     dtype=float)
+    if finite_pmfs and bad.any():
+        out = np.where(bad, np.nan, out)
+    return out

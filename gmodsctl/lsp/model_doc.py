@@ -12,6 +12,7 @@ import re
 from dataclasses import dataclass, field
 from functools import cached_property
 
+from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import Config, LintResult, lint_text
 from gmodsctl.model import Model
 from gmodsctl.model.describe import goal_facts, goal_markdown, key_sources
@@ -73,13 +74,16 @@ class ModelDoc:
     indexer: IncrementalIndex | None = field(default=None, repr=False)
     """The document's symbol index across versions (the same: the first hover after an
     edit re-parses only the edited declarations)."""
+    rules: RuleCache | None = field(default=None, repr=False)
+    """The document's checkers' last inputs and diagnostics (a checker whose declarations
+    an edit did not touch is not run again)."""
     _lint: LintResult | None = field(default=None, repr=False)
 
     @property
     def lint(self) -> LintResult:
         if self._lint is None:
             parse = self.parser.parse if self.parser is not None else None
-            self._lint = lint_text(self.text, self.path, self.config, parse)
+            self._lint = lint_text(self.text, self.path, self.config, parse, self.rules)
         return self._lint
 
     @property

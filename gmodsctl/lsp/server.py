@@ -19,6 +19,7 @@ from pygls.lsp.server import LanguageServer
 from pygls.protocol import LanguageServerProtocol, lsp_method
 
 from gmodsctl import __version__
+from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import config_for, lint_text
 from gmodsctl.check.results import ConfigError
 from gmodsctl.format import format_text
@@ -135,6 +136,7 @@ class GmodsServer(LanguageServer):
         self.traces: dict[str, TD.TraceDoc] = {}
         self.parsers: dict[str, IncrementalParser] = {}
         self.indexers: dict[str, IncrementalIndex] = {}
+        self.rule_caches: dict[str, RuleCache] = {}
 
     def text(self, uri: str) -> str:
         """An open document's text; a document that is not open is read from disk only
@@ -170,7 +172,8 @@ class GmodsServer(LanguageServer):
             path = path_of(uri)
             doc = MD.ModelDoc(text, str(path), _config(path),
                               self.parsers.setdefault(uri, IncrementalParser()),
-                              self.indexers.setdefault(uri, IncrementalIndex()))
+                              self.indexers.setdefault(uri, IncrementalIndex()),
+                              self.rule_caches.setdefault(uri, RuleCache()))
             self.models[uri] = doc
             if doc.model is not None:
                 self.last_good[uri] = doc
@@ -225,10 +228,32 @@ class GmodsServer(LanguageServer):
                     self.publish_trace(t)
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in found]))
+        settle_heap()
 
     def publish_trace(self, uri: str) -> None:
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in self.trace_doc(uri).diagnostics]))
+
+
+_SETTLED = [0]
+SWEEP_EVERY = 64
+"""Analyses between two full collections of the frozen heap."""
+
+
+def settle_heap() -> None:
+    """After an analysis, move what is alive (the models, indexes and parsers the
+    server keeps) out of the collector's sight (``gc.freeze``): at 10,000 goals a full
+    collection walks millions of objects and landed, at random, inside the next edit's
+    checks (100+ ms). Objects still die by reference count as before; only cyclic
+    garbage among frozen objects waits for the sweep every ``SWEEP_EVERY`` analyses
+    (docs/editors.md)."""
+    import gc
+
+    _SETTLED[0] += 1
+    if _SETTLED[0] % SWEEP_EVERY == 0:
+        gc.unfreeze()
+        gc.collect()
+    gc.freeze()
 
 
 def too_large(size: int) -> str:
@@ -276,6 +301,7 @@ def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
     ls.traces.pop(uri, None)
     ls.parsers.pop(uri, None)
     ls.indexers.pop(uri, None)
+    ls.rule_caches.pop(uri, None)
     ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
 
 

@@ -19,6 +19,7 @@ from typing import Any
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.spec import Param, Precedes, Trigger
 from gmodsctl.model.types import PARAM_TYPES
+from gmodsctl.parse import fast_org
 from gmodsctl.parse.nodes import GoalNode
 
 _TOKEN = re.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
@@ -224,6 +225,7 @@ _MODEL_LINE = re.compile(_W + r"(model)[ \t\f\r]+" + _N + _END)
 _BLANK_LINE = re.compile(_END)
 _PIECE = re.compile(_W + _N + _W + r"(?::" + _W + _N + _W + r")?")
 _NAMES = re.compile(_N)
+_FIRST_WORD = re.compile(r"\s*(?://[^\n]*\n\s*)*" + _N)
 
 
 Symbol = tuple[str, str, Span, bool, str | None]
@@ -399,6 +401,10 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
     got = _lines(chunk, line, first, GoalNode)
     if got is not None:
         return got
+    if not first:
+        head = _FIRST_WORD.match(chunk)
+        if head is not None and head.group(1) in fast_org.KEYWORDS:
+            return fast_org.read(chunk, line, _reserved())
     toks = _tokens(chunk, line)
     if toks is None:
         return None

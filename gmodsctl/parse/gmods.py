@@ -11,7 +11,7 @@ import gc
 import json
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any, cast
@@ -28,6 +28,8 @@ from gmodsctl.model.types import PARAM_TYPES, ParamType
 from gmodsctl.parse.errors import LimitExceeded, ParseFailure, TooDeep, failure_from_lark
 from gmodsctl.parse.grammars import grammar_text, lark_parser
 from gmodsctl.parse.lexical import segments
+from gmodsctl.parse.nodes import MAX_AGENT_RANGE
+from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
 
 MAX_GOAL_DEPTH = 256
@@ -78,8 +80,6 @@ def unquote(tok: str) -> str:
 _SURROGATE = re.compile("[\ud800-\udfff]")
 
 
-MAX_AGENT_RANGE = 100_000
-"""``agents a[LO..HI]`` declares at most this many agents (docs/language.md, Limits)."""
 
 
 def number(tok: str) -> float:
@@ -104,12 +104,6 @@ def _split_meta(c: list[Any]) -> tuple[Meta, list[Any]]:
     return (), c
 
 
-@dataclass
-class _Clause:
-    kind: str
-    items: list[Any] = field(default_factory=list)
-    span: Span = NO_SPAN
-    name_spans: list[tuple[str, Span]] = field(default_factory=list)
 
 
 class _Build(Transformer[Token, Any]):
@@ -607,10 +601,24 @@ _CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic
                           r"lemma|role|agenttype|agents?|property|title)\b)")
 
 
+_LAST_SPLIT: list[tuple[str, list[tuple[int, str]] | None]] = []
+"""The last text cut and its pieces: the language server's parser and index cut the same
+version one after the other."""
+
+
 def split_chunks(text: str) -> list[tuple[int, str]] | None:
     """The text cut before each line that starts, at column 0 and outside a block
     comment, a top-level declaration (its annotations stay with it): (first line, text)
-    pieces whose concatenation is ``text``. None when there is nothing to cut."""
+    pieces whose concatenation is ``text``. None when there is nothing to cut. The
+    result is shared with the next caller of the same text: do not change it."""
+    if _LAST_SPLIT and _LAST_SPLIT[0][0] == text:
+        return _LAST_SPLIT[0][1]
+    got = _split_chunks(text)
+    _LAST_SPLIT[:] = [(text, got)]
+    return got
+
+
+def _split_chunks(text: str) -> list[tuple[int, str]] | None:
     lines = text.split("\n")
     cuts = [0]
     in_block = False
@@ -640,6 +648,7 @@ class IncrementalParser:
 
     def __init__(self) -> None:
         self._memo: dict[tuple[int, str], list[Any]] = {}
+        self._flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
 
     def parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
@@ -652,9 +661,12 @@ class IncrementalParser:
                 gc.enable()
         if statements is None:
             self._memo = {}
+            self._flat = {}
             return _parse_whole(text)
         self._memo = memo
-        model = _assemble(statements)
+        flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
+        model = _assemble(statements, self._flat, flat)
+        self._flat = flat
         _check_expression_depth(model)
         return model
 
@@ -680,8 +692,13 @@ def parse_model_file(path: str | Path) -> Model:
     return parse_model(Path(path).read_text(encoding="utf-8"))
 
 
-def _assemble(statements: list[Any]) -> Model:
-    """Statements in source order -> the model; flattens the goal tree iteratively."""
+def _assemble(statements: list[Any],
+              old_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None,
+              new_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None) -> Model:
+    """Statements in source order -> the model; flattens the goal tree iteratively. A
+    goal tree read before (the same node object, kept by the incremental parser with its
+    unchanged text and line) reuses its flattened spec goals (``old_flat``, by node;
+    ``new_flat`` gets this version's)."""
     name, name_span, model_meta = statements[0][1], statements[0][2], statements[0][3]
     title: str | None = None
     goals: list[SpecGoal] = []
@@ -697,7 +714,11 @@ def _assemble(statements: list[Any]) -> Model:
             if isinstance(item, tuple) and item[0] == "title":
                 title = item[1]
             elif isinstance(item, _GoalNode):
-                goals.extend(_flatten(item))
+                kept = old_flat.get(id(item)) if old_flat is not None else None
+                flat = kept[1] if kept is not None and kept[0] is item else _flatten(item)
+                if new_flat is not None:
+                    new_flat[id(item)] = (item, flat)
+                goals.extend(flat)
             elif isinstance(item, _Clause):
                 buckets["characteristics"].extend(item.items)
             else:

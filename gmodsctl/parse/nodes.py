@@ -3,7 +3,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Param
@@ -20,3 +21,18 @@ class GoalNode:
     span: Span
     body_span: Span = NO_SPAN
     meta: Meta = ()
+
+
+@dataclass
+class Clause:
+    """A clause as written (a role's ``achieves``, a goal's body, a characteristic list):
+    its kind, items, span and the names' spans."""
+
+    kind: str
+    items: list[Any] = field(default_factory=list)
+    span: Span = NO_SPAN
+    name_spans: list[tuple[str, Span]] = field(default_factory=list)
+
+
+MAX_AGENT_RANGE = 100_000
+"""``agents a[LO..HI]`` declares at most this many agents (docs/language.md, Limits)."""

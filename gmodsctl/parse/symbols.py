@@ -7,6 +7,7 @@ on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark 
 
 from __future__ import annotations
 
+import bisect
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -46,32 +47,45 @@ class Occurrence:
 
 @dataclass(frozen=True)
 class SymbolIndex:
+    """Occurrences sorted by span. The by-name table and the line table are built on
+    the first request that needs them (hover after an edit needs only the line table)."""
+
     occurrences: tuple[Occurrence, ...] = ()
     goal_parent: tuple[tuple[str, str | None], ...] = ()
     _by_name: dict[tuple[str, str], list[Occurrence]] = field(
         default_factory=dict, compare=False, repr=False)
+    _lines: list[int] = field(default_factory=list, compare=False, repr=False)
 
-    def __post_init__(self) -> None:
-        for o in self.occurrences:
-            self._by_name.setdefault(self.key(o), []).append(o)
+    def _names(self) -> dict[tuple[str, str], list[Occurrence]]:
+        if not self._by_name and self.occurrences:
+            for o in self.occurrences:
+                self._by_name.setdefault(self.key(o), []).append(o)
+        return self._by_name
 
     @staticmethod
     def key(o: Occurrence) -> tuple[str, str]:
         return (o.kind, o.name if o.kind != "variable" else f"{o.name}@{o.scope}")
 
     def at(self, line: int, col: int) -> Occurrence | None:
-        for o in self.occurrences:
+        """The first occurrence (in span order) on ``line`` that holds ``col``."""
+        if not self._lines and self.occurrences:
+            self._lines.extend(o.span.line for o in self.occurrences)
+        occ = self.occurrences
+        for i in range(bisect.bisect_left(self._lines, line), len(occ)):
+            o = occ[i]
+            if o.span.line != line:
+                break
             if o.contains(line, col):
                 return o
         return None
 
     def same(self, o: Occurrence) -> list[Occurrence]:
         """Every occurrence of the symbol ``o`` names, definitions first."""
-        found = self._by_name.get(self.key(o), [])
+        found = self._names().get(self.key(o), [])
         return sorted(found, key=lambda x: (not x.definition, x.span))
 
     def definitions(self, kind: str, name: str) -> list[Occurrence]:
-        return [o for o in self._by_name.get((kind, name), []) if o.definition]
+        return [o for o in self._names().get((kind, name), []) if o.definition]
 
     def of_kind(self, kind: str) -> Iterator[Occurrence]:
         return (o for o in self.occurrences if o.kind == kind and o.definition)
@@ -363,7 +377,7 @@ class IncrementalIndex:
     ``build_index``'s (tested); a piece that does not parse falls back to it."""
 
     def __init__(self) -> None:
-        self._memo: dict[tuple[int, str], list[Tree[Any]] | Symbols] = {}
+        self._memo: dict[tuple[int, str], _Piece] = {}
 
     def build(self, text: str) -> SymbolIndex | None:
         """A chunk in the one-declaration-per-line layout of goals, triggers and
@@ -379,31 +393,73 @@ class IncrementalIndex:
         import gc
 
         parser: Any = None
-        memo: dict[tuple[int, str], list[Tree[Any]] | Symbols] = {}
-        pieces: list[list[Tree[Any]] | Symbols] = []
+        memo: dict[tuple[int, str], _Piece] = {}
+        pieces: list[_Piece] = []
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         try:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
                 if got is None:
-                    got = read_symbols(chunk, line, i == 0)
-                if got is None:
-                    if parser is None:
-                        parser = bare_chunk_parser()
-                    tree = parser.parse("\n" * (line - 1) + chunk,
-                                        start="start" if i == 0 else "statements")
-                    got = [st for st in tree.children if isinstance(st, Tree)]
+                    sym = read_symbols(chunk, line, i == 0)
+                    if sym is not None:
+                        got = _Piece([Occurrence(*o) for o in sym.out], sym.parents, [])
+                    else:
+                        if parser is None:
+                            parser = bare_chunk_parser()
+                        tree = parser.parse("\n" * (line - 1) + chunk,
+                                            start="start" if i == 0 else "statements")
+                        got = _walked([st for st in tree.children if isinstance(st, Tree)])
+                        if got is None:
+                            return None
                 memo[(line, chunk)] = got
                 pieces.append(got)
             self._memo = memo
-            return _index_of_pieces(pieces)
+            return _index_of_walked(pieces)
         except LarkError:
             self._memo = {}
             return build_index(text)
         finally:
             if was_enabled:
                 gc.enable()
+
+
+@dataclass
+class _Piece:
+    """One top-level declaration's walk, kept across versions: its occurrences, goal
+    parents, and the names resolved once every declaration is known."""
+
+    out: list[Occurrence]
+    parents: list[tuple[str, str | None]]
+    pending: list[tuple[str, Any, str | None]]
+
+
+def _walked(statements: list[Tree[Any]]) -> _Piece | None:
+    walk = _Walk()
+    try:
+        for st in statements:
+            walk.statement(st)
+    except RecursionError:
+        return None
+    return _Piece(walk.out, walk.parents, walk.pending)
+
+
+def _index_of_walked(pieces: list[_Piece]) -> SymbolIndex:
+    """The pieces' walks joined, resolved and sorted: what one walk of the whole text
+    gives (the walk adds, per declaration, in order; resolution reads every one)."""
+    walk = _Walk()
+    for piece in pieces:
+        walk.out.extend(piece.out)
+        walk.parents.extend(piece.parents)
+        walk.pending.extend(piece.pending)
+    walk.resolve()
+    walk.out.sort(key=_span_key)
+    return SymbolIndex(tuple(walk.out), tuple(walk.parents))
+
+
+def _span_key(o: Occurrence) -> tuple[int, int, int, int]:
+    s = o.span
+    return (s.line, s.col, s.end_line, s.end_col)
 
 
 def build_index(text: str) -> SymbolIndex | None:
@@ -435,5 +491,5 @@ def _index_of_pieces(pieces: list[list[Tree[Any]] | Symbols]) -> SymbolIndex | N
     except RecursionError:  # nesting beyond what parse_model accepts: no index
         return None
     walk.resolve()
-    walk.out.sort(key=lambda o: o.span)
+    walk.out.sort(key=_span_key)
     return SymbolIndex(tuple(walk.out), tuple(walk.parents))

@@ -132,3 +132,89 @@ def model_text(draw: Any) -> str:
 @given(model_text())
 def test_random_models_read_as_lark_reads_them(text: str) -> None:
     same(text)
+
+
+# ---- the organization and the expression language (gmodsctl/parse/fast_org.py) -------------
+ONAMES = st.sampled_from(["c", "x", "R", "T", "w", "goal", "agent", "role", "if", "not", "in",
+                          "sum", "count", "quality", "has", "model", "Ünï", "a_1"])
+OSEP = st.sampled_from([" ", "\n", " // c\n", "\t", "  "])
+ATOMS = st.sampled_from([
+    "0", "1", "0.5", "2e3", "1e999", "-1", '"a"', '"x y"', '"a\\"b"', "agent.x", "goal.type",
+    "a.goal.type", "role.c", "x", "goal", "agent", "if", "not", "T[goal.type]", "T[x]",
+    "min(1, 2)", "max()", "abs(agent.x)", "sum(a in assignments: T[a.goal.type] ? 0)",
+    "count(assignments)", "count(x)", "agent.goal", ".5", "1.", "x.", "p is active",
+    "forall p in P: p", "-x", "a->b"])
+OPS = st.sampled_from(["+", "-", "*", "/", "==", "!=", "<", "<=", ">", ">=", "and", "or",
+                       "?", "=>", "is", ""])
+
+
+@st.composite
+def expression(draw: Any, depth: int = 0) -> str:
+    if depth >= 3 or draw(st.integers(0, 2)) == 0:
+        return str(draw(ATOMS))
+    form = draw(st.integers(0, 5))
+    a, b = draw(expression(depth + 1)), draw(expression(depth + 1))
+    s = draw(OSEP)
+    if form == 0:
+        return f"if {a} then {b}{s}else {draw(expression(depth + 1))}"
+    if form == 1:
+        return f"let {draw(ONAMES)} = {a}, v = {b} in v"
+    if form == 2:
+        return f"({a})"
+    if form == 3:
+        return f"{draw(st.sampled_from(['-', 'not ', '- -']))}{a}"
+    return f"{a}{s}{draw(OPS)} {b}"
+
+
+@st.composite
+def org_decl(draw: Any) -> str:
+    n, s = draw(ONAMES), draw(OSEP)
+    e = draw(expression())
+    form = draw(st.integers(0, 8))
+    if form == 0:
+        clauses = draw(st.lists(st.sampled_from([
+            f"achieves {n}, B", "requires c", f"needs x,{s}y", "uses p",
+            "contains c = 1, d = -0.5", f"goodness ={s}{e}", f"gains g = 2 when {e}",
+            "gains g = 1", "achieves", "goodness"]), max_size=4))
+        return f"role {n} {{{s}{s.join(clauses)}{s}}}\n"
+    if form == 1:
+        return f"pmf {n} moderates x{draw(st.sampled_from(['', ' utilizes q, r']))} = {e}\n"
+    if form == 2:
+        return str(draw(st.sampled_from(['table T = { "a": 1, "b": -2 }\n', "table T = {}\n",
+                                     'table U = { 1: "a", -2.5: 3 }\n', 'table T = { "a": }\n',
+                                     'table T = { "a": 1, }\n'])))
+    if form == 3:
+        kind = draw(st.sampled_from(["quality lower", "quantity", "unbounded higher", "colour"]))
+        return f"attribute {n}, y : {kind}\n"
+    if form == 4:
+        body = draw(st.sampled_from(["", " { possesses c = 1 has x = 0.5 }", " {}",
+                                     " { c = 1 }"]))
+        return f"agent {n}, b{draw(st.sampled_from(['', ' : T']))}{body}\n"
+    if form == 5:
+        span = draw(st.sampled_from(["1..3", "0..0", "2..1", "1.5..3", "1..200001"]))
+        return (f"agents {n}[{span}]"
+                f"{draw(st.sampled_from(['', ' : T', ' { has x = 1 }']))}\n")
+    if form == 6:
+        return f"agenttype {n} {{ possesses c = 1,{s}d = 2 has x = -1 }}\n"
+    if form == 7:
+        return str(draw(st.sampled_from(['title "t"\n', 'title "a\\u00e9"\n', "title t\n"])))
+    return f"{draw(st.sampled_from(['capability', 'characteristic']))} {n},{s}c2\n"
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(org_decl(), min_size=1, max_size=4))
+def test_random_organizations_read_as_lark_reads_them(decls: list[str]) -> None:
+    same("model m\ngoal G(type)\n" + "".join(decls))
+
+
+def test_the_organization_reader_is_used() -> None:
+    text = ("model m\ngoal G(type)\ncapability c, d\nattribute x : quality lower\n"
+            'table T = { "a": 1, "b": -2 }\n'
+            "pmf p moderates x = sum(a in assignments: T[a.goal.type] ? 0) + T[goal.type]\n"
+            "role R { achieves G requires c needs x uses p\n"
+            "  goodness = let t = agent.x - 1 in if t < 0 then 1 else 1 / (t + 1) }\n"
+            "agenttype K { possesses c = 1 }\nagents w[1..3] : K { has x = 0.5 }\n")
+    same(text)
+    chunks = split_chunks(text)
+    assert chunks is not None
+    assert all(fast.read(c, line, i == 0) is not None for i, (line, c) in enumerate(chunks))

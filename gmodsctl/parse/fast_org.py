@@ -1,0 +1,503 @@
+"""The fast reader's second half: the organization's declarations and the expression
+language (issue 24: a 10,000-goal model's roles were most of what still went to lark).
+
+Capabilities, attributes, characteristics, tables, PMFs, roles, agent types, agents and
+the title, with goodness, PMF and gain expressions, read by recursive descent over the
+grammar's precedence levels (grammar/gmods.lark) into exactly the objects and spans the
+grammar's callbacks (:class:`gmodsctl.parse.gmods._Build`) give, or None at the first
+thing outside the subset - an annotation, a string with an escape, a name the grammar
+spells (``agent``, ``goal`` and ``role`` only where an expression reads them), a number
+outside the doubles, a property, deep nesting, any syntax error - and lark reads the
+chunk. ``tests/parse/test_fast.py`` compares both on every model, spans included.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any
+
+from gmodsctl.model import expr as E
+from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
+from gmodsctl.model.span import NO_SPAN, Span
+from gmodsctl.parse.nodes import MAX_AGENT_RANGE, Clause
+
+_TOKEN = re.compile(r'(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
+                    r'|("[^"\\\n]*")|(\.\.|==|!=|<=|>=|=>|->|[-+*/?.\[\](){},:=<>])|(\S)')
+"""Per line: a comment, a name, a number, a string without escapes, an operator or
+punctuation, or anything else (give up)."""
+
+KEYWORDS = frozenset({"title", "capability", "attribute", "characteristic", "table", "pmf",
+                      "role", "agenttype", "agent", "agents"})
+"""The declarations this reader takes (a chunk that starts with another goes elsewhere)."""
+_CONTEXT = frozenset({"agent", "goal", "role"})
+"""Words the grammar spells that an expression reads as names (``agent.fatigue``,
+``a.goal.type``, ``role.c``): no keyword can stand where a name of an expression does."""
+_CMP = {"==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">="}
+MAX_DEPTH = 40
+"""Nesting beyond this goes to lark (which also reports the grammar's nesting limits)."""
+
+Tok = tuple[str, str, int, int]
+
+
+class GiveUp(Exception):
+    pass
+
+
+def tokens(text: str, line: int) -> list[Tok] | None:
+    out: list[Tok] = []
+    add = out.append
+    for n, row in enumerate(text.split("\n"), line):
+        for m in _TOKEN.finditer(row):
+            comment, name, number, string, op, other = m.groups()
+            if comment is not None:
+                continue
+            if other is not None or op == "->":
+                return None
+            col = m.start() + 1
+            if name is not None:
+                add(("name", name, n, col))
+            elif number is not None:
+                add(("number", number, n, col))
+            elif string is not None:
+                add(("string", string, n, col))
+            else:
+                add((op, op, n, col))
+    return out
+
+
+def _span(t: Tok) -> Span:
+    return Span(t[2], t[3], t[2], t[3] + len(t[1]))
+
+
+def _of(a: Any, b: Any) -> Span:
+    """``span_of(a, b)`` of the callbacks: from the first item's start to the last's end."""
+    sa = _span(a) if isinstance(a, tuple) else a.span
+    sb = _span(b) if isinstance(b, tuple) else b.span
+    return sa.to(sb)
+
+
+def _number(t: Tok) -> float:
+    value = float(t[1])
+    if not math.isfinite(value):
+        raise GiveUp                 # lark reports it
+    return value
+
+
+class Reader:
+    def __init__(self, toks: list[Tok], reserved: frozenset[str]) -> None:
+        self.toks = toks
+        self.i = 0
+        self.reserved = reserved
+        self.depth = 0
+
+    # ---- tokens -------------------------------------------------------------------------
+    def peek(self, k: int = 0) -> Tok | None:
+        j = self.i + k
+        return self.toks[j] if j < len(self.toks) else None
+
+    def at(self, kind: str, text: str | None = None) -> bool:
+        t = self.peek()
+        return t is not None and t[0] == kind and (text is None or t[1] == text)
+
+    def take(self, kind: str) -> Tok:
+        t = self.peek()
+        if t is None or t[0] != kind:
+            raise GiveUp
+        self.i += 1
+        return t
+
+    def word(self, text: str) -> Tok:
+        t = self.take("name")
+        if t[1] != text:
+            raise GiveUp
+        return t
+
+    def name(self) -> Tok:
+        t = self.take("name")
+        if t[1] in self.reserved:
+            raise GiveUp
+        return t
+
+    def names(self) -> list[Tok]:
+        out = [self.name()]
+        while self.at(","):
+            self.take(",")
+            out.append(self.name())
+        return out
+
+    # ---- declarations -------------------------------------------------------------------
+    def statements(self) -> list[Any]:
+        out: list[Any] = []
+        while self.peek() is not None:
+            t = self.take("name")
+            kind = t[1]
+            if kind == "title":
+                s = self.take("string")
+                out.append(("title", s[1][1:-1], _of(t, s)))
+            elif kind == "capability":
+                out.append([Named(n[1], _span(n), ()) for n in self.names()])
+            elif kind == "characteristic":
+                out.append([Clause("characteristic", [Named(n[1], _span(n))
+                                                       for n in self.names()])])
+            elif kind == "attribute":
+                out.append(self.attribute())
+            elif kind == "table":
+                out.append(self.table(t))
+            elif kind == "pmf":
+                out.append(self.pmf(t))
+            elif kind == "role":
+                out.append(self.role(t))
+            elif kind == "agenttype":
+                name = self.name()
+                pos, has = self.values(self.agent_clauses(True))
+                out.append(AgentType(name[1], pos, has, _of(t, name)))
+            elif kind == "agent":
+                out.append(self.agent())
+            elif kind == "agents":
+                out.append(self.agents())
+            else:
+                raise GiveUp
+        return out
+
+    def attribute(self) -> list[Attribute]:
+        names = self.names()
+        self.take(":")
+        kind = self.take("name")[1]
+        if kind not in ("quality", "quantity", "unbounded"):
+            raise GiveUp
+        better = "higher"
+        if self.at("name", "higher") or self.at("name", "lower"):
+            better = self.take("name")[1]
+        return [Attribute(n[1], kind, better, _span(n))  # type: ignore[arg-type]
+                for n in names]
+
+    def signed(self) -> float:
+        if self.at("-"):
+            self.take("-")
+            return -_number(self.take("number"))
+        return _number(self.take("number"))
+
+    def literal(self) -> str | float:
+        if self.at("string"):
+            return self.take("string")[1][1:-1]
+        return self.signed()
+
+    def table(self, kw: Tok) -> Table:
+        name = self.name()
+        self.take("=")
+        self.take("{")
+        entries: list[tuple[Any, Any]] = []
+        if not self.at("}"):
+            while True:
+                k = self.literal()
+                self.take(":")
+                entries.append((k, self.literal()))
+                if not self.at(","):
+                    break
+                self.take(",")
+        self.take("}")
+        return Table(name[1], tuple(entries), _of(kw, name))
+
+    def pmf(self, kw: Tok) -> Pmf:
+        name = self.name()
+        self.word("moderates")
+        attr = self.name()
+        utilizes: tuple[str, ...] = ()
+        if self.at("name", "utilizes"):
+            self.take("name")
+            utilizes = tuple(n[1] for n in self.names())
+        self.take("=")
+        return Pmf(name[1], attr[1], utilizes, self.expr(), _of(kw, name))
+
+    def assignment(self) -> tuple[str, float]:
+        n = self.name()
+        self.take("=")
+        return (n[1], self.signed())
+
+    def assignments(self) -> list[tuple[str, float]]:
+        out = [self.assignment()]
+        while self.at(","):
+            self.take(",")
+            out.append(self.assignment())
+        return out
+
+    def role(self, kw: Tok) -> Role:
+        name = self.name()
+        self.take("{")
+        fields: dict[str, Any] = {"achieves": (), "requires": (), "needs": (), "uses": (),
+                                  "contains": (), "gains": ()}
+        goodness = None
+        name_spans: list[tuple[str, str, Span]] = []
+        while not self.at("}"):
+            clause = self.take("name")[1]
+            if clause in ("achieves", "requires", "needs", "uses"):
+                ns = self.names()
+                fields[clause] = fields[clause] + tuple(n[1] for n in ns)
+                name_spans += [(clause, n[1], _span(n)) for n in ns]
+            elif clause == "contains":
+                fields["contains"] = fields["contains"] + tuple(self.assignments())
+            elif clause == "goodness":
+                self.take("=")
+                goodness = self.expr()
+            elif clause == "gains":
+                gains = [self.gain()]
+                while self.at(","):
+                    self.take(",")
+                    gains.append(self.gain())
+                fields["gains"] = fields["gains"] + tuple(gains)
+            else:
+                raise GiveUp
+        self.take("}")
+        return Role(name[1], goodness=goodness, span=_of(kw, name), meta=(),
+                    name_spans=tuple(name_spans), **fields)
+
+    def gain(self) -> Gain:
+        n = self.name()
+        self.take("=")
+        value = self.signed()
+        when = None
+        if self.at("name", "when"):
+            self.take("name")
+            when = self.expr()
+        return Gain(n[1], value, when, _span(n))
+
+    def agent_clauses(self, required: bool) -> list[tuple[str, list[tuple[str, float]]]]:
+        if not self.at("{"):
+            if required:
+                raise GiveUp
+            return []
+        self.take("{")
+        out = []
+        while not self.at("}"):
+            kind = self.take("name")[1]
+            if kind not in ("possesses", "has"):
+                raise GiveUp
+            out.append((kind, self.assignments()))
+        self.take("}")
+        return out
+
+    @staticmethod
+    def values(clauses: list[tuple[str, list[tuple[str, float]]]]
+               ) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+        pos: list[Any] = []
+        has: list[Any] = []
+        for kind, items in clauses:
+            (pos if kind == "possesses" else has).extend(items)
+        return tuple(pos), tuple(has)
+
+    def agent(self) -> list[Agent]:
+        names = self.names()
+        type_tok = None
+        if self.at(":"):
+            self.take(":")
+            type_tok = self.name()
+        pos, has = self.values(self.agent_clauses(False))
+        return [Agent(n[1], type_tok[1] if type_tok else None, pos, has, _span(n),
+                      _span(type_tok) if type_tok else NO_SPAN) for n in names]
+
+    def agents(self) -> list[Agent]:
+        base = self.name()
+        self.take("[")
+        lo = self.take("number")
+        self.take("..")
+        hi = self.take("number")
+        self.take("]")
+        if not (lo[1].isdigit() and hi[1].isdigit()) or \
+                int(hi[1]) - int(lo[1]) + 1 > MAX_AGENT_RANGE:
+            raise GiveUp
+        type_tok = None
+        if self.at(":"):
+            self.take(":")
+            type_tok = self.name()
+        pos, has = self.values(self.agent_clauses(False))
+        span = _of(base, hi)
+        return [Agent(f"{base[1]}{i}", type_tok[1] if type_tok else None, pos, has, span,
+                      _span(type_tok) if type_tok else NO_SPAN)
+                for i in range(int(lo[1]), int(hi[1]) + 1)]
+
+    # ---- expressions (grammar/gmods.lark, loosest first) ---------------------------------
+    def expr(self) -> E.Expr:
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise GiveUp
+        try:
+            if self.at("name", "if"):
+                self.take("name")
+                c = self.expr()
+                self.word("then")
+                t = self.expr()
+                self.word("else")
+                o = self.expr()
+                return E.If(c, t, o, _of(c, o))
+            if self.at("name", "let"):
+                self.take("name")
+                bindings = [self.binding()]
+                while self.at(","):
+                    self.take(",")
+                    bindings.append(self.binding())
+                self.word("in")
+                body = self.expr()
+                return E.Let(tuple((n[1], v) for n, v in bindings), body,
+                             _of(bindings[0][1], body))
+            if self.at("name", "forall") or self.at("name", "exists"):
+                raise GiveUp             # quantifiers: properties' language, left to lark
+            left = self.or_expr()
+            if self.at("=>"):
+                raise GiveUp             # properties only
+            return left
+        finally:
+            self.depth -= 1
+
+    def binding(self) -> tuple[Tok, E.Expr]:
+        n = self.name()
+        self.take("=")
+        return n, self.expr()
+
+    def or_expr(self) -> E.Expr:
+        left = self.and_expr()
+        while self.at("name", "or"):
+            self.take("name")
+            right = self.and_expr()
+            left = E.Binary("or", left, right, _of(left, right))
+        return left
+
+    def and_expr(self) -> E.Expr:
+        left = self.not_expr()
+        while self.at("name", "and"):
+            self.take("name")
+            right = self.not_expr()
+            left = E.Binary("and", left, right, _of(left, right))
+        return left
+
+    def not_expr(self) -> E.Expr:
+        if self.at("name", "not"):
+            self.take("name")
+            self.depth += 1
+            if self.depth > MAX_DEPTH:
+                raise GiveUp
+            x = self.not_expr()
+            self.depth -= 1
+            return E.Not(x, x.span)
+        return self.cmp()
+
+    def cmp(self) -> E.Expr:
+        left = self.arith()
+        t = self.peek()
+        if t is not None and t[0] in _CMP:
+            self.i += 1
+            right = self.arith()
+            return E.Binary(_CMP[t[0]], left, right, _of(left, right))
+        if self.at("name", "is"):
+            raise GiveUp                 # goal-state tests: properties, left to lark
+        return left
+
+    def arith(self) -> E.Expr:
+        left = self.term()
+        while self.at("+") or self.at("-"):
+            op = self.take(self.peek()[0])[0]  # type: ignore[index]
+            right = self.term()
+            left = E.Binary(op, left, right, _of(left, right))
+        return left
+
+    def term(self) -> E.Expr:
+        left = self.unary()
+        while self.at("*") or self.at("/"):
+            op = self.take(self.peek()[0])[0]  # type: ignore[index]
+            right = self.unary()
+            left = E.Binary(op, left, right, _of(left, right))
+        return left
+
+    def unary(self) -> E.Expr:
+        if self.at("-"):
+            self.take("-")
+            self.depth += 1
+            if self.depth > MAX_DEPTH:
+                raise GiveUp
+            x = self.unary()
+            self.depth -= 1
+            return E.Neg(x, x.span)
+        return self.dflt()
+
+    def dflt(self) -> E.Expr:
+        left = self.atom()
+        while self.at("?"):
+            self.take("?")
+            right = self.atom()
+            left = E.Default(left, right, _of(left, right))
+        return left
+
+    def expr_name(self) -> Tok:
+        t = self.take("name")
+        if t[1] in self.reserved and t[1] not in _CONTEXT:
+            raise GiveUp
+        return t
+
+    def atom(self) -> E.Expr:
+        t = self.peek()
+        if t is None:
+            raise GiveUp
+        if t[0] == "number":
+            self.i += 1
+            return E.Num(_number(t), _span(t))
+        if t[0] == "string":
+            self.i += 1
+            return E.Str(t[1][1:-1], _span(t))
+        if t[0] == "(":
+            self.take("(")
+            x = self.expr()
+            self.take(")")
+            return x
+        if t[0] != "name":
+            raise GiveUp
+        if t[1] == "sum":
+            self.take("name")
+            self.take("(")
+            var = self.name()
+            self.word("in")
+            over = self.name()
+            self.take(":")
+            body = self.expr()
+            self.take(")")
+            return E.Sum(var[1], over[1], body, _of(var, body))
+        if t[1] == "count":
+            self.take("name")
+            self.take("(")
+            x = self.expr()
+            self.take(")")
+            if isinstance(x, E.Ref) and len(x.path) == 1:
+                return E.Count(x.path[0], x.span)
+            return E.CountOf(x, x.span)
+        head = self.expr_name()
+        if self.at("["):
+            self.take("[")
+            key = self.expr()
+            self.take("]")
+            return E.Index(head[1], key, _of(head, key))
+        if self.at("("):
+            self.take("(")
+            args: list[E.Expr] = []
+            if not self.at(")"):
+                args.append(self.expr())
+                while self.at(","):
+                    self.take(",")
+                    args.append(self.expr())
+            self.take(")")
+            return E.Call(head[1], tuple(args), _of(head, args[-1]) if args else _span(head))
+        path = [head]
+        while self.at("."):
+            self.take(".")
+            path.append(self.expr_name())
+        return E.Ref(tuple(p[1] for p in path), _of(path[0], path[-1]))
+
+
+def read(chunk: str, line: int, reserved: frozenset[str]) -> list[Any] | None:
+    """The statements of an organization chunk, or None (lark reads it)."""
+    toks = tokens(chunk, line)
+    if toks is None or not toks or toks[0][0] != "name" or toks[0][1] not in KEYWORDS:
+        return None
+    r = Reader(toks, reserved)
+    try:
+        return r.statements()
+    except GiveUp:
+        return None
