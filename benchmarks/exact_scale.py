@@ -15,7 +15,8 @@ Prints per instance: exact's time, method and objective; CP-SAT's time and objec
 whether they agree (|difference| < 1e-4, the scaling). Run:
 
     pip install -e ".[bench]"      # OR-Tools: a benchmark-only dependency
-    python benchmarks/exact_scale.py [seeds]
+    python benchmarks/exact_scale.py [seeds]            # 6 x 20 to 10 x 50
+    python benchmarks/exact_scale.py [seeds] --large    # 16 x 120 to 20 x 200 (issue 24)
 
 Without OR-Tools the cross-check is skipped and says so.
 """
@@ -39,6 +40,14 @@ SIZES = [  # (capable, average, robots, retrievals, relays)
     (3, 3, 4, 35, 15),
     (4, 4, 2, 35, 15),
 ]
+LARGE = [  # issue 24, target 5: up to 20 agents x 200 goals, one seed, a node limit
+    (6, 6, 4, 84, 36),
+    (7, 7, 4, 112, 48),
+    (8, 8, 4, 140, 60),
+]
+LARGE_NODES = 200_000
+"""The node limit of the large runs (a count, so the answer is the same on any machine):
+at 20 x 200 about a minute here, with the bound and gap printed when it is reached."""
 SCALE = 1_000_000
 
 
@@ -108,14 +117,15 @@ def cp_sat(p: Problem) -> tuple[float, float]:
     return value, time.perf_counter() - t0
 
 
-def main(seeds: int = 6) -> None:
+def main(seeds: int = 6, large: bool = False) -> None:
     try:
         import ortools  # noqa: F401
         have_cp = True
     except ImportError:
         have_cp = False
         print("OR-Tools not installed (pip install -e '.[bench]'): no cross-check")
-    for c, a, r, nret, nrel in SIZES:
+    sizes, limit = (LARGE, LARGE_NODES) if large else (SIZES, None)
+    for c, a, r, nret, nrel in sizes:
         m = team(c, a, r)
         times, agree = [], 0
         print(f"{c + a + r} agents ({c} capable, {a} average, {r} robots) x "
@@ -123,21 +133,35 @@ def main(seeds: int = 6) -> None:
         for seed in range(seeds):
             p = problem(m, nret, nrel, seed)
             t0 = time.perf_counter()
-            exact(p, random.Random(0))
+            if limit is None:
+                exact(p, random.Random(0))
+            else:
+                exact(p, random.Random(0), node_limit=limit)
             dt = time.perf_counter() - t0
             times.append(dt)
             st = p.exact_stats  # type: ignore[attr-defined]
             line = (f"  seed {seed}: exact {dt:5.2f} s {'proved' if st.proved else 'NOT proved'}"
                     f" {st.best:.6f} [{p.notes[-1].split(':')[0]}]")
+            if not st.proved:
+                line += (f" (node limit {limit:,}: bound {st.bound:.6f}, gap "
+                         f"{100 * st.gap:.3f} %)")
             if have_cp:
                 v, t = cp_sat(problem(m, nret, nrel, seed))
-                ok = abs(v - st.best) < 1e-4
+                if st.proved:
+                    ok = abs(v - st.best) < 1e-4
+                    verdict = "agrees" if ok else "DIFFERS"
+                else:   # the optimum must lie between exact's incumbent and its bound
+                    ok = st.best <= v + 1e-4 and v <= st.bound + 1e-4
+                    verdict = (f"within exact's bound, incumbent "
+                               f"{100 * (v - st.best) / v:.3f} % below it" if ok
+                               else "OUTSIDE exact's bound")
                 agree += ok
-                line += f"; CP-SAT {t:5.2f} s {v:.6f} {'agrees' if ok else 'DIFFERS'}"
+                line += f"; CP-SAT {t:5.2f} s {v:.6f} {verdict}"
             print(line)
         print(f"  exact median {statistics.median(times):.2f} s, max {max(times):.2f} s"
               + (f"; CP-SAT agrees on {agree}/{seeds}" if have_cp else ""))
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 6)
+    args = [x for x in sys.argv[1:] if x != "--large"]
+    main(int(args[0]) if args else (1 if "--large" in sys.argv else 6), "--large" in sys.argv)

@@ -142,7 +142,35 @@ class _Packing:
         self._greedy()
         self.lam = self._multipliers()
         self.reduced = [c.gain - c.usage @ self.lam for c in classes]
+        # which columns no longer fit, kept up to date as columns are taken and given back:
+        # per class the number of kinds each column needs more of than is left
+        self.over = [np.asarray((c.usage > self.cap).sum(axis=1)) for c in classes]
+        self.users: list[list[tuple[np.ndarray, np.ndarray]]] = []
+        for c in classes:
+            per_kind = []
+            for k in range(len(self.cap)):
+                cols = np.nonzero(c.usage[:, k] > 0)[0]
+                per_kind.append((cols, c.usage[cols, k]))
+            self.users.append(per_kind)
         self.root_bound = self.bound(0)
+
+    def _take(self, usage: np.ndarray) -> None:
+        for k in np.nonzero(usage)[0].tolist():
+            old = int(self.cap[k])
+            new = old - int(usage[k])
+            for over, (cols, need) in zip(self.over, (u[k] for u in self.users),
+                                          strict=True):
+                over[cols[(need > new) & (need <= old)]] += 1
+            self.cap[k] = new
+
+    def _give_back(self, usage: np.ndarray) -> None:
+        for k in np.nonzero(usage)[0].tolist():
+            old = int(self.cap[k])
+            new = old + int(usage[k])
+            for over, (cols, need) in zip(self.over, (u[k] for u in self.users),
+                                          strict=True):
+                over[cols[(need > old) & (need <= new)]] -= 1
+            self.cap[k] = new
 
     def _remaining(self, i: int) -> list[int]:
         """Agents per class from agent ``i`` on."""
@@ -214,8 +242,15 @@ class _Packing:
         return self._node(i)[0]
 
     def _node(self, i: int) -> tuple[float, float, np.ndarray]:
-        """L(λ) for agents ``i`` on, the best reduced gain (at least 0) of agent ``i``'s
-        class, and which of that class's columns fit."""
+        """L(λ) for agents ``i`` on, a share of agent ``i``'s class that fixing agent ``i``
+        to a column may be charged against, and which of that class's columns fit.
+
+        A class's ``n`` remaining agents add at most the ``n`` largest reduced gains among
+        the columns that fit, a column counted at most as often as the capacities let it
+        be taken (interchangeable agents cannot all take the one best column when it
+        holds a goal of which there is one). The share is the ``n``-th of those values:
+        with agent ``i`` on column ``j`` the others add at most the sum less it, so the
+        bound falls by at least that share less ``j``'s reduced gain."""
         left = self._remaining(i)
         value = float(self.lam @ self.cap)
         own = 0.0
@@ -223,13 +258,38 @@ class _Packing:
         for ci, n in enumerate(left):
             if n == 0:
                 continue
-            fits = np.asarray((self.classes[ci].usage <= self.cap).all(axis=1))
-            best = float(self.reduced[ci][fits].max()) if fits.any() else 0.0
-            best = max(best, 0.0)
-            value += n * best
+            c = self.classes[ci]
+            fits = self.over[ci] == 0
+            total, nth = self._top(c, self.reduced[ci], fits, n)
+            value += total
             if ci == self.agent_class[i]:
-                own, own_fits = best, fits
+                own, own_fits = nth, fits
         return value, own, own_fits
+
+    def _top(self, c: _Class, red: np.ndarray, fits: np.ndarray, n: int
+             ) -> tuple[float, float]:
+        """The sum of the ``n`` largest positive reduced gains among fitting columns, each
+        column at most as often as the capacities allow (zeros fill up), and the ``n``-th."""
+        cand = np.nonzero(fits & (red > 0))[0]
+        if len(cand) == 0:
+            return 0.0, 0.0
+        if len(cand) > n:
+            cand = cand[np.argpartition(-red[cand], n - 1)[:n]]
+        cand = cand[np.argsort(-red[cand], kind="stable")]
+        if n == 1:
+            v = float(red[cand[0]])
+            return v, v
+        use = c.usage[cand]
+        with np.errstate(divide="ignore"):
+            times = np.where(use > 0, self.cap[None, :] // np.maximum(use, 1),
+                             n).min(axis=1)
+        vals: list[float] = []
+        for j, k in zip(cand.tolist(), times.tolist(), strict=True):
+            vals.extend([float(red[j])] * int(min(k, n - len(vals))))
+            if len(vals) >= n:
+                break
+        nth = vals[n - 1] if len(vals) >= n else 0.0
+        return float(sum(vals)), nth
 
     def run(self) -> list[int]:
         self._dfs(0, 0.0, 0)
@@ -254,15 +314,19 @@ class _Packing:
         ci = self.agent_class[i]
         c, red = self.classes[ci], self.reduced[ci]
         same_next = i + 1 < len(self.agent_class) and self.agent_class[i + 1] == ci
-        for j in [int(x) for x in np.nonzero(fits)[0] if x >= floor] + [len(c.sets)]:
+        # the columns whose fixed bound can beat the incumbent now (it only rises in the
+        # loop, so the test below, repeated per column, drops no column this keeps)
+        keep = fits & (value + bound - (own - red) > self.best + EPS)
+        keep[:floor] = False
+        for j in np.nonzero(keep)[0].tolist() + [len(c.sets)]:
             shortfall = own - (float(red[j]) if j < len(c.sets) else 0.0)
             if value + bound - shortfall <= self.best + EPS:
                 continue
             if j < len(c.sets):
-                self.cap -= c.usage[j]
+                self._take(c.usage[j])
                 self.picks[i] = j
                 self._dfs(i + 1, value + float(c.gain[j]), j if same_next else 0)
-                self.cap += c.usage[j]
+                self._give_back(c.usage[j])
             else:
                 self.picks[i] = j   # no column: everything to the pool
                 self._dfs(i + 1, value, j if same_next else 0)

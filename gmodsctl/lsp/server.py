@@ -7,6 +7,7 @@ converts positions and types and keeps the open documents (docs/editors.md).
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -137,6 +138,7 @@ class GmodsServer(LanguageServer):
         self.parsers: dict[str, IncrementalParser] = {}
         self.indexers: dict[str, IncrementalIndex] = {}
         self.rule_caches: dict[str, RuleCache] = {}
+        self._settle: asyncio.TimerHandle | None = None
 
     def text(self, uri: str) -> str:
         """An open document's text; a document that is not open is read from disk only
@@ -228,7 +230,18 @@ class GmodsServer(LanguageServer):
                     self.publish_trace(t)
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in found]))
-        settle_heap()
+        self.settle_later()
+
+    def settle_later(self) -> None:
+        """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
+        if self._settle is not None:
+            self._settle.cancel()
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:          # no event loop (a direct call): settle now
+            settle_heap()
+            return
+        self._settle = loop.call_later(SETTLE_AFTER, settle_heap)
 
     def publish_trace(self, uri: str) -> None:
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
@@ -236,23 +249,26 @@ class GmodsServer(LanguageServer):
 
 
 _SETTLED = [0]
-SWEEP_EVERY = 64
-"""Analyses between two full collections of the frozen heap."""
+SETTLE_AFTER = 0.3
+"""Seconds without a new analysis before the heap is settled."""
+SWEEP_EVERY = 32
+"""Settles between two collections of the frozen heap too."""
 
 
 def settle_heap() -> None:
-    """After an analysis, move what is alive (the models, indexes and parsers the
-    server keeps) out of the collector's sight (``gc.freeze``): at 10,000 goals a full
-    collection walks millions of objects and landed, at random, inside the next edit's
-    checks (100+ ms). Objects still die by reference count as before; only cyclic
-    garbage among frozen objects waits for the sweep every ``SWEEP_EVERY`` analyses
-    (docs/editors.md)."""
+    """When the editor pauses: collect what the analyses since the last settle left
+    (young objects only: cheap) and move what is alive - the models, indexes and parsers
+    the server keeps - out of the collector's sight (``gc.freeze``). At 10,000 goals a
+    full collection walks millions of objects and landed, at random, inside the next
+    edit's checks (100+ ms); frozen objects are skipped by every later collection.
+    Objects still die by reference count; a cycle among objects frozen while alive waits
+    for the sweep every ``SWEEP_EVERY`` settles (docs/editors.md)."""
     import gc
 
     _SETTLED[0] += 1
     if _SETTLED[0] % SWEEP_EVERY == 0:
         gc.unfreeze()
-        gc.collect()
+    gc.collect()
     gc.freeze()
 
 

@@ -213,3 +213,24 @@ def test_the_differential_comparison_catches_seeded_packing_bugs(
         return out
     monkeypatch.setattr(exact_columns, "_columns", singletons_only)
     assert not _columns_agree_with_the_search()
+
+
+def test_the_packing_s_kept_fits_are_the_recomputed_ones(monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    """The columns that still fit are kept up to date as columns are taken and given back
+    (issue 24); at every node they equal the capacities' recomputation."""
+    real = exact_columns._Packing._node
+    checked = [0]
+
+    def node(self: exact_columns._Packing, i: int) -> object:
+        for ci, c in enumerate(self.classes):
+            fresh = (c.usage <= self.cap).all(axis=1)
+            assert ((self.over[ci] == 0) == fresh).all()
+        checked[0] += 1
+        return real(self, i)
+
+    monkeypatch.setattr(exact_columns._Packing, "_node", node)
+    rng = random.Random(3)
+    p = team_problem(team(3, 3, 2), [f"{rng.uniform(1, 10):.3f}" for _ in range(21)], 9)
+    exact(p, random.Random(0), method="columns")
+    assert stats(p).proved and checked[0] > 10
