@@ -2,7 +2,8 @@
 specs/ied.gmods` beside `python -c pass`, best of 7 runs each, with the grammar cache warm.
 `check` twice: with the result cache (the file unchanged since the last check: pre-commit,
 CI re-runs, an editor's save) and without it (GMODSCTL_NO_RESULT_CACHE=1: a parse and every rule).
-Targets: --version <= 5x, check <= 8x the bare interpreter.
+Targets: --version <= 5x, check <= 8x the bare interpreter (issue 15; issue 24 asks the
+8x without the result cache). The package is byte-compiled first, as an install has it.
 
 Run: python benchmarks/startup.py
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -30,6 +32,11 @@ def best(cmd: list[str], runs: int = 7, env: dict[str, str] | None = None) -> fl
 
 
 def main() -> None:
+    # bytecode as a regular install has it (pip compiles what it installs; an editable
+    # install writes it on first import unless PYTHONDONTWRITEBYTECODE is set, as it is
+    # on this machine): without it every run compiles the package again
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "gmodsctl")],
+                   check=True, stdout=subprocess.DEVNULL)
     bare = best([sys.executable, "-c", "pass"])
     print(f"python -c pass               {bare * 1000:7.1f} ms")
     check = [EXE, "check", "specs/ied.gmods"]
@@ -39,6 +46,11 @@ def main() -> None:
                              {"GMODSCTL_NO_RESULT_CACHE": "1"})):
         t = best(cmd, env=env)
         print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
+    with tempfile.TemporaryDirectory() as tmp:   # issue 24: a start-only run <= 6x
+        trace = Path(tmp) / "start.trace"
+        trace.write_text(f'model "{ROOT / "specs/ied.gmods"}"\nstart\n')
+        t = best([EXE, "run", str(trace)])
+        print(f"{'run of a start-only trace':<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
 
 
 if __name__ == "__main__":

@@ -9,14 +9,17 @@ import re
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from gmodsctl.check.checkers import RuleCache, check_model
 from gmodsctl.check.results import Config, LintResult, config_for
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse import LimitExceeded, ParseFailure, TooDeep, parse_model
 from gmodsctl.report.diagnostics import Diagnostic
+
+if TYPE_CHECKING:   # the rules are imported when a model is checked, not to decode or parse
+    from gmodsctl.check.checkers import RuleCache
 
 _IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
 
@@ -98,6 +101,8 @@ def lint_text(text: str, path: str = "<input>", config: Config | None = None,
     if problem is not None:
         return LintResult(path, [problem.at(path)], None, text)
     assert m is not None
+    from gmodsctl.check.checkers import check_model
+
     found = check_model(m, cache)
     return apply_config(LintResult(path, [d.at(path) for d in found], m, text), config)
 
@@ -151,6 +156,8 @@ def lint_at3(path: Path, roles: list[Path] | None = None,
         m = load_at3(path, roles)
     except At3Failure as err:
         return LintResult(str(path), err.diagnostics, None, text)
+    from gmodsctl.check.checkers import check_model
+
     found = [at3_terms(m, d if d.file else d.at(str(path))) for d in check_model(m)]
     return apply_config(LintResult(str(path), found, m, text), config)
 

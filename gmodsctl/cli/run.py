@@ -7,8 +7,7 @@ from pathlib import Path
 
 import click
 
-from gmodsctl.check.checkers import check_model
-from gmodsctl.check.lint import LintResult, apply_config, config_for, decode, parse_text
+from gmodsctl.check.lint import decode, parse_text
 from gmodsctl.check.rules import diag
 from gmodsctl.cli.common import (
     MAX_TRACE_BYTES,
@@ -66,7 +65,14 @@ def load_model(path: Path, roles: list[Path] | None = None) -> Model:
         click.echo(render_diagnostic(problem.at(str(path)), text.splitlines() if text else None,
                                      False), err=True)
         raise SystemExit(1)
+    assert text is not None
+    _LOADED[str(path)] = (data, text, model)
     return model
+
+
+_LOADED: dict[str, tuple[bytes, str, Model]] = {}
+"""What :func:`load_model` read per path (bytes, decoded text, model): ``require_clean``
+looks the file up in ``check``'s result cache, or checks the model it was given."""
 
 
 def _load_at3(path: Path, data: bytes, roles: list[Path] | None) -> Model:
@@ -89,13 +95,32 @@ def require_clean(model: Model, path: Path) -> None:
     """A model with ``check`` errors is not run, simulated or verified: its errors go to
     stderr and the command exits 1 (the interpreter and the verifier assume a model that
     passes ``check``; docs/cli.md)."""
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        text = ""
-    found = [d if d.file else d.at(str(path)) for d in check_model(model)]
-    kept = apply_config(LintResult(str(path), found, model, text),
-                        config_for(path.resolve().parent)).diagnostics
+    from gmodsctl.check import cache
+    from gmodsctl.check.lint import config_for
+
+    config = config_for(path.resolve().parent)
+    loaded = _LOADED.get(str(path))
+    if loaded is not None and loaded[2] is model and path.suffix == ".gmods":
+        # the model as `check` sees this file: its result cache (the same key, sealed
+        # entries), else the very lint `check` runs, on the model already parsed, kept
+        data, text, _ = loaded
+        result = cache.lookup(data, path, config)
+        if result is None:
+            from gmodsctl.check.lint import lint_text
+
+            result = lint_text(text, str(path), config, parse=lambda _: model)
+            cache.store(data, path, config, result)
+        kept = result.diagnostics
+    else:
+        from gmodsctl.check.checkers import check_model
+        from gmodsctl.check.lint import LintResult, apply_config
+
+        try:
+            text = path.read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            text = ""
+        found = [d if d.file else d.at(str(path)) for d in check_model(model)]
+        kept = apply_config(LintResult(str(path), found, model, text), config).diagnostics
     errors = [d for d in kept if d.severity is Severity.ERROR]
     if not errors:
         return

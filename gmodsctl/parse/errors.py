@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
-from lark import Lark
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from typing import TYPE_CHECKING
 
 from gmodsctl.model.span import Span
+
+if TYPE_CHECKING:      # lark is imported only when a text needs the grammar
+    from lark import Lark
+    from lark.exceptions import UnexpectedInput
 
 _WORDS = {
     "NAME": "a name",
@@ -70,6 +73,8 @@ def _expected_words(parser: Lark, names: set[str] | frozenset[str]) -> str:
 
 
 def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFailure:
+    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
+
     line = getattr(err, "line", 1) or 1
     col = getattr(err, "column", 1) or 1
     if isinstance(err, UnexpectedToken):

@@ -225,7 +225,8 @@ _MODEL_LINE = re.compile(_W + r"(model)[ \t\f\r]+" + _N + _END)
 _BLANK_LINE = re.compile(_END)
 _PIECE = re.compile(_W + _N + _W + r"(?::" + _W + _N + _W + r")?")
 _NAMES = re.compile(_N)
-_FIRST_WORD = re.compile(r"\s*(?://[^\n]*\n\s*)*" + _N)
+_FIRST_WORD = re.compile(r"\s*(?://[^\n]*\n\s*)*(?:@[A-Za-z_][A-Za-z0-9_]*\s*\(\s*\"[^\"\\\n]*\"\s*\)"
+                         r"\s*(?://[^\n]*\n\s*)*)*" + _N)
 
 
 Symbol = tuple[str, str, Span, bool, str | None]
@@ -391,6 +392,24 @@ def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
     return sym if _lines(chunk, line, first, GoalNode, sym) is not None else None
 
 
+READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}
+"""The symbols of the chunks the language server's parser read in the last version with
+the line reader (filled by :func:`read_with_symbols`): the index takes them instead of
+reading the chunk a second time. Keyed by (first line, text), which decide them."""
+
+
+def read_with_symbols(chunk: str, line: int, first: bool) -> list[Any] | None:
+    """:func:`read`, keeping the chunk's symbols in :data:`READ_SYMBOLS` when the line
+    reader took it (one pass for the model and the index)."""
+    if _ODD_SPACE.search(chunk) is None and "/*" not in chunk:
+        sym = Symbols()
+        got = _lines(chunk, line, first, GoalNode, sym)
+        if got is not None:
+            READ_SYMBOLS[(line, chunk)] = sym
+            return got
+    return read(chunk, line, first)
+
+
 def read(chunk: str, line: int, first: bool) -> list[Any] | None:
     """What the grammar's callbacks give for ``chunk`` (a piece of
     :func:`~gmodsctl.parse.gmods.split_chunks`, starting at ``line``): the statements,
@@ -420,4 +439,4 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
         return None
 
 
-__all__ = ["Symbols", "read", "read_symbols"]
+__all__ = ["READ_SYMBOLS", "Symbols", "read", "read_symbols", "read_with_symbols"]

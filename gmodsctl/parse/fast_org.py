@@ -19,16 +19,17 @@ from typing import Any
 
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
+from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.parse.nodes import MAX_AGENT_RANGE, Clause
 
-_TOKEN = re.compile(r'(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
+_TOKEN = re.compile(r'(//[^\n]*)|(@?[A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
                     r'|("[^"\\\n]*")|(\.\.|==|!=|<=|>=|=>|->|[-+*/?.\[\](){},:=<>])|(\S)')
 """Per line: a comment, a name, a number, a string without escapes, an operator or
 punctuation, or anything else (give up)."""
 
 KEYWORDS = frozenset({"title", "capability", "attribute", "characteristic", "table", "pmf",
-                      "role", "agenttype", "agent", "agents"})
+                      "role", "agenttype", "agent", "agents", "property", "lemma"})
 """The declarations this reader takes (a chunk that starts with another goes elsewhere)."""
 _CONTEXT = frozenset({"agent", "goal", "role"})
 """Words the grammar spells that an expression reads as names (``agent.fatigue``,
@@ -56,7 +57,7 @@ def tokens(text: str, line: int) -> list[Tok] | None:
                 return None
             col = m.start() + 1
             if name is not None:
-                add(("name", name, n, col))
+                add(("annotation" if name[0] == "@" else "name", name, n, col))
             elif number is not None:
                 add(("number", number, n, col))
             elif string is not None:
@@ -127,16 +128,31 @@ class Reader:
         return out
 
     # ---- declarations -------------------------------------------------------------------
+    def annotations(self) -> tuple[tuple[str, str], ...]:
+        out = []
+        while self.at("annotation"):
+            a = self.take("annotation")
+            self.take("(")
+            v = self.take("string")
+            self.take(")")
+            out.append((a[1][1:], v[1][1:-1]))
+        return tuple(out)
+
     def statements(self) -> list[Any]:
         out: list[Any] = []
         while self.peek() is not None:
+            meta = self.annotations()
             t = self.take("name")
             kind = t[1]
-            if kind == "title":
+            if meta and kind not in ("capability", "role", "property", "lemma"):
+                raise GiveUp             # the grammar takes no annotations there
+            if kind in ("property", "lemma"):
+                out.append(self.property(t, meta, kind == "lemma"))
+            elif kind == "title":
                 s = self.take("string")
                 out.append(("title", s[1][1:-1], _of(t, s)))
             elif kind == "capability":
-                out.append([Named(n[1], _span(n), ()) for n in self.names()])
+                out.append([Named(n[1], _span(n), meta) for n in self.names()])
             elif kind == "characteristic":
                 out.append([Clause("characteristic", [Named(n[1], _span(n))
                                                        for n in self.names()])])
@@ -147,7 +163,7 @@ class Reader:
             elif kind == "pmf":
                 out.append(self.pmf(t))
             elif kind == "role":
-                out.append(self.role(t))
+                out.append(self.role(t, meta))
             elif kind == "agenttype":
                 name = self.name()
                 pos, has = self.values(self.agent_clauses(True))
@@ -222,7 +238,7 @@ class Reader:
             out.append(self.assignment())
         return out
 
-    def role(self, kw: Tok) -> Role:
+    def role(self, kw: Tok, meta: tuple[tuple[str, str], ...] = ()) -> Role:
         name = self.name()
         self.take("{")
         fields: dict[str, Any] = {"achieves": (), "requires": (), "needs": (), "uses": (),
@@ -249,7 +265,7 @@ class Reader:
             else:
                 raise GiveUp
         self.take("}")
-        return Role(name[1], goodness=goodness, span=_of(kw, name), meta=(),
+        return Role(name[1], goodness=goodness, span=_of(kw, name), meta=meta,
                     name_spans=tuple(name_spans), **fields)
 
     def gain(self) -> Gain:
@@ -316,6 +332,92 @@ class Reader:
                       _span(type_tok) if type_tok else NO_SPAN)
                 for i in range(int(lo[1]), int(hi[1]) + 1)]
 
+    # ---- properties (docs/properties.md) ------------------------------------------------
+    def property(self, kw: Tok, meta: tuple[tuple[str, str], ...], lemma: bool) -> Property:
+        name = self.name()
+        self.take(":")
+        n: int | None = None
+        cap: str | None = None
+        fair: str | None = None
+        t = self.peek()
+        word = t[1] if t is not None and t[0] == "name" else None
+        if word in ("always", "never") or (word == "possible" and not lemma):
+            k = self.take("name")
+            body: E.Expr | None = self.expr()
+            kind, detail = k[1], _of(k, body)
+        elif lemma:
+            raise GiveUp
+        elif word == "eventually":
+            k = self.take("name")
+            body = self.expr()
+            kind, detail = "eventually", _of(k, body)
+            fair = self.fairness()
+        elif word == "robust":
+            self.take("name")
+            for w in ("against", "loss", "of"):
+                self.word(w)
+            kind, body = "robust", None
+            if self.at("number"):
+                count = self.take("number")
+                if not count[1].isdigit():
+                    raise GiveUp
+                what = self.take("name")
+                if what[1] not in ("agent", "agents"):
+                    raise GiveUp
+                n, detail = int(count[1]), _of(count, what)
+            else:
+                self.word("capability")
+                c = self.name()
+                cap, detail = c[1], _span(c)
+        else:
+            body = self.leads_body()
+            kind, detail = "leadsto", body.span
+            fair = self.fairness()
+        assuming: tuple[str, ...] = ()
+        if self.at("name", "assuming"):
+            self.take("name")
+            assuming = tuple(x[1] for x in self.names())
+        return Property(name[1], kind, body, n, cap,  # type: ignore[arg-type]
+                        _span(kw).to(detail), _span(name), detail, meta, fairness=fair,
+                        assuming=assuming, lemma=lemma)
+
+    def fairness(self) -> str | None:
+        if not self.at("name", "under"):
+            return None
+        self.take("name")
+        f = self.take("name")
+        if f[1] not in ("leaf", "event", "no"):
+            raise GiveUp
+        self.word("fairness")
+        return f[1]
+
+    def leads_body(self) -> E.Expr:
+        if self.at("name", "forall"):
+            kind = self.take("name")
+            names = self.names()
+            self.word("in")
+            domain = self.name()
+            self.take(":")
+            core = self.leads_core()
+            return E.Quant(kind[1], tuple(x[1] for x in names), domain[1], core,
+                           _of(kind, core), _span(domain))
+        return self.leads_core()
+
+    def leads_core(self) -> E.Expr:
+        a = self.imp_expr()
+        self.word("leads")
+        self.word("to")
+        b = self.imp_expr()
+        return E.Binary("leads to", a, b, a.span.to(b.span))
+
+    def imp_expr(self) -> E.Expr:
+        left = self.or_expr()
+        if self.at("=>"):
+            self.take("=>")
+            right = self.expr()
+            return E.Binary("=>", left, right, _of(left, right))
+        return left
+
     # ---- expressions (grammar/gmods.lark, loosest first) ---------------------------------
     def expr(self) -> E.Expr:
         self.depth += 1
@@ -341,11 +443,15 @@ class Reader:
                 return E.Let(tuple((n[1], v) for n, v in bindings), body,
                              _of(bindings[0][1], body))
             if self.at("name", "forall") or self.at("name", "exists"):
-                raise GiveUp             # quantifiers: properties' language, left to lark
-            left = self.or_expr()
-            if self.at("=>"):
-                raise GiveUp             # properties only
-            return left
+                kind = self.take("name")
+                names = self.names()
+                self.word("in")
+                domain = self.name()
+                self.take(":")
+                body = self.expr()
+                return E.Quant(kind[1], tuple(x[1] for x in names), domain[1], body,
+                               _of(kind, body), _span(domain))
+            return self.imp_expr()
         finally:
             self.depth -= 1
 
@@ -389,7 +495,13 @@ class Reader:
             right = self.arith()
             return E.Binary(_CMP[t[0]], left, right, _of(left, right))
         if self.at("name", "is"):
-            raise GiveUp                 # goal-state tests: properties, left to lark
+            self.take("name")
+            negated = self.at("name", "not")
+            if negated:
+                self.take("name")
+            state = self.name()
+            inner = E.Is(left, state[1], _of(left, state), _span(state))
+            return E.Not(inner, inner.span) if negated else inner
         return left
 
     def arith(self) -> E.Expr:
@@ -494,7 +606,8 @@ class Reader:
 def read(chunk: str, line: int, reserved: frozenset[str]) -> list[Any] | None:
     """The statements of an organization chunk, or None (lark reads it)."""
     toks = tokens(chunk, line)
-    if toks is None or not toks or toks[0][0] != "name" or toks[0][1] not in KEYWORDS:
+    if not toks or toks[0][0] not in ("name", "annotation") or \
+            (toks[0][0] == "name" and toks[0][1] not in KEYWORDS):
         return None
     r = Reader(toks, reserved)
     try:

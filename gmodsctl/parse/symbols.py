@@ -384,7 +384,7 @@ class IncrementalIndex:
         ``precedes`` gives its symbols straight from the fast reader
         (:func:`gmodsctl.parse.fast.read_symbols`, equal to the walk of its tree: tested);
         every other chunk is parsed by lark and walked."""
-        from gmodsctl.parse.fast import read_symbols
+        from gmodsctl.parse.fast import READ_SYMBOLS, read_symbols
         from gmodsctl.parse.gmods import bare_chunk_parser, split_chunks
 
         chunks = split_chunks(text)
@@ -401,7 +401,7 @@ class IncrementalIndex:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
                 if got is None:
-                    sym = read_symbols(chunk, line, i == 0)
+                    sym = READ_SYMBOLS.get((line, chunk)) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
                         got = _Piece([Occurrence(*o) for o in sym.out], sym.parents, [])
                     else:

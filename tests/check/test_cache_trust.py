@@ -45,8 +45,9 @@ class _Plant:
 
 def test_planted_grammar_tables_are_never_unpickled(tmp_path: Path) -> None:
     model = tmp_path / "m.gmods"
-    # a property: outside the fast reader's subset, so lark (and its tables) reads it
-    model.write_text("model m\ngoal A\nproperty P : possible A is active\n")
+    # a key with a domain: outside the fast readers' subset, so lark (and its tables)
+    # reads it
+    model.write_text('model m\ngoal A(k in {"x"})\n')
     assert check(tmp_path, "--no-cache", str(model)).returncode == 0
     tables = list((tmp_path / "cache/gmodsctl").glob("*.sealed"))
     assert tables, "the grammar tables were not kept"
