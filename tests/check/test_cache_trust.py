@@ -199,3 +199,35 @@ def test_touching_a_grammar_changes_the_key() -> None:
     finally:
         os.utime(grammar, ns=(st.st_atime_ns, st.st_mtime_ns))
         cache.tool_digest.cache_clear()
+
+
+def run_cmd(tmp: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "gmodsctl.cli", "run", *args],
+                          capture_output=True, text=True, cwd=ROOT, env=env_for(tmp),
+                          timeout=120)
+
+
+def test_run_reads_the_same_sealed_results_and_cannot_be_turned_green(tmp_path: Path
+                                                                      ) -> None:
+    """``run`` looks its model up in check's result cache (issue 24: a start-only run
+    imports no rules). A model with errors is refused on the first run (which stores
+    check's own result), on the cached run, after ``check`` stored it, and with a
+    planted clean entry."""
+    model = tmp_path / "m.gmods"
+    model.write_text(INVALID)
+    trace = tmp_path / "t.trace"
+    trace.write_text('model "m.gmods"\nstart\n')
+    for _ in range(2):
+        r = run_cmd(tmp_path, str(trace))
+        assert r.returncode == 1 and "unknown goal 'B'" in r.stderr, r.stderr
+    (entry,) = _entries(tmp_path)
+    assert check(tmp_path, str(model)).returncode == 1
+    assert _entries(tmp_path) == [entry]         # the entry run stored is check's own
+    clean = json.dumps({"diagnostics": [], "suppressed": 0, "text": True}).encode()
+    for planted in (clean, store.MAGIC + b"\0" * 32 + clean):
+        entry.write_bytes(planted)
+        r = run_cmd(tmp_path, str(trace))
+        assert r.returncode == 1 and "unknown goal 'B'" in r.stderr, planted
+    model.write_text("model m\ngoal A\n")
+    assert run_cmd(tmp_path, str(trace)).returncode == 0
+    assert run_cmd(tmp_path, str(trace)).returncode == 0   # from the cache
