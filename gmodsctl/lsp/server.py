@@ -241,7 +241,18 @@ class GmodsServer(LanguageServer):
         except RuntimeError:          # no event loop (a direct call): settle now
             settle_heap()
             return
-        self._settle = loop.call_later(SETTLE_AFTER, settle_heap)
+        self._settle = loop.call_later(SETTLE_AFTER, self.idle)
+
+    def idle(self) -> None:
+        """The editor paused: build the symbol index of every open model now (the first
+        hover, definition or rename after an edit then finds it ready), then settle."""
+        for uri, doc in list(self.models.items()):
+            if uri in self.workspace.text_documents:
+                try:
+                    doc.index  # noqa: B018 - a cached property: computed once per version
+                except Exception:  # noqa: BLE001 - a request computes it again and reports
+                    pass
+        settle_heap()
 
     def publish_trace(self, uri: str) -> None:
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
