@@ -240,6 +240,9 @@ class Symbols:
     def __init__(self) -> None:
         self.out: list[Symbol] = []
         self.parents: list[tuple[str, str | None]] = []
+        self.pending: list[tuple[str, Any, str | None]] = []
+        """Names the walk resolves once every declaration is known (kind hint, name
+        with its place, scope)."""
 
 
 def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None
@@ -389,7 +392,19 @@ def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
     if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
         return None
     sym = Symbols()
-    return sym if _lines(chunk, line, first, GoalNode, sym) is not None else None
+    if _lines(chunk, line, first, GoalNode, sym) is not None:
+        return sym
+    if first:
+        return None
+    head = _FIRST_WORD.match(chunk)
+    if head is None or head.group(1) not in fast_org.KEYWORDS:
+        return None
+    r = fast_org.read_symbols(chunk, line, _reserved())
+    if r is None:
+        return None
+    sym = Symbols()
+    sym.out, sym.pending = r.out, r.pending
+    return sym
 
 
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}

@@ -34,7 +34,25 @@ KEYWORDS = frozenset({"title", "capability", "attribute", "characteristic", "tab
 _CONTEXT = frozenset({"agent", "goal", "role"})
 """Words the grammar spells that an expression reads as names (``agent.fatigue``,
 ``a.goal.type``, ``role.c``): no keyword can stand where a name of an expression does."""
+CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "leaves"})
+"""Names an expression reads that are not symbols of the model (the index skips them)."""
+IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _CMP = {"==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">="}
+
+
+class Tk(str):
+    """A name with its place, read as the index's walk reads a lark token."""
+
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    @classmethod
+    def of(cls, t: Tok) -> Tk:
+        k = cls(t[1])
+        k.line, k.column, k.end_line, k.end_column = t[2], t[3], t[2], t[3] + len(t[1])
+        return k
 MAX_DEPTH = 40
 """Nesting beyond this goes to lark (which also reports the grammar's nesting limits)."""
 
@@ -86,11 +104,44 @@ def _number(t: Tok) -> float:
 
 
 class Reader:
-    def __init__(self, toks: list[Tok], reserved: frozenset[str]) -> None:
+    def __init__(self, toks: list[Tok], reserved: frozenset[str], symbols: bool = False
+                 ) -> None:
         self.toks = toks
         self.i = 0
         self.reserved = reserved
         self.depth = 0
+        self.symbols = symbols
+        """Also collect the index's occurrences, as its walk of lark's tree finds them
+        (gmodsctl.parse.symbols._Walk), in ``out`` and ``pending``."""
+        self.out: list[tuple[str, str, Span, bool, str | None]] = []
+        self.pending: list[tuple[str, Any, str | None]] = []
+        self.env: dict[str, str] = {}
+
+    # ---- the index's occurrences ----------------------------------------------------------
+    def occ(self, kind: str, t: Tok, definition: bool = False, scope: str | None = None
+            ) -> None:
+        if self.symbols:
+            self.out.append((kind, t[1], _span(t), definition, scope))
+
+    def pend(self, hint: str, t: Tok) -> None:
+        if self.symbols:
+            self.pending.append((hint, Tk.of(t), None))
+
+    def strings(self, t: Tok) -> None:
+        """A string whose text is a name may stand for a goal (resolved later)."""
+        if self.symbols and len(t[1]) > 2 and IDENT.match(t[1][1:-1]):
+            self.pending.append(("goal-string", Tk.of(("name", t[1][1:-1], t[2], t[3] + 1)),
+                                 None))
+
+    def bind(self, t: Tok, domain: str | None) -> None:
+        if not self.symbols:
+            return
+        scope = f"{t[2]}:{t[3]}"
+        self.occ("variable", t, True, scope)
+        self.env = dict(self.env)
+        self.env[t[1]] = scope
+        if domain is not None:
+            self.env[f"{t[1]}#domain"] = domain
 
     # ---- tokens -------------------------------------------------------------------------
     def peek(self, k: int = 0) -> Tok | None:
@@ -152,10 +203,15 @@ class Reader:
                 s = self.take("string")
                 out.append(("title", s[1][1:-1], _of(t, s)))
             elif kind == "capability":
-                out.append([Named(n[1], _span(n), meta) for n in self.names()])
+                ns = self.names()
+                for n in ns:
+                    self.occ("capability", n, True)
+                out.append([Named(n[1], _span(n), meta) for n in ns])
             elif kind == "characteristic":
-                out.append([Clause("characteristic", [Named(n[1], _span(n))
-                                                       for n in self.names()])])
+                ns = self.names()
+                for n in ns:
+                    self.occ("characteristic", n, True)
+                out.append([Clause("characteristic", [Named(n[1], _span(n)) for n in ns])])
             elif kind == "attribute":
                 out.append(self.attribute())
             elif kind == "table":
@@ -166,6 +222,7 @@ class Reader:
                 out.append(self.role(t, meta))
             elif kind == "agenttype":
                 name = self.name()
+                self.occ("agenttype", name, True)
                 pos, has = self.values(self.agent_clauses(True))
                 out.append(AgentType(name[1], pos, has, _of(t, name)))
             elif kind == "agent":
@@ -178,6 +235,8 @@ class Reader:
 
     def attribute(self) -> list[Attribute]:
         names = self.names()
+        for n in names:
+            self.occ("attribute", n, True)
         self.take(":")
         kind = self.take("name")[1]
         if kind not in ("quality", "quantity", "unbounded"):
@@ -196,11 +255,14 @@ class Reader:
 
     def literal(self) -> str | float:
         if self.at("string"):
-            return self.take("string")[1][1:-1]
+            t = self.take("string")
+            self.strings(t)
+            return t[1][1:-1]
         return self.signed()
 
     def table(self, kw: Tok) -> Table:
         name = self.name()
+        self.occ("table", name, True)
         self.take("=")
         self.take("{")
         entries: list[tuple[Any, Any]] = []
@@ -217,29 +279,37 @@ class Reader:
 
     def pmf(self, kw: Tok) -> Pmf:
         name = self.name()
+        self.occ("pmf", name, True)
         self.word("moderates")
         attr = self.name()
+        self.occ("attribute", attr)
         utilizes: tuple[str, ...] = ()
         if self.at("name", "utilizes"):
             self.take("name")
-            utilizes = tuple(n[1] for n in self.names())
+            ns = self.names()
+            for n in ns:
+                self.occ("pmf", n)
+            utilizes = tuple(n[1] for n in ns)
         self.take("=")
+        self.env = {}
         return Pmf(name[1], attr[1], utilizes, self.expr(), _of(kw, name))
 
-    def assignment(self) -> tuple[str, float]:
+    def assignment(self, hint: str) -> tuple[str, float]:
         n = self.name()
+        self.pend(hint, n)
         self.take("=")
         return (n[1], self.signed())
 
-    def assignments(self) -> list[tuple[str, float]]:
-        out = [self.assignment()]
+    def assignments(self, hint: str) -> list[tuple[str, float]]:
+        out = [self.assignment(hint)]
         while self.at(","):
             self.take(",")
-            out.append(self.assignment())
+            out.append(self.assignment(hint))
         return out
 
     def role(self, kw: Tok, meta: tuple[tuple[str, str], ...] = ()) -> Role:
         name = self.name()
+        self.occ("role", name, True)
         self.take("{")
         fields: dict[str, Any] = {"achieves": (), "requires": (), "needs": (), "uses": (),
                                   "contains": (), "gains": ()}
@@ -249,12 +319,15 @@ class Reader:
             clause = self.take("name")[1]
             if clause in ("achieves", "requires", "needs", "uses"):
                 ns = self.names()
+                for n in ns:
+                    self.occ(_ROLE_CLAUSE[clause], n)
                 fields[clause] = fields[clause] + tuple(n[1] for n in ns)
                 name_spans += [(clause, n[1], _span(n)) for n in ns]
             elif clause == "contains":
-                fields["contains"] = fields["contains"] + tuple(self.assignments())
+                fields["contains"] = fields["contains"] + tuple(self.assignments("valued"))
             elif clause == "goodness":
                 self.take("=")
+                self.env = {}
                 goodness = self.expr()
             elif clause == "gains":
                 gains = [self.gain()]
@@ -270,11 +343,13 @@ class Reader:
 
     def gain(self) -> Gain:
         n = self.name()
+        self.pend("valued", n)
         self.take("=")
         value = self.signed()
         when = None
         if self.at("name", "when"):
             self.take("name")
+            self.env = {}
             when = self.expr()
         return Gain(n[1], value, when, _span(n))
 
@@ -289,7 +364,8 @@ class Reader:
             kind = self.take("name")[1]
             if kind not in ("possesses", "has"):
                 raise GiveUp
-            out.append((kind, self.assignments()))
+            out.append((kind, self.assignments("capability" if kind == "possesses"
+                                                else "valued")))
         self.take("}")
         return out
 
@@ -304,16 +380,20 @@ class Reader:
 
     def agent(self) -> list[Agent]:
         names = self.names()
+        for n in names:
+            self.occ("agent", n, True)
         type_tok = None
         if self.at(":"):
             self.take(":")
             type_tok = self.name()
+            self.occ("agenttype", type_tok)
         pos, has = self.values(self.agent_clauses(False))
         return [Agent(n[1], type_tok[1] if type_tok else None, pos, has, _span(n),
                       _span(type_tok) if type_tok else NO_SPAN) for n in names]
 
     def agents(self) -> list[Agent]:
         base = self.name()
+        self.occ("agent", base, True)
         self.take("[")
         lo = self.take("number")
         self.take("..")
@@ -326,6 +406,7 @@ class Reader:
         if self.at(":"):
             self.take(":")
             type_tok = self.name()
+            self.occ("agenttype", type_tok)
         pos, has = self.values(self.agent_clauses(False))
         span = _of(base, hi)
         return [Agent(f"{base[1]}{i}", type_tok[1] if type_tok else None, pos, has, span,
@@ -335,7 +416,9 @@ class Reader:
     # ---- properties (docs/properties.md) ------------------------------------------------
     def property(self, kw: Tok, meta: tuple[tuple[str, str], ...], lemma: bool) -> Property:
         name = self.name()
+        self.occ("property", name, True)
         self.take(":")
+        self.env = {}
         n: int | None = None
         cap: str | None = None
         fair: str | None = None
@@ -368,6 +451,7 @@ class Reader:
             else:
                 self.word("capability")
                 c = self.name()
+                self.occ("capability", c)
                 cap, detail = c[1], _span(c)
         else:
             body = self.leads_body()
@@ -376,7 +460,10 @@ class Reader:
         assuming: tuple[str, ...] = ()
         if self.at("name", "assuming"):
             self.take("name")
-            assuming = tuple(x[1] for x in self.names())
+            ns = self.names()
+            for x in ns:
+                self.occ("property", x)
+            assuming = tuple(x[1] for x in ns)
         return Property(name[1], kind, body, n, cap,  # type: ignore[arg-type]
                         _span(kw).to(detail), _span(name), detail, meta, fairness=fair,
                         assuming=assuming, lemma=lemma)
@@ -398,6 +485,7 @@ class Reader:
             self.word("in")
             domain = self.name()
             self.take(":")
+            self.quantified(names, domain)
             core = self.leads_core()
             return E.Quant(kind[1], tuple(x[1] for x in names), domain[1], core,
                            _of(kind, core), _span(domain))
@@ -434,12 +522,14 @@ class Reader:
                 return E.If(c, t, o, _of(c, o))
             if self.at("name", "let"):
                 self.take("name")
+                saved = self.env
                 bindings = [self.binding()]
                 while self.at(","):
                     self.take(",")
                     bindings.append(self.binding())
                 self.word("in")
                 body = self.expr()
+                self.env = saved
                 return E.Let(tuple((n[1], v) for n, v in bindings), body,
                              _of(bindings[0][1], body))
             if self.at("name", "forall") or self.at("name", "exists"):
@@ -448,7 +538,10 @@ class Reader:
                 self.word("in")
                 domain = self.name()
                 self.take(":")
+                saved = self.env
+                self.quantified(names, domain)
                 body = self.expr()
+                self.env = saved
                 return E.Quant(kind[1], tuple(x[1] for x in names), domain[1], body,
                                _of(kind, body), _span(domain))
             return self.imp_expr()
@@ -458,7 +551,15 @@ class Reader:
     def binding(self) -> tuple[Tok, E.Expr]:
         n = self.name()
         self.take("=")
-        return n, self.expr()
+        value = self.expr()
+        self.bind(n, None)      # the value reads the bindings before it only
+        return n, value
+
+    def quantified(self, names: list[Tok], domain: Tok) -> None:
+        if domain[1] not in CONTEXT_NAMES:
+            self.occ("goal", domain)
+        for v in names:
+            self.bind(v, domain[1])
 
     def or_expr(self) -> E.Expr:
         left = self.and_expr()
@@ -554,6 +655,7 @@ class Reader:
             return E.Num(_number(t), _span(t))
         if t[0] == "string":
             self.i += 1
+            self.strings(t)
             return E.Str(t[1][1:-1], _span(t))
         if t[0] == "(":
             self.take("(")
@@ -569,7 +671,10 @@ class Reader:
             self.word("in")
             over = self.name()
             self.take(":")
+            saved = self.env
+            self.bind(var, over[1])
             body = self.expr()
+            self.env = saved
             self.take(")")
             return E.Sum(var[1], over[1], body, _of(var, body))
         if t[1] == "count":
@@ -582,6 +687,7 @@ class Reader:
             return E.CountOf(x, x.span)
         head = self.expr_name()
         if self.at("["):
+            self.pend("table", head)
             self.take("[")
             key = self.expr()
             self.take("]")
@@ -600,7 +706,46 @@ class Reader:
         while self.at("."):
             self.take(".")
             path.append(self.expr_name())
+        if self.symbols:
+            self.ref(path)
         return E.Ref(tuple(p[1] for p in path), _of(path[0], path[-1]))
+
+    def ref(self, names: list[Tok]) -> None:
+        """The index's reading of a dotted name (symbols._Walk.ref)."""
+        head = names[0][1]
+        if head in self.env:
+            self.occ("variable", names[0], False, self.env[head])
+            rest = names[1:]
+            if rest and rest[0][1] == "goal":
+                rest = rest[1:]
+            if rest and rest[0][1] != "spec":
+                self.occ("key", rest[0])
+            return
+        if head == "agent" and len(names) > 1:
+            self.pend("valued", names[1])
+        elif head == "goal" and len(names) > 1 and names[1][1] != "spec":
+            self.occ("key", names[1])
+        elif len(names) == 1 and head not in CONTEXT_NAMES:
+            self.pend("goal?", names[0])
+
+
+_ROLE_CLAUSE = {"achieves": "goal", "requires": "capability", "needs": "attribute",
+                "uses": "pmf"}
+
+
+def read_symbols(chunk: str, line: int, reserved: frozenset[str]) -> Reader | None:
+    """The reader after reading an organization chunk with the index's occurrences
+    collected (``out``, ``pending``), or None (lark and the walk then)."""
+    toks = tokens(chunk, line)
+    if not toks or toks[0][0] not in ("name", "annotation") or \
+            (toks[0][0] == "name" and toks[0][1] not in KEYWORDS):
+        return None
+    r = Reader(toks, reserved, symbols=True)
+    try:
+        r.statements()
+    except GiveUp:
+        return None
+    return r
 
 
 def read(chunk: str, line: int, reserved: frozenset[str]) -> list[Any] | None:

@@ -8,7 +8,6 @@ on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark 
 from __future__ import annotations
 
 import bisect
-import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, TypeGuard
@@ -18,6 +17,7 @@ from lark.exceptions import LarkError
 
 from gmodsctl.model.span import Span
 from gmodsctl.parse.fast import Symbols
+from gmodsctl.parse.fast_org import CONTEXT_NAMES, IDENT
 
 KINDS = ("model", "goal", "key", "event", "capability", "attribute", "characteristic",
          "table", "pmf", "role", "agenttype", "agent", "property", "variable")
@@ -25,8 +25,7 @@ KINDS = ("model", "goal", "key", "event", "capability", "attribute", "characteri
 from parent to child and along triggers by its name (Def. 5.4), so one key name is one
 symbol."""
 
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-_CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "leaves"})
+_CONTEXT_NAMES = CONTEXT_NAMES
 
 
 @dataclass(frozen=True, slots=True)
@@ -403,7 +402,8 @@ class IncrementalIndex:
                 if got is None:
                     sym = READ_SYMBOLS.get((line, chunk)) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
-                        got = _Piece([Occurrence(*o) for o in sym.out], sym.parents, [])
+                        got = _Piece([Occurrence(*o) for o in sym.out], sym.parents,
+                                     sym.pending)
                     else:
                         if parser is None:
                             parser = bare_chunk_parser()
