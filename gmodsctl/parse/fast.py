@@ -422,6 +422,15 @@ def read_with_symbols(chunk: str, line: int, first: bool) -> list[Any] | None:
         if got is not None:
             READ_SYMBOLS[(line, chunk)] = sym
             return got
+        head = _FIRST_WORD.match(chunk) if not first else None
+        if head is not None and head.group(1) in fast_org.KEYWORDS:
+            r = fast_org.read_symbols(chunk, line, _reserved())
+            if r is None:
+                return None
+            sym = Symbols()
+            sym.out, sym.pending = r.out, r.pending
+            READ_SYMBOLS[(line, chunk)] = sym
+            return r.result
     return read(chunk, line, first)
 
 

@@ -116,6 +116,8 @@ class Reader:
         self.out: list[tuple[str, str, Span, bool, str | None]] = []
         self.pending: list[tuple[str, Any, str | None]] = []
         self.env: dict[str, str] = {}
+        self.result: list[Any] = []
+        """The statements read (:func:`read_symbols`)."""
 
     # ---- the index's occurrences ----------------------------------------------------------
     def occ(self, kind: str, t: Tok, definition: bool = False, scope: str | None = None
@@ -742,7 +744,7 @@ def read_symbols(chunk: str, line: int, reserved: frozenset[str]) -> Reader | No
         return None
     r = Reader(toks, reserved, symbols=True)
     try:
-        r.statements()
+        r.result = r.statements()
     except GiveUp:
         return None
     return r
