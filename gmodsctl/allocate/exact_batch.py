@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from gmodsctl.allocate import exact_dp
 from gmodsctl.allocate.exact_search import Search
 from gmodsctl.czm.goodness import zero_case
 from gmodsctl.czm.scalar import AssignmentView, EvalError
-from gmodsctl.czm.scoring import cacheable_sums
 from gmodsctl.czm.vector import goodness_vec
 from gmodsctl.model import Role
 from gmodsctl.model import expr as E
@@ -50,23 +50,8 @@ def prefill(search: Search, a: str, pairs: list[tuple[int, tuple[int, ...]]]) ->
 
 def _closed(search: Search, role_name: str) -> list[E.Sum] | None:
     """The role's `sum` nodes when every one is cacheable (else None: scalar path)."""
-    cache = search.batch_nodes
-    if role_name not in cache:
-        m = search.p.scorer.m
-        role = m.role_index[role_name]
-        exprs = [role.goodness] if role.goodness is not None else []
-        todo, seen = list(role.uses), set()
-        while todo:
-            name = todo.pop()
-            if name in seen or name not in m.pmf_index:
-                continue
-            seen.add(name)
-            exprs.append(m.pmf_index[name].body)
-            todo.extend(m.pmf_index[name].utilizes)
-        every = [n for e in exprs for n in E.walk(e) if isinstance(n, E.Sum)]
-        closed = [n for e in exprs for n in cacheable_sums(e)]
-        cache[role_name] = closed if len(closed) == len(every) else None
-    return cache[role_name]
+    nodes, closed = exact_dp._sum_nodes(search, role_name)
+    return nodes if closed else None
 
 
 def _batch(search: Search, asig: int, x: int, group: list[tuple[int, ...]]) -> None:

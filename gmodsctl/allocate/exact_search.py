@@ -97,7 +97,6 @@ class Search:
         self._agent_signatures()
         self.memo: dict[tuple[int, int, tuple[int, ...]], float] = {}
         self.fmemo: dict[tuple[int, tuple[int, ...]], float] = {}
-        self.batch_nodes: dict[str, list[E.Sum] | None] = {}
         self.batch_bodies: dict[tuple[int, int, str, int], float] = {}
         self._options()
         self._pool(use_pool)

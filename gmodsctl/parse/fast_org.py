@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from typing import Any
 
 from gmodsctl.model import expr as E
@@ -563,32 +564,39 @@ class Reader:
         for v in names:
             self.bind(v, domain[1])
 
-    def or_expr(self) -> E.Expr:
-        left = self.and_expr()
-        while self.at("name", "or"):
-            self.take("name")
-            right = self.and_expr()
-            left = E.Binary("or", left, right, _of(left, right))
+    def left_assoc(self, ops: tuple[str, ...], operand: Callable[[], E.Expr],
+                   word: bool = False) -> E.Expr:
+        """``operand (op operand)*`` to the left (the grammar's ``or_expr``, ``and_expr``,
+        ``arith``, ``term``)."""
+        left = operand()
+        while any(self.at("name", op) if word else self.at(op) for op in ops):
+            op = self.take("name" if word else self.peek()[0])[1]  # type: ignore[index]
+            right = operand()
+            left = E.Binary(op, left, right, _of(left, right))
         return left
+
+    def prefix(self, op: str, operand: Callable[[], E.Expr]) -> E.Expr | None:
+        """``op operand`` (``not``, unary ``-``): the operand, or None when ``op`` is not
+        next; the span is the operand's, as the callbacks give it."""
+        if not (self.at("name", op) if op == "not" else self.at(op)):
+            return None
+        self.i += 1
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise GiveUp
+        x = operand()
+        self.depth -= 1
+        return x
+
+    def or_expr(self) -> E.Expr:
+        return self.left_assoc(("or",), self.and_expr, word=True)
 
     def and_expr(self) -> E.Expr:
-        left = self.not_expr()
-        while self.at("name", "and"):
-            self.take("name")
-            right = self.not_expr()
-            left = E.Binary("and", left, right, _of(left, right))
-        return left
+        return self.left_assoc(("and",), self.not_expr, word=True)
 
     def not_expr(self) -> E.Expr:
-        if self.at("name", "not"):
-            self.take("name")
-            self.depth += 1
-            if self.depth > MAX_DEPTH:
-                raise GiveUp
-            x = self.not_expr()
-            self.depth -= 1
-            return E.Not(x, x.span)
-        return self.cmp()
+        x = self.prefix("not", self.not_expr)
+        return E.Not(x, x.span) if x is not None else self.cmp()
 
     def cmp(self) -> E.Expr:
         left = self.arith()
@@ -608,31 +616,14 @@ class Reader:
         return left
 
     def arith(self) -> E.Expr:
-        left = self.term()
-        while self.at("+") or self.at("-"):
-            op = self.take(self.peek()[0])[0]  # type: ignore[index]
-            right = self.term()
-            left = E.Binary(op, left, right, _of(left, right))
-        return left
+        return self.left_assoc(("+", "-"), self.term)
 
     def term(self) -> E.Expr:
-        left = self.unary()
-        while self.at("*") or self.at("/"):
-            op = self.take(self.peek()[0])[0]  # type: ignore[index]
-            right = self.unary()
-            left = E.Binary(op, left, right, _of(left, right))
-        return left
+        return self.left_assoc(("*", "/"), self.unary)
 
     def unary(self) -> E.Expr:
-        if self.at("-"):
-            self.take("-")
-            self.depth += 1
-            if self.depth > MAX_DEPTH:
-                raise GiveUp
-            x = self.unary()
-            self.depth -= 1
-            return E.Neg(x, x.span)
-        return self.dflt()
+        x = self.prefix("-", self.unary)
+        return E.Neg(x, x.span) if x is not None else self.dflt()
 
     def dflt(self) -> E.Expr:
         left = self.atom()
