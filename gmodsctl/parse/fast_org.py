@@ -174,11 +174,15 @@ class Reader:
             raise GiveUp
         return t
 
-    def names(self) -> list[Tok]:
+    def names(self, kind: str | None = None, definition: bool = False) -> list[Tok]:
+        """``NAME ("," NAME)*``; with ``kind``, each an occurrence of that kind."""
         out = [self.name()]
         while self.at(","):
             self.take(",")
             out.append(self.name())
+        if kind is not None:
+            for n in out:
+                self.occ(kind, n, definition)
         return out
 
     # ---- declarations -------------------------------------------------------------------
@@ -206,15 +210,11 @@ class Reader:
                 s = self.take("string")
                 out.append(("title", s[1][1:-1], _of(t, s)))
             elif kind == "capability":
-                ns = self.names()
-                for n in ns:
-                    self.occ("capability", n, True)
-                out.append([Named(n[1], _span(n), meta) for n in ns])
+                out.append([Named(n[1], _span(n), meta)
+                            for n in self.names("capability", True)])
             elif kind == "characteristic":
-                ns = self.names()
-                for n in ns:
-                    self.occ("characteristic", n, True)
-                out.append([Clause("characteristic", [Named(n[1], _span(n)) for n in ns])])
+                out.append([Clause("characteristic", [Named(n[1], _span(n)) for n in
+                                                       self.names("characteristic", True)])])
             elif kind == "attribute":
                 out.append(self.attribute())
             elif kind == "table":
@@ -237,9 +237,7 @@ class Reader:
         return out
 
     def attribute(self) -> list[Attribute]:
-        names = self.names()
-        for n in names:
-            self.occ("attribute", n, True)
+        names = self.names("attribute", True)
         self.take(":")
         kind = self.take("name")[1]
         if kind not in ("quality", "quantity", "unbounded"):
@@ -289,10 +287,7 @@ class Reader:
         utilizes: tuple[str, ...] = ()
         if self.at("name", "utilizes"):
             self.take("name")
-            ns = self.names()
-            for n in ns:
-                self.occ("pmf", n)
-            utilizes = tuple(n[1] for n in ns)
+            utilizes = tuple(n[1] for n in self.names("pmf"))
         self.take("=")
         self.env = {}
         return Pmf(name[1], attr[1], utilizes, self.expr(), _of(kw, name))
@@ -321,9 +316,7 @@ class Reader:
         while not self.at("}"):
             clause = self.take("name")[1]
             if clause in ("achieves", "requires", "needs", "uses"):
-                ns = self.names()
-                for n in ns:
-                    self.occ(_ROLE_CLAUSE[clause], n)
+                ns = self.names(_ROLE_CLAUSE[clause])
                 fields[clause] = fields[clause] + tuple(n[1] for n in ns)
                 name_spans += [(clause, n[1], _span(n)) for n in ns]
             elif clause == "contains":
@@ -382,17 +375,8 @@ class Reader:
         return tuple(pos), tuple(has)
 
     def agent(self) -> list[Agent]:
-        names = self.names()
-        for n in names:
-            self.occ("agent", n, True)
-        type_tok = None
-        if self.at(":"):
-            self.take(":")
-            type_tok = self.name()
-            self.occ("agenttype", type_tok)
-        pos, has = self.values(self.agent_clauses(False))
-        return [Agent(n[1], type_tok[1] if type_tok else None, pos, has, _span(n),
-                      _span(type_tok) if type_tok else NO_SPAN) for n in names]
+        names = self.names("agent", True)
+        return self.agent_rest([(n[1], _span(n)) for n in names])
 
     def agents(self) -> list[Agent]:
         base = self.name()
@@ -405,16 +389,21 @@ class Reader:
         if not (lo[1].isdigit() and hi[1].isdigit()) or \
                 int(hi[1]) - int(lo[1]) + 1 > MAX_AGENT_RANGE:
             raise GiveUp
+        span = _of(base, hi)
+        return self.agent_rest([(f"{base[1]}{i}", span)
+                                for i in range(int(lo[1]), int(hi[1]) + 1)])
+
+    def agent_rest(self, agents: list[tuple[str, Span]]) -> list[Agent]:
+        """``(":" TYPE)? ("{" clauses "}")?`` after the agents' names."""
         type_tok = None
         if self.at(":"):
             self.take(":")
             type_tok = self.name()
             self.occ("agenttype", type_tok)
         pos, has = self.values(self.agent_clauses(False))
-        span = _of(base, hi)
-        return [Agent(f"{base[1]}{i}", type_tok[1] if type_tok else None, pos, has, span,
-                      _span(type_tok) if type_tok else NO_SPAN)
-                for i in range(int(lo[1]), int(hi[1]) + 1)]
+        kind = type_tok[1] if type_tok else None
+        type_span = _span(type_tok) if type_tok else NO_SPAN
+        return [Agent(name, kind, pos, has, span, type_span) for name, span in agents]
 
     # ---- properties (docs/properties.md) ------------------------------------------------
     def property(self, kw: Tok, meta: tuple[tuple[str, str], ...], lemma: bool) -> Property:
@@ -463,10 +452,7 @@ class Reader:
         assuming: tuple[str, ...] = ()
         if self.at("name", "assuming"):
             self.take("name")
-            ns = self.names()
-            for x in ns:
-                self.occ("property", x)
-            assuming = tuple(x[1] for x in ns)
+            assuming = tuple(x[1] for x in self.names("property"))
         return Property(name[1], kind, body, n, cap,  # type: ignore[arg-type]
                         _span(kw).to(detail), _span(name), detail, meta, fairness=fair,
                         assuming=assuming, lemma=lemma)
