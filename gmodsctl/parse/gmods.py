@@ -42,12 +42,12 @@ def parse_model(text: str) -> Model:
     gc.disable()  # the parse allocates only acyclic objects; collections would be wasted work
     try:
         statements = _read_chunks(text, {}, {})
+        model = _assemble(statements) if statements is not None else None
     finally:
         if was_enabled:
             gc.enable()
-    if statements is None:
+    if model is None:
         return _parse_whole(text)
-    model = _assemble(statements)
     _check_expression_depth(model)
     return model
 
@@ -155,20 +155,21 @@ class IncrementalParser:
 
     def parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
+        flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
         was_enabled = gc.isenabled()
-        gc.disable()
+        gc.disable()      # the model's objects are acyclic: assembling them too
         try:
             statements = _read_chunks(text, self._memo, memo, symbols=True)
+            model = _assemble(statements, self._flat, flat) if statements is not None \
+                else None
         finally:
             if was_enabled:
                 gc.enable()
-        if statements is None:
+        if statements is None or model is None:
             self._memo = {}
             self._flat = {}
             return _parse_whole(text)
         self._memo = memo
-        flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
-        model = _assemble(statements, self._flat, flat)
         self._flat = flat
         _check_expression_depth(model)
         return model
