@@ -267,6 +267,19 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                                 True, None))
             expect_model = False
             continue
+        if sym is not None and not expect_model:
+            hit = GOAL_LINES[0].get((n, row))
+            if hit is not None:    # the line as the previous version read it, at this line
+                GOAL_LINES[1][(n, row)] = hit
+                parent = stack[-1][1] if stack else None
+                sym.out.append(("goal", hit[0], hit[3], True, parent))
+                sym.parents.append((hit[0], parent))
+                sym.out.extend(hit[4])
+                if hit[6] is not None:     # (name, params, head, name span, keys, and/or,
+                    stack.append([hit[2], hit[0], hit[1], hit[5], hit[6], []])  # '{', leaf)
+                else:
+                    (stack[-1][5] if stack else out).append(hit[7])
+                continue
         m = _GOAL_LINE.fullmatch(row)
         if m is not None:
             name = m.group(2)
@@ -280,18 +293,22 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                     return None
                 params = got
             head = Span(n, m.start(1) + 1, n, m.end(2) + 1)
+            lb = Span(n, m.start(6) + 1, n, m.end(6) + 1) if m.group(6) is not None else None
+            leaf = node(name, params, m.group(5), [], head, NO_SPAN, ()) if lb is None \
+                else None
             if sym is not None:
                 parent = stack[-1][1] if stack else None
-                sym.out.append(("goal", name, Span(n, m.start(2) + 1, n, m.end(2) + 1), True,
-                                parent))
+                nspan = Span(n, m.start(2) + 1, n, m.end(2) + 1)
+                keys = tuple(("key", p.name, sp, True, name)
+                             for p, sp in zip(params, names, strict=True))
+                sym.out.append(("goal", name, nspan, True, parent))
                 sym.parents.append((name, parent))
-                sym.out.extend(("key", p.name, sp, True, name)
-                               for p, sp in zip(params, names, strict=True))
-            if m.group(6) is not None:
-                stack.append([head, name, params, m.group(5), Span(n, m.start(6) + 1, n,
-                                                                    m.end(6) + 1), []])
+                sym.out.extend(keys)
+                GOAL_LINES[1][(n, row)] = (name, params, head, nspan, keys, m.group(5), lb,
+                                           leaf)
+            if lb is not None:
+                stack.append([head, name, params, m.group(5), lb, []])
             else:
-                leaf = node(name, params, m.group(5), [], head, NO_SPAN, ())
                 (stack[-1][5] if stack else out).append(leaf)
             continue
         m = _CLOSE_LINE.fullmatch(row)
@@ -405,6 +422,19 @@ def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
     sym = Symbols()
     sym.out, sym.pending = r.out, r.pending
     return sym
+
+
+GOAL_LINES: list[dict[tuple[int, str], tuple[Any, ...]]] = [{}, {}]
+"""What the language server's parser read from each goal line, by (line number, text):
+the previous version's (looked up) and this version's (filled). A leaf's node is shared
+between versions: nodes are not changed once built. Rotated by :func:`next_version`."""
+
+
+def next_version() -> None:
+    """A new version is read: the last version that read goal lines gives the ones to
+    reuse (a version that read none - an edit outside the tree - keeps the older ones)."""
+    if GOAL_LINES[1]:
+        GOAL_LINES[0], GOAL_LINES[1] = GOAL_LINES[1], {}
 
 
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}

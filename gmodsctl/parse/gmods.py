@@ -66,6 +66,7 @@ def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
         return None
     if symbols:
         fast.READ_SYMBOLS.clear()
+        fast.next_version()
     read = fast.read_with_symbols if symbols else fast.read
     statements: list[Any] = []
     for i, (line, chunk) in enumerate(chunks):
@@ -152,6 +153,7 @@ class IncrementalParser:
     def __init__(self) -> None:
         self._memo: dict[tuple[int, str], list[Any]] = {}
         self._flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
+        self._leaves: Leaves = {}
 
     def parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
@@ -160,8 +162,9 @@ class IncrementalParser:
         gc.disable()      # the model's objects are acyclic: assembling them too
         try:
             statements = _read_chunks(text, self._memo, memo, symbols=True)
-            model = _assemble(statements, self._flat, flat) if statements is not None \
-                else None
+            leaves: Leaves = {}
+            model = _assemble(statements, self._flat, flat, (self._leaves, leaves)) \
+                if statements is not None else None
         finally:
             if was_enabled:
                 gc.enable()
@@ -171,6 +174,8 @@ class IncrementalParser:
             return _parse_whole(text)
         self._memo = memo
         self._flat = flat
+        if leaves:                  # a version that flattened no tree keeps the older ones
+            self._leaves = leaves
         _check_expression_depth(model)
         return model
 
@@ -210,13 +215,20 @@ def parse_model_file(path: str | Path) -> Model:
     return parse_model(Path(path).read_text(encoding="utf-8"))
 
 
+Leaves = dict[int, tuple[_GoalNode, str | None, SpecGoal]]
+"""A leaf goal node's spec goal, by node, with the parent it was made under."""
+
+
 def _assemble(statements: list[Any],
               old_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None,
-              new_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None) -> Model:
+              new_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None,
+              leaves: tuple[Leaves, Leaves] | None = None) -> Model:
     """Statements in source order -> the model; flattens the goal tree iteratively. A
     goal tree read before (the same node object, kept by the incremental parser with its
     unchanged text and line) reuses its flattened spec goals (``old_flat``, by node;
-    ``new_flat`` gets this version's)."""
+    ``new_flat`` gets this version's); in an edited tree, a leaf read before (the fast
+    reader keeps the nodes of unchanged lines) under the same parent reuses its spec goal
+    (``leaves``: the previous version's and this one's)."""
     name, name_span, model_meta = statements[0][1], statements[0][2], statements[0][3]
     title: str | None = None
     goals: list[SpecGoal] = []
@@ -233,7 +245,8 @@ def _assemble(statements: list[Any],
                 title = item[1]
             elif isinstance(item, _GoalNode):
                 kept = old_flat.get(id(item)) if old_flat is not None else None
-                flat = kept[1] if kept is not None and kept[0] is item else _flatten(item)
+                flat = kept[1] if kept is not None and kept[0] is item else \
+                    _flatten(item, leaves)
                 if new_flat is not None:
                     new_flat[id(item)] = (item, flat)
                 goals.extend(flat)
@@ -245,7 +258,8 @@ def _assemble(statements: list[Any],
                  **{k: tuple(v) for k, v in buckets.items()})
 
 
-def _flatten(root: _GoalNode) -> list[SpecGoal]:
+def _flatten(root: _GoalNode, leaves: tuple[Leaves, Leaves] | None = None
+             ) -> list[SpecGoal]:
     out: list[SpecGoal] = []
     stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
     while stack:
@@ -253,6 +267,15 @@ def _flatten(root: _GoalNode) -> list[SpecGoal]:
         if depth > MAX_GOAL_DEPTH:
             raise TooDeep(f"goals are nested more than {MAX_GOAL_DEPTH} deep (at "
                           f"'{node.name}')", node.span, "flatten the goal tree")
+        if leaves is not None and not node.body:
+            kept = leaves[0].get(id(node))
+            goal = kept[2] if kept is not None and kept[0] is node and kept[1] == parent \
+                else SpecGoal(node.name, node.params,
+                              node.decomposition,  # type: ignore[arg-type]
+                              parent, (), node.span, node.meta)
+            leaves[1][id(node)] = (node, parent, goal)
+            out.append(goal)
+            continue
         out.append(SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
                             parent, tuple(ch.name for ch in node.body), node.span, node.meta))
         stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))
