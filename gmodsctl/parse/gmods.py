@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gc
 import re
+from bisect import bisect_right
 from pathlib import Path
 from typing import Any
 
@@ -53,15 +54,16 @@ def parse_model(text: str) -> Model:
 
 
 def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
-                 memo: dict[tuple[int, str], list[Any]], symbols: bool = False
-                 ) -> list[Any] | None:
+                 memo: dict[tuple[int, str], list[Any]], symbols: bool = False,
+                 chunks: list[tuple[int, str]] | None = None) -> list[Any] | None:
     """The statements of every top-level declaration (reused from ``old`` when the same
     text stands at the same line; every piece read is put in ``memo``), or None when
     there is nothing to cut or some piece does not parse. ``symbols``: also keep the
     symbols of what the line reader reads, for the index (the language server)."""
     from gmodsctl.parse import fast
 
-    chunks = split_chunks(text)
+    if chunks is None:
+        chunks = split_chunks(text)
     if chunks is None:
         return None
     if symbols:
@@ -124,12 +126,23 @@ def split_chunks(text: str) -> list[tuple[int, str]] | None:
 
 def _split_chunks(text: str) -> list[tuple[int, str]] | None:
     lines = text.split("\n")
+    cuts = _cuts(lines)
+    if len(cuts) < 2:
+        return None
+    return _pieces(lines, cuts, 1)
+
+
+def _cuts(lines: list[str], top: bool = True) -> list[int]:
+    """The indexes of the lines that start a piece (0 always). Before every cut no block
+    comment is open and no annotation is pending, so cutting a text that starts at a cut
+    gives the same cuts as cutting the whole (the incremental cut relies on it). ``top``:
+    the first line is the text's first (the model line), not one that starts a piece."""
     cuts = [0]
     in_block = False
     only_annotations = False
     for i, line in enumerate(lines):
-        starts = not in_block and i > 0 and _CHUNK_START.match(line) is not None
-        if starts and not only_annotations:
+        starts = not in_block and (i > 0 or not top) and _CHUNK_START.match(line) is not None
+        if starts and not only_annotations and i > 0:
             cuts.append(i)
         if not in_block and line.strip():
             code = line.lstrip()
@@ -137,11 +150,95 @@ def _split_chunks(text: str) -> list[tuple[int, str]] | None:
                 only_annotations = code.startswith("@") and (starts or only_annotations)
         if "/*" in line or in_block:
             in_block = segments(line, in_block)[1]
-    if len(cuts) < 2:
-        return None
-    cuts.append(len(lines))
-    return [(cuts[k] + 1, "\n".join(lines[cuts[k]:cuts[k + 1]]) +
-             ("\n" if k + 2 < len(cuts) else "")) for k in range(len(cuts) - 1)]
+    return cuts
+
+
+def _pieces(lines: list[str], cuts: list[int], first_line: int) -> list[tuple[int, str]]:
+    ends = [*cuts[1:], len(lines)]
+    last = len(cuts) - 1
+    return [(cuts[k] + first_line, "\n".join(lines[cuts[k]:ends[k]]) +
+             ("\n" if k < last else "")) for k in range(len(cuts))]
+
+
+def _common_prefix(a: str, b: str) -> int:
+    """The length of the longest common prefix (a binary search of C comparisons)."""
+    lo, hi = 0, min(len(a), len(b))
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if b.startswith(a[lo:mid], lo):
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+def _common_suffix(a: str, b: str, limit: int) -> int:
+    lo, hi = 0, limit
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if b.startswith(a[len(a) - mid:len(a) - lo], len(b) - mid):
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+class Split:
+    """One version's cut: its text, pieces and their character offsets (what the next
+    version's cut starts from)."""
+
+    __slots__ = ("chunks", "offsets", "text")
+
+    def __init__(self, text: str, chunks: list[tuple[int, str]],
+                 offsets: list[int] | None = None) -> None:
+        self.text, self.chunks = text, chunks
+        if offsets is None:
+            offsets, at = [], 0
+            for _, chunk in chunks:
+                offsets.append(at)
+                at += len(chunk)
+        self.offsets = offsets
+
+    def recut(self, text: str) -> Split | None:
+        """The cut of ``text``, re-cutting only around what changed since this version:
+        from the piece before the first changed character to the first unchanged piece
+        after the last one, which must come out as a piece again (else the whole text is
+        cut). Equal to ``_split_chunks(text)`` (property-tested)."""
+        old, chunks, offsets = self.text, self.chunks, self.offsets
+        if old == text:
+            return self
+        p = _common_prefix(old, text)
+        s = _common_suffix(old, text, min(len(old), len(text)) - p)
+        end_old = len(old) - s
+        k0 = bisect_right(offsets, p) - 1
+        k1 = bisect_right(offsets, end_old) - 1
+        a, b = max(k0 - 1, 0), k1 + 1
+        delta = len(text) - len(old)
+        dl = text.count("\n", p, len(text) - s) - old.count("\n", p, end_old)
+        stop = offsets[b] + delta + len(chunks[b][1]) if b < len(chunks) else len(text)
+        lines = text[offsets[a]:stop].split("\n")
+        cuts = _cuts(lines, a == 0)
+        first = chunks[a][0]
+        if b < len(chunks):
+            if cuts[-1] != chunks[b][0] + dl - first:
+                whole = _split_chunks(text)
+                return Split(text, whole) if whole is not None else None
+            cuts.pop()
+            region = _pieces(lines[:chunks[b][0] + dl - first], cuts, first)
+            last_line, last_text = region[-1]
+            region[-1] = (last_line, last_text + "\n")
+            tail = chunks[b:] if dl == 0 else [(ln + dl, c) for ln, c in chunks[b:]]
+            after = offsets[b:] if delta == 0 else [o + delta for o in offsets[b:]]
+        else:
+            region, tail, after = _pieces(lines, cuts, first), [], []
+        got = chunks[:a] + region
+        if len(got) + len(tail) < 2:
+            return None
+        at, here = offsets[a], offsets[:a]
+        for _, piece in region:
+            here.append(at)
+            at += len(piece)
+        return Split(text, got + tail, here + after)
 
 
 class IncrementalParser:
@@ -154,6 +251,20 @@ class IncrementalParser:
         self._memo: dict[tuple[int, str], list[Any]] = {}
         self._flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
         self._leaves: Leaves = {}
+        self._split: Split | None = None
+        self._depth_checked: dict[int, E.Expr] = {}
+
+    def cut(self, text: str) -> list[tuple[int, str]] | None:
+        """The text's pieces, re-cut from the last version's around the edit (shared
+        with the index through ``split_chunks``)."""
+        if self._split is None:
+            chunks = split_chunks(text)
+            self._split = Split(text, chunks) if chunks is not None else None
+            return chunks
+        self._split = self._split.recut(text)
+        chunks = self._split.chunks if self._split is not None else None
+        _LAST_SPLIT[:] = [(text, chunks)]
+        return chunks
 
     def parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
@@ -161,7 +272,9 @@ class IncrementalParser:
         was_enabled = gc.isenabled()
         gc.disable()      # the model's objects are acyclic: assembling them too
         try:
-            statements = _read_chunks(text, self._memo, memo, symbols=True)
+            chunks = self.cut(text)
+            statements = _read_chunks(text, self._memo, memo, symbols=True,
+                                      chunks=chunks) if chunks is not None else None
             leaves: Leaves = {}
             model = _assemble(statements, self._flat, flat, (self._leaves, leaves)) \
                 if statements is not None else None
@@ -176,17 +289,28 @@ class IncrementalParser:
         self._flat = flat
         if leaves:                  # a version that flattened no tree keeps the older ones
             self._leaves = leaves
-        _check_expression_depth(model)
+        try:
+            _check_expression_depth(model, self._depth_checked)
+        except TooDeep:
+            self._depth_checked.clear()
+            raise
         return model
 
 
-def _check_expression_depth(m: Model) -> None:
+def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:
+    """``checked``: the expressions found within the limit before, by id (the incremental
+    parser keeps an unchanged declaration's objects: they need no second walk)."""
     exprs: list[E.Expr] = [p.body for p in m.pmfs]
     for r in m.roles:
         if r.goodness is not None:
             exprs.append(r.goodness)
         exprs.extend(g.when for g in r.gains if g.when is not None)
     exprs.extend(p.body for p in m.properties if p.body is not None)
+    if checked is not None:
+        old = dict(checked)
+        checked.clear()
+        checked.update((id(e), e) for e in exprs)
+        exprs = [e for e in exprs if old.get(id(e)) is not e]
     for e in exprs:
         stack = [(e, 1)]
         while stack:

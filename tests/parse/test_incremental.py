@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from gmodsctl.check.checkers import check_model
 from gmodsctl.parse import ParseFailure, parse_model
-from gmodsctl.parse.gmods import IncrementalParser, split_chunks
+from gmodsctl.parse.gmods import IncrementalParser, Split, _split_chunks, split_chunks
 
 ROOT = Path(__file__).resolve().parents[2]
 TEXTS = [p.read_text() for p in sorted(ROOT.glob("specs/*.gmods"))]
@@ -69,3 +69,46 @@ def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -
         elif kind == "delete-char":
             text = text[:at] + text[at + 1:]
         assert _outcome(parser.parse, text) == _outcome(parse_model, text)
+
+
+CUT_PIECES = ["\n", "role ", "goal X", "/*", "*/", "@a(1)\n", "  ", "trigger ", "x", "\n\n",
+              "// c\n", "@", "", "}\n"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(range(len(TEXTS))),
+       st.lists(st.tuples(st.integers(0, 10**6), st.sampled_from([0, 0, 1, 3, 10, 40]),
+                          st.sampled_from(CUT_PIECES)), min_size=1, max_size=6))
+def test_recut_equals_a_whole_cut(which: int, edits: list[tuple[int, int, str]]) -> None:
+    """The cut re-made around an edit (Split.recut) is the whole text's cut, offsets
+    included, over chains of edits: comments opened and closed, annotations, declarations
+    made and unmade at any character."""
+    text = TEXTS[which]
+    chunks = _split_chunks(text)
+    assert chunks is not None
+    cut: Split | None = Split(text, chunks)
+    for pos, width, piece in edits:
+        at = pos % (len(text) + 1)
+        text = text[:at] + piece + text[at + width:]
+        want = _split_chunks(text)
+        if cut is None:         # nothing to cut from: the parser cuts the whole text
+            cut = Split(text, want) if want is not None else None
+            continue
+        got = cut.recut(text)
+        assert (got.chunks if got is not None else None) == want
+        if got is not None:
+            assert got.offsets == Split(text, got.chunks).offsets
+        cut = got
+
+
+def test_opening_a_comment_recuts_every_piece_after_it() -> None:
+    """Opening a block comment changes every cut after it: a recut that skipped the
+    convergence check would keep the old pieces (checked by hand: this test fails)."""
+    text = TEXTS[-1] + "role R { achieves A }\ntrigger u(k) : A -> A\n"
+    chunks = _split_chunks(text)
+    assert chunks is not None
+    at = text.index("role R")
+    edited = text[:at] + "/*\n" + text[at:]
+    got = Split(text, chunks).recut(edited)
+    assert got is not None and got.chunks == _split_chunks(edited)
+    assert not any(c.startswith("trigger u") for _, c in got.chunks)
