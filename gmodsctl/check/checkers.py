@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
+from gmodsctl.check import czm, exprs, names, ranges, spec
 from gmodsctl.check.czm import check_coverage, check_czm
 from gmodsctl.check.exprs import check_exprs
+from gmodsctl.check.incremental import Part, PartCache
 from gmodsctl.check.names import check_names
 from gmodsctl.check.props import check_properties
 from gmodsctl.check.ranges import check_ranges
@@ -52,13 +54,36 @@ DEPENDS: dict[str, tuple[str, ...]] = {
 every shipped and test model and fails if one is missing here."""
 
 
+PARTS: dict[str, tuple[Part, ...]] = {
+    "check_names": names.PARTS,
+    "check_params": spec.PARAMS,
+    "check_triggers": spec.TRIGGERS,
+    "check_reachability": spec.REACHABILITY,
+    "check_czm": czm.CZM,
+    "check_exprs": exprs.EXPRS,
+    "check_coverage": czm.COVERAGE,
+    "check_ranges": ranges.RANGES,
+}
+"""The checkers written as parts (gmodsctl/check/incremental.py): the language server
+re-checks only the declarations an edit can affect."""
+
+
 def check_model(m: Model, cache: RuleCache | None = None) -> list[Diagnostic]:
     """Every rule over one parsed model, in a stable order. With ``cache`` (the language
     server keeps one per document), a checker whose fields hold the very objects of the
-    previous version is not run again: its diagnostics are the previous ones."""
+    previous version is not run again, and a checker written as parts runs them on the
+    delta from the previous version: the diagnostics are the ones a fresh check gives."""
     out: list[Diagnostic] = []
+    if cache is None:
+        for checker in CHECKERS:
+            out.extend(checker(m))
+        return out
+    cache.parts.begin(m)
     for checker in CHECKERS:
-        out.extend(checker(m) if cache is None else cache.run(checker, m))
+        parts = PARTS.get(checker.__name__)
+        out.extend(cache.run(checker, m) if parts is None else
+                   cache.parts.run(checker.__name__, parts, m))
+    cache.parts.end()
     return out
 
 
@@ -71,6 +96,7 @@ class RuleCache:
     def __init__(self) -> None:
         self._last: dict[str, tuple[tuple[tuple[object, ...], ...], list[Diagnostic]]] = {}
         self.reused = 0
+        self.parts = PartCache()
 
     def run(self, checker: Checker, m: Model) -> list[Diagnostic]:
         deps = DEPENDS.get(checker.__name__)
@@ -88,4 +114,4 @@ class RuleCache:
         return list(found)
 
 
-__all__ = ["CHECKERS", "DEPENDS", "RULES", "Rule", "RuleCache", "check_model"]
+__all__ = ["CHECKERS", "DEPENDS", "PARTS", "RULES", "Rule", "RuleCache", "check_model"]

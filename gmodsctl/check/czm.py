@@ -5,13 +5,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
-from gmodsctl.model import Model, Role
+from gmodsctl.model import Model, Role, SpecGoal
 from gmodsctl.model.graphs import Digraph
 from gmodsctl.report.diagnostics import Diagnostic
 
 
 def check_czm(m: Model) -> Iterator[Diagnostic]:
+    yield from run_parts(CZM, m)
+
+
+def _pmf_cycles(m: Model) -> Iterator[Diagnostic]:
     pmfs = m.pmf_index
     graph = Digraph()
     for p in m.pmfs:
@@ -19,36 +24,49 @@ def check_czm(m: Model) -> Iterator[Diagnostic]:
         for u in p.utilizes:
             if u in pmfs:
                 graph.add_edge(p.name, u)
-    cyclic: set[str] = set()
     for comp in graph.components():
         if len(comp) > 1 or any(graph.has_edge(n, n) for n in comp):
-            cyclic |= comp
             first = min(comp, key=lambda n: pmfs[n].span)
             yield diag("C4.9", f"pmfs {', '.join(sorted(comp))} utilize each other in a cycle",
                        pmfs[first].span)
-    for r in m.roles:
-        needs = set(r.needs)
-        moderated: dict[str, str] = {}
-        for u in r.uses:
-            if u not in pmfs:
-                continue
-            f = pmfs[u]
-            if f.moderates not in needs:
-                yield diag("C4.6", f"role '{r.name}' uses pmf '{u}', which moderates "
-                           f"'{f.moderates}', but does not need '{f.moderates}'", r.span)
-            if f.moderates in moderated:
-                yield diag("C4.7", f"role '{r.name}' uses pmfs '{moderated[f.moderates]}' and "
-                           f"'{u}', which both moderate '{f.moderates}'", r.span)
-            moderated.setdefault(f.moderates, u)
-            for dep in m.pmf_closure(u):
-                a = pmfs[dep].moderates
-                if a not in needs and dep != u:
-                    yield diag("C4.10", f"role '{r.name}' uses pmf '{u}', which utilizes "
-                               f"'{dep}' (moderating '{a}'), but does not need '{a}'", r.span)
-        for g in r.achieves:
-            if g in m.goal_index and not m.is_leaf(g):
-                yield diag("achieves-nonleaf", f"role '{r.name}' achieves '{g}', which has "
-                           "subgoals; only leaf goals are assigned", r.span)
+
+
+def _role_pmfs(m: Model, r: Role) -> Iterator[Diagnostic]:
+    pmfs = m.pmf_index
+    needs = set(r.needs)
+    moderated: dict[str, str] = {}
+    for u in r.uses:
+        if u not in pmfs:
+            continue
+        f = pmfs[u]
+        if f.moderates not in needs:
+            yield diag("C4.6", f"role '{r.name}' uses pmf '{u}', which moderates "
+                       f"'{f.moderates}', but does not need '{f.moderates}'", r.span)
+        if f.moderates in moderated:
+            yield diag("C4.7", f"role '{r.name}' uses pmfs '{moderated[f.moderates]}' and "
+                       f"'{u}', which both moderate '{f.moderates}'", r.span)
+        moderated.setdefault(f.moderates, u)
+        for dep in m.pmf_closure(u):
+            a = pmfs[dep].moderates
+            if a not in needs and dep != u:
+                yield diag("C4.10", f"role '{r.name}' uses pmf '{u}', which utilizes "
+                           f"'{dep}' (moderating '{a}'), but does not need '{a}'", r.span)
+    for g in r.achieves:
+        if g in m.goal_index and not m.is_leaf(g):
+            yield diag("achieves-nonleaf", f"role '{r.name}' achieves '{g}', which has "
+                       "subgoals; only leaf goals are assigned", r.span)
+
+
+def _achieved_and_pmfs(m: Model, r: Role) -> Iterator[Key]:
+    yield from (("goal", g) for g in r.achieves)
+    if r.uses:
+        yield ("pool", "pmfs")
+
+
+CZM: tuple[Part, ...] = (
+    Whole(("pmfs",), _pmf_cycles),
+    Each("roles", _role_pmfs, _achieved_and_pmfs, ("pmfs",)),
+)
 
 
 def can_play(r: Role, pos: dict[str, float], has: dict[str, float]) -> bool:
@@ -77,19 +95,52 @@ def obtainable(m: Model, pos: dict[str, float], has: dict[str, float]
 
 
 def check_coverage(m: Model) -> Iterator[Diagnostic]:
-    achieved = {g for r in m.roles for g in r.achieves}
-    if m.roles:
-        for g in m.goals:
-            if not g.children and g.name not in achieved:
-                yield diag("no-role", f"no role achieves leaf goal '{g.name}'", g.span)
-    agents = [(a, *obtainable(m, m.agent_possesses(a), m.agent_has(a))) for a in m.agents]
-    if agents:
-        for r in m.roles:
-            playable = any(can_play(r, pos, has) for _, pos, has in agents)
-            if not playable:
-                yield diag("unplayable-role", f"no agent can play role '{r.name}': none "
-                           "possesses every required capability and has every needed "
-                           "attribute", r.span)
+    yield from run_parts(COVERAGE, m)
+
+
+def _no_role(m: Model, g: SpecGoal) -> Iterator[Diagnostic]:
+    if m.roles and not g.children and g.name not in m.achieved:
+        yield diag("no-role", f"no role achieves leaf goal '{g.name}'", g.span)
+
+
+def _achievers(m: Model, g: SpecGoal) -> tuple[Key, ...]:
+    return (("achieved", g.name), ("pool", "has-roles"))
+
+
+def _playable(m: Model, r: Role) -> Iterator[Diagnostic]:
+    agents = _obtainable(m)
+    if agents and not any(can_play(r, pos, has) for pos, has in agents):
+        yield diag("unplayable-role", f"no agent can play role '{r.name}': none "
+                   "possesses every required capability and has every needed "
+                   "attribute", r.span)
+
+
+_OBTAINABLE: list[tuple[tuple[object, ...], list[tuple[dict[str, float], dict[str, float]]]]] = []
+"""The last model's agents with what they can obtain, by the very objects it was
+computed from (agents, agent types, capabilities, what each role requires, needs and
+gains): the fixpoint is redone only when one of them changed."""
+
+
+def _obtainable(m: Model) -> list[tuple[dict[str, float], dict[str, float]]]:
+    key = (m.agents, m.agent_types, m.capabilities,
+           tuple((r.requires, r.needs, r.gains) for r in m.roles))
+    if _OBTAINABLE and _same_key(_OBTAINABLE[0][0], key):
+        return _OBTAINABLE[0][1]
+    got = [obtainable(m, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
+    _OBTAINABLE[:] = [(key, got)]
+    return got
+
+
+def _same_key(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    return all(x is y or x == y for x, y in zip(a, b, strict=True))
+
+
+def _players(m: Model, r: Role) -> tuple[Key, ...]:
+    return (("pool", "agents"), ("pool", "agent-types"), ("pool", "capabilities"),
+            ("pool", "playing"))
+
+
+def _holder_ranges(m: Model) -> Iterator[Diagnostic]:
     attrs = m.attribute_index
     holders = [(f"agent type '{t.name}'", t.possesses, t.has, t.span) for t in m.agent_types]
     holders += [(f"agent '{a.name}'", a.possesses, a.has, a.span) for a in m.agents]
@@ -103,3 +154,11 @@ def check_coverage(m: Model) -> Iterator[Diagnostic]:
                 rng = "[0, 1]" if attr.kind == "quality" else "[0, inf)"
                 yield diag("range", f"{where} has {x} = {v:g}, outside {rng} for a "
                            f"{attr.kind} attribute", span)
+
+
+COVERAGE: tuple[Part, ...] = (
+    Each("goals", _no_role, _achievers, ("has-roles",)),
+    Each("roles", _playable, _players, ("agents", "agent-types", "capabilities",
+                                        "playing")),
+    Whole(("attributes", "agent_types", "agents"), _holder_ranges),
+)

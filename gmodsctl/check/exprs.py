@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model, Role, SpecGoal
 from gmodsctl.model import expr as E
@@ -21,44 +22,47 @@ NUM, STR, BOOL, ANY = "number", "string", "boolean", "any"
 class Scope:
     where: str
     goals: list[SpecGoal]
-    assignment_goals: list[SpecGoal]
+    m: Model
     pmfs: set[str]
     role: Role | None
     roles: list[Role]
     locals: dict[str, str] = field(default_factory=dict)
     sum_vars: set[str] = field(default_factory=set)
 
+    @property
+    def assignment_goals(self) -> list[SpecGoal]:
+        """The goals an assignment can be for (read only under ``sum``/``count``)."""
+        return list(self.m.assignable)
+
 
 class ExprChecker:
     def __init__(self, m: Model) -> None:
         self.m = m
         self.out: list[Diagnostic] = []
-        achieved = {g for r in m.roles for g in r.achieves}
-        self.assignment_goals = [m.goal_index[g] for g in sorted(achieved) if g in m.goal_index]
 
     def err(self, code: str, msg: str, e: E.Expr, hint: str | None = None) -> None:
         self.out.append(diag(code, msg, e.span, hint))
 
     # ---- entry points -----------------------------------------------------------------
-    def run(self) -> list[Diagnostic]:
+    def role(self, r: Role) -> list[Diagnostic]:
         m = self.m
-        for r in m.roles:
-            goals = [m.goal_index[g] for g in r.achieves if g in m.goal_index]
-            scope = Scope(f"goodness of role '{r.name}'", goals, self.assignment_goals,
-                          set(r.uses), r, [r])
-            if r.goodness is not None:
-                self.expect(r.goodness, NUM, scope)
-            for gain in r.gains:
-                if gain.when is not None:
-                    s = Scope(f"gains of role '{r.name}'", goals, self.assignment_goals,
-                              set(r.uses), r, [r])
-                    self.expect(gain.when, BOOL, s)
+        goals = [m.goal_index[g] for g in r.achieves if g in m.goal_index]
+        scope = Scope(f"goodness of role '{r.name}'", goals, m, set(r.uses), r, [r])
+        if r.goodness is not None:
+            self.expect(r.goodness, NUM, scope)
+        for gain in r.gains:
+            if gain.when is not None:
+                s = Scope(f"gains of role '{r.name}'", goals, m, set(r.uses), r, [r])
+                self.expect(gain.when, BOOL, s)
+        return self.out
+
+    def pmfs(self) -> list[Diagnostic]:
+        m = self.m
         for p in m.pmfs:
             users = [r for r in m.roles if any(p.name == u or p.name in m.pmf_closure(u)
                                                for u in r.uses)]
             goals = [m.goal_index[g] for r in users for g in r.achieves if g in m.goal_index]
-            scope = Scope(f"pmf '{p.name}'", goals, self.assignment_goals, set(p.utilizes),
-                          None, users)
+            scope = Scope(f"pmf '{p.name}'", goals, m, set(p.utilizes), None, users)
             self.expect(p.body, NUM, scope)
         return self.out
 
@@ -320,7 +324,37 @@ class ExprChecker:
 
 
 def check_exprs(m: Model) -> Iterator[Diagnostic]:
-    yield from ExprChecker(m).run()
+    yield from run_parts(EXPRS, m)
+
+
+def _role_exprs(m: Model, r: Role) -> list[Diagnostic]:
+    return ExprChecker(m).role(r)
+
+
+def _role_reads(m: Model, r: Role) -> Iterator[Key]:
+    """The goals it achieves, the names an expression can resolve, and the assignable
+    goals when it sums over assignments."""
+    yield from (("goal", g) for g in r.achieves)
+    yield from (("pool", n) for n in _ROLE_POOLS if n != "assignment-goals")
+    exprs = [r.goodness, *(g.when for g in r.gains)]
+    if any(isinstance(x, E.Sum | E.Count) for e in exprs if e is not None
+           for x in E.walk(e)):
+        yield ("pool", "assignment-goals")
+
+
+_ROLE_POOLS = ("pmf-names", "capability-names", "attribute-names", "characteristic-names",
+               "tables", "assignment-goals")
+
+
+def _pmf_exprs(m: Model) -> list[Diagnostic]:
+    return ExprChecker(m).pmfs()
+
+
+EXPRS: tuple[Part, ...] = (
+    Each("roles", _role_exprs, _role_reads, _ROLE_POOLS),
+    Whole(("goals", "roles", "pmfs", "attributes", "capabilities", "characteristics",
+           "tables"), _pmf_exprs),
+)
 
 
 _KIND = {"string": STR, "number": NUM, "int": NUM, "bool": BOOL}

@@ -13,6 +13,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+from gmodsctl.check.incremental import Budget, Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
 from gmodsctl.czm.goodness import goodness, pmf_value
 from gmodsctl.czm.interval import Interval, IntervalEnv, bound, hull
@@ -163,12 +164,7 @@ def _env(m: Model, s: _Scope) -> IntervalEnv:
     return env
 
 
-@dataclass
-class _Budget:
-    left: int = MAX_TOTAL
-
-
-def _cases(m: Model, s: _Scope, exprs: list[E.Expr], budget: _Budget) -> Iterator[tuple[
+def _cases(m: Model, s: _Scope, exprs: list[E.Expr], budget: Budget) -> Iterator[tuple[
         dict[str, float], dict[str, float], GoalView, list[AssignmentView], str]]:
     """Concrete agents, goals and assignment lists: every combination of a few values of
     what the expressions read, at most MAX_CASES."""
@@ -219,53 +215,54 @@ def _cases(m: Model, s: _Scope, exprs: list[E.Expr], budget: _Budget) -> Iterato
                     yield possesses, has, goal, assignments, shown
 
 
-def _roles(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
-    for r in m.roles:
-        if r.goodness is None:
+def _role_ranges(m: Model, r: Role, budget: Budget) -> Iterator[Diagnostic]:
+    """One role's searches; ``budget`` is shared by the roles in order."""
+    if r.goodness is None:
+        return
+    goals = [g for g in r.achieves if g in m.goal_index]
+    if not goals:
+        return
+    order = _pmf_order(m, r.uses)
+    if order is None:
+        return
+    s = _Scope(r, goals, order)
+    env = _env(m, s)
+    g = bound(r.goodness, env)
+    worth_range = not g.within(0.0, 1.0)
+    divisors = list(env.divisors)
+    if not worth_range and not divisors:
+        return
+    exprs = [r.goodness, *(m.pmf_index[p].body for p in s.pmfs)]
+    want_div = bool(divisors)
+    for possesses, has, goal, assignments, shown in _cases(m, s, exprs, budget):
+        if not (worth_range or want_div):
+            break  # one example of each kind is enough
+        try:
+            score = goodness(m, r, possesses, has, goal, assignments)
+        except NonFinite as err:
+            yield diag("non-finite", f"role '{r.name}': {err}, for {shown}",
+                       r.goodness.span, "the runtime refuses a score that is not a "
+                       "finite number; keep every intermediate value finite")
+            break
+        except EvalError as err:
+            if want_div and "division by zero" in str(err):
+                yield diag("div-zero", f"role '{r.name}': goodness divides by zero "
+                           f"for {shown}", divisors[0].node.span,
+                           f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
+                           "guard it with `if` or add a constant")
+                want_div = False
             continue
-        goals = [g for g in r.achieves if g in m.goal_index]
-        if not goals:
-            continue
-        order = _pmf_order(m, r.uses)
-        if order is None:
-            continue
-        s = _Scope(r, goals, order)
-        env = _env(m, s)
-        g = bound(r.goodness, env)
-        worth_range = not g.within(0.0, 1.0)
-        divisors = list(env.divisors)
-        if not worth_range and not divisors:
-            continue
-        exprs = [r.goodness, *(m.pmf_index[p].body for p in s.pmfs)]
-        want_div = bool(divisors)
-        for possesses, has, goal, assignments, shown in _cases(m, s, exprs, budget):
-            if not (worth_range or want_div):
-                break  # one example of each kind is enough
-            try:
-                score = goodness(m, r, possesses, has, goal, assignments)
-            except NonFinite as err:
-                yield diag("non-finite", f"role '{r.name}': {err}, for {shown}",
-                           r.goodness.span, "the runtime refuses a score that is not a "
-                           "finite number; keep every intermediate value finite")
-                break
-            except EvalError as err:
-                if want_div and "division by zero" in str(err):
-                    yield diag("div-zero", f"role '{r.name}': goodness divides by zero "
-                               f"for {shown}", divisors[0].node.span,
-                               f"the divisor can be 0 (it lies in {divisors[0].divisor}); "
-                               "guard it with `if` or add a constant")
-                    want_div = False
-                continue
-            if worth_range and not 0.0 <= score.value <= 1.0:
-                yield diag("goodness-range", f"goodness of role '{r.name}' is "
-                           f"{score.value:g}, outside [0, 1] (Def. 4.12), for {shown}",
-                           r.goodness.span, f"it can be anything in {g} by interval "
-                           "analysis; bound it (min/max) or fix the ranges it reads; "
-                           "`gmodsctl verify` proves a bound")
-                worth_range = False
+        if worth_range and not 0.0 <= score.value <= 1.0:
+            yield diag("goodness-range", f"goodness of role '{r.name}' is "
+                       f"{score.value:g}, outside [0, 1] (Def. 4.12), for {shown}",
+                       r.goodness.span, f"it can be anything in {g} by interval "
+                       "analysis; bound it (min/max) or fix the ranges it reads; "
+                       "`gmodsctl verify` proves a bound")
+            worth_range = False
 
 
-def _pmfs(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
+def _pmfs(m: Model) -> Iterator[Diagnostic]:
+    budget = Budget(MAX_TOTAL)
     for p in m.pmfs:
         attr = m.attribute_index.get(p.moderates)
         users = [r for r in m.roles if p.name in r.uses]
@@ -319,7 +316,20 @@ def _pmfs(m: Model, budget: _Budget) -> Iterator[Diagnostic]:
 def check_ranges(m: Model) -> Iterator[Diagnostic]:
     """``goodness-range``, ``pmf-range``, ``div-zero`` (warnings), ``non-finite`` (an
     error), each with an example."""
-    if any(t for t in (m.roles, m.pmfs)):
-        budget = _Budget()
-        yield from _roles(m, budget)
-        yield from _pmfs(m, budget)
+    yield from run_parts(RANGES, m)
+
+
+def _role_reads(m: Model, r: Role) -> Iterator[Key]:
+    yield from (("goal", g) for g in r.achieves)
+    yield from (("pool", n) for n in _POOLS)
+
+
+_POOLS = ("capabilities", "attributes", "characteristics", "tables", "pmfs", "agents",
+          "agent-types")
+
+RANGES: tuple[Part, ...] = (
+    Each("roles", _role_ranges, _role_reads, _POOLS, budget=MAX_TOTAL),
+    Whole(("goals", "roles", "pmfs", "attributes", "capabilities", "characteristics",
+           "tables", "agents", "agent_types"), _pmfs),
+)
+"""Roles share one budget of concrete cases (in order); the PMFs have their own."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag, replace_name
 from gmodsctl.model import Model
 from gmodsctl.model.graphs import Digraph
@@ -23,73 +24,101 @@ def check_params(m: Model) -> Iterator[Diagnostic]:
     equality of Eq. 5.1 as printed - g lacks a key of its parent. ``trigger-key-ignored``
     (warning): t carries a key g does not have (the new instance ignores it).
     Triggered and untriggered goals are treated alike (docs/errata.md)."""
+    yield from run_parts(PARAMS, m)
+
+
+def _trigger_keys(m: Model, t: Trigger) -> Iterator[Diagnostic]:
     goals = m.goal_index
-    for t in m.triggers:
-        if t.target not in goals:
-            continue
-        target = goals[t.target]
-        if not t.positive:
-            for k in t.keys:
-                if k not in target.keys:
-                    yield diag("C5.1", f"negative trigger '{t.event}' matches on key '{k}', "
-                               f"which goal '{t.target}' does not have"
-                               f"{did_you_mean(k, target.keys)}", t.span,
-                               f"remove '{k}' from the trigger or add it to '{t.target}'")
-            continue
-        parent_keys = set(goals[target.parent].keys) if target.parent in goals else set()
-        for p in target.params:
-            if p.name not in parent_keys and p.name not in t.keys:
-                yield diag("C5.1", f"key '{p.name}' of goal '{t.target}' has no source when "
-                           f"trigger '{t.event}' creates it: neither the trigger nor parent "
-                           f"'{target.parent}' carries it", t.span,
-                           f"add '{p.name}' to the keys of trigger '{t.event}'",
-                           fixes=_add_key(t, p.name))
-        for i, k in enumerate(t.keys):
+    if t.target not in goals:
+        return
+    target = goals[t.target]
+    if not t.positive:
+        for k in t.keys:
             if k not in target.keys:
-                at = t.key_spans[i] if i < len(t.key_spans) else t.span
-                yield diag("trigger-key-ignored", f"trigger '{t.event}' carries key '{k}', "
-                           f"which goal '{t.target}' does not have: the new instance ignores "
-                           f"it{_suggest_key(t, k, target)}", at,
-                           f"rename it to a key of '{t.target}', add it to the goal, or drop "
-                           "it from the trigger", fixes=replace_name(k, at, target.keys))
-    for g in m.goals:
-        if g.parent is None or g.parent not in goals or goals.get(g.name) is not g:
-            continue
-        parent = goals[g.parent]
-        parent_keys = set(parent.keys)
-        if not m.is_triggered(g.name):
-            for p in g.params:
-                if p.name not in parent_keys:
-                    yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: "
-                               f"the goal has no positive trigger and parent '{g.parent}' "
-                               f"lacks the key{did_you_mean(p.name, parent_keys)}",
-                               p.span, f"add '{p.name}' to '{g.parent}' or trigger "
-                               f"'{g.name}' with an event carrying '{p.name}'")
-        carried = [set(t.keys) for t in m.triggers_to.get(g.name, ())]
+                yield diag("C5.1", f"negative trigger '{t.event}' matches on key '{k}', "
+                           f"which goal '{t.target}' does not have"
+                           f"{did_you_mean(k, target.keys)}", t.span,
+                           f"remove '{k}' from the trigger or add it to '{t.target}'")
+        return
+    parent_keys = set(goals[target.parent].keys) if target.parent in goals else set()
+    for p in target.params:
+        if p.name not in parent_keys and p.name not in t.keys:
+            yield diag("C5.1", f"key '{p.name}' of goal '{t.target}' has no source when "
+                       f"trigger '{t.event}' creates it: neither the trigger nor parent "
+                       f"'{target.parent}' carries it", t.span,
+                       f"add '{p.name}' to the keys of trigger '{t.event}'",
+                       fixes=_add_key(t, p.name))
+    for i, k in enumerate(t.keys):
+        if k not in target.keys:
+            at = t.key_spans[i] if i < len(t.key_spans) else t.span
+            yield diag("trigger-key-ignored", f"trigger '{t.event}' carries key '{k}', "
+                       f"which goal '{t.target}' does not have: the new instance ignores "
+                       f"it{_suggest_key(t, k, target)}", at,
+                       f"rename it to a key of '{t.target}', add it to the goal, or drop "
+                       "it from the trigger", fixes=replace_name(k, at, target.keys))
+
+
+def _target_and_parent(m: Model, t: Trigger) -> tuple[Key, ...]:
+    target = m.goal_index.get(t.target)
+    if target is None or target.parent is None:
+        return (("goal", t.target),)
+    return (("goal", t.target), ("goal", target.parent))
+
+
+def _goal_keys(m: Model, g: SpecGoal) -> Iterator[Diagnostic]:
+    goals = m.goal_index
+    if g.parent is None or g.parent not in goals or goals.get(g.name) is not g:
+        return
+    parent = goals[g.parent]
+    parent_keys = set(parent.keys)
+    if not m.is_triggered(g.name):
         for p in g.params:
-            q = parent.param(p.name)
-            if carried and all(p.name in c for c in carried):
-                continue          # every trigger gives it: nothing copies the parent's
-            if q is not None and (q.type != "string" or q.domain is not None or
-                                  p.type != "string" or p.domain is not None) \
-                    and not compatible(q, p):
-                yield diag("key-type", f"key '{p.name}' of goal '{g.name}' "
-                           f"({describe(p)}) can take its value from parent '{g.parent}' "
-                           f"({describe(q)}), but no value is both: every copy (Function "
-                           "5.11, Eq. 5.7) would be refused", p.span,
-                           f"give '{p.name}' compatible types in '{g.parent}' and "
-                           f"'{g.name}'")
-        have = set(g.keys)
-        for k in parent.keys:
-            if k not in have:
-                yield diag("C5.1-literal", f"key '{k}' of parent '{g.parent}' is missing from "
-                           f"goal '{g.name}' (Eq. 5.1 as printed: params(g) = "
-                           "params(parent(g)) ∪ params(t))", g.span,
-                           f"add '{k}' to goal '{g.name}'")
+            if p.name not in parent_keys:
+                yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: "
+                           f"the goal has no positive trigger and parent '{g.parent}' "
+                           f"lacks the key{did_you_mean(p.name, parent_keys)}",
+                           p.span, f"add '{p.name}' to '{g.parent}' or trigger "
+                           f"'{g.name}' with an event carrying '{p.name}'")
+    carried = [set(t.keys) for t in m.triggers_to.get(g.name, ())]
+    for p in g.params:
+        q = parent.param(p.name)
+        if carried and all(p.name in c for c in carried):
+            continue          # every trigger gives it: nothing copies the parent's
+        if q is not None and (q.type != "string" or q.domain is not None or
+                              p.type != "string" or p.domain is not None) \
+                and not compatible(q, p):
+            yield diag("key-type", f"key '{p.name}' of goal '{g.name}' "
+                       f"({describe(p)}) can take its value from parent '{g.parent}' "
+                       f"({describe(q)}), but no value is both: every copy (Function "
+                       "5.11, Eq. 5.7) would be refused", p.span,
+                       f"give '{p.name}' compatible types in '{g.parent}' and "
+                       f"'{g.name}'")
+    have = set(g.keys)
+    for k in parent.keys:
+        if k not in have:
+            yield diag("C5.1-literal", f"key '{k}' of parent '{g.parent}' is missing from "
+                       f"goal '{g.name}' (Eq. 5.1 as printed: params(g) = "
+                       "params(parent(g)) ∪ params(t))", g.span,
+                       f"add '{k}' to goal '{g.name}'")
+
+
+def _self_parent_triggers(m: Model, g: SpecGoal) -> tuple[Key, ...]:
+    if g.parent is None:
+        return (("goal", g.name),)
+    return (("goal", g.name), ("goal", g.parent), ("to", g.name))
+
+
+PARAMS: tuple[Part, ...] = (
+    Each("triggers", _trigger_keys, _target_and_parent),
+    Each("goals", _goal_keys, _self_parent_triggers),
+)
 
 
 def check_triggers(m: Model) -> Iterator[Diagnostic]:
-    goals = m.goal_index
+    yield from run_parts(TRIGGERS, m)
+
+
+def _trigger_signatures(m: Model) -> Iterator[Diagnostic]:
     seen: set[tuple[str, str, str, bool]] = set()
     signature: dict[tuple[str, str], tuple[str, ...]] = {}
     for t in m.triggers:
@@ -103,18 +132,37 @@ def check_triggers(m: Model) -> Iterator[Diagnostic]:
             yield diag("event-keys", f"event '{t.event}' from '{t.source}' is declared with "
                        f"keys ({', '.join(sig)}) and ({', '.join(t.keys)}): one occurrence "
                        f"carries all of them and each target takes its own", t.span)
-        if t.source not in goals or t.target not in goals:
-            continue
-        target = goals[t.target]
-        if target.parent is None:
-            yield diag("trigger-root", f"trigger '{t.event}' targets the root goal "
-                       f"'{t.target}'", t.target_span)
-            continue
-        if t.positive and target.parent != t.source and \
-                target.parent not in set(m.ancestors(t.source)):
-            yield diag("trigger-scope", f"the parent of '{t.target}' ('{target.parent}') is "
-                       f"not '{t.source}' or an ancestor of it, so an instance created by "
-                       f"'{t.event}' has no determined parent", t.span)
+
+
+def _trigger_scope(m: Model, t: Trigger) -> Iterator[Diagnostic]:
+    goals = m.goal_index
+    if t.source not in goals or t.target not in goals:
+        return
+    target = goals[t.target]
+    if target.parent is None:
+        yield diag("trigger-root", f"trigger '{t.event}' targets the root goal "
+                   f"'{t.target}'", t.target_span)
+        return
+    if t.positive and target.parent != t.source and \
+            target.parent not in set(m.ancestors(t.source)):
+        yield diag("trigger-scope", f"the parent of '{t.target}' ('{target.parent}') is "
+                   f"not '{t.source}' or an ancestor of it, so an instance created by "
+                   f"'{t.event}' has no determined parent", t.span)
+
+
+def _source_chain_and_target(m: Model, t: Trigger) -> tuple[Key, ...]:
+    """The target, the source and the source's ancestors (their parents decide scope)."""
+    goals = m.goal_index
+    keys = [("goal", t.target), ("goal", t.source)]
+    if t.source in goals and t.target in goals:
+        keys.extend(("goal", a) for a in m.ancestors(t.source))
+    return tuple(keys)
+
+
+TRIGGERS: tuple[Part, ...] = (
+    Whole(("triggers",), _trigger_signatures),
+    Each("triggers", _trigger_scope, _source_chain_and_target),
+)
 
 
 def check_precedes(m: Model) -> Iterator[Diagnostic]:
@@ -143,6 +191,10 @@ def check_precedes(m: Model) -> Iterator[Diagnostic]:
 def check_reachability(m: Model) -> Iterator[Diagnostic]:
     """A goal exists if its parent exists and it is untriggered, or some positive
     trigger's source exists (least fixpoint)."""
+    yield from run_parts(REACHABILITY, m)
+
+
+def _reachability(m: Model) -> Iterator[Diagnostic]:
     goals = m.goal_index
     root = m.root
     if root is None:
@@ -166,6 +218,20 @@ def check_reachability(m: Model) -> Iterator[Diagnostic]:
             if parent_ok:
                 yield diag("unreachable", f"goal '{g.name}' can never be instantiated: {why}",
                            g.span)
+
+
+def _positive_edge(t: Trigger) -> tuple[str, str, bool]:
+    return (t.source, t.target, t.positive)
+
+
+def _place(g: SpecGoal) -> tuple[str, str | None, Span]:
+    return (g.name, g.parent, g.span)
+
+
+REACHABILITY: tuple[Part, ...] = (
+    Whole(("goals", "triggers"), _reachability, {"goals": _place,
+                                                  "triggers": _positive_edge}),
+)
 
 
 def _add_key(t: Trigger, key: str) -> tuple[Fix, ...]:

@@ -315,6 +315,17 @@ class Model:
         return out
 
     @cached_property
+    def achieved(self) -> frozenset[str]:
+        """The goal names some role achieves."""
+        return frozenset(g for r in self.roles for g in r.achieves)
+
+    @cached_property
+    def assignable(self) -> tuple[SpecGoal, ...]:
+        """The declared goals some role achieves, by name: what an assignment can be for
+        (the goals ``sum(a in assignments, ...)`` reads)."""
+        return tuple(self.goal_index[g] for g in sorted(self.achieved) if g in self.goal_index)
+
+    @cached_property
     def capability_names(self) -> frozenset[str]:
         return frozenset(c.name for c in self.capabilities)
 

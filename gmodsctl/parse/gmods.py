@@ -253,6 +253,7 @@ class IncrementalParser:
         self._leaves: Leaves = {}
         self._split: Split | None = None
         self._depth_checked: dict[int, E.Expr] = {}
+        self._inner: Inner = {}
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -276,7 +277,9 @@ class IncrementalParser:
             statements = _read_chunks(text, self._memo, memo, symbols=True,
                                       chunks=chunks) if chunks is not None else None
             leaves: Leaves = {}
-            model = _assemble(statements, self._flat, flat, (self._leaves, leaves)) \
+            inner: Inner = {}
+            model = _assemble(statements, self._flat, flat,
+                              (self._leaves, leaves, (self._inner, inner))) \
                 if statements is not None else None
         finally:
             if was_enabled:
@@ -289,6 +292,7 @@ class IncrementalParser:
         self._flat = flat
         if leaves:                  # a version that flattened no tree keeps the older ones
             self._leaves = leaves
+            self._inner = inner
         try:
             _check_expression_depth(model, self._depth_checked)
         except TooDeep:
@@ -341,12 +345,16 @@ def parse_model_file(path: str | Path) -> Model:
 
 Leaves = dict[int, tuple[_GoalNode, str | None, SpecGoal]]
 """A leaf goal node's spec goal, by node, with the parent it was made under."""
+Inner = dict[tuple[str, str | None], SpecGoal]
+"""An inner goal's spec goal, by name and parent (reused when every field is as it was,
+so that an edit in a tree changes only the spec goals it edits: the checkers' delta)."""
+Kept = tuple[Leaves, Leaves, tuple[Inner, Inner]]
 
 
 def _assemble(statements: list[Any],
               old_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None,
               new_flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] | None = None,
-              leaves: tuple[Leaves, Leaves] | None = None) -> Model:
+              leaves: Kept | None = None) -> Model:
     """Statements in source order -> the model; flattens the goal tree iteratively. A
     goal tree read before (the same node object, kept by the incremental parser with its
     unchanged text and line) reuses its flattened spec goals (``old_flat``, by node;
@@ -382,8 +390,7 @@ def _assemble(statements: list[Any],
                  **{k: tuple(v) for k, v in buckets.items()})
 
 
-def _flatten(root: _GoalNode, leaves: tuple[Leaves, Leaves] | None = None
-             ) -> list[SpecGoal]:
+def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
     out: list[SpecGoal] = []
     stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
     while stack:
@@ -400,7 +407,16 @@ def _flatten(root: _GoalNode, leaves: tuple[Leaves, Leaves] | None = None
             leaves[1][id(node)] = (node, parent, goal)
             out.append(goal)
             continue
-        out.append(SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
-                            parent, tuple(ch.name for ch in node.body), node.span, node.meta))
+        goal = SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
+                        parent, tuple(ch.name for ch in node.body), node.span, node.meta)
+        if leaves is not None:       # an inner goal as it was: the previous object
+            inner = leaves[2]
+            was = inner[0].get((node.name, parent))
+            if was is not None and was.params is goal.params and was.span == goal.span and \
+                    was.children == goal.children and was.meta == goal.meta and \
+                    was.decomposition == goal.decomposition:
+                goal = was
+            inner[1].setdefault((node.name, parent), goal)
+        out.append(goal)
         stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))
     return out

@@ -106,12 +106,15 @@ def test_cached_rules_give_what_a_fresh_check_gives() -> None:
     parser, cache = IncrementalParser(), C.RuleCache()
     C.check_model(parser.parse(BASE), cache)
     C.check_model(parser.parse(EDITS[1]), cache)      # a role edit
-    assert cache.reused >= 4                          # the tree's checkers were not run
+    assert cache.reused + cache.parts.kept >= 8       # the tree's checks were not run
+    assert cache.parts.rechecked <= 8                 # roles (2 here), by five parts
 
 
 def test_a_gap_in_depends_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
-    """check_triggers said to read only the goals: a duplicated trigger added by an edit
+    """check_precedes said to read only the goals: a precedes cycle added by an edit
     keeps the old (empty) diagnostics, and the comparison with a fresh check fails."""
-    monkeypatch.setitem(C.DEPENDS, "check_triggers", ("goals",))
+    cycle = BASE + "A precedes B\nB precedes A\n"
+    run_edits([BASE, cycle])
+    monkeypatch.setitem(C.DEPENDS, "check_precedes", ("goals",))
     with pytest.raises(AssertionError):
-        run_edits([BASE, EDITS[4]])
+        run_edits([BASE, cycle])

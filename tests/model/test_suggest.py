@@ -1,0 +1,35 @@
+"""``closest`` drops candidates by length before difflib sees them: the answer must be
+the one difflib gives over the whole pool (a sorted pool, best ratio then greatest name,
+else a case-only difference, the last in sorted order)."""
+
+from __future__ import annotations
+
+import difflib
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gmodsctl.model.suggest import closest
+
+NAME = st.text(alphabet="abAB_x1", max_size=8)
+
+
+def _difflib_over_all(name: str, candidates: list[str]) -> str | None:
+    pool = sorted(set(candidates) - {name})
+    found = difflib.get_close_matches(name, pool, n=1, cutoff=0.75)
+    if found:
+        return found[0]
+    return {c.lower(): c for c in pool}.get(name.lower())
+
+
+@settings(max_examples=1500, deadline=None)
+@given(NAME, st.lists(NAME, max_size=14))
+def test_closest_is_difflib_over_the_whole_pool(name: str, pool: list[str]) -> None:
+    assert closest(name, pool) == _difflib_over_all(name, pool)
+
+
+def test_a_misspelt_goal_among_ten_thousand() -> None:
+    pool = [f"Task{t}_{i}" for t in range(1000) for i in range(10)] + ["Lead0"]
+    assert closest("Laed0", pool) == "Lead0"
+    assert closest("Task12_3", pool) == "Task912_3"   # never itself
+    assert closest("task12_3", pool) == "Task12_3"
