@@ -65,13 +65,13 @@ def _edit(text: str, pos: int, kind: int, pick: int) -> str:
     """One edit of the kinds an editor makes: a name replaced by another of the model's
     (or a misspelling), a line deleted, duplicated or moved, a key added or dropped, a
     number changed."""
-    words = sorted(set(WORD.findall(text)))
+    words: list[str] = sorted(set(WORD.findall(text)))
     spots = list(WORD.finditer(text))
     lines = text.split("\n")
     i = pos % len(lines)
     if kind == 0 and spots:
         w = spots[pos % len(spots)]
-        new = words[pick % len(words)]
+        new: str = words[pick % len(words)]
         return text[:w.start()] + new + text[w.end():]
     if kind == 1 and spots:
         w = spots[pos % len(spots)]
