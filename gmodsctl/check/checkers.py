@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable, Iterable
 
 from gmodsctl.check import czm, exprs, names, ranges, spec
@@ -72,7 +73,20 @@ def check_model(m: Model, cache: RuleCache | None = None) -> list[Diagnostic]:
     """Every rule over one parsed model, in a stable order. With ``cache`` (the language
     server keeps one per document), a checker whose fields hold the very objects of the
     previous version is not run again, and a checker written as parts runs them on the
-    delta from the previous version: the diagnostics are the ones a fresh check gives."""
+    delta from the previous version: the diagnostics are the ones a fresh check gives.
+
+    The collector is paused meanwhile: the checks allocate many small acyclic objects
+    (and the parts' state), and every collection would walk the whole model."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _check_model(m, cache)
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _check_model(m: Model, cache: RuleCache | None) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     if cache is None:
         for checker in CHECKERS:

@@ -115,19 +115,23 @@ def _playable(m: Model, r: Role) -> Iterator[Diagnostic]:
                    "attribute", r.span)
 
 
-_OBTAINABLE: list[tuple[tuple[object, ...], list[tuple[dict[str, float], dict[str, float]]]]] = []
-"""The last model's agents with what they can obtain, by the very objects it was
-computed from (agents, agent types, capabilities, what each role requires, needs and
-gains): the fixpoint is redone only when one of them changed."""
+_OBTAINABLE: list[tuple[Model, tuple[object, ...],
+                        list[tuple[dict[str, float], dict[str, float]]]]] = []
+"""The last model's agents with what they can obtain, with the model and the very
+objects it was computed from (agents, agent types, capabilities, what each role
+requires, needs and gains): the fixpoint is redone only when one of them changed."""
 
 
 def _obtainable(m: Model) -> list[tuple[dict[str, float], dict[str, float]]]:
+    if _OBTAINABLE and _OBTAINABLE[0][0] is m:
+        return _OBTAINABLE[0][2]
     key = (m.agents, m.agent_types, m.capabilities,
            tuple((r.requires, r.needs, r.gains) for r in m.roles))
-    if _OBTAINABLE and _same_key(_OBTAINABLE[0][0], key):
-        return _OBTAINABLE[0][1]
-    got = [obtainable(m, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
-    _OBTAINABLE[:] = [(key, got)]
+    if _OBTAINABLE and _same_key(_OBTAINABLE[0][1], key):
+        got = _OBTAINABLE[0][2]
+    else:
+        got = [obtainable(m, m.agent_possesses(a), m.agent_has(a)) for a in m.agents]
+    _OBTAINABLE[:] = [(m, key, got)]
     return got
 
 

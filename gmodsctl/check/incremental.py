@@ -259,6 +259,17 @@ class PartCache:
             else:
                 self._pools[name] = POOLS[name](self._model)  # type: ignore[arg-type]
 
+    def _read_pools(self, p: Each, rev: dict[Key, set[int]]) -> None:
+        """This version's value of every pool some item now reads (the next version
+        compares with it); a pool nobody reads is not computed."""
+        d = self._delta
+        for name in p.pools:
+            if rev.get(("pool", name)):
+                if d is not None:
+                    d.pool_changed(name)
+                else:
+                    self._pools[name] = POOLS[name](self._model)  # type: ignore[arg-type]
+
     def _whole(self, p: Whole, m: Model, state: _WholeState | None) -> _WholeState:
         d = self._delta
         self._fresh_pools(p.pools)
@@ -272,10 +283,13 @@ class PartCache:
 
     def _each(self, p: Each, m: Model, state: _EachState | None) -> _EachState:
         d = self._delta
-        self._fresh_pools(p.pools)
         if state is None or d is None or state.exhausted:
-            return self._each_whole(p, m)
-        changed_pools = {("pool", n) for n in p.pools if d.pool_changed(n)}
+            whole = self._each_whole(p, m)
+            self._read_pools(p, whole.rev)
+            return whole
+        rev = state.rev
+        changed_pools = {("pool", n) for n in p.pools
+                         if rev.get(("pool", n)) and d.pool_changed(n)}
         dirty: dict[int, Any] = {}
         results, rev = state.results, state.rev
         for x in d.removed.get(p.field, ()):
@@ -320,14 +334,18 @@ class PartCache:
             for k in keys:
                 rev.setdefault(k, set()).add(i)
         self.rechecked += len(dirty)
+        self._read_pools(p, rev)
         if p.budget is not None and state.total > p.budget:
-            return self._each_whole(p, m)    # the shared budget would have run out
+            whole = self._each_whole(p, m)   # the shared budget would have run out
+            self._read_pools(p, whole.rev)
+            return whole
         pos = d.position(p.field)
         ordered = sorted(state.nonempty, key=pos.__getitem__)
         out = [x for i in ordered for x in results[i][2]]
         return _EachState(results, rev, out, state.nonempty, state.used, state.total)
 
     def _each_whole(self, p: Each, m: Model) -> _EachState:
+        """Every item, keeping what the next version's delta needs (its reads, by key)."""
         results: dict[int, tuple[Any, tuple[Key, ...], list[Diagnostic]]] = {}
         rev: dict[Key, set[int]] = {}
         out: list[Diagnostic] = []
@@ -335,20 +353,28 @@ class PartCache:
         used: dict[int, int] = {}
         check, reads = p.check, p.reads
         budget = Budget(p.budget) if p.budget is not None else None
+        get = rev.get
         for x in getattr(m, p.field):
+            i = id(x)
             if budget is None:
                 found = list(check(m, x))
             else:
                 before = budget.left
                 found = list(check(m, x, budget))
-                used[id(x)] = before - budget.left
-            keys = tuple(reads(m, x))
-            results[id(x)] = (x, keys, found)
+                used[i] = before - budget.left
+            keys = reads(m, x)
+            if type(keys) is not tuple:
+                keys = tuple(keys)
+            results[i] = (x, keys, found)
             for k in keys:
-                rev.setdefault(k, set()).add(id(x))
+                ids = get(k)
+                if ids is None:
+                    rev[k] = {i}
+                else:
+                    ids.add(i)
             if found:
                 out.extend(found)
-                nonempty.add(id(x))
+                nonempty.add(i)
         if budget is None:
             return _EachState(results, rev, out, nonempty)
         return _EachState(results, rev, out, nonempty, used, sum(used.values()),

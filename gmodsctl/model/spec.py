@@ -333,6 +333,29 @@ class Model:
     def characteristic_names(self) -> frozenset[str]:
         return frozenset(c.name for c in self.characteristics)
 
+    def adopt(self, old: Model) -> None:
+        """Take ``old``'s derived indexes whose inputs are this model's very objects (the
+        incremental parser keeps unchanged declarations): an edit of one role then does
+        not rebuild the trigger indexes of 10,000 goals. Each index is a pure function of
+        the fields named in ``_DERIVED``."""
+        same: dict[str, bool] = {}
+        mine, theirs = self.__dict__, old.__dict__
+        for prop, fields in _DERIVED:
+            if prop not in theirs or prop in mine:
+                continue
+            ok = True
+            for f in fields:
+                got = same.get(f)
+                if got is None:
+                    a, b = getattr(self, f), getattr(old, f)
+                    got = same[f] = a is b or (
+                        len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True)))
+                if not got:
+                    ok = False
+                    break
+            if ok:
+                mine[prop] = theirs[prop]
+
     def roles_achieving(self, goal: str) -> list[Role]:
         return [r for r in self.roles if goal in r.achieves]
 
@@ -361,3 +384,16 @@ class Model:
             seen.append(p)
             stack.extend(self.pmf_index[p].utilizes)
         return seen
+
+
+_DERIVED: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("goal_index", ("goals",)), ("typed_params", ("goals",)),
+    ("checked_subtrees", ("goals",)),
+    ("triggers_to", ("triggers",)), ("triggers_from", ("triggers",)),
+    ("_event_index", ("triggers",)), ("_event_keys", ("triggers",)),
+    ("role_index", ("roles",)), ("pmf_index", ("pmfs",)), ("table_index", ("tables",)),
+    ("attribute_index", ("attributes",)), ("agent_type_index", ("agent_types",)),
+    ("achieved", ("roles",)), ("assignable", ("roles", "goals")),
+    ("capability_names", ("capabilities",)), ("characteristic_names", ("characteristics",)),
+)
+"""Model's cached indexes and the fields each is computed from (``Model.adopt``)."""

@@ -7,8 +7,7 @@ needs it."""
 from __future__ import annotations
 
 import gc
-import re
-from bisect import bisect_right
+from bisect import bisect_left
 from pathlib import Path
 from typing import Any
 
@@ -16,8 +15,8 @@ from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
 from gmodsctl.model.spec import Model, Precedes, SpecGoal, Trigger
+from gmodsctl.parse.cut import _LAST_SPLIT, Split, split_chunks
 from gmodsctl.parse.errors import TooDeep
-from gmodsctl.parse.lexical import segments
 from gmodsctl.parse.literals import number, unquote
 from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
@@ -103,144 +102,6 @@ def _parse_whole(text: str) -> Model:
 
 
 
-_CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"
-                          r"lemma|role|agenttype|agents?|property|title)\b)")
-
-
-_LAST_SPLIT: list[tuple[str, list[tuple[int, str]] | None]] = []
-"""The last text cut and its pieces: the language server's parser and index cut the same
-version one after the other."""
-
-
-def split_chunks(text: str) -> list[tuple[int, str]] | None:
-    """The text cut before each line that starts, at column 0 and outside a block
-    comment, a top-level declaration (its annotations stay with it): (first line, text)
-    pieces whose concatenation is ``text``. None when there is nothing to cut. The
-    result is shared with the next caller of the same text: do not change it."""
-    if _LAST_SPLIT and _LAST_SPLIT[0][0] == text:
-        return _LAST_SPLIT[0][1]
-    got = _split_chunks(text)
-    _LAST_SPLIT[:] = [(text, got)]
-    return got
-
-
-def _split_chunks(text: str) -> list[tuple[int, str]] | None:
-    lines = text.split("\n")
-    cuts = _cuts(lines)
-    if len(cuts) < 2:
-        return None
-    return _pieces(lines, cuts, 1)
-
-
-def _cuts(lines: list[str], top: bool = True) -> list[int]:
-    """The indexes of the lines that start a piece (0 always). Before every cut no block
-    comment is open and no annotation is pending, so cutting a text that starts at a cut
-    gives the same cuts as cutting the whole (the incremental cut relies on it). ``top``:
-    the first line is the text's first (the model line), not one that starts a piece."""
-    cuts = [0]
-    in_block = False
-    only_annotations = False
-    for i, line in enumerate(lines):
-        starts = not in_block and (i > 0 or not top) and _CHUNK_START.match(line) is not None
-        if starts and not only_annotations and i > 0:
-            cuts.append(i)
-        if not in_block and line.strip():
-            code = line.lstrip()
-            if not code.startswith("//"):
-                only_annotations = code.startswith("@") and (starts or only_annotations)
-        if "/*" in line or in_block:
-            in_block = segments(line, in_block)[1]
-    return cuts
-
-
-def _pieces(lines: list[str], cuts: list[int], first_line: int) -> list[tuple[int, str]]:
-    ends = [*cuts[1:], len(lines)]
-    last = len(cuts) - 1
-    return [(cuts[k] + first_line, "\n".join(lines[cuts[k]:ends[k]]) +
-             ("\n" if k < last else "")) for k in range(len(cuts))]
-
-
-def _common_prefix(a: str, b: str) -> int:
-    """The length of the longest common prefix (a binary search of C comparisons)."""
-    lo, hi = 0, min(len(a), len(b))
-    while lo < hi:
-        mid = (lo + hi + 1) // 2
-        if b.startswith(a[lo:mid], lo):
-            lo = mid
-        else:
-            hi = mid - 1
-    return lo
-
-
-def _common_suffix(a: str, b: str, limit: int) -> int:
-    lo, hi = 0, limit
-    while lo < hi:
-        mid = (lo + hi + 1) // 2
-        if b.startswith(a[len(a) - mid:len(a) - lo], len(b) - mid):
-            lo = mid
-        else:
-            hi = mid - 1
-    return lo
-
-
-class Split:
-    """One version's cut: its text, pieces and their character offsets (what the next
-    version's cut starts from)."""
-
-    __slots__ = ("chunks", "offsets", "text")
-
-    def __init__(self, text: str, chunks: list[tuple[int, str]],
-                 offsets: list[int] | None = None) -> None:
-        self.text, self.chunks = text, chunks
-        if offsets is None:
-            offsets, at = [], 0
-            for _, chunk in chunks:
-                offsets.append(at)
-                at += len(chunk)
-        self.offsets = offsets
-
-    def recut(self, text: str) -> Split | None:
-        """The cut of ``text``, re-cutting only around what changed since this version:
-        from the piece before the first changed character to the first unchanged piece
-        after the last one, which must come out as a piece again (else the whole text is
-        cut). Equal to ``_split_chunks(text)`` (property-tested)."""
-        old, chunks, offsets = self.text, self.chunks, self.offsets
-        if old == text:
-            return self
-        p = _common_prefix(old, text)
-        s = _common_suffix(old, text, min(len(old), len(text)) - p)
-        end_old = len(old) - s
-        k0 = bisect_right(offsets, p) - 1
-        k1 = bisect_right(offsets, end_old) - 1
-        a, b = max(k0 - 1, 0), k1 + 1
-        delta = len(text) - len(old)
-        dl = text.count("\n", p, len(text) - s) - old.count("\n", p, end_old)
-        stop = offsets[b] + delta + len(chunks[b][1]) if b < len(chunks) else len(text)
-        lines = text[offsets[a]:stop].split("\n")
-        cuts = _cuts(lines, a == 0)
-        first = chunks[a][0]
-        if b < len(chunks):
-            if cuts[-1] != chunks[b][0] + dl - first:
-                whole = _split_chunks(text)
-                return Split(text, whole) if whole is not None else None
-            cuts.pop()
-            region = _pieces(lines[:chunks[b][0] + dl - first], cuts, first)
-            last_line, last_text = region[-1]
-            region[-1] = (last_line, last_text + "\n")
-            tail = chunks[b:] if dl == 0 else [(ln + dl, c) for ln, c in chunks[b:]]
-            after = offsets[b:] if delta == 0 else [o + delta for o in offsets[b:]]
-        else:
-            region, tail, after = _pieces(lines, cuts, first), [], []
-        got = chunks[:a] + region
-        if len(got) + len(tail) < 2:
-            return None
-        at, here = offsets[a], offsets[:a]
-        for _, piece in region:
-            here.append(at)
-            at += len(piece)
-        return Split(text, got + tail, here + after)
-
-
 class IncrementalParser:
     """``parse_model`` that remembers the parsed top-level declarations of the previous
     text: an editor re-parses only what an edit touched (``gmodsctl lsp``). The result
@@ -254,6 +115,7 @@ class IncrementalParser:
         self._split: Split | None = None
         self._depth_checked: dict[int, E.Expr] = {}
         self._inner: Inner = {}
+        self._model: Model | None = None
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -268,6 +130,9 @@ class IncrementalParser:
         return chunks
 
     def parse(self, text: str) -> Model:
+        patched = self._patch(text)
+        if patched is not None:
+            return patched
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
         was_enabled = gc.isenabled()
@@ -298,7 +163,74 @@ class IncrementalParser:
         except TooDeep:
             self._depth_checked.clear()
             raise
+        if self._model is not None:
+            model.adopt(self._model)
+        self._model = model
         return model
+
+
+    def _patch(self, text: str) -> Model | None:
+        """The last version with one leaf goal line's text changed (gmodsctl/parse/
+        patch.py): the line read alone, the path from its root to it rebuilt, the spec
+        goal replaced in place. None when the edit is anything else."""
+        from dataclasses import replace
+
+        from gmodsctl.parse import fast, patch
+
+        sp, model = self._split, self._model
+        if sp is None or model is None:
+            return None
+        edit = patch.line_edit(sp.text, text, sp.offsets)
+        if edit is None:
+            return None
+        line_k, chunk = sp.chunks[edit.piece]
+        stmts = self._memo.get((line_k, chunk))
+        if stmts is None:
+            return None
+        path = patch.path_to(stmts, edit.line)
+        if path is None:
+            return None
+        old_leaf, old_root = path[-1], path[0]
+        kept = self._leaves.get(id(old_leaf))
+        flat = self._flat.get(id(old_root))
+        if kept is None or kept[0] is not old_leaf or flat is None or flat[0] is not old_root:
+            return None
+        old_goal = kept[2]
+        got = fast.read(edit.new, edit.line, False)
+        if got is None:
+            from gmodsctl.parse import lark_build
+
+            got = lark_build.parse_chunk(edit.new, edit.line, False)
+        if got is None or len(got) != 1 or not isinstance(got[0], _GoalNode):
+            return None
+        leaf = got[0]
+        goal = patch.leaf_goal(old_goal, leaf)
+        goals = model.goals
+        i = bisect_left(goals, edit.line, key=lambda g: g.span.line)
+        j = bisect_left(flat[1], edit.line, key=lambda g: g.span.line)
+        if i >= len(goals) or goals[i] is not old_goal or j >= len(flat[1]) or \
+                flat[1][j] is not old_goal:
+            return None
+        root = patch.rebuilt(path, leaf)
+        at = edit.start - sp.offsets[edit.piece]
+        new_chunk = chunk[:at] + edit.new + chunk[at + len(edit.old):]
+        delta = len(text) - len(sp.text)
+        chunks = list(sp.chunks)
+        chunks[edit.piece] = (line_k, new_chunk)
+        offsets = sp.offsets[:edit.piece + 1] + [o + delta for o in
+                                                 sp.offsets[edit.piece + 1:]]
+        self._split = Split(text, chunks, offsets)
+        _LAST_SPLIT[:] = [(text, chunks)]
+        del self._memo[(line_k, chunk)]
+        self._memo[(line_k, new_chunk)] = [root if st is old_root else st for st in stmts]
+        del self._flat[id(old_root)]
+        self._flat[id(root)] = (root, [*flat[1][:j], goal, *flat[1][j + 1:]])
+        del self._leaves[id(old_leaf)]
+        self._leaves[id(leaf)] = (leaf, old_goal.parent, goal)
+        new = replace(model, goals=(*goals[:i], goal, *goals[i + 1:]))
+        new.adopt(model)
+        self._model = new
+        return new
 
 
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:

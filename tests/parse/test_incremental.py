@@ -3,6 +3,7 @@ model, spans and diagnostics, or the same error, after any edit."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from hypothesis import given, settings
@@ -10,7 +11,8 @@ from hypothesis import strategies as st
 
 from gmodsctl.check.checkers import check_model
 from gmodsctl.parse import ParseFailure, parse_model
-from gmodsctl.parse.gmods import IncrementalParser, Split, _split_chunks, split_chunks
+from gmodsctl.parse.cut import Split, _split_chunks
+from gmodsctl.parse.gmods import IncrementalParser, split_chunks
 
 ROOT = Path(__file__).resolve().parents[2]
 TEXTS = [p.read_text() for p in sorted(ROOT.glob("specs/*.gmods"))]
@@ -112,3 +114,54 @@ def test_opening_a_comment_recuts_every_piece_after_it() -> None:
     got = Split(text, chunks).recut(edited)
     assert got is not None and got.chunks == _split_chunks(edited)
     assert not any(c.startswith("trigger u") for _, c in got.chunks)
+
+
+LEAF = re.compile(r"^([ \t]+goal [A-Za-z_]\w*)(\([^()\n]*\))?([ \t]*(//[^\n]*)?)$", re.M)
+PARAM = st.sampled_from(["k", "mission", "spot", "area", "task", "x : int", "d : number",
+                         "d : number in [0, 5]", 'kind in {"a", "b"}', "b : bool", "k k",
+                         "if", "", " k ,  j "])
+
+
+def _leaf_edit(text: str, pick: int, params: list[str], comment: bool) -> str:
+    spots = list(LEAF.finditer(text))
+    if not spots:
+        return text
+    m = spots[pick % len(spots)]
+    args = f"({', '.join(params)})" if params else ""
+    return text[:m.start()] + m.group(1) + args + (" // note" if comment else "") + \
+        text[m.end():]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(range(len(TEXTS))),
+       st.lists(st.tuples(st.integers(0, 10**6), st.lists(PARAM, max_size=3), st.booleans()),
+                min_size=1, max_size=5))
+def test_a_patched_leaf_line_equals_a_whole_parse(
+        which: int, edits: list[tuple[int, list[str], bool]]) -> None:
+    """Leaf goal lines edited in place (parameters, types, domains, comments; some do not
+    parse): the patch (IncrementalParser._patch) or the ordinary path gives parse_model's
+    outcome, and the symbol index gives build_index's."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    parser, index = IncrementalParser(), IncrementalIndex()
+    text = TEXTS[which]
+    parser.parse(text)
+    index.build(text)
+    for pick, params, comment in edits:
+        text = _leaf_edit(text, pick, params, comment)
+        assert _outcome(parser.parse, text) == _outcome(parse_model, text)
+        assert index.build(text) == build_index(text)
+
+
+def test_a_leaf_line_edit_is_patched() -> None:
+    """The edit the language-server benchmark makes takes the patch, and its model equals
+    a whole parse's (spans included)."""
+    text = next(t for t in TEXTS if "goal ReviewPaper(paper, type" in t)
+    parser = IncrementalParser()
+    parser.parse(text)
+    edited = text.replace("goal ReviewPaper(paper, type", "goal ReviewPaper(paper, kind")
+    assert parser._patch(edited) is not None
+    parser2 = IncrementalParser()
+    parser2.parse(text)
+    assert _outcome(parser2.parse, edited) == _outcome(parse_model, edited)
+    assert _outcome(parser.parse, text) == _outcome(parse_model, text)   # and back
