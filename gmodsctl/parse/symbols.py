@@ -8,8 +8,9 @@ on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark 
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterator
+from collections.abc import Container, Iterator, Mapping
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any, TypeGuard
 
 from lark import Token, Tree
@@ -344,13 +345,16 @@ class _Walk:
         elif len(names) == 1 and head not in _CONTEXT_NAMES:
             self.pending.append(("goal?", names[0], None))
 
-    def resolve(self) -> None:
+    def resolve(self, declared: Mapping[str, Container[str]] | None = None) -> None:
         """Names whose kind depends on the declarations: ``agent.X`` is a capability,
-        attribute or characteristic; a bare name in a property is a goal."""
-        declared: dict[str, set[str]] = {}
-        for o in self.out:
-            if o.definition:
-                declared.setdefault(o.kind, set()).add(o.name)
+        attribute or characteristic; a bare name in a property is a goal. ``declared``:
+        the names defined, by kind (by default this walk's); only RESOLVING is read."""
+        if declared is None:
+            found: dict[str, set[str]] = {}
+            for o in self.out:
+                if o.definition:
+                    found.setdefault(o.kind, set()).add(o.name)
+            declared = found
         for hint, tok, scope in self.pending:
             name = str(tok)
             if hint == "valued":
@@ -369,14 +373,27 @@ class _Walk:
             self.add(kind, tok, False, scope)
 
 
+RESOLVING = ("attribute", "characteristic", "capability", "goal")
+"""The kinds whose definitions decide how pending names resolve (``_Walk.resolve``)."""
+
+
 class IncrementalIndex:
-    """:func:`build_index` that remembers the parse trees of the previous text's top-level
-    declarations (``split_chunks``): after an edit only the changed declarations are
-    parsed again, then the index is walked and resolved as a whole. The result equals
-    ``build_index``'s (tested); a piece that does not parse falls back to it."""
+    """:func:`build_index` that remembers the previous text's top-level declarations
+    (``split_chunks``): after an edit only the changed declarations are read again (a
+    leaf goal line edited in place is patched: gmodsctl/parse/patch.py), and the join is
+    incremental too: each piece keeps its occurrences resolved and sorted, redone only
+    when it is new or when the names its pending references resolve against changed.
+    The result equals ``build_index``'s (tested); a piece that does not parse falls
+    back to it."""
 
     def __init__(self) -> None:
         self._memo: dict[tuple[int, str], _Piece] = {}
+        self._last: dict[int, _Piece] = {}
+        self._declared: dict[str, dict[str, int]] = {k: {} for k in RESOLVING}
+        self._ctx = object()
+        self._text: str | None = None
+        self._offsets: list[int] = []
+        self._chunks: list[tuple[int, str]] = []
 
     def build(self, text: str) -> SymbolIndex | None:
         """A chunk in the one-declaration-per-line layout of goals, triggers and
@@ -388,17 +405,21 @@ class IncrementalIndex:
 
         chunks = split_chunks(text)
         if chunks is None:
+            self._forget()
             return build_index(text)
         import gc
 
         parser: Any = None
         memo: dict[tuple[int, str], _Piece] = {}
         pieces: list[_Piece] = []
+        patched = self._patched(text, chunks)
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         try:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
+                if got is None and patched is not None and patched[0] == (line, chunk):
+                    got = patched[1]
                 if got is None:
                     sym = READ_SYMBOLS.get((line, chunk)) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
@@ -411,27 +432,137 @@ class IncrementalIndex:
                                             start="start" if i == 0 else "statements")
                         got = _walked([st for st in tree.children if isinstance(st, Tree)])
                         if got is None:
+                            self._forget()
                             return None
                 memo[(line, chunk)] = got
                 pieces.append(got)
             self._memo = memo
-            return _index_of_walked(pieces)
+            self._remember(text, chunks)
+            return self._join(pieces)
         except LarkError:
-            self._memo = {}
+            self._forget()
             return build_index(text)
         finally:
             if was_enabled:
                 gc.enable()
 
+    def _forget(self) -> None:
+        self._memo, self._last, self._text = {}, {}, None
+        self._declared = {k: {} for k in RESOLVING}
+        self._ctx = object()
 
-@dataclass
+    def _remember(self, text: str, chunks: list[tuple[int, str]]) -> None:
+        offsets, at = [], 0
+        for _, chunk in chunks:
+            offsets.append(at)
+            at += len(chunk)
+        self._text, self._chunks, self._offsets = text, chunks, offsets
+
+    def _patched(self, text: str, chunks: list[tuple[int, str]]
+                 ) -> tuple[tuple[int, str], _Piece] | None:
+        """The piece of a leaf goal line edited in place: the old piece with that line's
+        occurrences read again (the goal keeps its name and parent, so its scope and the
+        parents are the old ones)."""
+        from gmodsctl.parse import patch
+        from gmodsctl.parse.fast import read_symbols
+
+        if self._text is None:
+            return None
+        edit = patch.line_edit(self._text, text, self._offsets)
+        if edit is None or edit.piece >= len(chunks):
+            return None
+        line_k, old_chunk = self._chunks[edit.piece]
+        new_line, new_chunk = chunks[edit.piece]
+        old = self._memo.get((line_k, old_chunk))
+        at = edit.start - self._offsets[edit.piece]
+        if old is None or new_line != line_k or \
+                new_chunk != old_chunk[:at] + edit.new + old_chunk[at + len(edit.old):]:
+            return None
+        if any(tok_line(t) == edit.line for _, t, _ in old.pending):
+            return None
+        sym = read_symbols(edit.new, edit.line, False)
+        if sym is None or sym.pending or len(sym.parents) != 1:
+            return None
+        where = [i for i, o in enumerate(old.out) if o.span.line == edit.line]
+        heads = [old.out[i] for i in where if old.out[i].kind == "goal" and
+                 old.out[i].definition]
+        if not where or len(heads) != 1 or where[-1] - where[0] + 1 != len(where):
+            return None
+        scope = heads[0].scope
+        fresh = [Occurrence(*o) for o in sym.out]
+        fresh = [Occurrence(o.kind, o.name, o.span, o.definition, scope)
+                 if o.kind == "goal" and o.definition else o for o in fresh]
+        out = old.out[:where[0]] + fresh + old.out[where[-1] + 1:]
+        return (new_line, new_chunk), _Piece(out, old.parents, old.pending)
+
+    def _join(self, pieces: list[_Piece]) -> SymbolIndex:
+        """The pieces' occurrences, each piece resolved and sorted on its own: pieces
+        hold disjoint line ranges in order, so the concatenation is the whole sort."""
+        now = {id(p): p for p in pieces}
+        changed = False
+        for i, p in self._last.items():
+            if i not in now:
+                changed |= self._count(p, -1)
+        for i, p in now.items():
+            if i not in self._last:
+                changed |= self._count(p, 1)
+        if changed:
+            self._ctx = object()
+        self._last = now
+        for p in pieces:
+            if p.sorted_ is None or (p.pending and p.ctx is not self._ctx):
+                walk = _Walk()
+                walk.out = list(p.out)
+                walk.pending = p.pending
+                walk.resolve(self._declared)
+                walk.out.sort(key=_span_key)
+                p.sorted_, p.ctx = walk.out, self._ctx
+                p.lines = [o.span.line for o in walk.out]
+        return SymbolIndex(tuple(chain.from_iterable(p.sorted_ or () for p in pieces)),
+                           tuple(chain.from_iterable(p.parents for p in pieces)),
+                           _lines=list(chain.from_iterable(p.lines for p in pieces)))
+
+    def _count(self, p: _Piece, sign: int) -> bool:
+        """Add or take away the piece's definitions of the resolving kinds; True when a
+        name appears or disappears."""
+        if p.defs is None:
+            p.defs = [(o.kind, o.name) for o in p.out
+                      if o.definition and o.kind in self._declared]
+        changed = False
+        for kind, name in p.defs:
+            names = self._declared[kind]
+            before = names.get(name, 0)
+            after = before + sign
+            if after:
+                names[name] = after
+            else:
+                del names[name]
+            changed |= (before == 0) != (after == 0)
+        return changed
+
+
+@dataclass(eq=False)
 class _Piece:
     """One top-level declaration's walk, kept across versions: its occurrences, goal
-    parents, and the names resolved once every declaration is known."""
+    parents, and the names resolved once every declaration is known; then, per version
+    of the names it resolves against, its occurrences resolved and sorted."""
 
     out: list[Occurrence]
     parents: list[tuple[str, str | None]]
     pending: list[tuple[str, Any, str | None]]
+    defs: list[tuple[str, str]] | None = None
+    sorted_: list[Occurrence] | None = None
+    ctx: object | None = None
+    lines: list[int] = field(default_factory=list)
+
+
+def tok_line(tok: Any) -> int:
+    """The line of a pending name (a lark token or the fast reader's)."""
+    line = getattr(tok, "line", None)
+    if isinstance(line, int):
+        return line
+    span = getattr(tok, "span", None)
+    return span.line if span is not None else 0
 
 
 def _walked(statements: list[Tree[Any]]) -> _Piece | None:

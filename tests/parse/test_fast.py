@@ -20,10 +20,13 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
 def deep(a: Any, b: Any, where: str = "model") -> None:
-    """Equal, spans and every other field included (== skips spans)."""
+    """Equal, spans and every other field included (== skips spans); private fields
+    are caches filled on demand (the index's line table), not part of the value."""
     assert type(a) is type(b), (where, a, b)
     if dataclasses.is_dataclass(a) and not isinstance(a, type):
         for f in dataclasses.fields(a):
+            if f.name.startswith("_"):
+                continue
             deep(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
     elif isinstance(a, list | tuple):
         assert len(a) == len(b), (where, a, b)
