@@ -11,7 +11,7 @@ import bisect
 from collections.abc import Container, Iterator, Mapping
 from dataclasses import dataclass, field
 from itertools import chain
-from typing import Any, TypeGuard
+from typing import Any, NamedTuple, TypeGuard
 
 from lark import Token, Tree
 from lark.exceptions import LarkError
@@ -29,8 +29,10 @@ symbol."""
 _CONTEXT_NAMES = CONTEXT_NAMES
 
 
-@dataclass(frozen=True, slots=True)
-class Occurrence:
+class Occurrence(NamedTuple):
+    """One name at one place (a tuple: the index makes one per name in the model, and
+    a tuple is made several times faster than a frozen dataclass)."""
+
     kind: str
     name: str
     span: Span
@@ -48,19 +50,32 @@ class Occurrence:
 @dataclass(frozen=True)
 class SymbolIndex:
     """Occurrences sorted by span. The by-name table and the line table are built on
-    the first request that needs them (hover after an edit needs only the line table)."""
+    the first request that needs them (hover after an edit needs only the line table).
+    An index joined from pieces (IncrementalIndex) looks names up piece by piece, in
+    each piece's own table, kept across versions while the piece is."""
 
     occurrences: tuple[Occurrence, ...] = ()
     goal_parent: tuple[tuple[str, str | None], ...] = ()
     _by_name: dict[tuple[str, str], list[Occurrence]] = field(
         default_factory=dict, compare=False, repr=False)
     _lines: list[int] = field(default_factory=list, compare=False, repr=False)
+    _pieces: tuple[Any, ...] = field(default=(), compare=False, repr=False)
 
     def _names(self) -> dict[tuple[str, str], list[Occurrence]]:
         if not self._by_name and self.occurrences:
             for o in self.occurrences:
                 self._by_name.setdefault(self.key(o), []).append(o)
         return self._by_name
+
+    def _named(self, key: tuple[str, str]) -> list[Occurrence]:
+        if not self._pieces:
+            return self._names().get(key, [])
+        out: list[Occurrence] = []
+        for p in self._pieces:
+            got = p.names().get(key)
+            if got:
+                out.extend(got)
+        return out
 
     @staticmethod
     def key(o: Occurrence) -> tuple[str, str]:
@@ -81,11 +96,11 @@ class SymbolIndex:
 
     def same(self, o: Occurrence) -> list[Occurrence]:
         """Every occurrence of the symbol ``o`` names, definitions first."""
-        found = self._names().get(self.key(o), [])
+        found = self._named(self.key(o))
         return sorted(found, key=lambda x: (not x.definition, x.span))
 
     def definitions(self, kind: str, name: str) -> list[Occurrence]:
-        return [o for o in self._names().get((kind, name), []) if o.definition]
+        return [o for o in self._named((kind, name)) if o.definition]
 
     def of_kind(self, kind: str) -> Iterator[Occurrence]:
         return (o for o in self.occurrences if o.kind == kind and o.definition)
@@ -373,6 +388,10 @@ class _Walk:
             self.add(kind, tok, False, scope)
 
 
+_new = tuple.__new__
+"""An Occurrence from the fast reader's 5-tuple, without NamedTuple's Python-level
+``_make``."""
+
 RESOLVING = ("attribute", "characteristic", "capability", "goal")
 """The kinds whose definitions decide how pending names resolve (``_Walk.resolve``)."""
 
@@ -394,6 +413,8 @@ class IncrementalIndex:
         self._text: str | None = None
         self._offsets: list[int] = []
         self._chunks: list[tuple[int, str]] = []
+        self._pieces: list[_Piece] = []
+        self._index: SymbolIndex | None = None
 
     def build(self, text: str) -> SymbolIndex | None:
         """A chunk in the one-declaration-per-line layout of goals, triggers and
@@ -413,6 +434,8 @@ class IncrementalIndex:
         memo: dict[tuple[int, str], _Piece] = {}
         pieces: list[_Piece] = []
         patched = self._patched(text, chunks)
+        if patched is not None and self._index is not None and patched[2] is not None:
+            return self._splice(text, chunks, patched)
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         try:
@@ -423,8 +446,9 @@ class IncrementalIndex:
                 if got is None:
                     sym = READ_SYMBOLS.get((line, chunk)) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
-                        got = _Piece([Occurrence(*o) for o in sym.out], sym.parents,
+                        got = _Piece([_new(Occurrence, o) for o in sym.out], sym.parents,
                                      sym.pending)
+                        got.line_ordered = _ordered(got.out)
                     else:
                         if parser is None:
                             parser = bare_chunk_parser()
@@ -438,7 +462,9 @@ class IncrementalIndex:
                 pieces.append(got)
             self._memo = memo
             self._remember(text, chunks)
-            return self._join(pieces)
+            self._pieces = pieces
+            self._index = self._join(pieces)
+            return self._index
         except LarkError:
             self._forget()
             return build_index(text)
@@ -447,7 +473,8 @@ class IncrementalIndex:
                 gc.enable()
 
     def _forget(self) -> None:
-        self._memo, self._last, self._text = {}, {}, None
+        self._memo, self._last, self._text, self._index = {}, {}, None, None
+        self._pieces = []
         self._declared = {k: {} for k in RESOLVING}
         self._ctx = object()
 
@@ -459,7 +486,7 @@ class IncrementalIndex:
         self._text, self._chunks, self._offsets = text, chunks, offsets
 
     def _patched(self, text: str, chunks: list[tuple[int, str]]
-                 ) -> tuple[tuple[int, str], _Piece] | None:
+                 ) -> tuple[tuple[int, str], _Piece, int | None] | None:
         """The piece of a leaf goal line edited in place: the old piece with that line's
         occurrences read again (the goal keeps its name and parent, so its scope and the
         parents are the old ones)."""
@@ -483,30 +510,89 @@ class IncrementalIndex:
         sym = read_symbols(edit.new, edit.line, False)
         if sym is None or sym.pending or len(sym.parents) != 1:
             return None
-        where = [i for i, o in enumerate(old.out) if o.span.line == edit.line]
+        if old.line_ordered:
+            lo = bisect.bisect_left(old.out, edit.line, key=_line_of)
+            hi = bisect.bisect_right(old.out, edit.line, key=_line_of)
+            where = list(range(lo, hi))
+        else:
+            where = [i for i, o in enumerate(old.out) if o.span.line == edit.line]
         heads = [old.out[i] for i in where if old.out[i].kind == "goal" and
                  old.out[i].definition]
         if not where or len(heads) != 1 or where[-1] - where[0] + 1 != len(where):
             return None
         scope = heads[0].scope
-        fresh = [Occurrence(*o) for o in sym.out]
+        fresh = [Occurrence._make(o) for o in sym.out]
         fresh = [Occurrence(o.kind, o.name, o.span, o.definition, scope)
                  if o.kind == "goal" and o.definition else o for o in fresh]
         out = old.out[:where[0]] + fresh + old.out[where[-1] + 1:]
-        return (new_line, new_chunk), _Piece(out, old.parents, old.pending)
+        piece = _Piece(out, old.parents, old.pending, old.defs)   # the same goal defined
+        piece.line_ordered = old.line_ordered
+        derived = False
+        if old.sorted_ is not None and old.ctx is self._ctx:
+            # the line's resolved occurrences are its own (no pending name on it): the
+            # old sorted list with that line's run replaced is the new one
+            lo = bisect.bisect_left(old.lines, edit.line)
+            hi = bisect.bisect_right(old.lines, edit.line)
+            mine = sorted(fresh, key=_span_key)
+            piece.sorted_ = old.sorted_[:lo] + mine + old.sorted_[hi:]
+            piece.lines = old.lines[:lo] + [edit.line] * len(mine) + old.lines[hi:]
+            piece.ctx = old.ctx
+            if old.by_name is not None:
+                table = dict(old.by_name)
+                for o in old.sorted_[lo:hi]:
+                    k = SymbolIndex.key(o)
+                    table[k] = [x for x in table[k] if x is not o]
+                    if not table[k]:
+                        del table[k]
+                for o in mine:
+                    k = SymbolIndex.key(o)
+                    table[k] = [*table.get(k, ()), o]
+                    table[k].sort(key=_span_key)
+                piece.by_name = table
+            derived = True
+        return (new_line, new_chunk), piece, edit.piece if derived else None
+
+    def _splice(self, text: str, chunks: list[tuple[int, str]],
+                patched: tuple[tuple[int, str], _Piece, int | None]) -> SymbolIndex:
+        """The last index with one piece's run of occurrences replaced by the patched
+        piece's (the cut and every other piece unchanged: only that piece's text, and
+        the offsets after it, moved)."""
+        key, piece, k = patched
+        assert k is not None and self._index is not None
+        old = self._pieces[k]
+        start = sum(len(p.sorted_ or ()) for p in self._pieces[:k])
+        stop = start + len(old.sorted_ or ())
+        ix = self._index
+        self._memo = dict(self._memo)
+        del self._memo[self._chunks[k]]
+        self._memo[key] = piece
+        self._pieces = [*self._pieces[:k], piece, *self._pieces[k + 1:]]
+        del self._last[id(old)]
+        self._last[id(piece)] = piece
+        delta = len(text) - len(self._text or "")
+        self._text, self._chunks = text, chunks
+        self._offsets = self._offsets[:k + 1] + [o + delta for o in self._offsets[k + 1:]]
+        occ = ix.occurrences
+        lines = ix._lines if ix._lines else [o.span.line for o in occ]
+        self._index = SymbolIndex((*occ[:start], *(piece.sorted_ or ()), *occ[stop:]),
+                                  ix.goal_parent,
+                                  _lines=[*lines[:start], *piece.lines, *lines[stop:]],
+                                  _pieces=tuple(self._pieces))
+        return self._index
 
     def _join(self, pieces: list[_Piece]) -> SymbolIndex:
         """The pieces' occurrences, each piece resolved and sorted on its own: pieces
         hold disjoint line ranges in order, so the concatenation is the whole sort."""
         now = {id(p): p for p in pieces}
-        changed = False
-        for i, p in self._last.items():
-            if i not in now:
-                changed |= self._count(p, -1)
-        for i, p in now.items():
-            if i not in self._last:
-                changed |= self._count(p, 1)
-        if changed:
+        gone = [p for i, p in self._last.items() if i not in now]
+        came = [p for i, p in now.items() if i not in self._last]
+        same_defs = {id(p.defs) for p in gone if p.defs is not None} & \
+            {id(p.defs) for p in came if p.defs is not None}   # a patched piece's
+        before: dict[tuple[str, str], bool] = {}
+        for p, sign in [*((p, -1) for p in gone), *((p, 1) for p in came)]:
+            if p.defs is None or id(p.defs) not in same_defs:
+                self._count(p, sign, before)
+        if any((name in self._declared[kind]) != was for (kind, name), was in before.items()):
             self._ctx = object()
         self._last = now
         for p in pieces:
@@ -516,29 +602,27 @@ class IncrementalIndex:
                 walk.pending = p.pending
                 walk.resolve(self._declared)
                 walk.out.sort(key=_span_key)
-                p.sorted_, p.ctx = walk.out, self._ctx
+                p.sorted_, p.ctx, p.by_name = walk.out, self._ctx, None
                 p.lines = [o.span.line for o in walk.out]
         return SymbolIndex(tuple(chain.from_iterable(p.sorted_ or () for p in pieces)),
                            tuple(chain.from_iterable(p.parents for p in pieces)),
-                           _lines=list(chain.from_iterable(p.lines for p in pieces)))
+                           _lines=list(chain.from_iterable(p.lines for p in pieces)),
+                           _pieces=tuple(pieces))
 
-    def _count(self, p: _Piece, sign: int) -> bool:
-        """Add or take away the piece's definitions of the resolving kinds; True when a
-        name appears or disappears."""
+    def _count(self, p: _Piece, sign: int, before: dict[tuple[str, str], bool]) -> None:
+        """Add or take away the piece's definitions of the resolving kinds, noting in
+        ``before`` whether each name touched was defined before this version."""
         if p.defs is None:
             p.defs = [(o.kind, o.name) for o in p.out
                       if o.definition and o.kind in self._declared]
-        changed = False
         for kind, name in p.defs:
             names = self._declared[kind]
-            before = names.get(name, 0)
-            after = before + sign
-            if after:
-                names[name] = after
+            count = names.get(name, 0)
+            before.setdefault((kind, name), count > 0)
+            if count + sign:
+                names[name] = count + sign
             else:
                 del names[name]
-            changed |= (before == 0) != (after == 0)
-        return changed
 
 
 @dataclass(eq=False)
@@ -554,6 +638,26 @@ class _Piece:
     sorted_: list[Occurrence] | None = None
     ctx: object | None = None
     lines: list[int] = field(default_factory=list)
+    by_name: dict[tuple[str, str], list[Occurrence]] | None = None
+    line_ordered: bool = False
+    """Its occurrences are in line order as read (the line reader's are)."""
+
+    def names(self) -> dict[tuple[str, str], list[Occurrence]]:
+        """The resolved occurrences by symbol (SymbolIndex.key), built on first use."""
+        if self.by_name is None:
+            table: dict[tuple[str, str], list[Occurrence]] = {}
+            for o in self.sorted_ or ():
+                table.setdefault(SymbolIndex.key(o), []).append(o)
+            self.by_name = table
+        return self.by_name
+
+
+def _line_of(o: Occurrence) -> int:
+    return o.span.line
+
+
+def _ordered(out: list[Occurrence]) -> bool:
+    return all(a.span.line <= b.span.line for a, b in zip(out, out[1:], strict=False))
 
 
 def tok_line(tok: Any) -> int:
@@ -614,7 +718,7 @@ def _index_of_pieces(pieces: list[list[Tree[Any]] | Symbols]) -> SymbolIndex | N
     try:
         for piece in pieces:
             if isinstance(piece, Symbols):
-                walk.out.extend(Occurrence(*o) for o in piece.out)
+                walk.out.extend(map(Occurrence._make, piece.out))
                 walk.parents.extend(piece.parents)
                 continue
             for st in piece:

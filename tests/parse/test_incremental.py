@@ -49,12 +49,29 @@ EDIT = st.tuples(st.sampled_from(range(len(TEXTS))), st.integers(0, 10**6),
                                   '"', "@a(\"q\")", "trigger"]))
 
 
+def _same_index(got: object, whole: object) -> None:
+    """Equal occurrences, and the same answers to go-to-definition and references."""
+    from gmodsctl.parse.symbols import SymbolIndex
+
+    assert got == whole
+    if isinstance(got, SymbolIndex) and isinstance(whole, SymbolIndex):
+        for o in whole.occurrences:
+            assert got.same(o) == whole.same(o)
+            assert got.definitions(o.kind, o.name) == whole.definitions(o.kind, o.name)
+
+
 @settings(max_examples=150, deadline=None)
 @given(st.lists(EDIT, min_size=1, max_size=4))
 def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -> None:
-    parser = IncrementalParser()
+    """The parser and the index after edits of any kind (most do not parse)."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    parser, index = IncrementalParser(), IncrementalIndex()
     text = TEXTS[edits[0][0]]
     parser.parse(text)
+    first = index.build(text)
+    if first is not None and first.occurrences:
+        first.same(first.occurrences[0])
     for _, pos, kind, piece in edits:
         lines = text.split("\n")
         i = pos % len(lines)
@@ -71,6 +88,7 @@ def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -
         elif kind == "delete-char":
             text = text[:at] + text[at + 1:]
         assert _outcome(parser.parse, text) == _outcome(parse_model, text)
+        _same_index(index.build(text), build_index(text))
 
 
 CUT_PIECES = ["\n", "role ", "goal X", "/*", "*/", "@a(1)\n", "  ", "trigger ", "x", "\n\n",
@@ -146,11 +164,13 @@ def test_a_patched_leaf_line_equals_a_whole_parse(
     parser, index = IncrementalParser(), IncrementalIndex()
     text = TEXTS[which]
     parser.parse(text)
-    index.build(text)
+    first = index.build(text)
+    if first is not None:
+        first.same(first.occurrences[0])       # the by-name tables exist: patched too
     for pick, params, comment in edits:
         text = _leaf_edit(text, pick, params, comment)
         assert _outcome(parser.parse, text) == _outcome(parse_model, text)
-        assert index.build(text) == build_index(text)
+        _same_index(index.build(text), build_index(text))
 
 
 def test_a_leaf_line_edit_is_patched() -> None:
