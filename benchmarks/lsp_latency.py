@@ -1,8 +1,13 @@
-"""Language-server latency: how long after a change to a 1,000-goal model its diagnostics
-arrive, measured over the real protocol (``gmodsctl lsp`` as a subprocess, JSON-RPC on
-stdio), median and worst of 20 edits; and, beside it, the in-process ``lint_text``.
+"""Language-server latency: how long after a change to a model its diagnostics arrive,
+measured over the real protocol (``gmodsctl lsp`` as a subprocess, JSON-RPC on stdio),
+median and worst of 20 edits in a role and 20 in the goal tree; after each edit, the
+first request of each kind (hover, definition, references, completion: the kind asked
+first rotates, so that every kind is timed as the first request after an edit); and,
+beside it, the in-process ``lint_text``.
 
-Target (issue 15): diagnostics within 100 ms of a change on a 1,000-goal file.
+Targets (issue 15): diagnostics within 100 ms of a change on a 1,000-goal file. Issue 24,
+at 10,000 goals: every edit <= 100 ms median, <= 250 ms worst; each request <= 50 ms,
+the first after an edit included; didOpen <= 1 s; memory <= 300 MB.
 Run: python benchmarks/lsp_latency.py [goals]
 """
 
@@ -85,7 +90,10 @@ def main(goals: int) -> None:
                  ("a goal in the tree", "goal Task0_1(mission, spot)",
                   "goal Task0_1(mission, spott)"))
         version = 1
-        hovers: list[float] = []
+        kinds = ("hover", "definition", "references", "completion")
+        first: dict[str, list[float]] = {k: [] for k in kinds}
+        later: dict[str, list[float]] = {k: [] for k in kinds}
+        n_edit = 0
         for label, old, typo in edits:
             waits = []
             for k in range(20):
@@ -99,17 +107,11 @@ def main(goals: int) -> None:
                 msg = c.until("textDocument/publishDiagnostics")
                 waits.append(time.perf_counter() - t0)
                 assert (len(msg["params"]["diagnostics"]) > 0) == (k % 2 == 0), msg
-                # the first hover after the edit (on a goal's name)
-                at = new.index("goal Task0_1")
-                line = new.count("\n", 0, at)
-                col = at - (new.rfind("\n", 0, at) + 1) + len("goal ") + 1
-                t1 = time.perf_counter()
-                hid = c.send("textDocument/hover", {"textDocument": {"uri": uri},
-                                                    "position": {"line": line,
-                                                                 "character": col}}, True)
-                got = c.until(id_=hid)
-                hovers.append(time.perf_counter() - t1)
-                assert got.get("result"), got
+                order = kinds[n_edit % 4:] + kinds[:n_edit % 4]
+                n_edit += 1
+                for i, kind in enumerate(order):
+                    took = request(c, uri, new, kind)
+                    (first if i == 0 else later)[kind].append(took)
             figures.append((label, waits))
         peak_kb = 0
         try:
@@ -132,9 +134,38 @@ def main(goals: int) -> None:
     for label, waits in figures:
         print(f"  edit in {label}: change -> diagnostics median "
               f"{statistics.median(waits) * 1000:.1f} ms, worst {max(waits) * 1000:.1f} ms "
-              "(target 100 ms)")
-    print(f"  first hover after each edit: median {statistics.median(hovers) * 1000:.1f} ms, "
-          f"worst {max(hovers) * 1000:.1f} ms (target 50 ms)")
+              "(target 100 ms median, 250 ms worst)")
+    for kind in first:
+        print(f"  {kind:<10}: first request after an edit median "
+              f"{statistics.median(first[kind]) * 1000:.1f} ms, worst "
+              f"{max(first[kind]) * 1000:.1f} ms; later requests median "
+              f"{statistics.median(later[kind]) * 1000:.1f} ms (target 50 ms)")
+
+
+def request(c: Client, uri: str, text: str, kind: str) -> float:
+    """One request at a fixed place: hover on a goal's name, definition and references
+    of a goal named in a trigger, completion after a role's ``achieves``."""
+    if kind == "completion":
+        at = text.index("achieves ", text.index("role Worker3")) + len("achieves ")
+    elif kind == "hover":
+        at = text.index("goal Task0_1") + len("goal ") + 1
+    else:
+        at = text.index("-> Task0_2") + len("-> ") + 1
+    line = text.count("\n", 0, at)
+    col = at - (text.rfind("\n", 0, at) + 1)
+    method = {"hover": "textDocument/hover", "definition": "textDocument/definition",
+              "references": "textDocument/references",
+              "completion": "textDocument/completion"}[kind]
+    params: dict[str, Any] = {"textDocument": {"uri": uri},
+                              "position": {"line": line, "character": col}}
+    if kind == "references":
+        params["context"] = {"includeDeclaration": True}
+    t0 = time.perf_counter()
+    rid = c.send(method, params, True)
+    got = c.until(id_=rid)
+    took = time.perf_counter() - t0
+    assert got.get("result"), (kind, got)
+    return took
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import Config, LintResult, lint_text
@@ -47,8 +48,9 @@ class Symbol:
     children: tuple[Symbol, ...] = ()
 
 
-@dataclass(frozen=True)
-class Completion:
+class Completion(NamedTuple):
+    """One completion item (a tuple: a 10,000-goal model offers 10,000 of them)."""
+
     label: str
     kind: str
     detail: str = ""

@@ -8,6 +8,7 @@ converts positions and types and keeps the open documents (docs/editors.md).
 from __future__ import annotations
 
 import asyncio
+import heapq
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -230,7 +231,28 @@ class GmodsServer(LanguageServer):
                     self.publish_trace(t)
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in found]))
+        if not self.is_trace(uri):
+            self.warm(uri)
         self.settle_later()
+
+    def warm(self, uri: str) -> None:
+        """A model's first version, once its diagnostics are out: build its symbol index
+        and name tables now, so that the first request does not pay for the whole model
+        (later versions update them for what an edit changed, in the first request)."""
+        indexer = self.indexers.get(uri)
+        doc = self.models.get(uri)
+        if indexer is None or indexer.ready or doc is None:
+            return
+        try:
+            index = doc.index
+            if index is not None:
+                index.warm()
+        except Exception:  # noqa: BLE001 - a request computes it again and reports
+            pass
+        import gc
+
+        gc.freeze()   # the model, index and parts state just built live on: out of the
+        # collector's sight (see settle_heap; the sweep unfreezes now and then)
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
@@ -474,11 +496,12 @@ def completion(ls: GmodsServer, params: L.CompletionParams) -> L.CompletionList:
     else:
         items = MD.completion(ls.model_doc(uri), line, col, ls.last_good.get(uri))
         pairs = [(c.label, c.kind) for c in items]
-    ranked = rank_completions(dict.fromkeys(pairs), _typed_prefix(ls.text(uri), line, col))
+    ranked, matched = best_completions(dict.fromkeys(pairs),
+                                       _typed_prefix(ls.text(uri), line, col), MAX_COMPLETIONS)
     out = [L.CompletionItem(label, kind=_COMPLETION_KIND.get(
         kind, L.CompletionItemKind.Reference), detail=kind, sort_text=f"{i:05d}")
-        for i, (label, kind) in enumerate(ranked[:MAX_COMPLETIONS])]
-    return L.CompletionList(is_incomplete=len(ranked) > MAX_COMPLETIONS, items=out)
+        for i, (label, kind) in enumerate(ranked)]
+    return L.CompletionList(is_incomplete=matched > MAX_COMPLETIONS, items=out)
 
 
 MAX_COMPLETIONS = 100
@@ -514,6 +537,23 @@ def rank_completions(pairs: Iterable[tuple[str, str]], prefix: str) -> list[tupl
     graded = [(g, len(label), label, kind) for label, kind in pairs
               if (g := grade(label)) is not None]
     return [(label, kind) for _, _, label, kind in sorted(graded)]
+
+
+def best_completions(pairs: Iterable[tuple[str, str]], prefix: str, cap: int
+                     ) -> tuple[list[tuple[str, str]], int]:
+    """The first ``cap`` of :func:`rank_completions` (a partial sort: the order is the
+    same) and how many matched."""
+    low = prefix.lower()
+    graded = []
+    for label, kind in pairs:
+        if label.startswith(prefix):
+            graded.append((0, len(label), label, kind))
+        elif label.lower().startswith(low):
+            graded.append((1, len(label), label, kind))
+        elif low in label.lower():
+            graded.append((2, len(label), label, kind))
+    best = heapq.nsmallest(cap, graded)
+    return [(label, kind) for _, _, label, kind in best], len(graded)
 
 
 @server.feature(L.TEXT_DOCUMENT_PREPARE_RENAME)

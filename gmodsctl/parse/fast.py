@@ -438,9 +438,10 @@ def next_version() -> None:
 
 
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}
-"""The symbols of the chunks the language server's parser read in the last version with
-the line reader (filled by :func:`read_with_symbols`): the index takes them instead of
-reading the chunk a second time. Keyed by (first line, text), which decide them."""
+"""The symbols of the chunks the language server's parser read with the line reader
+(filled by :func:`read_with_symbols`) that the index has not taken yet: it takes them
+instead of reading the chunk a second time. Keyed by (first line, text), which decide
+them; after each version only the pieces still in the text are kept."""
 
 
 def read_with_symbols(chunk: str, line: int, first: bool) -> list[Any] | None:

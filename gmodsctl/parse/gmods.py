@@ -66,7 +66,6 @@ def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
     if chunks is None:
         return None
     if symbols:
-        fast.READ_SYMBOLS.clear()
         fast.next_version()
     read = fast.read_with_symbols if symbols else fast.read
     statements: list[Any] = []
@@ -82,6 +81,9 @@ def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
                 return None
         memo[(line, chunk)] = got
         statements.extend(got)
+    if symbols:     # what the index has not taken yet, of the pieces still in the text
+        kept = fast.READ_SYMBOLS
+        fast.READ_SYMBOLS = {k: v for k in memo if (v := kept.get(k)) is not None}
     return statements
 
 

@@ -105,6 +105,25 @@ class SymbolIndex:
     def of_kind(self, kind: str) -> Iterator[Occurrence]:
         return (o for o in self.occurrences if o.kind == kind and o.definition)
 
+    def warm(self) -> None:
+        """Build the line and name tables now (the language server, after didOpen); the
+        collector is paused meanwhile (the tables are acyclic, the heap is large)."""
+        import gc
+
+        was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            if not self._lines and self.occurrences:
+                self._lines.extend(o.span.line for o in self.occurrences)
+            if self._pieces:
+                for p in self._pieces:
+                    p.names()
+            else:
+                self._names()
+        finally:
+            if was_enabled:
+                gc.enable()
+
 
 def _tok(t: Any) -> TypeGuard[Token]:
     return isinstance(t, Token)
@@ -416,12 +435,18 @@ class IncrementalIndex:
         self._pieces: list[_Piece] = []
         self._index: SymbolIndex | None = None
 
+    @property
+    def ready(self) -> bool:
+        """An index was built and stands for the last text (edits update it)."""
+        return self._index is not None
+
     def build(self, text: str) -> SymbolIndex | None:
         """A chunk in the one-declaration-per-line layout of goals, triggers and
         ``precedes`` gives its symbols straight from the fast reader
         (:func:`gmodsctl.parse.fast.read_symbols`, equal to the walk of its tree: tested);
         every other chunk is parsed by lark and walked."""
-        from gmodsctl.parse.fast import READ_SYMBOLS, read_symbols
+        from gmodsctl.parse import fast
+        from gmodsctl.parse.fast import read_symbols
         from gmodsctl.parse.gmods import bare_chunk_parser, split_chunks
 
         chunks = split_chunks(text)
@@ -444,7 +469,8 @@ class IncrementalIndex:
                 if got is None and patched is not None and patched[0] == (line, chunk):
                     got = patched[1]
                 if got is None:
-                    sym = READ_SYMBOLS.get((line, chunk)) or read_symbols(chunk, line, i == 0)
+                    sym = fast.READ_SYMBOLS.pop((line, chunk), None) or \
+                        read_symbols(chunk, line, i == 0)
                     if sym is not None:
                         got = _Piece([_new(Occurrence, o) for o in sym.out], sym.parents,
                                      sym.pending)
@@ -646,8 +672,15 @@ class _Piece:
         """The resolved occurrences by symbol (SymbolIndex.key), built on first use."""
         if self.by_name is None:
             table: dict[tuple[str, str], list[Occurrence]] = {}
+            get = table.get
             for o in self.sorted_ or ():
-                table.setdefault(SymbolIndex.key(o), []).append(o)
+                kind = o[0]
+                k = (kind, o[1]) if kind != "variable" else (kind, f"{o[1]}@{o[4]}")
+                got = get(k)
+                if got is None:
+                    table[k] = [o]
+                else:
+                    got.append(o)
             self.by_name = table
         return self.by_name
 

@@ -161,6 +161,18 @@ def test_completion_is_ranked_by_the_typed_prefix_and_capped() -> None:
     assert _typed_prefix("x", 9, 1) == ""
 
 
+def test_the_partial_sort_is_the_ranking_cut() -> None:
+    """best_completions (what the server sends) is rank_completions' first items."""
+    from gmodsctl.lsp.server import best_completions, rank_completions
+
+    pairs = [(f"{p}{i}", k) for i in range(300) for p, k in (("Goal", "goal"), ("goAl", "key"),
+                                                             ("xGoal", "role"))]
+    for prefix in ("", "G", "Goal1", "goal", "oal2", "zz", "Goal29"):
+        for cap in (1, 5, 100, 1000):
+            full = rank_completions(pairs, prefix)
+            assert best_completions(pairs, prefix, cap) == (full[:cap], len(full))
+
+
 TYPED = """model typed
 goal Root(distance) and {
     goal Go(distance : number in [0, 100], flag : bool)
