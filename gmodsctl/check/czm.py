@@ -3,7 +3,7 @@ coverage warnings."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
 from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
@@ -160,8 +160,15 @@ def _holder_ranges(m: Model) -> Iterator[Diagnostic]:
                            f"{attr.kind} attribute", span)
 
 
+def _goals_achieved(m: Model, k: Key) -> Iterable[SpecGoal]:
+    kind, name = k
+    if kind == "achieved":
+        return m.goals_named.get(name, ())
+    return m.goals if k == ("pool", "has-roles") else ()
+
+
 COVERAGE: tuple[Part, ...] = (
-    Each("goals", _no_role, _achievers, ("has-roles",)),
+    Each("goals", _no_role, _achievers, ("has-roles",), dependents=_goals_achieved),
     Each("roles", _playable, _players, ("agents", "agent-types", "capabilities",
                                         "playing")),
     Whole(("attributes", "agent_types", "agents"), _holder_ranges),

@@ -40,6 +40,10 @@ class Each:
     reads: Callable[[Model, Any], Iterable[Key]]
     pools: tuple[str, ...] = ()
     """The pools some item may read (``("pool", name)`` in its reads)."""
+    dependents: Callable[[Model, Key], Iterable[Any]] | None = None
+    """Instead of ``reads``, for fields of thousands: the items that read a key, looked
+    up in the new model (nothing per item is kept). Must name every item whose ``reads``
+    would hold the key."""
     budget: int | None = None
     """Work the items share, in order (``check(m, x, budget)``): an item's result depends
     on what the items before it left only when the total runs out, so the incremental
@@ -264,7 +268,7 @@ class PartCache:
         compares with it); a pool nobody reads is not computed."""
         d = self._delta
         for name in p.pools:
-            if rev.get(("pool", name)):
+            if p.dependents is not None or rev.get(("pool", name)):
                 if d is not None:
                     d.pool_changed(name)
                 else:
@@ -288,8 +292,11 @@ class PartCache:
             self._read_pools(p, whole.rev)
             return whole
         rev = state.rev
-        changed_pools = {("pool", n) for n in p.pools
-                         if rev.get(("pool", n)) and d.pool_changed(n)}
+        if p.dependents is not None:
+            changed_pools = {("pool", n) for n in p.pools if d.pool_changed(n)}
+        else:
+            changed_pools = {("pool", n) for n in p.pools
+                             if rev.get(("pool", n)) and d.pool_changed(n)}
         dirty: dict[int, Any] = {}
         results, rev = state.results, state.rev
         for x in d.removed.get(p.field, ()):
@@ -303,10 +310,16 @@ class PartCache:
                         ids.discard(id(x))
         for x in d.added.get(p.field, ()):
             dirty[id(x)] = x
-        for k in (d.keys | changed_pools) if changed_pools else d.keys:
-            for i in rev.get(k, ()):
-                if i not in dirty:
-                    dirty[i] = results[i][0]
+        touched = (d.keys | changed_pools) if changed_pools else d.keys
+        if p.dependents is not None:
+            for k in touched:
+                for x in p.dependents(m, k):
+                    dirty[id(x)] = x
+        else:
+            for k in touched:
+                for i in rev.get(k, ()):
+                    if i not in dirty:
+                        dirty[i] = results[i][0]
         if not dirty and not d.removed.get(p.field):
             self.kept += 1
             return state
@@ -318,7 +331,7 @@ class PartCache:
                     ids = rev.get(k)
                     if ids is not None:
                         ids.discard(i)
-            keys = tuple(reads(m, x))
+            keys = tuple(reads(m, x)) if p.dependents is None else ()
             if p.budget is None:
                 found = list(check(m, x))
             else:
@@ -362,7 +375,7 @@ class PartCache:
                 before = budget.left
                 found = list(check(m, x, budget))
                 used[i] = before - budget.left
-            keys = reads(m, x)
+            keys = reads(m, x) if p.dependents is None else ()
             if type(keys) is not tuple:
                 keys = tuple(keys)
             results[i] = (x, keys, found)

@@ -104,6 +104,18 @@ def _trigger_reads(m: Model, t: Trigger) -> tuple[Key, ...]:
     return (("goal", t.source), ("goal", t.target), ("pool", "goal-names"))
 
 
+def _trigger_dependents(m: Model, k: Key) -> Iterable[Trigger]:
+    """The triggers naming goal X; on a change of the goal names, those naming one
+    that is not declared (their suggestion)."""
+    kind, name = k
+    if kind == "goal":
+        return (*m.triggers_from.get(name, ()), *m.triggers_into.get(name, ()))
+    if k == ("pool", "goal-names"):
+        goals = m.goal_index
+        return [t for t in m.triggers if t.source not in goals or t.target not in goals]
+    return ()
+
+
 def _precedes_refs(m: Model) -> Iterator[Diagnostic]:
     goals = m.goal_index
     for p in m.precedes:
@@ -194,7 +206,8 @@ PARTS: tuple[Part, ...] = (
     Whole(_ORG, _org_dups),
     Whole(("goals",), _roots, {"goals": _tree_view}),
     Each("goals", _decomposition, _none),
-    Each("triggers", _trigger_refs, _trigger_reads, ("goal-names",)),
+    Each("triggers", _trigger_refs, _trigger_reads, ("goal-names",),
+         dependents=_trigger_dependents),
     Whole(("goals", "precedes"), _precedes_refs, {"goals": _name_span}),
     Each("roles", _role_refs, _role_reads, ("goal-names", "capability-names",
                                             "attribute-names", "pmf-names",

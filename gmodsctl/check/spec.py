@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
 from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag, replace_name
@@ -108,9 +108,38 @@ def _self_parent_triggers(m: Model, g: SpecGoal) -> tuple[Key, ...]:
     return (("goal", g.name), ("goal", g.parent), ("to", g.name))
 
 
+def _triggers_into_and_below(m: Model, k: Key) -> Iterable[Trigger]:
+    """The triggers to goal X and to X's children (X is their target's parent)."""
+    kind, name = k
+    if kind != "goal":
+        return ()
+    out = list(m.triggers_into.get(name, ()))
+    for g in m.goals_named.get(name, ()):
+        for c in g.children:
+            out.extend(m.triggers_into.get(c, ()))
+    return out
+
+
+def _goals_and_children(m: Model, k: Key) -> Iterable[SpecGoal]:
+    """Goals named X (one of them is goal_index's) and X's children (X is their parent);
+    for a change in the triggers to X, the goals named X."""
+    kind, name = k
+    named = m.goals_named.get(name, ())
+    if kind == "to":
+        return named
+    if kind != "goal":
+        return ()
+    out = list(named)
+    for g in named:
+        for c in g.children:
+            out.extend(m.goals_named.get(c, ()))
+    return out
+
+
 PARAMS: tuple[Part, ...] = (
-    Each("triggers", _trigger_keys, _target_and_parent),
-    Each("goals", _goal_keys, _self_parent_triggers),
+    Each("triggers", _trigger_keys, _target_and_parent,
+         dependents=_triggers_into_and_below),
+    Each("goals", _goal_keys, _self_parent_triggers, dependents=_goals_and_children),
 )
 
 
@@ -159,9 +188,28 @@ def _source_chain_and_target(m: Model, t: Trigger) -> tuple[Key, ...]:
     return tuple(keys)
 
 
+def _triggers_around(m: Model, k: Key) -> Iterable[Trigger]:
+    """The triggers to or from goal X, and from X's descendants (X is an ancestor of
+    their source)."""
+    kind, name = k
+    if kind != "goal":
+        return ()
+    out = [*m.triggers_into.get(name, ()), *m.triggers_from.get(name, ())]
+    seen = {name}                # duplicate names can make the children a cycle
+    stack = [c for g in m.goals_named.get(name, ()) for c in g.children]
+    while stack:
+        d = stack.pop()
+        if d in seen:
+            continue
+        seen.add(d)
+        out.extend(m.triggers_from.get(d, ()))
+        stack.extend(c for g in m.goals_named.get(d, ()) for c in g.children)
+    return out
+
+
 TRIGGERS: tuple[Part, ...] = (
     Whole(("triggers",), _trigger_signatures),
-    Each("triggers", _trigger_scope, _source_chain_and_target),
+    Each("triggers", _trigger_scope, _source_chain_and_target, dependents=_triggers_around),
 )
 
 

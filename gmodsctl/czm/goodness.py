@@ -51,7 +51,9 @@ def pmf_value(m: Model, name: str, role: Role, possesses: Mapping[str, float],
     """pmf(role, agent, goal, assignments) (Def. 4.1), PMFs it utilizes first (C4.9)."""
     if name in memo:
         return memo[name]
-    pmf = m.pmf_index[name]
+    pmf = m.pmf_index.get(name)
+    if pmf is None:   # utilizes an undeclared PMF: unknown-name says so; no value here
+        raise EvalError(f"pmf {name} is not declared")
     agent = {**possesses, **has}
     env = Env(m, agent, goal, dict(role.contains), assignments,
               pmfs=lambda n: pmf_value(m, n, role, possesses, has, goal, assignments, memo,

@@ -203,6 +203,22 @@ class Model:
         return {k: tuple(v) for k, v in out.items()}
 
     @cached_property
+    def triggers_into(self) -> dict[str, tuple[Trigger, ...]]:
+        """Every trigger by target, positive and negative."""
+        out: dict[str, list[Trigger]] = {}
+        for t in self.triggers:
+            out.setdefault(t.target, []).append(t)
+        return {k: tuple(v) for k, v in out.items()}
+
+    @cached_property
+    def goals_named(self) -> dict[str, tuple[SpecGoal, ...]]:
+        """Every spec goal by name, duplicates included (goal_index keeps the first)."""
+        out: dict[str, list[SpecGoal]] = {}
+        for g in self.goals:
+            out.setdefault(g.name, []).append(g)
+        return {k: tuple(v) for k, v in out.items()}
+
+    @cached_property
     def triggers_from(self) -> dict[str, tuple[Trigger, ...]]:
         out: dict[str, list[Trigger]] = {}
         for t in self.triggers:
@@ -390,6 +406,7 @@ _DERIVED: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("goal_index", ("goals",)), ("typed_params", ("goals",)),
     ("checked_subtrees", ("goals",)),
     ("triggers_to", ("triggers",)), ("triggers_from", ("triggers",)),
+    ("triggers_into", ("triggers",)), ("goals_named", ("goals",)),
     ("_event_index", ("triggers",)), ("_event_keys", ("triggers",)),
     ("role_index", ("roles",)), ("pmf_index", ("pmfs",)), ("table_index", ("tables",)),
     ("attribute_index", ("attributes",)), ("agent_type_index", ("agent_types",)),

@@ -144,7 +144,7 @@ def test_a_trigger_that_does_not_read_its_targets_parent_is_caught(
     part = C.PARTS["check_params"][0]
     assert isinstance(part, Each) and part.field == "triggers"
     _seeded(monkeypatch, "check_params", 0, spec, "PARAMS",
-            reads=lambda m, t: (("goal", t.target),))
+            dependents=lambda m, k: m.triggers_into.get(k[1], ()) if k[0] == "goal" else ())
     with pytest.raises(AssertionError):
         _compare([BASE, edited])
 
@@ -179,3 +179,40 @@ def test_an_edit_rechecks_what_it_touches() -> None:
     got = C.check_model(parser.parse(tree), cache)
     assert _seen(got) == _seen(C.check_model(parse_model(tree)))
     assert 0 < cache.parts.rechecked <= 30
+
+
+def test_dependents_name_every_item_that_reads_a_key() -> None:
+    """A part that looks its dependents up (fields of thousands) must find every item
+    whose reads hold the key, in every corpus model and its edits."""
+    from gmodsctl.check.incremental import POOLS
+
+    texts = list(CORPUS)
+    texts += [_edit(t, i * 7919, kind, i) for i, t in enumerate(CORPUS) for kind in range(8)]
+    checked = 0
+    for text in texts:
+        try:
+            m = parse_model(text)
+        except ParseFailure:
+            continue
+        for parts in C.PARTS.values():
+            for p in parts:
+                if not isinstance(p, Each) or p.dependents is None:
+                    continue
+                for x in getattr(m, p.field):
+                    for k in p.reads(m, x):
+                        assert k[0] != "pool" or k[1] in POOLS
+                        assert any(y is x for y in p.dependents(m, k)), (p.field, x, k)
+                        checked += 1
+    assert checked > 1000
+
+
+def test_a_dependents_gap_is_caught_by_the_binding() -> None:
+    """The binding above fails for dependents that forget the parent relation."""
+    part = C.PARTS["check_params"][0]
+    assert isinstance(part, Each)
+    m = parse_model(BASE)
+    gap = dataclasses.replace(
+        part, dependents=lambda m, k: m.triggers_into.get(k[1], ()) if k[0] == "goal" else ())
+    misses = [(t, k) for t in m.triggers for k in gap.reads(m, t)
+              if not any(y is t for y in gap.dependents(m, k))]  # type: ignore[misc]
+    assert misses

@@ -82,3 +82,13 @@ def test_the_search_is_bounded_per_model(monkeypatch: object) -> None:
     m = parse_model(BASE + roles + "\n")
     assert list(check_ranges(m)) == []
     assert 0 < calls <= R.MAX_TOTAL
+
+
+def test_a_pmf_utilizing_an_undeclared_pmf_is_a_diagnostic_not_a_crash() -> None:
+    """Found by the incremental differential test: deleting a utilized PMF's line made
+    the range search evaluate it (a KeyError traceback). Now unknown-name says it."""
+    text = ("model m\ngoal Root\ncapability work\nattribute a : quality lower\n"
+            "pmf pb moderates a utilizes pa = pa * 2\n"
+            "role R { achieves Root requires work needs a uses pb goodness = agent.a / 2 }\n")
+    got = [d.code for d in check_model(parse_model(text))]
+    assert "unknown-name" in got
