@@ -444,9 +444,36 @@ instead of reading the chunk a second time. Keyed by (first line, text), which d
 them; after each version only the pieces still in the text are kept."""
 
 
+def _trigger_chunk(chunk: str, line: int) -> tuple[list[Any], Symbols] | None:
+    """A piece that is one trigger line (the commonest piece of a large model), read
+    without the line reader's loop: what ``_lines`` gives for it (tested equal)."""
+    row = chunk[:-1] if chunk.endswith("\n") else chunk
+    if "\n" in row:
+        return None
+    m = _TRIGGER_LINE.fullmatch(row)
+    if m is None:
+        return None
+    trig = _trigger(m, line, _reserved())
+    if trig is None:
+        return None
+    sym = Symbols()
+    sym.out.append(("event", trig.event, trig.event_span, True, trig.source))
+    sym.out.extend(("key", k, sp, False, trig.target)
+                   for k, sp in zip(trig.keys, trig.key_spans, strict=True))
+    sym.out.append(("goal", trig.source, trig.source_span, False, None))
+    sym.out.append(("goal", trig.target, trig.target_span, False, None))
+    return [trig], sym
+
+
 def read_with_symbols(chunk: str, line: int, first: bool) -> list[Any] | None:
     """:func:`read`, keeping the chunk's symbols in :data:`READ_SYMBOLS` when the line
     reader took it (one pass for the model and the index)."""
+    if not first and chunk.startswith("trigger") and "/*" not in chunk and \
+            _ODD_SPACE.search(chunk) is None:
+        one = _trigger_chunk(chunk, line)
+        if one is not None:
+            READ_SYMBOLS[(line, chunk)] = one[1]
+            return one[0]
     if _ODD_SPACE.search(chunk) is None and "/*" not in chunk:
         sym = Symbols()
         got = _lines(chunk, line, first, GoalNode, sym)
