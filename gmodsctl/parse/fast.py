@@ -360,24 +360,28 @@ _KEYS = re.compile(_W + "(?:" + _N[1:-1] + "(?:" + _W + "," + _W + _N[1:-1] + ")
 
 def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | None:
     """A trigger line's Trigger (the grammar's ``trigger`` callback, spans included)."""
-    event, source, arrow, target = m.group(2), m.group(5), m.group(6), m.group(7)
-    if reserved.intersection((event, source, target)):
+    event, source, arrow, target = m.group(2, 5, 6, 7)
+    if event in reserved or source in reserved or target in reserved:
         return None
-    keys: list[tuple[str, Span]] = []
+    keys: tuple[str, ...] = ()
+    key_spans: tuple[Span, ...] = ()
     if m.group(3) is not None:
-        if _KEYS.fullmatch(m.group(4)) is None:
+        inner = m.group(4)
+        if _KEYS.fullmatch(inner) is None:
             return None
         base = m.start(4) + 1
-        keys = [(k.group(1), Span(n, base + k.start(), n, base + k.end()))
-                for k in _NAMES.finditer(m.group(4))]
-        if reserved.intersection(k for k, _ in keys):
+        found = [(k.group(1), k.start(), k.end()) for k in _NAMES.finditer(inner)]
+        keys = tuple(k for k, _, _ in found)
+        if any(k in reserved for k in keys):
             return None
-
-    def at(g: int) -> Span:
-        return Span(n, m.start(g) + 1, n, m.end(g) + 1)
-    return Trigger(event, tuple(k for k, _ in keys), source, target, arrow == "->",
-                   Span(n, m.start(1) + 1, n, m.end(7) + 1), at(5), at(7), (), at(2),
-                   tuple(sp for _, sp in keys))
+        key_spans = tuple(Span(n, base + a, n, base + b) for _, a, b in found)
+    s1 = m.start(1)
+    s2, e2 = m.span(2)
+    s5, e5 = m.span(5)
+    s7, e7 = m.span(7)
+    return Trigger(event, keys, source, target, arrow == "->", Span(n, s1 + 1, n, e7 + 1),
+                   Span(n, s5 + 1, n, e5 + 1), Span(n, s7 + 1, n, e7 + 1), (),
+                   Span(n, s2 + 1, n, e2 + 1), key_spans)
 
 
 def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[Span]
@@ -499,6 +503,10 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
     outside the subset (lark reads it then)."""
     if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
         return None
+    if not first and chunk.startswith("trigger"):
+        one = _trigger_chunk(chunk, line)
+        if one is not None:
+            return one[0]
     got = _lines(chunk, line, first, GoalNode)
     if got is not None:
         return got
