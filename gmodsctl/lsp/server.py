@@ -245,14 +245,16 @@ class GmodsServer(LanguageServer):
             return
         try:
             index = doc.index
-            if index is not None:
-                index.warm()
+            if index is None:
+                return
+            index.warm()
         except Exception:  # noqa: BLE001 - a request computes it again and reports
-            pass
+            return
         import gc
 
         gc.freeze()   # the model, index and parts state just built live on: out of the
-        # collector's sight (see settle_heap; the sweep unfreezes now and then)
+        # collector's sight (see settle_heap; the sweep unfreezes now and then). Once per
+        # document: a text that does not parse builds no index and freezes nothing.
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""

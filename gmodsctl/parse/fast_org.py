@@ -148,16 +148,24 @@ class Reader:
 
     # ---- tokens -------------------------------------------------------------------------
     def peek(self, k: int = 0) -> Tok | None:
-        j = self.i + k
-        return self.toks[j] if j < len(self.toks) else None
+        try:
+            return self.toks[self.i + k]
+        except IndexError:
+            return None
 
     def at(self, kind: str, text: str | None = None) -> bool:
-        t = self.peek()
-        return t is not None and t[0] == kind and (text is None or t[1] == text)
+        try:
+            t = self.toks[self.i]
+        except IndexError:
+            return False
+        return t[0] == kind and (text is None or t[1] == text)
 
     def take(self, kind: str) -> Tok:
-        t = self.peek()
-        if t is None or t[0] != kind:
+        try:
+            t = self.toks[self.i]
+        except IndexError:
+            raise GiveUp from None
+        if t[0] != kind:
             raise GiveUp
         self.i += 1
         return t
@@ -555,10 +563,14 @@ class Reader:
         """``operand (op operand)*`` to the left (the grammar's ``or_expr``, ``and_expr``,
         ``arith``, ``term``)."""
         left = operand()
-        while any(self.at("name", op) if word else self.at(op) for op in ops):
-            op = self.take("name" if word else self.peek()[0])[1]  # type: ignore[index]
+        toks = self.toks
+        while self.i < len(toks):
+            t = toks[self.i]
+            if not ((t[0] == "name" and t[1] in ops) if word else t[0] in ops):
+                break
+            self.i += 1
             right = operand()
-            left = E.Binary(op, left, right, _of(left, right))
+            left = E.Binary(t[1], left, right, _of(left, right))
         return left
 
     def prefix(self, op: str, operand: Callable[[], E.Expr]) -> E.Expr | None:

@@ -176,3 +176,43 @@ async def test_trace_diagnostics_and_hover(client: LanguageClient,
         L.TextDocumentIdentifier(turi), _where(src, "event patrol", offset=len("event "))))
     assert got is not None and isinstance(got, L.CompletionList)
     assert "patrol" in {i.label for i in got.items}
+
+
+@pytest.mark.asyncio
+async def test_edits_in_place_answer_as_a_fresh_document(client: LanguageClient,
+                                                         ied: tuple[Path, Path]) -> None:
+    """Leaf goal lines edited in place (the parser's and the index's patch), a role edit
+    and the way back: each version's diagnostics and go-to-definition, references and
+    hover are a fresh document's (docs/editors.md, "What is recomputed when")."""
+    from gmodsctl.lsp import model_doc as MD
+
+    model, _ = ied
+    text = model.read_text()
+    uri = _open(client, model)
+    await client.wait_for_notification(L.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
+    versions = [text.replace("goal PatrolArea(area, sector)", "goal PatrolArea(area, sectr)"),
+                text.replace("goal PatrolArea(area, sector)", "goal PatrolArea(area)"),
+                text.replace("goal DivideArea(area)", "goal DivideArea(area) // split"),
+                text.replace("achieves PatrolArea", "achieves PatrolAreas"), text]
+    for n, version in enumerate(versions, 2):
+        _change(client, uri, n, version)
+        await client.wait_for_notification(L.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
+        fresh = MD.ModelDoc(version, str(model))
+        got = sorted((d.range.start.line, d.code) for d in client.diagnostics[uri])
+        want = sorted((d.span.line - 1, d.code) for d in fresh.diagnostics)
+        assert got == want, n
+        at = _where(version, "goal DefuseIED", offset=6)
+        refs = await client.text_document_references_async(L.ReferenceParams(
+            text_document=L.TextDocumentIdentifier(uri), position=at,
+            context=L.ReferenceContext(include_declaration=True)))
+        spans = MD.references(fresh, at.line + 1, at.character + 1)
+        assert refs is not None
+        assert sorted((r.range.start.line, r.range.start.character) for r in refs
+                      if r.uri == uri) == sorted((s.line - 1, s.col - 1) for s in spans)
+        at = _where(version, "goal PatrolArea", offset=6)
+        hov = await client.text_document_hover_async(L.HoverParams(
+            L.TextDocumentIdentifier(uri), at))
+        want_hover = MD.hover(fresh, at.line + 1, at.character + 1)
+        assert hov is not None and want_hover is not None
+        assert isinstance(hov.contents, L.MarkupContent)
+        assert hov.contents.value == want_hover[1]
