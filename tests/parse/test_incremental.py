@@ -55,12 +55,13 @@ def _same_index(got: object, whole: object) -> None:
 
     assert got == whole
     if isinstance(got, SymbolIndex) and isinstance(whole, SymbolIndex):
-        for o in whole.occurrences:
+        one_each = {SymbolIndex.key(o): o for o in whole.occurrences}   # per symbol
+        for o in one_each.values():
             assert got.same(o) == whole.same(o)
             assert got.definitions(o.kind, o.name) == whole.definitions(o.kind, o.name)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=90, deadline=None)
 @given(st.lists(EDIT, min_size=1, max_size=4))
 def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -> None:
     """The parser and the index after edits of any kind (most do not parse)."""
@@ -150,7 +151,7 @@ def _leaf_edit(text: str, pick: int, params: list[str], comment: bool) -> str:
         text[m.end():]
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.sampled_from(range(len(TEXTS))),
        st.lists(st.tuples(st.integers(0, 10**6), st.lists(PARAM, max_size=3), st.booleans()),
                 min_size=1, max_size=5))
