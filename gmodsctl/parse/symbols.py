@@ -623,13 +623,17 @@ class IncrementalIndex:
         self._last = now
         for p in pieces:
             if p.sorted_ is None or (p.pending and p.ctx is not self._ctx):
-                walk = _Walk()
-                walk.out = list(p.out)
-                walk.pending = p.pending
-                walk.resolve(self._declared)
-                walk.out.sort(key=_span_key)
-                p.sorted_, p.ctx, p.by_name = walk.out, self._ctx, None
-                p.lines = [o.span.line for o in walk.out]
+                if p.pending:
+                    walk = _Walk()
+                    walk.out = list(p.out)
+                    walk.pending = p.pending
+                    walk.resolve(self._declared)
+                    walk.out.sort(key=_span_key)
+                    done = walk.out
+                else:               # nothing to resolve: its own occurrences, sorted
+                    done = sorted(p.out, key=_span_key)
+                p.sorted_, p.ctx, p.by_name = done, self._ctx, None
+                p.lines = [o.span.line for o in done]
         return SymbolIndex(tuple(chain.from_iterable(p.sorted_ or () for p in pieces)),
                            tuple(chain.from_iterable(p.parents for p in pieces)),
                            _lines=list(chain.from_iterable(p.lines for p in pieces)),
