@@ -50,11 +50,13 @@ class Each:
     run re-checks everything whenever the total exceeds it."""
 
 
-@dataclass
 class Budget:
     """What an Each part's items may still spend (``left`` goes below 0: stop)."""
 
-    left: int
+    __slots__ = ("left",)
+
+    def __init__(self, left: int) -> None:
+        self.left = left
 
 
 @dataclass(frozen=True)
@@ -194,21 +196,27 @@ class Delta:
         return got
 
 
-@dataclass
 class _EachState:
-    results: dict[int, tuple[Any, tuple[Key, ...], list[Diagnostic]]]
-    rev: dict[Key, set[int]]
-    out: list[Diagnostic]
-    nonempty: set[int]
-    used: dict[int, int] = field(default_factory=dict)
-    """Budgeted parts: what each item spent, the total, and whether it ran out."""
-    total: int = 0
-    exhausted: bool = False
+    """An Each part's last version: per item (by id) the item, the keys it read and its
+    diagnostics; the reverse of the keys; the output; the budget spent (plain slots: a
+    dataclass costs a millisecond of start-up)."""
+
+    __slots__ = ("exhausted", "nonempty", "out", "results", "rev", "total", "used")
+
+    def __init__(self, results: dict[int, tuple[Any, tuple[Key, ...], list[Diagnostic]]],
+                 rev: dict[Key, set[int]], out: list[Diagnostic], nonempty: set[int],
+                 used: dict[int, int] | None = None, total: int = 0,
+                 exhausted: bool = False) -> None:
+        self.results, self.rev, self.out, self.nonempty = results, rev, out, nonempty
+        self.used = used if used is not None else {}
+        self.total, self.exhausted = total, exhausted
 
 
-@dataclass
 class _WholeState:
-    out: list[Diagnostic]
+    __slots__ = ("out",)
+
+    def __init__(self, out: list[Diagnostic]) -> None:
+        self.out = out
 
 
 class PartCache:

@@ -4,7 +4,6 @@ renders their results. One click module per subcommand."""
 from __future__ import annotations
 
 import sys
-import traceback
 from typing import Any
 
 import click
@@ -94,6 +93,8 @@ class _Group(click.Group):
             raise  # the reader left (`| head`): not a bug; main() ends quietly
         except Exception as err:  # noqa: BLE001 - the last line of defence
             if ctx.obj and ctx.obj.get("debug"):
+                import traceback
+
                 traceback.print_exc()
             else:
                 click.echo(f"gmodsctl: internal error ({type(err).__name__}: {err}); this is a "
