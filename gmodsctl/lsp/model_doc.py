@@ -240,17 +240,26 @@ def _attribute(m: Model, occ: Occurrence) -> str | None:
     return "\n".join(lines)
 
 
+HOVER_LIST = 20
+"""A hover lists at most this many goals or events (a key of 10,000 goals is one line
+and a count, not 10,000 lines)."""
+
+
 def _key(m: Model, occ: Occurrence) -> str | None:
-    goals = [g.name for g in m.goals if occ.name in g.keys]
+    goals = list(dict.fromkeys(g.name for g in m.goals if occ.name in g.keys))
     lines = [f"**key `{occ.name}`** (a goal parameter, Def. 5.4)"]
-    for g in goals:
+    for g in goals[:HOVER_LIST]:
         p = m.goal(g).param(occ.name)
         typed = f" — {expected(p)}" if p is not None and (p.type != "string" or p.domain) \
             else ""
         lines.append(f"- `{g}`: from {key_sources(m, g, occ.name)}{typed}")
+    if len(goals) > HOVER_LIST:
+        lines.append(f"- ... and {len(goals) - HOVER_LIST} more goals")
     trig = sorted({t.event for t in m.triggers if occ.name in t.keys})
     if trig:
-        lines.append("- carried by: " + ", ".join(f"`{t}`" for t in trig))
+        more = f", ... ({len(trig)} events)" if len(trig) > HOVER_LIST else ""
+        lines.append("- carried by: " + ", ".join(f"`{t}`" for t in trig[:HOVER_LIST]) +
+                     more)
     return "\n".join(lines)
 
 

@@ -188,3 +188,19 @@ def test_hover_shows_a_keys_type() -> None:
     assert "`flag : bool` — from trigger `go`" in text
     _, text = hover(doc, *_at(TYPED, "go(flag)", 3)) or (None, "")
     assert "`Go`: from trigger `go` — true or false" in text
+
+
+def test_a_key_of_many_goals_hovers_as_a_short_list() -> None:
+    """(issue 24) A key 30 goals share: 20 listed, then a count; events likewise."""
+    from gmodsctl.lsp.model_doc import HOVER_LIST, ModelDoc, hover
+
+    goals = "\n".join(f"    goal G{i}(k)" for i in range(30))
+    trigs = "\n".join(f"trigger e{i}(k) : G0 -> G{i}" for i in range(1, 30))
+    text = f"model m\ngoal Root(k) and {{\n{goals}\n}}\n{trigs}\n"
+    doc = ModelDoc(text)
+    got = hover(doc, 2, len("goal Root(") + 1)
+    assert got is not None
+    body = got[1]
+    assert body.count("\n- `G") + body.count("\n- `Root`") == HOVER_LIST
+    assert f"and {31 - HOVER_LIST} more goals" in body
+    assert "(29 events)" in body
