@@ -219,12 +219,20 @@ def _holders(m: Model, name: str, clause: str) -> list[str]:
     return out
 
 
+def _listed(items: list[str], none: str) -> str:
+    """At most HOVER_LIST of them, then how many there are."""
+    if not items:
+        return none
+    more = f", ... ({len(items)} in all)" if len(items) > HOVER_LIST else ""
+    return ", ".join(items[:HOVER_LIST]) + more
+
+
 def _capability(m: Model, occ: Occurrence) -> str | None:
     roles = [f"`{r.name}`" for r in m.roles if occ.name in r.requires]
     have = _holders(m, occ.name, "possesses")
     return "\n".join([f"**capability `{occ.name}`**",
-                      f"- required by: {', '.join(roles) or 'no role'}",
-                      f"- possessed by: {', '.join(have) or 'no agent'}"])
+                      f"- required by: {_listed(roles, 'no role')}",
+                      f"- possessed by: {_listed(have, 'no agent')}"])
 
 
 def _attribute(m: Model, occ: Occurrence) -> str | None:
@@ -233,10 +241,10 @@ def _attribute(m: Model, occ: Occurrence) -> str | None:
     roles = [f"`{r.name}`" for r in m.roles if occ.name in r.needs]
     pmfs = [f"`{p.name}`" for p in m.pmfs if p.moderates == occ.name]
     have = _holders(m, occ.name, "has")
-    lines = [f"**{occ.kind} `{occ.name}`** ({kind})", f"- needed by: {', '.join(roles) or '-'}"]
+    lines = [f"**{occ.kind} `{occ.name}`** ({kind})", f"- needed by: {_listed(roles, '-')}"]
     if pmfs:
-        lines.append(f"- moderated by: {', '.join(pmfs)}")
-    lines.append(f"- had by: {', '.join(have) or 'no agent'}")
+        lines.append(f"- moderated by: {_listed(pmfs, '-')}")
+    lines.append(f"- had by: {_listed(have, 'no agent')}")
     return "\n".join(lines)
 
 
@@ -296,7 +304,7 @@ def _agenttype(m: Model, occ: Occurrence) -> str | None:
         return None
     agents = [f"`{a.name}`" for a in m.agents if a.type == t.name]
     vals = ", ".join(f"{n} = {fmt_number(v)}" for n, v in t.possesses + t.has)
-    return f"**agent type `{t.name}`**: {vals or 'no values'}\n- agents: {', '.join(agents)}"
+    return f"**agent type `{t.name}`**: {vals or 'no values'}\n- agents: {_listed(agents, '-')}"
 
 
 def _agent(m: Model, occ: Occurrence) -> str | None:
