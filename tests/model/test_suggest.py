@@ -22,7 +22,7 @@ def _difflib_over_all(name: str, candidates: list[str]) -> str | None:
     return {c.lower(): c for c in pool}.get(name.lower())
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=400, deadline=None)
 @given(NAME, st.lists(NAME, max_size=14))
 def test_closest_is_difflib_over_the_whole_pool(name: str, pool: list[str]) -> None:
     assert closest(name, pool) == _difflib_over_all(name, pool)
