@@ -295,7 +295,7 @@ class PartCache:
 
     def _each(self, p: Each, m: Model, state: _EachState | None) -> _EachState:
         d = self._delta
-        if state is None or d is None or state.exhausted:
+        if state is None or d is None or state.exhausted or self._most(p, m, d):
             whole = self._each_whole(p, m)
             self._read_pools(p, whole.rev)
             return whole
@@ -364,6 +364,14 @@ class PartCache:
         ordered = sorted(state.nonempty, key=pos.__getitem__)
         out = [x for i in ordered for x in results[i][2]]
         return _EachState(results, rev, out, state.nonempty, state.used, state.total)
+
+    @staticmethod
+    def _most(p: Each, m: Model, d: Delta) -> bool:
+        """The edit touched most of the model (lines added above most declarations move
+        them all): checking everything again is cheaper than sorting out what changed.
+        The answer is the same either way."""
+        n = len(getattr(m, p.field))
+        return 4 * len(d.added.get(p.field, ())) > n or len(d.keys) > 2 * n + 64
 
     def _each_whole(self, p: Each, m: Model) -> _EachState:
         """Every item, keeping what the next version's delta needs (its reads, by key)."""
