@@ -21,7 +21,7 @@ from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_
 from gmodsctl.model.span import Span
 from gmodsctl.model.types import expected
 from gmodsctl.parse.gmods import IncrementalParser
-from gmodsctl.parse.symbols import IncrementalIndex, Occurrence, SymbolIndex, build_index
+from gmodsctl.parse.symbols import IncrementalIndex, Occurrence, SymbolIndex
 from gmodsctl.report.diagnostics import Diagnostic
 
 KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", "capability",
@@ -100,8 +100,8 @@ class ModelDoc:
     def index(self) -> SymbolIndex | None:
         if self.model is None:
             return None
-        return self.indexer.build(self.text) if self.indexer is not None else \
-            build_index(self.text)
+        indexer = self.indexer if self.indexer is not None else IncrementalIndex(shared=False)
+        return indexer.build(self.text)   # the fast readers: equal to build_index (tested)
 
     @cached_property
     def lines(self) -> list[str]:

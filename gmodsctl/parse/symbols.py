@@ -424,7 +424,10 @@ class IncrementalIndex:
     The result equals ``build_index``'s (tested); a piece that does not parse falls
     back to it."""
 
-    def __init__(self) -> None:
+    def __init__(self, shared: bool = True) -> None:
+        self._shared = shared
+        """Take the symbols the language server's parser read (READ_SYMBOLS); a document
+        read from disk for one request does not (they are the open document's)."""
         self._memo: dict[tuple[int, str], _Piece] = {}
         self._last: dict[int, _Piece] = {}
         self._declared: dict[str, dict[str, int]] = {k: {} for k in RESOLVING}
@@ -469,8 +472,8 @@ class IncrementalIndex:
                 if got is None and patched is not None and patched[0] == (line, chunk):
                     got = patched[1]
                 if got is None:
-                    sym = fast.READ_SYMBOLS.pop((line, chunk), None) or \
-                        read_symbols(chunk, line, i == 0)
+                    sym = (fast.READ_SYMBOLS.pop((line, chunk), None) if self._shared
+                           else None) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
                         got = _Piece([_new(Occurrence, o) for o in sym.out], sym.parents,
                                      sym.pending)
