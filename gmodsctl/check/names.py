@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Container, Iterable, Iterator
 from typing import Any
 
 from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
@@ -131,18 +131,13 @@ def _role_refs(m: Model, r: Role) -> Iterator[Diagnostic]:
     chars = m.characteristic_names
     pmfs = m.pmf_index
     where = f"role '{r.name}'"
-    for g in r.achieves:
-        if g not in goals:
-            yield _unknown(m, "goal", g, r.span_of("achieves", g), where)
-    for c in r.requires:
-        if c not in caps:
-            yield _unknown(m, "capability", c, r.span_of("requires", c), where)
-    for a in r.needs:
-        if a not in attrs:
-            yield _unknown(m, "attribute", a, r.span_of("needs", a), where)
-    for u in r.uses:
-        if u not in pmfs:
-            yield _unknown(m, "pmf", u, r.span_of("uses", u), where)
+    clauses: tuple[tuple[str, str, Container[str]], ...] = (
+        ("achieves", "goal", goals), ("requires", "capability", caps),
+        ("needs", "attribute", attrs), ("uses", "pmf", pmfs))
+    for clause, kind, known in clauses:
+        for name in getattr(r, clause):
+            if name not in known:
+                yield _unknown(m, kind, name, r.span_of(clause, name), where)
     for ch, _ in r.contains:
         if ch not in chars:
             yield _unknown(m, "characteristic", ch, r.span, where)
