@@ -363,18 +363,40 @@ def completion(doc: ModelDoc, line: int, col: int, last_good: ModelDoc | None = 
     if re.search(r"\btrigger\s+\w+\s*\([^)]*$", before):
         return [Completion(k, "key") for k in sorted({k for g in m.goals for k in g.keys})]
     if re.search(r"(->|-x)\s*\w*$", before) or re.search(r"\btrigger\b[^:]*:\s*\w*$", before):
-        return [Completion(g, "goal") for g in names["goal"]]
+        return _pool(m, ("goal",))
     if re.search(r"\bagents?\b.*:\s*\w*$", before):
         return [Completion(t, "agenttype") for t in names["agenttype"]]
     clause = re.findall(r"\b(" + "|".join(_CLAUSE_KINDS) + r")\b", before)
     if clause and re.search(r"(\b" + clause[-1] + r"\b|,)\s*\w*$", before):
         kind = _CLAUSE_KINDS[clause[-1]]
-        pool = names[kind] + (names["characteristic"] if kind == "attribute" else [])
-        return [Completion(n, kind) for n in pool]
-    out = [Completion(k, "keyword") for k in KEYWORDS]
-    for kind, pool in names.items():
-        out += [Completion(n, kind) for n in pool]
-    return out
+        return _pool(m, (kind, "characteristic") if kind == "attribute" else (kind,))
+    return _pool(m, ("keyword", *names))
+
+
+_POOLS: list[tuple[Model, dict[tuple[str, ...], list[Completion]]]] = []
+"""The last model's completion lists by the kinds they hold: the same list object for the
+same model and place, so that the server ranks it once per typed prefix (issue 24: at
+10,000 goals a list is 10,000 items). Shared: do not change a returned list."""
+
+
+def _pool(m: Model, kinds: tuple[str, ...]) -> list[Completion]:
+    """Names of ``kinds`` as completions (an attribute clause also offers the
+    characteristics under the attribute kind, as before); ``keyword`` the keywords."""
+    if not _POOLS or _POOLS[0][0] is not m:
+        _POOLS[:] = [(m, {})]
+    table = _POOLS[0][1]
+    got = table.get(kinds)
+    if got is None:
+        names = _names(m)
+        got = []
+        for k in kinds:
+            if k == "keyword":
+                got += [Completion(w, "keyword") for w in KEYWORDS]
+            else:
+                label = kinds[0] if kinds[0] == "attribute" else k
+                got += [Completion(n, label) for n in names[k]]
+        table[kinds] = got
+    return got
 
 
 def _names(m: Model) -> dict[str, list[str]]:

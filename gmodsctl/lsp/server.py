@@ -493,17 +493,31 @@ def workspace_symbols(ls: GmodsServer, params: L.WorkspaceSymbolParams
 def completion(ls: GmodsServer, params: L.CompletionParams) -> L.CompletionList:
     uri = params.text_document.uri
     line, col = _pos(params.position)
+    prefix = _typed_prefix(ls.text(uri), line, col)
     if ls.is_trace(uri):
         pairs = TD.completion(ls.trace_doc(uri), line, col)
+        ranked, matched = best_completions(dict.fromkeys(pairs), prefix, MAX_COMPLETIONS)
     else:
         items = MD.completion(ls.model_doc(uri), line, col, ls.last_good.get(uri))
-        pairs = [(c.label, c.kind) for c in items]
-    ranked, matched = best_completions(dict.fromkeys(pairs),
-                                       _typed_prefix(ls.text(uri), line, col), MAX_COMPLETIONS)
+        ranked, matched = _ranked(items, prefix)
     out = [L.CompletionItem(label, kind=_COMPLETION_KIND.get(
         kind, L.CompletionItemKind.Reference), detail=kind, sort_text=f"{i:05d}")
         for i, (label, kind) in enumerate(ranked)]
     return L.CompletionList(is_incomplete=matched > MAX_COMPLETIONS, items=out)
+
+
+_RANKED: list[tuple[list[MD.Completion], str, tuple[list[tuple[str, str]], int]]] = []
+"""The last ranking, by the very list ranked and the prefix (the model's lists are shared
+per version, gmodsctl.lsp.model_doc._pool)."""
+
+
+def _ranked(items: list[MD.Completion], prefix: str) -> tuple[list[tuple[str, str]], int]:
+    if _RANKED and _RANKED[0][0] is items and _RANKED[0][1] == prefix:
+        return _RANKED[0][2]
+    got = best_completions(dict.fromkeys((c.label, c.kind) for c in items), prefix,
+                           MAX_COMPLETIONS)
+    _RANKED[:] = [(items, prefix, got)]
+    return got
 
 
 MAX_COMPLETIONS = 100

@@ -204,3 +204,24 @@ def test_a_key_of_many_goals_hovers_as_a_short_list() -> None:
     assert body.count("\n- `G") + body.count("\n- `Root`") == HOVER_LIST
     assert f"and {31 - HOVER_LIST} more goals" in body
     assert "(29 events)" in body
+
+
+def test_completion_lists_are_shared_per_model_and_ranked_once() -> None:
+    """(issue 24) The same model and place give the very same list (the server ranks it
+    once per prefix); another version gets its own, equal when the names are."""
+    from gmodsctl.lsp.model_doc import ModelDoc, completion
+    from gmodsctl.lsp.server import _ranked, best_completions
+
+    text = "model m\ngoal Root and {\n    goal A\n    goal B\n}\nrole R { achieves A }\n"
+    doc = ModelDoc(text)
+    line, col = 6, len("role R { achieves ") + 1
+    first = completion(doc, line, col)
+    assert completion(doc, line, col) is first
+    assert [c.label for c in first] == ["Root", "A", "B"]
+    other = ModelDoc(text + "\n")
+    again = completion(other, line, col)
+    assert again is not first and again == first
+    want = best_completions(dict.fromkeys((c.label, c.kind) for c in again), "", 100)
+    assert _ranked(again, "") == want
+    assert _ranked(again, "") is _ranked(again, "")
+    assert _ranked(again, "B") == best_completions([("B", "goal")], "B", 100) != want
