@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gc
 from bisect import bisect_left
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,7 @@ from gmodsctl.parse.errors import TooDeep
 from gmodsctl.parse.literals import number, unquote
 from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
+from gmodsctl.parse.shift import Shift
 
 __all__ = ["IncrementalParser", "bare_chunk_parser", "bare_parser", "number",
            "parse_model", "parse_model_file", "split_chunks", "unquote"]
@@ -54,11 +56,14 @@ def parse_model(text: str) -> Model:
 
 def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
                  memo: dict[tuple[int, str], list[Any]], symbols: bool = False,
-                 chunks: list[tuple[int, str]] | None = None) -> list[Any] | None:
+                 chunks: list[tuple[int, str]] | None = None,
+                 moved: Callable[[int, str], list[Any] | None] | None = None
+                 ) -> list[Any] | None:
     """The statements of every top-level declaration (reused from ``old`` when the same
-    text stands at the same line; every piece read is put in ``memo``), or None when
-    there is nothing to cut or some piece does not parse. ``symbols``: also keep the
-    symbols of what the line reader reads, for the index (the language server)."""
+    text stands at the same line, or from ``moved`` when it stood at another; every
+    piece read is put in ``memo``), or None when there is nothing to cut or some piece
+    does not parse. ``symbols``: also keep the symbols of what the line reader reads,
+    for the index (the language server)."""
     from gmodsctl.parse import fast
 
     if chunks is None:
@@ -71,6 +76,8 @@ def _read_chunks(text: str, old: dict[tuple[int, str], list[Any]],
     statements: list[Any] = []
     for i, (line, chunk) in enumerate(chunks):
         got: Any = old.get((line, chunk))
+        if got is None and moved is not None and i > 0:
+            got = moved(line, chunk)
         if got is None:
             got = read(chunk, line, i == 0)
         if got is None:
@@ -117,6 +124,9 @@ class IncrementalParser:
         self._split: Split | None = None
         self._depth_checked: dict[int, E.Expr] = {}
         self._inner: Inner = {}
+        self._stale: dict[int, tuple[_GoalNode, int]] = {}
+        """Goal trees moved to other lines whose nodes still hold the lines they were
+        read at, by root: how many lines off they are (their spec goals are moved)."""
         self._model: Model | None = None
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
@@ -137,12 +147,14 @@ class IncrementalParser:
             return patched
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
+        moves = _Moves(self)
         was_enabled = gc.isenabled()
         gc.disable()      # the model's objects are acyclic: assembling them too
         try:
             chunks = self.cut(text)
             statements = _read_chunks(text, self._memo, memo, symbols=True,
-                                      chunks=chunks) if chunks is not None else None
+                                      chunks=chunks, moved=moves.find) \
+                if chunks is not None else None
             leaves: Leaves = {}
             inner: Inner = {}
             model = _assemble(statements, self._flat, flat,
@@ -154,11 +166,18 @@ class IncrementalParser:
         if statements is None or model is None:
             self._memo = {}
             self._flat = {}
+            self._stale = {}
             return _parse_whole(text)
         self._memo = memo
         self._flat = flat
+        moved = moves.moved()
         if leaves:                  # a version that flattened no tree keeps the older ones
             self._leaves = leaves
+        if moved:
+            self._stale, self._inner = moves.carry(memo, inner if leaves else {}, moved)
+            self._depth_checked = {id(e): e for e in (
+                moved.get(i, e) for i, e in self._depth_checked.items())}
+        elif leaves:
             self._inner = inner
         try:
             _check_expression_depth(model, self._depth_checked)
@@ -167,9 +186,35 @@ class IncrementalParser:
             raise
         if self._model is not None:
             model.adopt(self._model)
+            if moved:
+                model.__dict__["_moved"] = (self._model, moved)
         self._model = model
         return model
 
+
+    def _materialize(self, key: tuple[int, str], stmts: list[Any]) -> list[Any] | None:
+        """The piece's statements with its moved trees' nodes where the trees now stand
+        (an edit in the tree is about to be patched by line)."""
+        out: list[Any] = []
+        for st in stmts:
+            got = self._stale.get(id(st))
+            if got is None or got[0] is not st:
+                out.append(st)
+                continue
+            kept = self._flat.get(id(st))
+            if kept is None or kept[0] is not st:
+                return None
+            leaves: Leaves = {}
+            root = _materialized(st, got[1], kept[1], leaves)
+            if root is None:
+                return None
+            del self._stale[id(st)]
+            del self._flat[id(st)]
+            self._flat[id(root)] = (root, kept[1])
+            self._leaves.update(leaves)
+            out.append(root)
+        self._memo[key] = out
+        return out
 
     def _patch(self, text: str) -> Model | None:
         """The last version with one leaf goal line's text changed (gmodsctl/parse/
@@ -189,6 +234,10 @@ class IncrementalParser:
         stmts = self._memo.get((line_k, chunk))
         if stmts is None:
             return None
+        if self._stale and any(id(st) in self._stale for st in stmts):
+            stmts = self._materialize((line_k, chunk), stmts)
+            if stmts is None:
+                return None
         path = patch.path_to(stmts, edit.line)
         if path is None:
             return None
@@ -233,6 +282,108 @@ class IncrementalParser:
         new.adopt(model)
         self._model = new
         return new
+
+
+class _Moves:
+    """The pieces of one parse whose text stood at another line in the last version:
+    copied with their spans moved instead of read again (gmodsctl/parse/shift.py). A
+    goal tree is not copied: its spec goals are, and the tree stays as it was read, some
+    lines off (``stale``), until an edit in it needs its nodes (``_materialize``)."""
+
+    def __init__(self, parser: IncrementalParser) -> None:
+        self._parser = parser
+        self._by_text: dict[str, tuple[int, list[Any]]] | None = None
+        self._shifts: dict[int, Shift] = {}
+        self.stale: dict[int, tuple[_GoalNode, int]] = {}
+
+    def find(self, line: int, chunk: str) -> list[Any] | None:
+        """The statements of ``chunk`` read at ``line``, from the last version's at
+        another line (never the first piece: it is read as the model line)."""
+        p = self._parser
+        if self._by_text is None:
+            self._by_text = {c: (ln, st) for (ln, c), st in p._memo.items() if ln > 1}
+        hit = self._by_text.get(chunk)
+        if hit is None or hit[0] == line:
+            return None
+        was, stmts = hit
+        d = line - was
+        sh = self._shifts.get(d)
+        if sh is None:
+            sh = self._shifts[d] = Shift(d)
+        new: list[Any] = []
+        flat = p._flat
+        for st in stmts:
+            kept = flat.get(id(st)) if type(st) is _GoalNode else None
+            if kept is None or kept[0] is not st:
+                new.append(sh(st))
+                continue
+            root = _GoalNode(st.name, st.params, st.decomposition, st.body, st.span,
+                             st.body_span, st.meta)     # the tree as read: a new handle
+            before = p._stale.get(id(st))
+            self.stale[id(root)] = (root, d + (before[1] if before is not None and
+                                               before[0] is st else 0))
+            flat[id(root)] = (root, sh.goals(kept[1]))
+            new.append(root)
+        return new
+
+    def moved(self) -> dict[int, Any]:
+        """Every copied object by its original's id (the originals are the last
+        version's model: alive while the checks compare the versions)."""
+        if len(self._shifts) == 1:
+            return next(iter(self._shifts.values())).moved
+        out: dict[int, Any] = {}
+        for sh in self._shifts.values():
+            out.update(sh.moved)
+        return out
+
+    def carry(self, memo: dict[tuple[int, str], list[Any]], inner: Inner,
+              moved: dict[int, Any]) -> tuple[dict[int, tuple[_GoalNode, int]], Inner]:
+        """The trees still off their lines (this version's and the older ones still
+        in the text), and the inner spec goals to reuse next time, the moved ones'
+        copies included."""
+        p = self._parser
+        stale = dict(self.stale)
+        if p._stale:
+            for stmts in memo.values():
+                for st in stmts:
+                    got = p._stale.get(id(st))
+                    if got is not None and got[0] is st:
+                        stale[id(st)] = got
+        out_inner = dict(inner) if inner else dict(p._inner)
+        for key, goal in p._inner.items():
+            new_goal = moved.get(id(goal))
+            if new_goal is not None:
+                out_inner[key] = new_goal
+        return stale, out_inner
+
+
+def _materialized(root: _GoalNode, off: int, goals: list[SpecGoal], leaves: Leaves
+                  ) -> _GoalNode | None:
+    """A goal tree read ``off`` lines above where it now stands, moved there: its nodes
+    copied with their spans moved and their spec goals' parameters (``goals``: the
+    tree's spec goals, moved already, in the order ``_flatten`` gives: pre-order). Its
+    leaves go into ``leaves``. None if the spec goals are not the tree's."""
+    sh = Shift(off)
+    span = sh.span
+    it = iter(goals)
+    stack: list[tuple[_GoalNode, str | None, list[_GoalNode] | None]] = [(root, None, None)]
+    top: _GoalNode | None = None
+    while stack:
+        node, parent, into = stack.pop()
+        g = next(it, None)
+        if g is None or g.name != node.name:
+            return None
+        new = _GoalNode(node.name, g.params, node.decomposition, [], span(node.span),
+                        span(node.body_span), node.meta)
+        if into is None:
+            top = new
+        else:
+            into.append(new)
+        if node.body:
+            stack.extend((ch, node.name, new.body) for ch in reversed(node.body))
+        else:
+            leaves[id(new)] = (new, parent, g)
+    return top if next(it, None) is None else None
 
 
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import bisect
 from collections.abc import Container, Iterator, Mapping
 from dataclasses import dataclass, field
-from itertools import chain
+from itertools import chain, repeat
 from typing import Any, NamedTuple, TypeGuard
 
 from lark import Token, Tree
@@ -47,19 +47,49 @@ class Occurrence(NamedTuple):
         return s.line == line and s.col <= col <= s.end_col
 
 
-@dataclass(frozen=True)
 class SymbolIndex:
     """Occurrences sorted by span. The by-name table and the line table are built on
     the first request that needs them (hover after an edit needs only the line table).
-    An index joined from pieces (IncrementalIndex) looks names up piece by piece, in
-    each piece's own table, kept across versions while the piece is."""
 
-    occurrences: tuple[Occurrence, ...] = ()
-    goal_parent: tuple[tuple[str, str | None], ...] = ()
-    _by_name: dict[tuple[str, str], list[Occurrence]] = field(
-        default_factory=dict, compare=False, repr=False)
-    _lines: list[int] = field(default_factory=list, compare=False, repr=False)
-    _pieces: tuple[Any, ...] = field(default=(), compare=False, repr=False)
+    An index joined from pieces (IncrementalIndex) keeps each piece as it was read and
+    looks names up piece by piece, in each piece's own table, kept across versions while
+    the piece's text is. A piece that moved to other lines (an edit above it added or
+    removed lines) is not copied: it is read ``delta`` lines off, and what a request
+    returns from it is moved to where it now stands (``occurrences`` too, on first use)."""
+
+    __slots__ = ("_by_name", "_deltas", "_lines", "_occurrences", "_pieces", "_starts",
+                 "goal_parent")
+
+    def __init__(self, occurrences: tuple[Occurrence, ...] | None = (),
+                 goal_parent: tuple[tuple[str, str | None], ...] = (),
+                 _lines: list[int] | None = None, _pieces: tuple[Any, ...] = (),
+                 _deltas: tuple[int, ...] = (), _starts: list[int] | None = None) -> None:
+        self._occurrences = occurrences
+        self.goal_parent = goal_parent
+        self._by_name: dict[tuple[str, str], list[Occurrence]] = {}
+        self._lines = _lines if _lines is not None else []
+        self._pieces = _pieces
+        self._deltas = _deltas
+        """Per piece: how many lines below where it was read it now stands."""
+        self._starts = _starts if _starts is not None else []
+        """Per piece: the line it now starts at (with deltas: requests find the piece)."""
+
+    @property
+    def occurrences(self) -> tuple[Occurrence, ...]:
+        if self._occurrences is None:
+            self._occurrences = tuple(chain.from_iterable(
+                p.sorted_ or () if not d else [_at(o, d) for o in p.sorted_ or ()]
+                for p, d in zip(self._pieces, self._deltas, strict=True)))
+        return self._occurrences
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, SymbolIndex) and self.occurrences == other.occurrences \
+            and self.goal_parent == other.goal_parent
+
+    __hash__ = None     # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"SymbolIndex({len(self.occurrences)} occurrences)"
 
     def _names(self) -> dict[tuple[str, str], list[Occurrence]]:
         if not self._by_name and self.occurrences:
@@ -71,10 +101,21 @@ class SymbolIndex:
         if not self._pieces:
             return self._names().get(key, [])
         out: list[Occurrence] = []
-        for p in self._pieces:
+        if self._deltas and key[0] == "variable":    # its scope is a place: one piece's
+            name, _, scope = key[1].partition("@")
+            at, _, col = scope.partition(":")
+            if not at.isdigit():
+                return out
+            k = bisect.bisect_right(self._starts, int(at)) - 1
+            if k < 0:
+                return out
+            d = self._deltas[k]
+            got = self._pieces[k].names().get(("variable", f"{name}@{int(at) - d}:{col}"))
+            return [_at(o, d) for o in got] if got and d else list(got or ())
+        for p, d in zip(self._pieces, self._deltas or repeat(0), strict=False):
             got = p.names().get(key)
             if got:
-                out.extend(got)
+                out.extend(got if not d else [_at(o, d) for o in got])
         return out
 
     @staticmethod
@@ -83,15 +124,22 @@ class SymbolIndex:
 
     def at(self, line: int, col: int) -> Occurrence | None:
         """The first occurrence (in span order) on ``line`` that holds ``col``."""
-        if not self._lines and self.occurrences:
-            self._lines.extend(o.span.line for o in self.occurrences)
-        occ = self.occurrences
-        for i in range(bisect.bisect_left(self._lines, line), len(occ)):
+        if self._deltas:
+            k = bisect.bisect_right(self._starts, line) - 1
+            if k < 0:
+                return None
+            p, d = self._pieces[k], self._deltas[k]
+            occ, lines, line = p.sorted_ or [], p.lines, line - d
+        else:
+            if not self._lines and self.occurrences:
+                self._lines.extend(o.span.line for o in self.occurrences)
+            occ, lines, d = self.occurrences, self._lines, 0
+        for i in range(bisect.bisect_left(lines, line), len(occ)):
             o = occ[i]
             if o.span.line != line:
                 break
             if o.contains(line, col):
-                return o
+                return _at(o, d) if d else o
         return None
 
     def same(self, o: Occurrence) -> list[Occurrence]:
@@ -113,16 +161,28 @@ class SymbolIndex:
         was_enabled = gc.isenabled()
         gc.disable()
         try:
-            if not self._lines and self.occurrences:
-                self._lines.extend(o.span.line for o in self.occurrences)
             if self._pieces:
                 for p in self._pieces:
                     p.names()
             else:
+                if not self._lines and self.occurrences:
+                    self._lines.extend(o.span.line for o in self.occurrences)
                 self._names()
         finally:
             if was_enabled:
                 gc.enable()
+
+
+def _at(o: Occurrence, d: int) -> Occurrence:
+    """The occurrence ``d`` lines further down (a variable's scope is its binder's
+    place: it moves too)."""
+    s = o[2]
+    scope = o[4]
+    if o[0] == "variable" and scope is not None:
+        at, _, col = scope.partition(":")
+        scope = f"{int(at) + d}:{col}"
+    return _new(Occurrence, (o[0], o[1], _new(Span, (s[0] + d, s[1], s[2] + d, s[3])),
+                             o[3], scope))
 
 
 def _tok(t: Any) -> TypeGuard[Token]:
@@ -429,6 +489,8 @@ class IncrementalIndex:
         """Take the symbols the language server's parser read (READ_SYMBOLS); a document
         read from disk for one request does not (they are the open document's)."""
         self._memo: dict[tuple[int, str], _Piece] = {}
+        self._deltas: dict[tuple[int, str], int] = {}
+        """The pieces that stand lower than where they were read, by how many lines."""
         self._last: dict[int, _Piece] = {}
         self._declared: dict[str, dict[str, int]] = {k: {} for k in RESOLVING}
         self._ctx = object()
@@ -461,16 +523,34 @@ class IncrementalIndex:
         parser: Any = None
         memo: dict[tuple[int, str], _Piece] = {}
         pieces: list[_Piece] = []
+        deltas: dict[tuple[int, str], int] = {}
+        used: set[int] = set()
         patched = self._patched(text, chunks)
         if patched is not None and self._index is not None and patched[2] is not None:
             return self._splice(text, chunks, patched)
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
+        by_text: dict[str, tuple[int, _Piece]] | None = None
         try:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
                 if got is None and patched is not None and patched[0] == (line, chunk):
                     got = patched[1]
+                if got is not None:
+                    d = self._deltas.get((line, chunk))
+                    if d:
+                        deltas[(line, chunk)] = d
+                elif i > 0:         # the same text at another line: moved, kept as read
+                    if by_text is None:
+                        by_text = {c: (ln, p) for (ln, c), p in self._memo.items() if ln > 1}
+                    hit = by_text.get(chunk)
+                    if hit is not None:
+                        got = hit[1]
+                        if id(got) in used:     # the same text twice: two pieces
+                            got = got.twin()
+                        d = line - hit[0] + self._deltas.get((hit[0], chunk), 0)
+                        if d:
+                            deltas[(line, chunk)] = d
                 if got is None:
                     sym = (fast.READ_SYMBOLS.pop((line, chunk), None) if self._shared
                            else None) or read_symbols(chunk, line, i == 0)
@@ -489,10 +569,13 @@ class IncrementalIndex:
                             return None
                 memo[(line, chunk)] = got
                 pieces.append(got)
+                used.add(id(got))
             self._memo = memo
+            self._deltas = deltas
             self._remember(text, chunks)
             self._pieces = pieces
-            self._index = self._join(pieces)
+            self._index = self._join(pieces, [deltas.get(k, 0) for k in chunks]
+                                     if deltas else None, [ln for ln, _ in chunks])
             return self._index
         except LarkError:
             self._forget()
@@ -503,6 +586,7 @@ class IncrementalIndex:
 
     def _forget(self) -> None:
         self._memo, self._last, self._text, self._index = {}, {}, None, None
+        self._deltas = {}
         self._pieces = []
         self._declared = {k: {} for k in RESOLVING}
         self._ctx = object()
@@ -530,6 +614,8 @@ class IncrementalIndex:
         line_k, old_chunk = self._chunks[edit.piece]
         new_line, new_chunk = chunks[edit.piece]
         old = self._memo.get((line_k, old_chunk))
+        if old is not None and self._deltas.get((line_k, old_chunk)):
+            return None         # a piece read elsewhere: read again (not patched)
         at = edit.start - self._offsets[edit.piece]
         if old is None or new_line != line_k or \
                 new_chunk != old_chunk[:at] + edit.new + old_chunk[at + len(edit.old):]:
@@ -601,6 +687,10 @@ class IncrementalIndex:
         delta = len(text) - len(self._text or "")
         self._text, self._chunks = text, chunks
         self._offsets = self._offsets[:k + 1] + [o + delta for o in self._offsets[k + 1:]]
+        if ix._deltas:          # pieces read at other lines: the index is piece by piece
+            self._index = SymbolIndex(None, ix.goal_parent, _pieces=tuple(self._pieces),
+                                      _deltas=ix._deltas, _starts=ix._starts)
+            return self._index
         occ = ix.occurrences
         lines = ix._lines if ix._lines else [o.span.line for o in occ]
         self._index = SymbolIndex((*occ[:start], *(piece.sorted_ or ()), *occ[stop:]),
@@ -609,7 +699,8 @@ class IncrementalIndex:
                                   _pieces=tuple(self._pieces))
         return self._index
 
-    def _join(self, pieces: list[_Piece]) -> SymbolIndex:
+    def _join(self, pieces: list[_Piece], deltas: list[int] | None = None,
+              starts: list[int] | None = None) -> SymbolIndex:
         """The pieces' occurrences, each piece resolved and sorted on its own: pieces
         hold disjoint line ranges in order, so the concatenation is the whole sort."""
         now = {id(p): p for p in pieces}
@@ -637,9 +728,12 @@ class IncrementalIndex:
                     done = sorted(p.out, key=_span_key)
                 p.sorted_, p.ctx, p.by_name = done, self._ctx, None
                 p.lines = [o.span.line for o in done]
+        parents = tuple(chain.from_iterable(p.parents for p in pieces))
+        if deltas is not None:      # pieces read at other lines: looked up piece by piece
+            return SymbolIndex(None, parents, _pieces=tuple(pieces), _deltas=tuple(deltas),
+                               _starts=starts)
         return SymbolIndex(tuple(chain.from_iterable(p.sorted_ or () for p in pieces)),
-                           tuple(chain.from_iterable(p.parents for p in pieces)),
-                           _lines=list(chain.from_iterable(p.lines for p in pieces)),
+                           parents, _lines=list(chain.from_iterable(p.lines for p in pieces)),
                            _pieces=tuple(pieces))
 
     def _count(self, p: _Piece, sign: int, before: dict[tuple[str, str], bool]) -> None:
@@ -674,6 +768,13 @@ class _Piece:
     by_name: dict[tuple[str, str], list[Occurrence]] | None = None
     line_ordered: bool = False
     """Its occurrences are in line order as read (the line reader's are)."""
+
+    def twin(self) -> _Piece:
+        """Another piece of the same text (a version counts each piece's definitions
+        once: the same text at two places is two pieces)."""
+        new = _Piece(self.out, self.parents, self.pending, None, self.sorted_, self.ctx,
+                     self.lines, self.by_name, self.line_ordered)
+        return new
 
     def names(self) -> dict[tuple[str, str], list[Occurrence]]:
         """The resolved occurrences by symbol (SymbolIndex.key), built on first use."""

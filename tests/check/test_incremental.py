@@ -64,7 +64,7 @@ def _compare(texts: list[str]) -> None:
 def _edit(text: str, pos: int, kind: int, pick: int) -> str:
     """One edit of the kinds an editor makes: a name replaced by another of the model's
     (or a misspelling), a line deleted, duplicated or moved, a key added or dropped, a
-    number changed."""
+    number changed, a blank line added or taken away (the declarations below move)."""
     words: list[str] = sorted(set(WORD.findall(text)))
     spots = list(WORD.finditer(text))
     lines = text.split("\n")
@@ -89,10 +89,14 @@ def _edit(text: str, pos: int, kind: int, pick: int) -> str:
         lines[i] = re.sub(r"\(([A-Za-z_]\w*), ", "(", lines[i], count=1)
     elif kind == 7:
         lines[i] = re.sub(r"\d+(\.\d+)?", str(pick % 7), lines[i], count=1)
+    elif kind == 8:                    # Enter: every later declaration moves a line down
+        lines.insert(i, "")
+    elif kind == 9 and len(lines) > 2 and not lines[1].strip():
+        del lines[1]                   # and back up
     return "\n".join(lines)
 
 
-EDITS = st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 7), st.integers(0, 10**6)),
+EDITS = st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 9), st.integers(0, 10**6)),
                  min_size=1, max_size=6)
 
 

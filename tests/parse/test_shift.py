@@ -1,0 +1,168 @@
+"""A piece that moved to other lines is copied with its spans moved, not read again
+(gmodsctl/parse/shift.py): the copy equals reading the piece where it now stands, every
+span included, for every piece of every shipped and test model; the language server's
+parser and index then answer as a fresh read does."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from gmodsctl.check.checkers import RuleCache, check_model
+from gmodsctl.model.span import Span
+from gmodsctl.model.spec import Trigger
+from gmodsctl.parse import ParseFailure, fast, parse_model
+from gmodsctl.parse import shift as S
+from gmodsctl.parse.gmods import IncrementalParser, split_chunks
+from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _models() -> list[str]:
+    out = []
+    for p in sorted([*ROOT.glob("specs/*.gmods"), *ROOT.glob("tests/models/**/*.gmods"),
+                     *ROOT.glob("examples/**/*.gmods")]):
+        try:
+            text = p.read_text(encoding="utf-8")
+            parse_model(text)
+        except (UnicodeDecodeError, ParseFailure):
+            continue
+        out.append(text)
+    return out
+
+
+MODELS = _models()
+
+
+def _layout(x: Any) -> Any:
+    """Every value and every span of ``x``, in order (== on the model skips spans)."""
+    if isinstance(x, Span):
+        return ("span", tuple(x))
+    if isinstance(x, str | int | float | bool) or x is None:
+        return x
+    if isinstance(x, tuple | list):
+        return [type(x).__name__, *map(_layout, x)]
+    if isinstance(x, dict):
+        return {k: _layout(v) for k, v in x.items()}
+    if dataclasses.is_dataclass(x):
+        return [type(x).__name__, *(_layout(getattr(x, f.name)) for f in dataclasses.fields(x))]
+    raise AssertionError(f"unexpected {type(x)}")
+
+
+def _read(chunk: str, line: int) -> list[Any] | None:
+    got = fast.read(chunk, line, False)
+    if got is None:
+        from gmodsctl.parse import lark_build
+
+        got = lark_build.parse_chunk(chunk, line, False)
+    return got
+
+
+def _pieces() -> list[tuple[int, str]]:
+    out = []
+    for text in MODELS:
+        chunks = split_chunks(text)
+        assert chunks is not None
+        out.extend(chunks[1:])
+    return out
+
+
+PIECES = _pieces()
+
+
+def test_a_moved_copy_is_the_piece_read_where_it_stands() -> None:
+    assert len(PIECES) > 100
+    for line, chunk in PIECES:
+        here = _read(chunk, line)
+        assert here is not None
+        for d in (1, 7, -(line - 1)):
+            there = _read(chunk, line + d)
+            assert _layout(S.Shift(d)(here)) == _layout(there), chunk
+
+
+def test_a_shift_that_forgets_a_span_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The seeded bug: the trigger copy leaves the keys' spans where they were."""
+    def sloppy(sh: S.Shift, t: Any) -> Any:
+        return dataclasses.replace(t, span=sh.span(t.span), source_span=sh.span(t.source_span),
+                                   target_span=sh.span(t.target_span),
+                                   event_span=sh.span(t.event_span))
+
+    monkeypatch.setitem(S._FAST, Trigger, sloppy)
+    caught = 0
+    for line, chunk in PIECES:
+        if not chunk.startswith("trigger") or "(" not in chunk.split(":")[0]:
+            continue
+        here = _read(chunk, line)
+        caught += _layout(S.Shift(3)(here)) != _layout(_read(chunk, line + 3))
+    assert caught > 0
+
+
+def _shifted(text: str, at: int, add: str) -> str:
+    lines = text.split("\n")
+    return "\n".join(lines[:at] + [add] + lines[at:])
+
+
+@pytest.mark.parametrize("which", range(len(MODELS)))
+def test_lines_added_above_are_copied_not_read(which: int,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """A blank line (then a comment line) near the top: no piece is read again, and the
+    parser, the checks and the index answer as for a fresh read of the new text."""
+    text = MODELS[which]
+    parser, rules, index = IncrementalParser(), RuleCache(), IncrementalIndex()
+    check_model(parser.parse(text), rules)
+    index.build(text).warm()  # type: ignore[union-attr]
+    reads: list[int] = []
+    def counting(real: Any) -> Any:
+        def read(chunk: str, line: int, first: bool) -> Any:
+            reads.append(line)
+            return real(chunk, line, first)
+        return read
+
+    for name in ("read", "read_with_symbols"):
+        monkeypatch.setattr(fast, name, counting(getattr(fast, name)))
+    for new in (_shifted(text, 1, ""), _shifted(_shifted(text, 1, ""), 1, "// a comment"),
+                text):
+        reads.clear()
+        got = parser.parse(new)
+        assert set(reads) <= {1}, reads      # only the edited first piece
+        fresh = parse_model(new)
+        assert _layout(got) == _layout(fresh)
+        diags = check_model(got, rules)
+        assert [(d.code, d.span, d.message) for d in diags] == \
+            [(d.code, d.span, d.message) for d in check_model(fresh)]
+        assert rules.parts.rechecked <= sum(1 for _ in diags)
+        ix, whole = index.build(new), build_index(new)
+        assert ix == whole and ix is not None and whole is not None
+        for o in {whole.key(o): o for o in whole.occurrences}.values():
+            assert ix.same(o) == whole.same(o)
+            assert ix.at(o.span.line, o.span.col) == whole.at(o.span.line, o.span.col)
+
+
+def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> None:
+    """After lines move a goal tree, an edit of a leaf line in it is still patched (its
+    nodes are moved then: only that line is read), and equals a fresh parse."""
+    text = (ROOT / "specs" / "ied.gmods").read_text()
+    parser = IncrementalParser()
+    parser.parse(text)
+    moved = _shifted(text, 1, "")
+    parser.parse(moved)
+    assert parser._stale                 # the tree is kept as read, some lines off
+    leaf = next(ln for ln in moved.split("\n") if ln.startswith("        goal ") and
+                "{" not in ln and "(" in ln)
+    edited = moved.replace(leaf, leaf.replace(")", ", extra)", 1), 1)
+    reads: list[str] = []
+    real = fast.read
+
+    def read(chunk: str, line: int, first: bool) -> Any:
+        reads.append(chunk)
+        return real(chunk, line, first)
+
+    monkeypatch.setattr(fast, "read", read)
+    got = parser.parse(edited)
+    assert reads == [leaf.replace(")", ", extra)", 1)]
+    assert _layout(got) == _layout(parse_model(edited))
+    assert not parser._stale
