@@ -113,16 +113,23 @@ def main(goals: int) -> None:
                     took = request(c, uri, new, kind)
                     (first if i == 0 else later)[kind].append(took)
             figures.append((label, waits))
-        shifts = []     # an edit that changes the number of lines (a new line near the top)
-        for k in range(6):
-            version += 1
-            new = text.replace("model bench\n", "model bench\n\n", 1) if k % 2 == 0 else text
-            t0 = time.perf_counter()
-            c.send("textDocument/didChange", {
-                "textDocument": {"uri": uri, "version": version},
-                "contentChanges": [{"text": new}]})
-            c.until("textDocument/publishDiagnostics")
-            shifts.append(time.perf_counter() - t0)
+        shifts: dict[str, list[float]] = {}   # edits that change the number of lines
+        middle = f"        goal Task{max(n // 22, 1)}_3(mission, spot)\n"
+        for where, anchor in (("near the top", "model bench\n"),
+                              ("inside the goal tree", middle)):
+            at = text.index(anchor) + len(anchor)
+            for k in range(6):   # Enter, then Backspace
+                version += 1
+                new = text[:at] + "\n" + text[at:] if k % 2 == 0 else text
+                t0 = time.perf_counter()
+                c.send("textDocument/didChange", {
+                    "textDocument": {"uri": uri, "version": version},
+                    "contentChanges": [{"text": new}]})
+                c.until("textDocument/publishDiagnostics")
+                shifts.setdefault(where, []).append(time.perf_counter() - t0)
+                if k == 4:
+                    took = request(c, uri, new, "hover")
+                    shifts.setdefault(f"hover after a line added {where}", []).append(took)
         peak_kb = 0
         try:
             status = Path(f"/proc/{c.proc.pid}/status").read_text()
@@ -145,9 +152,13 @@ def main(goals: int) -> None:
         print(f"  edit in {label}: change -> diagnostics median "
               f"{statistics.median(waits) * 1000:.1f} ms, worst {max(waits) * 1000:.1f} ms "
               "(target 100 ms median, 250 ms worst)")
-    print(f"  a line added or removed near the top (every later line moves): median "
-          f"{statistics.median(shifts) * 1000:.0f} ms, worst {max(shifts) * 1000:.0f} ms "
-          "(not yet incremental: spans are absolute, docs/editors.md)")
+    for where, waits in shifts.items():
+        if where.startswith("hover"):
+            print(f"  {where}: {waits[0] * 1000:.1f} ms (target 50 ms)")
+            continue
+        print(f"  a line added or removed {where} (every later line moves): median "
+              f"{statistics.median(waits) * 1000:.0f} ms, worst {max(waits) * 1000:.0f} ms "
+              "(target 100 ms median, 250 ms worst; docs/editors.md)")
     for kind in first:
         print(f"  {kind:<10}: first request after an edit median "
               f"{statistics.median(first[kind]) * 1000:.1f} ms, worst "

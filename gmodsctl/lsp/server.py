@@ -233,7 +233,11 @@ class GmodsServer(LanguageServer):
             uri, [to_diagnostic(d) for d in found]))
         if not self.is_trace(uri):
             self.warm(uri)
-        self.settle_later()
+        import gc
+
+        gc.freeze()   # what this analysis made (lines moved: a model's worth of copies)
+        self.settle_later()   # out of sight now: the next request's first allocations
+        # would walk it all (80 ms at 10,000 goals); the settle collects as before
 
     def warm(self, uri: str) -> None:
         """A model's first version, once its diagnostics are out: build its symbol index

@@ -269,6 +269,10 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
             continue
         if sym is not None and not expect_model:
             hit = GOAL_LINES[0].get((n, row))
+            if hit is None and LINE_SHIFT and n >= LINE_SHIFT[0][0]:
+                hit = GOAL_LINES[0].get((n - LINE_SHIFT[0][1].lines, row))
+                if hit is not None:   # the line as read before lines were added above it
+                    hit = _moved_line(hit, LINE_SHIFT[0][1])
             if hit is not None:    # the line as the previous version read it, at this line
                 GOAL_LINES[1][(n, row)] = hit
                 parent = stack[-1][1] if stack else None
@@ -439,6 +443,36 @@ def next_version() -> None:
     reuse (a version that read none - an edit outside the tree - keeps the older ones)."""
     if GOAL_LINES[1]:
         GOAL_LINES[0], GOAL_LINES[1] = GOAL_LINES[1], {}
+    MOVED_LEAVES.clear()
+
+
+LINE_SHIFT: list[tuple[int, Any]] = []
+"""While the language server's parser reads a version whose lines from ``[0][0]`` on
+stood ``[0][1].lines`` lines higher in the last one (an edit added or removed lines
+above them): a goal line found there in :data:`GOAL_LINES` is moved by that Shift
+(gmodsctl/parse/shift.py) instead of read again."""
+
+MOVED_LEAVES: dict[int, Any] = {}
+"""The leaf nodes moved so in this version, by the new node's id: the nodes they were
+(the parser then moves the leaves' spec goals too, as the checks expect)."""
+
+
+def _moved_line(hit: tuple[Any, ...], sh: Any) -> tuple[Any, ...]:
+    """A :data:`GOAL_LINES` entry read some lines higher: what reading the same line
+    here gives (tested equal)."""
+    from gmodsctl.parse.shift import _params as moved_params
+
+    name, params, head, nspan, keys, decomp, lb, leaf = hit
+    span = sh.span
+    new_params = moved_params(sh, params)
+    new_leaf = None
+    if leaf is not None:
+        new_leaf = GoalNode(leaf.name, new_params, leaf.decomposition, [], span(leaf.span),
+                            leaf.body_span, leaf.meta)
+        MOVED_LEAVES[id(new_leaf)] = leaf
+    return (name, new_params, span(head), span(nspan),
+            tuple((k[0], k[1], span(k[2]), k[3], k[4]) for k in keys), decomp,
+            span(lb) if lb is not None else None, new_leaf)
 
 
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}

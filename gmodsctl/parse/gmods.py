@@ -148,19 +148,26 @@ class IncrementalParser:
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
         moves = _Moves(self)
+        from gmodsctl.parse import fast
+
         was_enabled = gc.isenabled()
         gc.disable()      # the model's objects are acyclic: assembling them too
         try:
+            below = self._below(text)
+            if below is not None:     # lines moved: goal lines below the edit are moved
+                fast.LINE_SHIFT[:] = [(below[0], moves.shift(below[1]))]
             chunks = self.cut(text)
-            statements = _read_chunks(text, self._memo, memo, symbols=True,
-                                      chunks=chunks, moved=moves.find) \
+            statements = _read_chunks(text, self._memo, memo, symbols=True, chunks=chunks,
+                                      moved=moves.find if below is not None else None) \
                 if chunks is not None else None
             leaves: Leaves = {}
             inner: Inner = {}
             model = _assemble(statements, self._flat, flat,
-                              (self._leaves, leaves, (self._inner, inner))) \
+                              (self._leaves, leaves, (self._inner, inner),
+                               moves.shift(below[1]) if below is not None else None)) \
                 if statements is not None else None
         finally:
+            fast.LINE_SHIFT.clear()
             if was_enabled:
                 gc.enable()
         if statements is None or model is None:
@@ -215,6 +222,28 @@ class IncrementalParser:
             out.append(root)
         self._memo[key] = out
         return out
+
+    def _below(self, text: str) -> tuple[int, int] | None:
+        """(first line, lines moved): from that line of ``text`` on, every line is the
+        last version's line that many lines higher (an edit above added or removed
+        lines); None when no line moved."""
+        from gmodsctl.parse.cut import _common_prefix, _common_suffix
+
+        sp = self._split
+        if sp is None:
+            return None
+        old = sp.text
+        moved = text.count("\n") - old.count("\n")
+        if not moved:
+            return None
+        p = _common_prefix(old, text)
+        start = len(text) - _common_suffix(old, text, min(len(old), len(text)) - p)
+        if start > 0 and text[start - 1] != "\n":     # the first line wholly after it
+            nl = text.find("\n", start)
+            if nl < 0:
+                return None
+            start = nl + 1
+        return text.count("\n", 0, start) + 1, moved
 
     def _patch(self, text: str) -> Model | None:
         """The last version with one leaf goal line's text changed (gmodsctl/parse/
@@ -306,10 +335,8 @@ class _Moves:
         if hit is None or hit[0] == line:
             return None
         was, stmts = hit
-        d = line - was
-        sh = self._shifts.get(d)
-        if sh is None:
-            sh = self._shifts[d] = Shift(d)
+        sh = self.shift(line - was)
+        d = sh.lines
         new: list[Any] = []
         flat = p._flat
         for st in stmts:
@@ -325,6 +352,14 @@ class _Moves:
             flat[id(root)] = (root, sh.goals(kept[1]))
             new.append(root)
         return new
+
+    def shift(self, d: int) -> Shift:
+        """The parse's copier for ``d`` lines (one per distance: shared sub-objects stay
+        shared)."""
+        sh = self._shifts.get(d)
+        if sh is None:
+            sh = self._shifts[d] = Shift(d)
+        return sh
 
     def moved(self) -> dict[int, Any]:
         """Every copied object by its original's id (the originals are the last
@@ -433,7 +468,9 @@ Leaves = dict[int, tuple[_GoalNode, str | None, SpecGoal]]
 Inner = dict[tuple[str, str | None], SpecGoal]
 """An inner goal's spec goal, by name and parent (reused when every field is as it was,
 so that an edit in a tree changes only the spec goals it edits: the checkers' delta)."""
-Kept = tuple[Leaves, Leaves, tuple[Inner, Inner]]
+Kept = tuple[Leaves, Leaves, tuple[Inner, Inner], Shift | None]
+"""The previous version's leaves and this one's, the same for inner goals, and the
+Shift of the goal lines read below an edit that moved lines (fast.MOVED_LEAVES)."""
 
 
 def _assemble(statements: list[Any],
@@ -476,6 +513,8 @@ def _assemble(statements: list[Any],
 
 
 def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
+    from gmodsctl.parse.fast import MOVED_LEAVES as moved_leaves
+
     out: list[SpecGoal] = []
     stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
     while stack:
@@ -485,6 +524,11 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
                           f"'{node.name}')", node.span, "flatten the goal tree")
         if leaves is not None and not node.body:
             kept = leaves[0].get(id(node))
+            if (kept is None or kept[0] is not node) and leaves[3] is not None:
+                was = moved_leaves.get(id(node))  # a line read before lines moved: its
+                old = leaves[0].get(id(was))       # spec goal moved the same way
+                if old is not None and old[0] is was:
+                    kept = (node, old[1], leaves[3].goals([old[2]])[0])
             goal = kept[2] if kept is not None and kept[0] is node and kept[1] == parent \
                 else SpecGoal(node.name, node.params,
                               node.decomposition,  # type: ignore[arg-type]
@@ -497,10 +541,14 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
         if leaves is not None:       # an inner goal as it was: the previous object
             inner = leaves[2]
             was = inner[0].get((node.name, parent))
-            if was is not None and was.params is goal.params and was.span == goal.span and \
-                    was.children == goal.children and was.meta == goal.meta and \
-                    was.decomposition == goal.decomposition:
-                goal = was
+            sh = leaves[3]
+            if was is not None and was.children == goal.children and \
+                    was.meta == goal.meta and was.decomposition == goal.decomposition:
+                if was.params is goal.params and was.span == goal.span:
+                    goal = was
+                elif sh is not None and sh.span(was.span) == goal.span and \
+                        sh.moved.get(id(was.params), was.params) is goal.params:
+                    goal = sh.goals([was])[0]   # as it was, moved with the lines
             inner[1].setdefault((node.name, parent), goal)
         out.append(goal)
         stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))

@@ -531,6 +531,7 @@ class IncrementalIndex:
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         by_text: dict[str, tuple[int, _Piece]] | None = None
+        shifted = self._text is not None and text.count("\n") != self._text.count("\n")
         try:
             for i, (line, chunk) in enumerate(chunks):
                 got = self._memo.get((line, chunk))
@@ -540,7 +541,7 @@ class IncrementalIndex:
                     d = self._deltas.get((line, chunk))
                     if d:
                         deltas[(line, chunk)] = d
-                elif i > 0:         # the same text at another line: moved, kept as read
+                elif i > 0 and shifted:   # the same text at another line: kept as read
                     if by_text is None:
                         by_text = {c: (ln, p) for (ln, c), p in self._memo.items() if ln > 1}
                     hit = by_text.get(chunk)
