@@ -8,6 +8,7 @@ on what a name is; downstream code sees only :class:`SymbolIndex`, never a lark 
 from __future__ import annotations
 
 import bisect
+from collections import Counter
 from collections.abc import Container, Iterator, Mapping
 from dataclasses import dataclass, field
 from itertools import chain, repeat
@@ -710,9 +711,24 @@ class IncrementalIndex:
         same_defs = {id(p.defs) for p in gone if p.defs is not None} & \
             {id(p.defs) for p in came if p.defs is not None}   # a patched piece's
         before: dict[tuple[str, str], bool] = {}
-        for p, sign in [*((p, -1) for p in gone), *((p, 1) for p in came)]:
+        plus: Counter[tuple[str, str]] = Counter()
+        minus: Counter[tuple[str, str]] = Counter()
+        for p in came:
             if p.defs is None or id(p.defs) not in same_defs:
-                self._count(p, sign, before)
+                plus.update(self._defs(p))
+        for p in gone:          # a piece read again defines mostly what it did: only the
+            if p.defs is None or id(p.defs) not in same_defs:   # difference is counted
+                minus.update(self._defs(p))
+        for (kind, name) in (plus.keys() | minus.keys()) if plus != minus else ():
+            sign = plus[(kind, name)] - minus[(kind, name)]
+            if sign:
+                names = self._declared[kind]
+                count = names.get(name, 0)
+                before[(kind, name)] = count > 0
+                if count + sign:
+                    names[name] = count + sign
+                else:
+                    del names[name]
         if any((name in self._declared[kind]) != was for (kind, name), was in before.items()):
             self._ctx = object()
         self._last = now
@@ -737,20 +753,12 @@ class IncrementalIndex:
                            parents, _lines=list(chain.from_iterable(p.lines for p in pieces)),
                            _pieces=tuple(pieces))
 
-    def _count(self, p: _Piece, sign: int, before: dict[tuple[str, str], bool]) -> None:
-        """Add or take away the piece's definitions of the resolving kinds, noting in
-        ``before`` whether each name touched was defined before this version."""
+    def _defs(self, p: _Piece) -> list[tuple[str, str]]:
+        """The piece's definitions of the resolving kinds (kept on the piece)."""
         if p.defs is None:
             p.defs = [(o.kind, o.name) for o in p.out
                       if o.definition and o.kind in self._declared]
-        for kind, name in p.defs:
-            names = self._declared[kind]
-            count = names.get(name, 0)
-            before.setdefault((kind, name), count > 0)
-            if count + sign:
-                names[name] = count + sign
-            else:
-                del names[name]
+        return p.defs
 
 
 @dataclass(eq=False)
