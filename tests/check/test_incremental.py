@@ -21,6 +21,7 @@ from gmodsctl.check.incremental import Each
 from gmodsctl.parse import ParseFailure, parse_model
 from gmodsctl.parse.gmods import IncrementalParser
 from gmodsctl.report.diagnostics import Diagnostic
+from tests.conftest import model_texts
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -29,16 +30,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 def _corpus() -> list[str]:
     from lint_scale import generate  # type: ignore[import-not-found]
 
-    out = [generate(60)]
-    for p in sorted([*ROOT.glob("specs/*.gmods"), *ROOT.glob("tests/models/**/*.gmods"),
-                     *ROOT.glob("examples/**/*.gmods")]):
-        try:
-            text = p.read_text(encoding="utf-8")
-            parse_model(text)
-        except (UnicodeDecodeError, ParseFailure):
-            continue
-        out.append(text)
-    return out
+    return [generate(60), *model_texts()]
 
 
 CORPUS = _corpus()

@@ -14,28 +14,14 @@ import pytest
 from gmodsctl.check.checkers import RuleCache, check_model
 from gmodsctl.model.span import Span
 from gmodsctl.model.spec import Trigger
-from gmodsctl.parse import ParseFailure, fast, parse_model
+from gmodsctl.parse import fast, parse_model
 from gmodsctl.parse import shift as S
 from gmodsctl.parse.gmods import IncrementalParser, split_chunks
 from gmodsctl.parse.symbols import IncrementalIndex, build_index
+from tests.conftest import model_texts
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _models() -> list[str]:
-    out = []
-    for p in sorted([*ROOT.glob("specs/*.gmods"), *ROOT.glob("tests/models/**/*.gmods"),
-                     *ROOT.glob("examples/**/*.gmods")]):
-        try:
-            text = p.read_text(encoding="utf-8")
-            parse_model(text)
-        except (UnicodeDecodeError, ParseFailure):
-            continue
-        out.append(text)
-    return out
-
-
-MODELS = _models()
+MODELS = model_texts()
 
 
 def _layout(x: Any) -> Any:
