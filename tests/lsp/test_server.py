@@ -179,6 +179,60 @@ async def test_trace_diagnostics_and_hover(client: LanguageClient,
 
 
 @pytest.mark.asyncio
+async def test_lines_moved_answer_as_a_fresh_document(client: LanguageClient,
+                                                     ied: tuple[Path, Path]) -> None:
+    """Edits that add or remove lines (moved declarations are copied, the index keeps
+    them as read: docs/editors.md): an Enter at the top, a goal line pasted twice (a
+    duplicate, whose message names the first one's line), an Enter inside the goal tree,
+    and the way back. Each version's diagnostics (ranges and messages), definition,
+    references and hover are a fresh document's."""
+    from gmodsctl.lsp import model_doc as MD
+
+    model, _ = ied
+    text = model.read_text()
+    uri = _open(client, model)
+    await client.wait_for_notification(L.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
+    head, rest = text.split("\n", 1)
+    leaf = next(ln for ln in text.split("\n") if ln.startswith("        goal ") and
+                "{" not in ln)
+    top = f"{head}\n\n{rest}"
+    pasted = top.replace(leaf, f"{leaf}\n{leaf}", 1)
+    inside = pasted.replace(leaf, f"{leaf}\n", 1)
+    versions = [top, pasted, inside, pasted, top, text]
+    for n, version in enumerate(versions, 2):
+        _change(client, uri, n, version)
+        await client.wait_for_notification(L.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
+        fresh = MD.ModelDoc(version, str(model))
+        got = sorted((d.range.start.line, d.range.start.character, d.code,
+                      d.message.split("\nhint:")[0]) for d in client.diagnostics[uri])
+        want = sorted((d.span.line - 1, d.span.col - 1, d.code, d.message)
+                      for d in fresh.diagnostics)
+        assert got == want, n
+        if version is pasted:
+            assert any("first at line" in m for *_, m in got)
+        for needle, nth in (("goal DefuseIED", 0), ("goal PatrolArea", 0),
+                            (leaf.strip().split("(")[0], 0)):
+            at = _where(version, needle, nth, offset=6)
+            refs = await client.text_document_references_async(L.ReferenceParams(
+                text_document=L.TextDocumentIdentifier(uri), position=at,
+                context=L.ReferenceContext(include_declaration=True)))
+            spans = MD.references(fresh, at.line + 1, at.character + 1)
+            assert refs is not None
+            assert sorted((r.range.start.line, r.range.start.character) for r in refs
+                          if r.uri == uri) == sorted((s.line - 1, s.col - 1) for s in spans)
+            hov = await client.text_document_hover_async(L.HoverParams(
+                L.TextDocumentIdentifier(uri), at))
+            want_hover = MD.hover(fresh, at.line + 1, at.character + 1)
+            assert (hov is None) == (want_hover is None)
+            if hov is not None and want_hover is not None:
+                assert isinstance(hov.contents, L.MarkupContent)
+                assert hov.contents.value == want_hover[1]
+                assert hov.range is not None
+                assert (hov.range.start.line, hov.range.start.character) == \
+                    (want_hover[0].line - 1, want_hover[0].col - 1)
+
+
+@pytest.mark.asyncio
 async def test_edits_in_place_answer_as_a_fresh_document(client: LanguageClient,
                                                          ied: tuple[Path, Path]) -> None:
     """Leaf goal lines edited in place (the parser's and the index's patch), a role edit
