@@ -2,8 +2,9 @@
 measured over the real protocol (``gmodsctl lsp`` as a subprocess, JSON-RPC on stdio),
 median and worst of 20 edits in a role and 20 in the goal tree; after each edit, the
 first request of each kind (hover, definition, references, completion: the kind asked
-first rotates, so that every kind is timed as the first request after an edit); and,
-beside it, the in-process ``lint_text``.
+first rotates, so that every kind is timed as the first request after an edit); edits
+that add and remove a line (near the top, inside the goal tree: every later line moves)
+with the first hover after one; and, beside it, the in-process ``lint_text``.
 
 Targets (issue 15): diagnostics within 100 ms of a change on a 1,000-goal file. Issue 24,
 at 10,000 goals: every edit <= 100 ms median, <= 250 ms worst; each request <= 50 ms,
