@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import bisect
 from collections import Counter
-from collections.abc import Container, Iterator, Mapping
+from collections.abc import Callable, Container, Iterator, Mapping
 from dataclasses import dataclass, field
 from itertools import chain, repeat
+from operator import itemgetter
 from typing import Any, NamedTuple, TypeGuard
 
 from lark import Token, Tree
@@ -842,9 +843,8 @@ def _index_of_walked(pieces: list[_Piece]) -> SymbolIndex:
     return SymbolIndex(tuple(walk.out), tuple(walk.parents))
 
 
-def _span_key(o: Occurrence) -> tuple[int, int, int, int]:
-    s = o.span
-    return (s.line, s.col, s.end_line, s.end_col)
+_span_key: Callable[[Occurrence], Span] = itemgetter(2)
+"""An occurrence's place (a span is a tuple: line, column, end line, end column)."""
 
 
 def build_index(text: str) -> SymbolIndex | None:
