@@ -15,7 +15,7 @@ from typing import Any
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
-from gmodsctl.model.spec import Model, Precedes, SpecGoal, Trigger
+from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.cut import _LAST_SPLIT, Split, split_chunks
 from gmodsctl.parse.errors import TooDeep
 from gmodsctl.parse.literals import number, unquote
@@ -347,9 +347,13 @@ class _Moves:
             root = _GoalNode(st.name, st.params, st.decomposition, st.body, st.span,
                              st.body_span, st.meta)     # the tree as read: a new handle
             before = p._stale.get(id(st))
-            self.stale[id(root)] = (root, d + (before[1] if before is not None and
-                                               before[0] is st else 0))
-            flat[id(root)] = (root, sh.goals(kept[1]))
+            off = d + (before[1] if before is not None and before[0] is st else 0)
+            goals = sh.goals(kept[1])
+            flat[id(root)] = (root, goals)
+            if off:
+                self.stale[id(root)] = (root, off)
+            else:       # back where it was read: its nodes stand right again, and its
+                _pair(root, goals, p._leaves)   # leaves' spec goals are the copies
             new.append(root)
         return new
 
@@ -390,6 +394,35 @@ class _Moves:
             if new_goal is not None:
                 out_inner[key] = new_goal
         return stale, out_inner
+
+
+def _same_params(a: tuple[Param, ...], b: tuple[Param, ...], moved: int) -> bool:
+    """The same parameters, written ``moved`` lines apart (a copy of a line's reading
+    is equal to it but not the same object)."""
+    if a is b and not moved:
+        return True
+    return a == b and all(
+        (x.span[0] + moved, x.span[1], x.span[2] + moved, x.span[3]) == y.span
+        for x, y in zip(a, b, strict=True))
+
+
+def _pair(root: _GoalNode, goals: list[SpecGoal], leaves: Leaves) -> None:
+    """Each leaf of the tree with its spec goal (``goals``: the tree's, in the order
+    ``_flatten`` gives: pre-order), into ``leaves``; nothing if they are not the tree's."""
+    found: Leaves = {}
+    it = iter(goals)
+    stack: list[tuple[_GoalNode, str | None]] = [(root, None)]
+    while stack:
+        node, parent = stack.pop()
+        g = next(it, None)
+        if g is None or g.name != node.name or g.span != node.span:
+            return
+        if node.body:
+            stack.extend((ch, node.name) for ch in reversed(node.body))
+        else:
+            found[id(node)] = (node, parent, g)
+    if next(it, None) is None:
+        leaves.update(found)
 
 
 def _materialized(root: _GoalNode, off: int, goals: list[SpecGoal], leaves: Leaves
@@ -544,10 +577,10 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
             sh = leaves[3]
             if was is not None and was.children == goal.children and \
                     was.meta == goal.meta and was.decomposition == goal.decomposition:
-                if was.params is goal.params and was.span == goal.span:
+                if was.span == goal.span and _same_params(was.params, goal.params, 0):
                     goal = was
                 elif sh is not None and sh.span(was.span) == goal.span and \
-                        sh.moved.get(id(was.params), was.params) is goal.params:
+                        _same_params(was.params, goal.params, sh.lines):
                     goal = sh.goals([was])[0]   # as it was, moved with the lines
             inner[1].setdefault((node.name, parent), goal)
         out.append(goal)

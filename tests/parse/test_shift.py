@@ -152,3 +152,29 @@ def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> 
     assert reads == [leaf.replace(")", ", extra)", 1)]
     assert _layout(got) == _layout(parse_model(edited))
     assert not parser._stale
+
+
+@pytest.mark.parametrize("which", range(len(MODELS)))
+def test_an_enter_in_a_tree_rechecks_only_what_has_diagnostics(which: int) -> None:
+    """A blank line inside a goal tree: the tree is read again, the goal lines below it
+    are moved with their spec goals, and the checks see no change (they check again
+    only what has diagnostics), with a fresh read's diagnostics."""
+    text = MODELS[which]
+    lines = text.split("\n")
+    inside = [i for i, ln in enumerate(lines) if ln.startswith("    ") and
+              ln.lstrip().startswith("goal ")]
+    if len(inside) < 2:
+        pytest.skip("no goal tree with nested goals")
+    at = inside[len(inside) // 2]
+    chunks = split_chunks(text)
+    assert chunks is not None
+    first, piece = next((ln, c) for ln, c in reversed(chunks) if ln <= at + 1)
+    if fast.read(piece, first, False) is None:
+        pytest.skip("a tree the line reader does not take is read by lark, whole")
+    parser, rules = IncrementalParser(), RuleCache()
+    check_model(parser.parse(text), rules)
+    new = "\n".join(lines[:at + 1] + [""] + lines[at + 1:])
+    diags = check_model(parser.parse(new), rules)
+    assert [(d.code, d.span, d.message) for d in diags] == \
+        [(d.code, d.span, d.message) for d in check_model(parse_model(new))]
+    assert rules.parts.rechecked <= len(diags)
