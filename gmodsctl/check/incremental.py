@@ -264,10 +264,13 @@ class PartCache:
     def _rebase(self, moved: dict[int, Any]) -> None:
         """The last version's state, onto the copies of the declarations that moved to
         other lines (their results are kept by the copy's id; pools hold the copies)."""
-        def remap(i: int) -> int:
-            x = moved.get(i)
-            return i if x is None else id(x)
-
+        kept: set[int] = set()      # the ids the parts' state holds
+        for state in self._state.values():
+            if isinstance(state, _EachState):
+                kept.update(state.results)
+                kept.update(state.used)
+        to = {i: id(x) for i in kept if (x := moved.get(i)) is not None}
+        get = to.get
         for key, state in self._state.items():
             if not isinstance(state, _EachState):
                 continue
@@ -278,10 +281,10 @@ class PartCache:
                     results[i] = (x, keys, found)
                 else:
                     results[id(new)] = (new, keys, found)
-            rev = {k: {remap(i) for i in ids} for k, ids in state.rev.items()}
+            rev = {k: set(map(get, ids, ids)) for k, ids in state.rev.items()}
             self._state[key] = _EachState(
-                results, rev, state.out, {remap(i) for i in state.nonempty},
-                {remap(i): n for i, n in state.used.items()}, state.total, state.exhausted)
+                results, rev, state.out, set(map(get, state.nonempty, state.nonempty)),
+                {get(i, i): n for i, n in state.used.items()}, state.total, state.exhausted)
         for name, value in self._pools.items():
             if name in _BY_VALUE:
                 continue
