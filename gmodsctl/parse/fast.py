@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from functools import cache
+from sys import intern as _intern
 from typing import Any
 
 from gmodsctl.model.span import NO_SPAN, Span
@@ -286,7 +287,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 continue
         m = _GOAL_LINE.fullmatch(row)
         if m is not None:
-            name = m.group(2)
+            name = _intern(m.group(2))
             if name in reserved:
                 return None
             params: tuple[Param, ...] = ()
@@ -367,6 +368,7 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
     event, source, arrow, target = m.group(2, 5, 6, 7)
     if event in reserved or source in reserved or target in reserved:
         return None
+    source, target = _intern(source), _intern(target)
     keys: tuple[str, ...] = ()
     key_spans: tuple[Span, ...] = ()
     if m.group(3) is not None:
@@ -374,7 +376,7 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
         if _KEYS.fullmatch(inner) is None:
             return None
         base = m.start(4) + 1
-        found = [(k.group(1), k.start(), k.end()) for k in _NAMES.finditer(inner)]
+        found = [(_intern(k.group(1)), k.start(), k.end()) for k in _NAMES.finditer(inner)]
         keys = tuple(k for k, _, _ in found)
         if any(k in reserved for k in keys):
             return None
@@ -397,7 +399,7 @@ def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[
         m = _PIECE.fullmatch(piece)
         if m is None:
             return None
-        name, ty = m.group(1), m.group(2)
+        name, ty = _intern(m.group(1)), m.group(2)
         start = base + pos + m.start(1) + 1
         if name in reserved or (ty is not None and (ty in reserved or ty not in PARAM_TYPES)):
             return None

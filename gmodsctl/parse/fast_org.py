@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
+from sys import intern as _intern
 from typing import Any
 
 from gmodsctl.model import expr as E
@@ -75,8 +76,8 @@ def tokens(text: str, line: int) -> list[Tok] | None:
             if other is not None or op == "->":
                 return None
             col = m.start() + 1
-            if name is not None:
-                add(("annotation" if name[0] == "@" else "name", name, n, col))
+            if name is not None:     # a name is written many times: one string each
+                add(("annotation" if name[0] == "@" else "name", _intern(name), n, col))
             elif number is not None:
                 add(("number", number, n, col))
             elif string is not None:

@@ -10,9 +10,10 @@ from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Param
 
 
-@dataclass
+@dataclass(slots=True)
 class GoalNode:
-    """A goal as written, before the tree is flattened (mutable scratch only)."""
+    """A goal as written, before the tree is flattened (never changed once built; slots:
+    a 10,000-goal tree is alive while it is flattened, and the language server keeps it)."""
 
     name: str
     params: tuple[Param, ...]

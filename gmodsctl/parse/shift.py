@@ -187,11 +187,8 @@ def _trigger(sh: Shift, t: Trigger) -> Trigger:
 
 
 def _goal_node(sh: Shift, n: GoalNode) -> GoalNode:
-    new = _make(GoalNode)
-    new.__dict__.update(name=n.name, params=_params(sh, n.params),
-                        decomposition=n.decomposition, body=[sh(c) for c in n.body],
-                        span=sh.span(n.span), body_span=sh.span(n.body_span), meta=n.meta)
-    return new
+    return GoalNode(n.name, _params(sh, n.params), n.decomposition, [sh(c) for c in n.body],
+                    sh.span(n.span), sh.span(n.body_span), n.meta)
 
 
 _FAST: dict[type, Any] = {Param: _param, SpecGoal: _spec_goal, Trigger: _trigger,
