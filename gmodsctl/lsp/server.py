@@ -233,11 +233,16 @@ class GmodsServer(LanguageServer):
             uri, [to_diagnostic(d) for d in found]))
         if not self.is_trace(uri):
             self.warm(uri)
-        import gc
+            parser = self.parsers.get(uri)
+            if parser is not None and parser.moved:
+                # lines moved: a model's worth of copies, acyclic and alive, out of sight
+                # now; the next request's first allocations would walk them all (80 ms
+                # at 10,000 goals). Only then: an analysis that failed leaves cycles (a
+                # traceback's frames) for the collector.
+                import gc
 
-        gc.freeze()   # what this analysis made (lines moved: a model's worth of copies)
-        self.settle_later()   # out of sight now: the next request's first allocations
-        # would walk it all (80 ms at 10,000 goals); the settle collects as before
+                gc.freeze()
+        self.settle_later()
 
     def warm(self, uri: str) -> None:
         """A model's first version, once its diagnostics are out: build its symbol index

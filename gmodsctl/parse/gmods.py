@@ -124,6 +124,8 @@ class IncrementalParser:
         self._split: Split | None = None
         self._depth_checked: dict[int, E.Expr] = {}
         self._inner: Inner = {}
+        self.moved = False
+        """The last parse copied declarations that moved to other lines."""
         self._stale: dict[int, tuple[_GoalNode, int]] = {}
         """Goal trees moved to other lines whose nodes still hold the lines they were
         read at, by root: how many lines off they are (their spec goals are moved)."""
@@ -142,6 +144,7 @@ class IncrementalParser:
         return chunks
 
     def parse(self, text: str) -> Model:
+        self.moved = False
         patched = self._patch(text)
         if patched is not None:
             return patched
@@ -178,6 +181,7 @@ class IncrementalParser:
         self._memo = memo
         self._flat = flat
         moved = moves.moved()
+        self.moved = bool(moved)
         if leaves:                  # a version that flattened no tree keeps the older ones
             self._leaves = leaves
         if moved:
