@@ -154,26 +154,34 @@ def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> 
     assert not parser._stale
 
 
-@pytest.mark.parametrize("which", range(len(MODELS)))
-def test_an_enter_in_a_tree_rechecks_only_what_has_diagnostics(which: int) -> None:
-    """A blank line inside a goal tree: the tree is read again, the goal lines below it
-    are moved with their spec goals, and the checks see no change (they check again
-    only what has diagnostics), with a fresh read's diagnostics."""
-    text = MODELS[which]
+def _enter_in_a_tree(text: str) -> str | None:
+    """The text with a blank line after a nested goal line in the middle of a goal tree
+    the line reader takes (one lark reads is read again whole), or None."""
     lines = text.split("\n")
     inside = [i for i, ln in enumerate(lines) if ln.startswith("    ") and
               ln.lstrip().startswith("goal ")]
     if len(inside) < 2:
-        pytest.skip("no goal tree with nested goals")
+        return None
     at = inside[len(inside) // 2]
     chunks = split_chunks(text)
     assert chunks is not None
     first, piece = next((ln, c) for ln, c in reversed(chunks) if ln <= at + 1)
     if fast.read(piece, first, False) is None:
-        pytest.skip("a tree the line reader does not take is read by lark, whole")
+        return None
+    return "\n".join(lines[:at + 1] + [""] + lines[at + 1:])
+
+
+TREES = [(t, new) for t in MODELS if (new := _enter_in_a_tree(t)) is not None]
+
+
+@pytest.mark.parametrize("which", range(len(TREES)))
+def test_an_enter_in_a_tree_rechecks_only_what_has_diagnostics(which: int) -> None:
+    """A blank line inside a goal tree: the tree is read again, the goal lines below it
+    are moved with their spec goals, and the checks see no change (they check again
+    only what has diagnostics), with a fresh read's diagnostics."""
+    text, new = TREES[which]
     parser, rules = IncrementalParser(), RuleCache()
     check_model(parser.parse(text), rules)
-    new = "\n".join(lines[:at + 1] + [""] + lines[at + 1:])
     diags = check_model(parser.parse(new), rules)
     assert [(d.code, d.span, d.message) for d in diags] == \
         [(d.code, d.span, d.message) for d in check_model(parse_model(new))]
