@@ -15,10 +15,11 @@ from typing import Any
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
-from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
+from gmodsctl.model.spec import Model, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.cut import _LAST_SPLIT, Split, split_chunks
 from gmodsctl.parse.errors import TooDeep
 from gmodsctl.parse.literals import number, unquote
+from gmodsctl.parse.moves import Inner, Leaves, Moves, materialized, same_params
 from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
 from gmodsctl.parse.shift import Shift
@@ -150,7 +151,7 @@ class IncrementalParser:
             return patched
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
-        moves = _Moves(self)
+        moves = Moves(self._memo, self._flat, self._stale, self._leaves, self._inner)
         from gmodsctl.parse import fast
 
         was_enabled = gc.isenabled()
@@ -216,7 +217,7 @@ class IncrementalParser:
             if kept is None or kept[0] is not st:
                 return None
             leaves: Leaves = {}
-            root = _materialized(st, got[1], kept[1], leaves)
+            root = materialized(st, got[1], kept[1], leaves)
             if root is None:
                 return None
             del self._stale[id(st)]
@@ -317,147 +318,6 @@ class IncrementalParser:
         return new
 
 
-class _Moves:
-    """The pieces of one parse whose text stood at another line in the last version:
-    copied with their spans moved instead of read again (gmodsctl/parse/shift.py). A
-    goal tree is not copied: its spec goals are, and the tree stays as it was read, some
-    lines off (``stale``), until an edit in it needs its nodes (``_materialize``)."""
-
-    def __init__(self, parser: IncrementalParser) -> None:
-        self._parser = parser
-        self._by_text: dict[str, tuple[int, list[Any]]] | None = None
-        self._shifts: dict[int, Shift] = {}
-        self.stale: dict[int, tuple[_GoalNode, int]] = {}
-
-    def find(self, line: int, chunk: str) -> list[Any] | None:
-        """The statements of ``chunk`` read at ``line``, from the last version's at
-        another line (never the first piece: it is read as the model line)."""
-        p = self._parser
-        if self._by_text is None:
-            self._by_text = {c: (ln, st) for (ln, c), st in p._memo.items() if ln > 1}
-        hit = self._by_text.get(chunk)
-        if hit is None or hit[0] == line:
-            return None
-        was, stmts = hit
-        sh = self.shift(line - was)
-        d = sh.lines
-        new: list[Any] = []
-        flat = p._flat
-        for st in stmts:
-            kept = flat.get(id(st)) if type(st) is _GoalNode else None
-            if kept is None or kept[0] is not st:
-                new.append(sh(st))
-                continue
-            root = _GoalNode(st.name, st.params, st.decomposition, st.body, st.span,
-                             st.body_span, st.meta)     # the tree as read: a new handle
-            before = p._stale.get(id(st))
-            off = d + (before[1] if before is not None and before[0] is st else 0)
-            goals = sh.goals(kept[1])
-            flat[id(root)] = (root, goals)
-            if off:
-                self.stale[id(root)] = (root, off)
-            else:       # back where it was read: its nodes stand right again, and its
-                _pair(root, goals, p._leaves)   # leaves' spec goals are the copies
-            new.append(root)
-        return new
-
-    def shift(self, d: int) -> Shift:
-        """The parse's copier for ``d`` lines (one per distance: shared sub-objects stay
-        shared)."""
-        sh = self._shifts.get(d)
-        if sh is None:
-            sh = self._shifts[d] = Shift(d)
-        return sh
-
-    def moved(self) -> dict[int, Any]:
-        """Every copied object by its original's id (the originals are the last
-        version's model: alive while the checks compare the versions)."""
-        if len(self._shifts) == 1:
-            return next(iter(self._shifts.values())).moved
-        out: dict[int, Any] = {}
-        for sh in self._shifts.values():
-            out.update(sh.moved)
-        return out
-
-    def carry(self, memo: dict[tuple[int, str], list[Any]], inner: Inner,
-              moved: dict[int, Any]) -> tuple[dict[int, tuple[_GoalNode, int]], Inner]:
-        """The trees still off their lines (this version's and the older ones still
-        in the text), and the inner spec goals to reuse next time, the moved ones'
-        copies included."""
-        p = self._parser
-        stale = dict(self.stale)
-        if p._stale:
-            for stmts in memo.values():
-                for st in stmts:
-                    got = p._stale.get(id(st))
-                    if got is not None and got[0] is st:
-                        stale[id(st)] = got
-        out_inner = dict(inner) if inner else dict(p._inner)
-        for key, goal in p._inner.items():
-            new_goal = moved.get(id(goal))
-            if new_goal is not None:
-                out_inner[key] = new_goal
-        return stale, out_inner
-
-
-def _same_params(a: tuple[Param, ...], b: tuple[Param, ...], moved: int) -> bool:
-    """The same parameters, written ``moved`` lines apart (a copy of a line's reading
-    is equal to it but not the same object)."""
-    if a is b and not moved:
-        return True
-    return a == b and all(
-        (x.span[0] + moved, x.span[1], x.span[2] + moved, x.span[3]) == y.span
-        for x, y in zip(a, b, strict=True))
-
-
-def _pair(root: _GoalNode, goals: list[SpecGoal], leaves: Leaves) -> None:
-    """Each leaf of the tree with its spec goal (``goals``: the tree's, in the order
-    ``_flatten`` gives: pre-order), into ``leaves``; nothing if they are not the tree's."""
-    found: Leaves = {}
-    it = iter(goals)
-    stack: list[tuple[_GoalNode, str | None]] = [(root, None)]
-    while stack:
-        node, parent = stack.pop()
-        g = next(it, None)
-        if g is None or g.name != node.name or g.span != node.span:
-            return
-        if node.body:
-            stack.extend((ch, node.name) for ch in reversed(node.body))
-        else:
-            found[id(node)] = (node, parent, g)
-    if next(it, None) is None:
-        leaves.update(found)
-
-
-def _materialized(root: _GoalNode, off: int, goals: list[SpecGoal], leaves: Leaves
-                  ) -> _GoalNode | None:
-    """A goal tree read ``off`` lines above where it now stands, moved there: its nodes
-    copied with their spans moved and their spec goals' parameters (``goals``: the
-    tree's spec goals, moved already, in the order ``_flatten`` gives: pre-order). Its
-    leaves go into ``leaves``. None if the spec goals are not the tree's."""
-    sh = Shift(off)
-    span = sh.span
-    it = iter(goals)
-    stack: list[tuple[_GoalNode, str | None, list[_GoalNode] | None]] = [(root, None, None)]
-    top: _GoalNode | None = None
-    while stack:
-        node, parent, into = stack.pop()
-        g = next(it, None)
-        if g is None or g.name != node.name:
-            return None
-        new = _GoalNode(node.name, g.params, node.decomposition, [], span(node.span),
-                        span(node.body_span), node.meta)
-        if into is None:
-            top = new
-        else:
-            into.append(new)
-        if node.body:
-            stack.extend((ch, node.name, new.body) for ch in reversed(node.body))
-        else:
-            leaves[id(new)] = (new, parent, g)
-    return top if next(it, None) is None else None
-
-
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:
     """``checked``: the expressions found within the limit before, by id (the incremental
     parser keeps an unchanged declaration's objects: they need no second walk)."""
@@ -500,11 +360,6 @@ def parse_model_file(path: str | Path) -> Model:
     return parse_model(Path(path).read_text(encoding="utf-8"))
 
 
-Leaves = dict[int, tuple[_GoalNode, str | None, SpecGoal]]
-"""A leaf goal node's spec goal, by node, with the parent it was made under."""
-Inner = dict[tuple[str, str | None], SpecGoal]
-"""An inner goal's spec goal, by name and parent (reused when every field is as it was,
-so that an edit in a tree changes only the spec goals it edits: the checkers' delta)."""
 Kept = tuple[Leaves, Leaves, tuple[Inner, Inner], Shift | None]
 """The previous version's leaves and this one's, the same for inner goals, and the
 Shift of the goal lines read below an edit that moved lines (fast.MOVED_LEAVES)."""
@@ -581,10 +436,10 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
             sh = leaves[3]
             if was is not None and was.children == goal.children and \
                     was.meta == goal.meta and was.decomposition == goal.decomposition:
-                if was.span == goal.span and _same_params(was.params, goal.params, 0):
+                if was.span == goal.span and same_params(was.params, goal.params, 0):
                     goal = was
                 elif sh is not None and sh.span(was.span) == goal.span and \
-                        _same_params(was.params, goal.params, sh.lines):
+                        same_params(was.params, goal.params, sh.lines):
                     goal = sh.goals([was])[0]   # as it was, moved with the lines
             inner[1].setdefault((node.name, parent), goal)
         out.append(goal)
