@@ -178,6 +178,21 @@ async def test_trace_diagnostics_and_hover(client: LanguageClient,
     assert "patrol" in {i.label for i in got.items}
 
 
+async def _same_references(client: LanguageClient, uri: str, fresh: object,
+                           at: L.Position) -> None:
+    """References at ``at`` over the protocol are a fresh document's."""
+    from gmodsctl.lsp import model_doc as MD
+
+    assert isinstance(fresh, MD.ModelDoc)
+    refs = await client.text_document_references_async(L.ReferenceParams(
+        text_document=L.TextDocumentIdentifier(uri), position=at,
+        context=L.ReferenceContext(include_declaration=True)))
+    spans = MD.references(fresh, at.line + 1, at.character + 1)
+    assert refs is not None
+    assert sorted((r.range.start.line, r.range.start.character) for r in refs
+                  if r.uri == uri) == sorted((s.line - 1, s.col - 1) for s in spans)
+
+
 @pytest.mark.asyncio
 async def test_lines_moved_answer_as_a_fresh_document(client: LanguageClient,
                                                      ied: tuple[Path, Path]) -> None:
@@ -213,13 +228,7 @@ async def test_lines_moved_answer_as_a_fresh_document(client: LanguageClient,
         for needle, nth in (("goal DefuseIED", 0), ("goal PatrolArea", 0),
                             (leaf.strip().split("(")[0], 0)):
             at = _where(version, needle, nth, offset=6)
-            refs = await client.text_document_references_async(L.ReferenceParams(
-                text_document=L.TextDocumentIdentifier(uri), position=at,
-                context=L.ReferenceContext(include_declaration=True)))
-            spans = MD.references(fresh, at.line + 1, at.character + 1)
-            assert refs is not None
-            assert sorted((r.range.start.line, r.range.start.character) for r in refs
-                          if r.uri == uri) == sorted((s.line - 1, s.col - 1) for s in spans)
+            await _same_references(client, uri, fresh, at)
             hov = await client.text_document_hover_async(L.HoverParams(
                 L.TextDocumentIdentifier(uri), at))
             want_hover = MD.hover(fresh, at.line + 1, at.character + 1)
@@ -255,14 +264,7 @@ async def test_edits_in_place_answer_as_a_fresh_document(client: LanguageClient,
         got = sorted((d.range.start.line, d.code) for d in client.diagnostics[uri])
         want = sorted((d.span.line - 1, d.code) for d in fresh.diagnostics)
         assert got == want, n
-        at = _where(version, "goal DefuseIED", offset=6)
-        refs = await client.text_document_references_async(L.ReferenceParams(
-            text_document=L.TextDocumentIdentifier(uri), position=at,
-            context=L.ReferenceContext(include_declaration=True)))
-        spans = MD.references(fresh, at.line + 1, at.character + 1)
-        assert refs is not None
-        assert sorted((r.range.start.line, r.range.start.character) for r in refs
-                      if r.uri == uri) == sorted((s.line - 1, s.col - 1) for s in spans)
+        await _same_references(client, uri, fresh, _where(version, "goal DefuseIED", offset=6))
         at = _where(version, "goal PatrolArea", offset=6)
         hov = await client.text_document_hover_async(L.HoverParams(
             L.TextDocumentIdentifier(uri), at))
