@@ -720,7 +720,8 @@ class IncrementalIndex:
         for p in gone:          # a piece read again defines mostly what it did: only the
             if p.defs is None or id(p.defs) not in same_defs:   # difference is counted
                 minus.update(self._defs(p))
-        for (kind, name) in (plus.keys() | minus.keys()) if plus != minus else ():
+        same = dict.__eq__(plus, minus)     # (Counter's == is a Python loop)
+        for (kind, name) in (plus.keys() | minus.keys()) if not same else ():
             sign = plus[(kind, name)] - minus[(kind, name)]
             if sign:
                 names = self._declared[kind]
@@ -808,7 +809,8 @@ def _line_of(o: Occurrence) -> int:
 
 
 def _ordered(out: list[Occurrence]) -> bool:
-    return all(a.span.line <= b.span.line for a, b in zip(out, out[1:], strict=False))
+    lines = [o[2][0] for o in out]
+    return lines == sorted(lines)       # (C comparisons: a tree's piece has 30,000)
 
 
 def tok_line(tok: Any) -> int:
