@@ -5,8 +5,8 @@ the unassigned active leaf goals, the agents and the current assignments (a
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate.base import (
     Algorithm,
     Policy,

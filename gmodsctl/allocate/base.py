@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import random
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.scalar import AssignmentView, EvalError, GoalView
 from gmodsctl.czm.scoring import Scorer
 

@@ -26,10 +26,9 @@ more than ``COLUMN_LIMIT`` columns.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate import exact_batch
 from gmodsctl.allocate.exact_search import EPS, Search
 

@@ -19,10 +19,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate.exact_search import Search
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.czm.scoring import cacheable_sums

@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import bisect
 import random
-from dataclasses import dataclass
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate.base import Problem, agent_order
 from gmodsctl.czm.scalar import AssignmentView, EvalError
 from gmodsctl.model import expr as E

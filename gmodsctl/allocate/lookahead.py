@@ -11,8 +11,9 @@ that no ordering can cover are named.
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate.base import Problem, Proposal, agent_order
 from gmodsctl.czm.goodness import goodness
 from gmodsctl.czm.scalar import Env, EvalError, GoalView, evaluate

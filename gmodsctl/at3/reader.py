@@ -10,9 +10,10 @@ from __future__ import annotations
 import gc
 import uuid
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from pathlib import Path
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.at3.layout import auto_layout
 from gmodsctl.at3.names import identifier
 from gmodsctl.at3.xmltree import Element, XmlError, parse_xml

@@ -5,9 +5,10 @@ agents, tables, parameter domains) is listed in ``dropped`` (docs/compatibility.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 from xml.sax.saxutils import quoteattr
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.at3.layout import auto_layout
 from gmodsctl.at3.reader import AT3_CLASS, default_id
 from gmodsctl.model import Model, Trigger

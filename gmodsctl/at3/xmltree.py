@@ -6,9 +6,10 @@ element remembers its line and column for diagnostics."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from xml.parsers import expat
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import Span
 
 MAX_BYTES = 256 * 1024 * 1024

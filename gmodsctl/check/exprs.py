@@ -7,8 +7,9 @@ the goals the role achieves; a PMF sees the goals of every role that uses it.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.check.incremental import Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
 from gmodsctl.model import Model, Role, SpecGoal

@@ -22,9 +22,10 @@ over random edit sequences, and seeded gaps in ``reads`` are caught there.
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.report.diagnostics import Diagnostic
 

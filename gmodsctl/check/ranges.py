@@ -11,8 +11,8 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.check.incremental import Budget, Each, Key, Part, Whole, run_parts
 from gmodsctl.check.rules import diag
 from gmodsctl.czm.goodness import goodness, pmf_value

@@ -4,11 +4,12 @@ reads without loading the parser (``check`` on unchanged files, :mod:`.cache`)."
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.check.config_error import ConfigError
 from gmodsctl.check.rules import RULES
 from gmodsctl.report.diagnostics import Diagnostic, Severity

@@ -5,8 +5,8 @@ examples in tests/models/invalid/ (scripts/gen_rules_doc.py)."""
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.suggest import closest
 from gmodsctl.report.diagnostics import Diagnostic, Edit, Fix, Severity

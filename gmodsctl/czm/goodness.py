@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Role
 from gmodsctl.model.spec import Model

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import expr as E
 
 INF = math.inf

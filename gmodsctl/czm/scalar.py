@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import expr as E
 from gmodsctl.model.spec import Model
 from gmodsctl.model.types import read as read_typed

@@ -5,8 +5,9 @@ the expression, not the number of assignments (appendix D: O(g·a·r·(c+n))).""
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.goodness import Score, goodness
 from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, evaluate
 from gmodsctl.model import Model, Role

@@ -19,11 +19,12 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
 import numpy as np
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.scalar import EvalError, Missing
 from gmodsctl.czm.scalar import _call as scalar_call
 from gmodsctl.model import expr as E

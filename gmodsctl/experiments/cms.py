@@ -16,12 +16,12 @@ model's rcf (Eq. 4.19).
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate.base import TIE
 from gmodsctl.czm.goodness import rcf
 from gmodsctl.czm.scoring import cacheable_sums

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import Any
 
 from gmodsctl import __version__
+from gmodsctl._dataclass import dataclass
 from gmodsctl.experiments.cms import (
     METRICS,
     SECTIONS,

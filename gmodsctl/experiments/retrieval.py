@@ -3,7 +3,7 @@ completion, with fatigue growing by Eq. 4.25 as the agent works."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from gmodsctl._dataclass import dataclass
 
 
 def progress(distance: float, ability: float, fatigue: float, workload: float) -> float:

@@ -18,10 +18,10 @@ import hashlib
 import random
 import statistics
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate import allocate
 from gmodsctl.experiments.figures import save_figure
 from gmodsctl.experiments.retrieval import progress

@@ -12,9 +12,10 @@ import sys
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from gmodsctl._dataclass import dataclass
 
 Unit = tuple[Any, ...]
 Result = dict[str, tuple[int, float, float]]

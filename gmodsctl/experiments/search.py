@@ -13,9 +13,10 @@ corridor order."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.experiments.figures import save_figure
 
 ROOMS_PER_SIDE = 15

@@ -9,10 +9,11 @@ LSP's 0-based ones.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from typing import NamedTuple
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import Config, LintResult, lint_text
 from gmodsctl.model import Model

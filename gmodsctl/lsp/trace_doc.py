@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from pathlib import Path
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.model.suggest import did_you_mean

@@ -5,8 +5,7 @@ the two say the same thing (issue 27)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.expr import Count, Is, Quant, Ref, walk
 from gmodsctl.model.printer import fmt_literal
 from gmodsctl.model.spec import Model

@@ -6,8 +6,7 @@ nothing here can run Python code from a model file.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import Span, span_field
 
 

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Literal
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.expr import Expr
 from gmodsctl.model.span import Meta, Span, span_field
 

@@ -3,9 +3,9 @@ model under ``always``/``never``/``possible``, and ``robust`` organization prope
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.expr import Expr
 from gmodsctl.model.span import Meta, Span, meta_get, span_field
 

@@ -7,10 +7,11 @@ triggers) are methods here, so every phase uses the same definitions.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from typing import TYPE_CHECKING, Literal
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import Meta, Span, span_field
 from gmodsctl.model.types import ParamType
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable
 
 CUTOFF = 0.75
@@ -17,6 +16,8 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     same float expression) are dropped before difflib sees them: the answer is the one
     difflib gives over all of them, and a pool of 10,000 goal names costs what its
     plausible lengths cost (the language server suggests on every keystroke)."""
+    import difflib       # here: only a misspelt name pays for it (start-up, issue 24)
+
     pool = set(candidates)
     pool.discard(name)
     la = len(name)

@@ -5,13 +5,14 @@ the whole text when one does not parse (every error message is the grammar's).""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from functools import cache
 from typing import Any, cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput, VisitError
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property

@@ -3,9 +3,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import NO_SPAN, Meta, Span
 from gmodsctl.model.spec import Param
 

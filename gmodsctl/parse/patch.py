@@ -8,9 +8,10 @@ ordinary way. Both patches give what a whole parse gives (property-tested agains
 from __future__ import annotations
 
 from bisect import bisect_right
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.spec import SpecGoal
 from gmodsctl.parse.nodes import GoalNode
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import bisect
 from collections import Counter
 from collections.abc import Callable, Container, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import field
 from itertools import chain, repeat
 from operator import itemgetter
 from typing import Any, NamedTuple, TypeGuard
@@ -18,6 +18,7 @@ from typing import Any, NamedTuple, TypeGuard
 from lark import Token, Tree
 from lark.exceptions import LarkError
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import Span
 from gmodsctl.parse.fast import Symbols
 from gmodsctl.parse.fast_org import CONTEXT_NAMES, IDENT

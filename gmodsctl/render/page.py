@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import copy
 import json
-from dataclasses import dataclass, field
+from dataclasses import field
 from html import escape
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.model.describe import goal_facts
 from gmodsctl.model.printer import expr_text

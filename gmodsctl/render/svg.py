@@ -12,10 +12,11 @@ deterministic). ``tests/render/test_svg.py`` checks the geometry at 200 goals.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from html import escape
 from typing import TYPE_CHECKING
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 
 if TYPE_CHECKING:

@@ -3,9 +3,10 @@ anything; they only format a list of these."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from enum import StrEnum
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model.span import NO_SPAN, Span
 
 

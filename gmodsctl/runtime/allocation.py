@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import itertools
 import random
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.allocate import ALGORITHMS, allocate
 from gmodsctl.allocate.base import Problem, Proposal
 from gmodsctl.allocate.lookahead import Planner

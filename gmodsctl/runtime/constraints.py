@@ -4,9 +4,9 @@ with the shared rules (:mod:`gmodsctl.semantics.rules`) on Python values."""
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
 from typing import Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.runtime.instance import Instance
 from gmodsctl.semantics import rules

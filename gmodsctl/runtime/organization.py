@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.goodness import Score, goodness
 from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Model, Role

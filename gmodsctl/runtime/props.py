@@ -9,9 +9,10 @@ instance lacks has no value and equals nothing.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Any
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.czm.goodness import zero_case
 from gmodsctl.czm.scalar import EvalError
 from gmodsctl.model import Model

@@ -3,8 +3,9 @@ operations and everything above them (a module of its own so no import goes back
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.runtime.instance import State
 
 

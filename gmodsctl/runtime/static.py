@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from functools import cached_property
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model, Trigger
 from gmodsctl.semantics.readings import Semantics
 

@@ -7,8 +7,9 @@ reading replays under that reading.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal
+
+from gmodsctl._dataclass import dataclass
 
 Propagation = Literal["recursive", "none", "children", "flat"]
 

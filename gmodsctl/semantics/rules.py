@@ -15,9 +15,9 @@ Every rule is about one key ``k`` of one instance goal ``g``:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Generic
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.semantics.algebra import Algebra, B, V
 from gmodsctl.semantics.readings import Semantics
 

@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import os
 import stat
-from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
+
+from gmodsctl._dataclass import dataclass
 
 if TYPE_CHECKING:
     from gmodsctl.sim.session import Session

@@ -8,9 +8,10 @@ so any number of steps can be undone and redone."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.parse import ParseFailure
 from gmodsctl.report.runlog import state_tree, step_lines

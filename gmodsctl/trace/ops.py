@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import json
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Any, ClassVar
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.runtime.results import Refused, StepResult
 
 if TYPE_CHECKING:

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import operator
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import Any, cast
 
+from gmodsctl._dataclass import dataclass
 from gmodsctl.model import Model
 from gmodsctl.model import expr as E
 from gmodsctl.runtime.constraints import Violation, check_instances, neighbourhood
