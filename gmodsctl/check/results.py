@@ -3,7 +3,6 @@ reads without loading the parser (``check`` on unchanged files, :mod:`.cache`)."
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import field
 from functools import cache
 from pathlib import Path
@@ -66,6 +65,8 @@ def config_for(folder: Path) -> Config:
     for d in (folder, *folder.parents):
         py = d / "pyproject.toml"
         if py.is_file():
+            import tomllib  # here: only a folder with a pyproject.toml pays for it
+
             try:
                 text = py.read_text(encoding="utf-8")
                 data = tomllib.loads(text)

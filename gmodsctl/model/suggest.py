@@ -16,7 +16,7 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     same float expression) are dropped before difflib sees them: the answer is the one
     difflib gives over all of them, and a pool of 10,000 goal names costs what its
     plausible lengths cost (the language server suggests on every keystroke)."""
-    import difflib       # here: only a misspelt name pays for it (start-up, issue 24)
+    import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
 
     pool = set(candidates)
     pool.discard(name)

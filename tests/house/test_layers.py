@@ -46,10 +46,17 @@ def test_no_cycle_between_packages() -> None:
             visit(n, [])
 
 
+BASE = {"_dataclass"}
+"""Below the model: `gmodsctl._dataclass` (dataclasses with methods compiled ahead), which
+imports nothing of the package but its generated code."""
+
+
 def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -> None:
     edges = graph()
-    assert edges.get("model", set()) == set()
-    assert edges.get("parse", set()) <= {"model"}
+    assert edges.get("model", set()) <= BASE
+    assert edges.get("parse", set()) <= {"model"} | BASE
+    assert edges.get("_dataclass", set()) <= {"_dataclass_code"}
+    assert edges.get("_dataclass_code", set()) == set()
     assert not [p for p, targets in edges.items() if "cli" in targets]
     assert not {"verifier", "cli", "sim", "experiments"} & edges.get("runtime", set())
 
