@@ -21,6 +21,8 @@ NUM, STR, BOOL, ANY = "number", "string", "boolean", "any"
 
 @dataclass
 class Scope:
+    """The names an expression may read where it stands (a role's goodness, a PMF)."""
+
     where: str
     goals: list[SpecGoal]
     m: Model

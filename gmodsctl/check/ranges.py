@@ -107,6 +107,8 @@ def _numbers(values: tuple[str, ...] | tuple[float | str, ...]) -> Interval | No
 
 @dataclass
 class _Scope:
+    """The role, goals and PMFs one goodness expression is checked over."""
+
     role: Role
     goals: list[str]
     pmfs: list[str]

@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 
 @dataclass
 class LintResult:
+    """What `check` found in one file, after suppressions and the configuration."""
+
     path: str
     diagnostics: list[Diagnostic]
     model: Model | None = None

@@ -16,6 +16,8 @@ E, W = Severity.ERROR, Severity.WARNING
 
 @dataclass(frozen=True)
 class Rule:
+    """A check's code, severity and advice, as docs/rules.md lists them."""
+
     code: str
     severity: Severity
     summary: str

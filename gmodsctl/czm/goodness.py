@@ -14,6 +14,8 @@ from gmodsctl.model.spec import Model
 
 @dataclass(frozen=True)
 class Score:
+    """A goodness or capability score with the reason it has that value."""
+
     value: float
     reason: str  # why it is what it is, for `--explain` and refusals
 

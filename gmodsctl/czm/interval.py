@@ -19,6 +19,8 @@ INF = math.inf
 
 @dataclass(frozen=True, slots=True)
 class Interval:
+    """A closed range of reals ``[lo, hi]`` (infinite ends allowed)."""
+
     lo: float
     hi: float
 
@@ -70,6 +72,8 @@ class Divisor:
 
 @dataclass
 class IntervalEnv:
+    """What an expression's names range over, for the range checks."""
+
     agent: Mapping[str, Interval]
     """agent.X: a capability's or attribute's declared range (or a used PMF's interval)."""
     keys: Mapping[str, Interval] = field(default_factory=dict)

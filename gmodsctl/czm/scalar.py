@@ -35,12 +35,16 @@ class Missing(EvalError):
 
 @dataclass(frozen=True)
 class GoalView:
+    """The goal an expression sees: its spec goal and parameter values."""
+
     spec: str
     values: Mapping[str, str]
 
 
 @dataclass(frozen=True)
 class AssignmentView:
+    """The assignment an expression sees (Def. 4.12): a role for a goal."""
+
     role: str
     goal: GoalView
 

@@ -12,12 +12,16 @@ from gmodsctl.model.span import Span, span_field
 
 @dataclass(frozen=True, slots=True)
 class Num:
+    """A number literal."""
+
     value: float
     span: Span = span_field()
 
 
 @dataclass(frozen=True, slots=True)
 class Str:
+    """A string literal."""
+
     value: str
     span: Span = span_field()
 
@@ -51,12 +55,16 @@ class Default:
 
 @dataclass(frozen=True, slots=True)
 class Neg:
+    """Unary minus."""
+
     operand: Expr
     span: Span = span_field()
 
 
 @dataclass(frozen=True, slots=True)
 class Not:
+    """Logical negation."""
+
     operand: Expr
     span: Span = span_field()
 
@@ -66,6 +74,8 @@ BINARY_OPS = ("=>", "or", "and", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*"
 
 @dataclass(frozen=True, slots=True)
 class Binary:
+    """``left op right`` (``BINARY_OPS``)."""
+
     op: str
     left: Expr
     right: Expr
@@ -79,6 +89,8 @@ FUNCTIONS = {"min": (1, None), "max": (1, None), "abs": (1, 1), "sqrt": (1, 1),
 
 @dataclass(frozen=True, slots=True)
 class Call:
+    """A built-in function or a PMF applied to arguments (Def. 4.8)."""
+
     fn: str
     args: tuple[Expr, ...]
     span: Span = span_field()
@@ -86,6 +98,8 @@ class Call:
 
 @dataclass(frozen=True, slots=True)
 class If:
+    """``if cond then a else b``."""
+
     cond: Expr
     then: Expr
     orelse: Expr
@@ -94,6 +108,8 @@ class If:
 
 @dataclass(frozen=True, slots=True)
 class Let:
+    """``let x = e, ... in body``: local names."""
+
     bindings: tuple[tuple[str, Expr], ...]
     body: Expr
     span: Span = span_field()

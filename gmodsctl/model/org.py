@@ -50,6 +50,8 @@ TableValue = str | float
 
 @dataclass(frozen=True, slots=True)
 class Table:
+    """A named lookup table that PMFs and goodness read (``table`` declaration)."""
+
     name: str
     entries: tuple[tuple[TableKey, TableValue], ...]
     span: Span = span_field()
@@ -113,6 +115,9 @@ class Role:
 
 @dataclass(frozen=True, slots=True)
 class AgentType:
+    """A kind of agent with the capabilities it possesses and the attributes it has (Def.
+    4.2-4.3)."""
+
     name: str
     possesses: tuple[tuple[str, float], ...] = ()
     has: tuple[tuple[str, float], ...] = ()

@@ -99,6 +99,8 @@ class Trigger:
 
 @dataclass(frozen=True, slots=True)
 class Precedes:
+    """``before precedes after``: ``after`` is not ready until ``before`` is achieved (GMoDS)."""
+
     before: str
     after: str
     span: Span = span_field()

@@ -34,6 +34,8 @@ class Fix:
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
+    """One finding: data that every renderer (text, JSON, SARIF, GitHub, the server) formats."""
+
     code: str
     severity: Severity
     message: str

@@ -15,6 +15,8 @@ from gmodsctl.semantics.algebra import PY, Algebra
 
 @dataclass(frozen=True)
 class Violation:
+    """A Constraint 5.1-5.5 that an instance model breaks, and where."""
+
     constraint: str
     instance: str
     key: str

@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 @dataclass
 class AgentState:
+    """A live agent: its type and current capability scores and attribute values."""
+
     name: str
     type: str | None
     possesses: dict[str, float]

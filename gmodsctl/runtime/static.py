@@ -63,6 +63,8 @@ def facts_of(model: Model) -> SpecFacts:
 
 @dataclass
 class SpecFacts:
+    """What the specification model says once for every run (computed lazily, kept)."""
+
     model: Model
     _producers: dict[str, frozenset[str]] = field(default_factory=dict)
 

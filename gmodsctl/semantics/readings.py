@@ -16,6 +16,9 @@ Propagation = Literal["recursive", "none", "children", "flat"]
 
 @dataclass(frozen=True)
 class Semantics:
+    """One reading of the modify and trigger rules where the thesis and GMoDS differ
+    (docs/semantics.md)."""
+
     name: str
     description: str
     propagation: Propagation = "recursive"

@@ -41,6 +41,8 @@ def modify_applies(alg: Algebra[V, B], sem: Semantics, *, has: B, in_p: B) -> B:
 
 @dataclass(frozen=True)
 class Modified(Generic[V, B]):
+    """A parameter's value after a modification: Eq. 5.6-5.7's terms, over the value algebra."""
+
     has: B
     value: V
     mod_has: B

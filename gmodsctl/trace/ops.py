@@ -17,17 +17,23 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True, slots=True)
 class Op:
+    """A trace line, with where it stands (``line``, ``text``) for messages."""
+
     line: int = field(default=0, kw_only=True, compare=False)
     text: str = field(default="", kw_only=True, compare=False)
 
 
 @dataclass(frozen=True, slots=True)
 class ModelRef(Op):
+    """``model "path"``: the model the trace runs on."""
+
     path: str
 
 
 @dataclass(frozen=True, slots=True)
 class SemanticsOp(Op):
+    """``semantics NAME``: the reading the rest of the trace runs under."""
+
     name: str
 
 
@@ -81,6 +87,8 @@ def _num(x: float) -> str:
 
 @dataclass(frozen=True, slots=True)
 class Start(Step):
+    """``start k=v, ...``: the root instantiated with values for its keys."""
+
     values: tuple[tuple[str, str], ...]
     KIND: ClassVar[str] = "start"
     RULES: ClassVar[tuple[str, ...]] = ("start_stmt",)
@@ -98,6 +106,8 @@ class Start(Step):
 
 @dataclass(frozen=True, slots=True)
 class Assign(Step):
+    """``assign A to G[n] [as ROLE]``: an assignment of an instance goal to an agent."""
+
     agent: str
     goal: str
     role: str | None = None
@@ -118,6 +128,8 @@ class Assign(Step):
 
 @dataclass(frozen=True, slots=True)
 class Unassign(Step):
+    """``unassign A from G[n]``: the assignment withdrawn."""
+
     agent: str
     goal: str
     KIND: ClassVar[str] = "unassign"
@@ -137,6 +149,8 @@ class Unassign(Step):
 
 @dataclass(frozen=True, slots=True)
 class Event(Step):
+    """``event NAME[(k=v, ...)] by G[n]``: an event raised by an active instance."""
+
     name: str
     values: tuple[tuple[str, str], ...]
     by: str
@@ -158,6 +172,8 @@ class Event(Step):
 
 @dataclass(frozen=True, slots=True)
 class Achieve(Step):
+    """``achieve G[n]``: an active instance achieved."""
+
     goal: str
     KIND: ClassVar[str] = "achieve"
     RULES: ClassVar[tuple[str, ...]] = ("achieve",)
@@ -176,6 +192,8 @@ class Achieve(Step):
 
 @dataclass(frozen=True, slots=True)
 class Fail(Step):
+    """``fail G[n]``: an active instance failed."""
+
     goal: str
     KIND: ClassVar[str] = "fail"
     RULES: ClassVar[tuple[str, ...]] = ("fail",)
@@ -194,6 +212,8 @@ class Fail(Step):
 
 @dataclass(frozen=True, slots=True)
 class Modify(Step):
+    """``modify G[n] k=v, ...``: a goal modification (Def. 5.2, Eqs. 5.6-5.7)."""
+
     goal: str
     values: tuple[tuple[str, str], ...]
     KIND: ClassVar[str] = "modify"
@@ -212,6 +232,8 @@ class Modify(Step):
 
 @dataclass(frozen=True, slots=True)
 class Create(Step):
+    """``create Spec[(k=v, ...)] under G[n]``: a supervisor create."""
+
     spec: str
     values: tuple[tuple[str, str], ...]
     under: str
@@ -233,6 +255,8 @@ class Create(Step):
 
 @dataclass(frozen=True, slots=True)
 class Remove(Step):
+    """``remove G[n]``: a supervisor remove (with its live descendants)."""
+
     goal: str
     KIND: ClassVar[str] = "remove"
     RULES: ClassVar[tuple[str, ...]] = ("remove",)
@@ -251,6 +275,8 @@ class Remove(Step):
 
 @dataclass(frozen=True, slots=True)
 class AddAgent(Step):
+    """``add agent N [: TYPE] [{...}]``: an agent joins the organization."""
+
     name: str
     type: str | None
     possesses: tuple[tuple[str, float], ...] = ()
@@ -280,6 +306,8 @@ class AddAgent(Step):
 
 @dataclass(frozen=True, slots=True)
 class RemoveAgent(Step):
+    """``remove agent N``: an agent leaves (its goals are reorganized)."""
+
     name: str
     KIND: ClassVar[str] = "remove-agent"
     RULES: ClassVar[tuple[str, ...]] = ("remove_agent",)
@@ -298,6 +326,8 @@ class RemoveAgent(Step):
 
 @dataclass(frozen=True, slots=True)
 class SetValue(Step):
+    """``set A possesses|has X = n``: a capability score or attribute value changes."""
+
     agent: str
     kind: str  # possesses | has
     key: str
@@ -319,6 +349,8 @@ class SetValue(Step):
 
 @dataclass(frozen=True, slots=True)
 class Allocate(Step):
+    """``allocate [with ALG] [seed S]``: an allocation of the unassigned active leaves."""
+
     algorithm: str = "greedy"
     seed: int | None = None
     KIND: ClassVar[str] = "allocate"
@@ -340,6 +372,8 @@ class Allocate(Step):
 
 @dataclass(frozen=True, slots=True)
 class Reorganize(Step):
+    """``reorganize with ALG | off``: reallocation after every step, or not."""
+
     algorithm: str | None  # None: off
     KIND: ClassVar[str] = "reorganize"
     RULES: ClassVar[tuple[str, ...]] = ("reorganize_with", "reorganize_off")
@@ -395,6 +429,8 @@ BY_RULE: dict[str, type[Step]] = {rule: cls for cls in OPERATIONS for rule in cl
 
 @dataclass(frozen=True, slots=True)
 class Trace:
+    """A parsed trace: its file and operations."""
+
     path: str
     ops: tuple[Op, ...]
 

@@ -25,6 +25,8 @@ _CMP: dict[str, Callable[[Any, Any], bool]] = {
 
 @dataclass
 class StepLog:
+    """One operation of a trace as it ran: whether it passed and what it did."""
+
     step: int
     line: int
     op: str
@@ -40,6 +42,8 @@ class StepLog:
 
 @dataclass
 class RunReport:
+    """A whole trace's run: its steps and the engine they left."""
+
     trace: T.Trace
     engine: Engine
     steps: list[StepLog] = field(default_factory=list)
