@@ -3,7 +3,10 @@ specs/ied.gmods` beside `python -c pass`, best of 7 runs each, with the grammar 
 `check` twice: with the result cache (the file unchanged since the last check: pre-commit,
 CI re-runs, an editor's save) and without it (GMODSCTL_NO_RESULT_CACHE=1: a parse and every rule).
 Targets: --version <= 5x, check <= 8x the bare interpreter (issue 15; issue 24 asks the
-8x without the result cache). The package is byte-compiled first, as an install has it.
+8x without the result cache). The rows "dataclasses exec'd" are the same commands with
+GMODSCTL_DATACLASS_EXEC=1: the standard library making every dataclass method by `exec`
+instead of from gmodsctl/_dataclass_code.py (what that module saves). The package is
+byte-compiled first, as an install has it.
 
 Run: python benchmarks/startup.py
 """
@@ -43,14 +46,19 @@ def main() -> None:
     for label, cmd, env in (("gmodsctl --version", [EXE, "--version"], {}),
                             ("check ied (result cached)", check, {}),
                             ("check ied (no result cache)", check,
-                             {"GMODSCTL_NO_RESULT_CACHE": "1"})):
+                             {"GMODSCTL_NO_RESULT_CACHE": "1"}),
+                            ("  dataclasses exec'd", check,
+                             {"GMODSCTL_NO_RESULT_CACHE": "1",
+                              "GMODSCTL_DATACLASS_EXEC": "1"})):
         t = best(cmd, env=env)
         print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
     with tempfile.TemporaryDirectory() as tmp:   # issue 24: a start-only run <= 6x
         trace = Path(tmp) / "start.trace"
         trace.write_text(f'model "{ROOT / "specs/ied.gmods"}"\nstart\n')
-        t = best([EXE, "run", str(trace)])
-        print(f"{'run of a start-only trace':<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
+        for label, env in (("run of a start-only trace", {}),
+                           ("  dataclasses exec'd", {"GMODSCTL_DATACLASS_EXEC": "1"})):
+            t = best([EXE, "run", str(trace)], env=env)
+            print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
 
 
 if __name__ == "__main__":
