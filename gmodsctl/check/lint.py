@@ -5,6 +5,7 @@ Never raises on bad input: every failure becomes exactly one file-level diagnost
 
 from __future__ import annotations
 
+import gc
 import re
 from collections.abc import Callable
 from dataclasses import replace
@@ -96,15 +97,26 @@ def lint_text(text: str, path: str = "<input>", config: Config | None = None,
               parse: Callable[[str], Model] | None = None,
               cache: RuleCache | None = None) -> LintResult:
     """``parse`` and ``cache``: the language server's per-document IncrementalParser and
-    RuleCache (an edit re-parses and re-checks only what it can change)."""
-    m, problem = parse_text(text, parse)
-    if problem is not None:
-        return LintResult(path, [problem.at(path)], None, text)
-    assert m is not None
-    from gmodsctl.check.checkers import check_model
+    RuleCache (an edit re-parses and re-checks only what it can change).
 
-    found = check_model(m, cache)
-    return apply_config(LintResult(path, [d.at(path) for d in found], m, text), config)
+    The collector is paused throughout, as the parser and the checks each pause it: one
+    pause for both, so that the parse's objects are not walked between the two (the
+    collection that the first allocation after a pause makes walks everything made in
+    it: 40-60 ms at 10,000 goals)."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        m, problem = parse_text(text, parse)
+        if problem is not None:
+            return LintResult(path, [problem.at(path)], None, text)
+        assert m is not None
+        from gmodsctl.check.checkers import check_model
+
+        found = check_model(m, cache)
+        return apply_config(LintResult(path, [d.at(path) for d in found], m, text), config)
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def lint_bytes(data: bytes, path: str, config: Config | None = None) -> LintResult:

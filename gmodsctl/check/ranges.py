@@ -119,20 +119,23 @@ def _pmf_order(m: Model, names: tuple[str, ...]) -> list[str] | None:
     utilizes cycle (C4.9 reports it; evaluating would not end)."""
     out: list[str] = []
     state: dict[str, int] = {}
+    return out if all(_visit(m, n, state, out) for n in names) else None
 
-    def visit(n: str) -> bool:
-        if state.get(n) == 2 or n not in m.pmf_index:
-            return True
-        if state.get(n) == 1:
-            return False
-        state[n] = 1
-        if not all(visit(u) for u in m.pmf_index[n].utilizes):
-            return False
-        state[n] = 2
-        out.append(n)
+
+def _visit(m: Model, n: str, state: dict[str, int], out: list[str]) -> bool:
+    """:func:`_pmf_order`'s depth-first walk. A module function, not a closure: a
+    recursive closure is a reference cycle (function -> cell -> function), and the
+    language server keeps the collector off through an analysis (docs/editors.md)."""
+    if state.get(n) == 2 or n not in m.pmf_index:
         return True
-
-    return out if all(visit(n) for n in names) else None
+    if state.get(n) == 1:
+        return False
+    state[n] = 1
+    if not all(_visit(m, u, state, out) for u in m.pmf_index[n].utilizes):
+        return False
+    state[n] = 2
+    out.append(n)
+    return True
 
 
 def _env(m: Model, s: _Scope) -> IntervalEnv:

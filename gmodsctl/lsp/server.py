@@ -211,16 +211,40 @@ class GmodsServer(LanguageServer):
         return lint.model
 
     def publish(self, uri: str) -> None:
+        """Analyse a document and publish its diagnostics, with the cyclic collector off.
+
+        An analysis allocates up to a model's worth of objects (at 10,000 goals, copies of
+        every declaration when lines move). With the collector on, the first collection
+        after the parser (which keeps it off while it reads) walked all of them: 100-290
+        ms of an edit at 10,000 goals. The analysis makes no reference cycles (tested on
+        every model of the corpus, edited), so a model document that analysed is frozen
+        (``gc.freeze``) before the collector comes back: its objects are never walked,
+        and die by reference count when a later version replaces them. One that did not
+        analyse is left to the collector: a failure may leave a traceback's cycles."""
+        import gc
+
+        was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            if self._publish(uri):
+                gc.freeze()
+        finally:
+            if was_enabled:
+                gc.enable()
+        self.settle_later()
+
+    def _publish(self, uri: str) -> bool:
+        """:meth:`publish`; True when it analysed a model document into a model."""
         try:
             size = len(self.workspace.get_text_document(uri).source) \
                 if uri in self.workspace.text_documents else 0
         except Exception:   # noqa: BLE001 - a document pygls cannot give: nothing to say
-            return
+            return False
         if size > LIVE_LIMIT:
             self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, [
                 to_diagnostic(Diagnostic("limit", Severity.WARNING, too_large(size),
                                          Span(1, 1, 1, 2)))]))
-            return
+            return False
         if self.is_trace(uri):
             found = self.trace_doc(uri).diagnostics
         else:
@@ -231,23 +255,17 @@ class GmodsServer(LanguageServer):
                     self.publish_trace(t)
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in found]))
-        if not self.is_trace(uri):
-            self.warm(uri)
-            parser = self.parsers.get(uri)
-            if parser is not None and parser.moved:
-                # lines moved: a model's worth of copies, acyclic and alive, out of sight
-                # now; the next request's first allocations would walk them all (80 ms
-                # at 10,000 goals). Only then: an analysis that failed leaves cycles (a
-                # traceback's frames) for the collector.
-                import gc
-
-                gc.freeze()
-        self.settle_later()
+        if self.is_trace(uri):
+            return False
+        self.warm(uri)
+        doc = self.models.get(uri)
+        return doc is not None and doc.model is not None
 
     def warm(self, uri: str) -> None:
         """A model's first version, once its diagnostics are out: build its symbol index
         and name tables now, so that the first request does not pay for the whole model
-        (later versions update them for what an edit changed, in the first request)."""
+        (later versions update them for what an edit changed, in the first request).
+        Run inside :meth:`publish`, so what it builds is frozen with the model."""
         indexer = self.indexers.get(uri)
         doc = self.models.get(uri)
         if indexer is None or indexer.ready or doc is None:
@@ -259,11 +277,6 @@ class GmodsServer(LanguageServer):
             index.warm()
         except Exception:  # noqa: BLE001 - a request computes it again and reports
             return
-        import gc
-
-        gc.freeze()   # the model, index and parts state just built live on: out of the
-        # collector's sight (see settle_heap; the sweep unfreezes now and then). Once per
-        # document: a text that does not parse builds no index and freezes nothing.
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
