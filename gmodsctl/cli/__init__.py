@@ -113,12 +113,47 @@ def cli(ctx: click.Context, debug: bool) -> None:
     ctx.obj["debug"] = debug
 
 
-def main(argv: list[str] | None = None) -> None:
-    try:
-        cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="gmodsctl")
-    except BrokenPipeError:
-        import os
+HARD_EXIT = frozenset({"check", "run"})
+"""Commands whose process ends without tearing the interpreter down (:func:`main`)."""
 
-        # the reader of our output went away: stop writing, exit as `head` expects
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(141)
+
+def main(argv: list[str] | None = None) -> None:
+    """The console entry point. After ``check`` and ``run`` the process ends with
+    ``os._exit`` once its output is flushed, as mypy's does: tearing the interpreter down
+    frees every object one by one (the model, the modules) and runs a last full
+    collection, 0.1-0.3 s after checking a 10,000-goal model, and neither command leaves
+    anything for exit handlers to do (it has written its output and its cache entry by
+    then). Other commands (servers, workers, the simulator) exit normally; so does
+    everything called in-process (``cli`` itself, as tests and library users call it)."""
+    args = argv if argv is not None else sys.argv[1:]
+    try:
+        cli.main(args=args, prog_name="gmodsctl")
+    except SystemExit as done:
+        command = next((a for a in args if a != "--debug"), None)
+        if command in HARD_EXIT:
+            _hard_exit(done.code)
+        raise
+    except BrokenPipeError:
+        _broken_pipe()
+
+
+def _hard_exit(code: object) -> None:
+    import os
+
+    if code is not None and not isinstance(code, int):
+        print(code, file=sys.stderr)      # what SystemExit does with a message
+        code = 1
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:
+        _broken_pipe()
+    os._exit(code or 0)
+
+
+def _broken_pipe() -> None:
+    import os
+
+    # the reader of our output went away: stop writing, exit as `head` expects
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    sys.exit(141)
