@@ -5,7 +5,8 @@ CI re-runs, an editor's save) and without it (GMODSCTL_NO_RESULT_CACHE=1: a pars
 Targets: --version <= 5x, check <= 8x the bare interpreter (issue 15; issue 24 asks the
 8x without the result cache). The rows "dataclasses exec'd" are the same commands with
 GMODSCTL_DATACLASS_EXEC=1: the standard library making every dataclass method by `exec`
-instead of from gmodsctl/_dataclass_code.py (what that module saves). The package is
+instead of from gmodsctl/_dataclass_code.py (what that module saves). Last, `check
+--no-cache` of a generated 10,000-goal model (issue 24: <= 0.8 s). The package is
 byte-compiled first, as an install has it.
 
 Run: python benchmarks/startup.py
@@ -61,5 +62,19 @@ def main() -> None:
             print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
 
 
+def large() -> None:
+    """Issue 24, target 2: `check` of a 10,000-goal model as a process, without the result
+    cache, <= 0.8 s (best of 5)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from lint_scale import generate
+
+    with tempfile.TemporaryDirectory() as tmp:
+        big = Path(tmp) / "big.gmods"
+        big.write_text(generate(10_000))
+        t = best([EXE, "check", "--no-cache", str(big)], runs=5)
+        print(f"{'check, 10,000 goals, cold':<28} {t * 1000:7.1f} ms  (target 800 ms)")
+
+
 if __name__ == "__main__":
     main()
+    large()
