@@ -246,12 +246,17 @@ class Symbols:
         with its place, scope)."""
 
 
-def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None
-           ) -> list[Any] | None:
+def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None,
+           record: bool = True) -> list[Any] | None:
     """The common layout, a declaration per line (what ``gmodsctl fmt`` and the
     generators write), read with one match per line; None for anything else. ``sym``
-    collects the chunk's symbols on the way."""
+    collects the chunk's symbols on the way, and then the goal lines read go into
+    :data:`GOAL_LINES` unless ``record`` is off: the index reading one edited piece
+    again must not stand for the parser's last version (:func:`next_version` would
+    take its few lines for all the tree's, and the next edit in the tree would read
+    every line afresh, every leaf's spec goal new to the checks: 0.6 s at 10,000 goals)."""
     reserved = _reserved()
+    recorded = GOAL_LINES[1] if record else None
     out: list[Any] = []
     stack: list[list[Any]] = []      # open goals: [span, name, params, decomp, '{', kids]
     expect_model = first
@@ -275,7 +280,8 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 if hit is not None:   # the line as read before lines were added above it
                     hit = _moved_line(hit, LINE_SHIFT[0][1])
             if hit is not None:    # the line as the previous version read it, at this line
-                GOAL_LINES[1][(n, row)] = hit
+                if recorded is not None:
+                    recorded[(n, row)] = hit
                 parent = stack[-1][1] if stack else None
                 sym.out.append(("goal", hit[0], hit[3], True, parent))
                 sym.parents.append((hit[0], parent))
@@ -309,8 +315,9 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 sym.out.append(("goal", name, nspan, True, parent))
                 sym.parents.append((name, parent))
                 sym.out.extend(keys)
-                GOAL_LINES[1][(n, row)] = (name, params, head, nspan, keys, m.group(5), lb,
-                                           leaf)
+                if recorded is not None:
+                    recorded[(n, row)] = (name, params, head, nspan, keys, m.group(5), lb,
+                                          leaf)
             if lb is not None:
                 stack.append([head, name, params, m.group(5), lb, []])
             else:
@@ -419,7 +426,7 @@ def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
     if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
         return None
     sym = Symbols()
-    if _lines(chunk, line, first, GoalNode, sym) is not None:
+    if _lines(chunk, line, first, GoalNode, sym, record=False) is not None:
         return sym
     if first:
         return None

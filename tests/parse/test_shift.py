@@ -186,3 +186,47 @@ def test_an_enter_in_a_tree_rechecks_only_what_has_diagnostics(which: int) -> No
     assert [(d.code, d.span, d.message) for d in diags] == \
         [(d.code, d.span, d.message) for d in check_model(parse_model(new))]
     assert rules.parts.rechecked <= len(diags)
+
+
+def test_an_enter_after_a_patched_line_still_reuses_the_tree() -> None:
+    """An edit outside the tree, a one-line edit in the tree (patched), the first request
+    after it (the index reads that line again), then a blank line in the tree: the goal
+    lines read before are reused, so the checks see only what the edit touched. A
+    regression: the index's one-line read replaced the parser's record of the tree's
+    lines, and the Enter then re-checked every goal (0.6 s at 10,000 goals)."""
+    from gmodsctl.lsp.model_doc import ModelDoc
+
+    teams = range(36)          # 36 teams of 10 leaves, each leaf but the first triggered
+    text = "model m\ncapability work\ngoal Root(mission) and {\n" + "".join(
+        f"    goal Team{t}(mission) and {{\n        goal Lead{t}(mission)\n" + "".join(
+            f"        goal Task{t}_{i}(mission, spot)\n" for i in range(1, 10)) + "    }\n"
+        for t in teams) + "}\n" + "".join(
+        f"trigger go{t}_{i}(spot) : Lead{t} -> Task{t}_{i}\n" for t in teams
+        for i in range(1, 10)) + "".join(
+        f"role Worker{t} {{ achieves Lead{t}, " + ", ".join(
+            f"Task{t}_{i}" for i in range(1, 10)) + " requires work }\n" for t in teams)
+    parser, index, rules = IncrementalParser(), IncrementalIndex(), RuleCache()
+
+    def analyse(t: str) -> ModelDoc:
+        doc = ModelDoc(t, "m.gmods", None, parser, index, rules)
+        assert doc.index is not None
+        doc.index.at(5, 3)
+        return doc
+
+    assert not analyse(text).diagnostics
+    analyse(text.replace("requires work }", "requires work, move }", 1))  # a role edit
+    analyse(text)
+    edited = text.replace("goal Task0_1(mission, spot)", "goal Task0_1(mission, spott)")
+    analyse(edited)                      # patched: one line read
+    last = analyse(text).model
+    lines = text.split("\n")
+    at = next(i for i, ln in enumerate(lines) if "goal Task20_3(" in ln) + 1
+    entered = "\n".join([*lines[:at], "", *lines[at:]])
+    doc = analyse(entered)
+    assert last is not None and doc.model is not None
+    above = [(g, h) for g, h in zip(last.goals, doc.model.goals, strict=True)
+             if g.span.line <= at and g.name != "Task0_1"]
+    assert len(above) > 200 and all(g is h for g, h in above)   # the very spec goals
+    assert rules.parts.rechecked <= 20, rules.parts.rechecked
+    assert [(d.code, d.span, d.message) for d in doc.diagnostics] == \
+        [(d.code, d.span, d.message) for d in check_model(parse_model(entered))]
