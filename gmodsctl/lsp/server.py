@@ -231,6 +231,13 @@ class GmodsServer(LanguageServer):
         finally:
             if was_enabled:
                 gc.enable()
+        if not self.is_trace(uri):
+            # traces on this model see the new version, with the collector on (replaying
+            # a trace is not covered by the no-cycles test of an analysis)
+            for t in list(self.traces):
+                if t in self.workspace.text_documents:
+                    self.traces.pop(t, None)
+                    self.publish_trace(t)
         self.settle_later()
 
     def _publish(self, uri: str) -> bool:
@@ -249,10 +256,6 @@ class GmodsServer(LanguageServer):
             found = self.trace_doc(uri).diagnostics
         else:
             found = self.model_doc(uri).diagnostics
-            for t in list(self.traces):  # traces on this model see the new version
-                if t in self.workspace.text_documents:
-                    self.traces.pop(t, None)
-                    self.publish_trace(t)
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in found]))
         if self.is_trace(uri):
