@@ -91,6 +91,11 @@ class _Group(click.Group):
             ctx.exit(130)
         except BrokenPipeError:
             raise  # the reader left (`| head`): not a bug; main() ends quietly
+        except OSError as err:   # the output could not be written (a full disk, /dev/full)
+            click.echo(f"gmodsctl: {_io_failure(err)}", err=True)
+            if err.filename is None:
+                _discard_stdout()    # what is still buffered would fail again at exit
+            ctx.exit(2)
         except Exception as err:  # noqa: BLE001 - the last line of defence
             if ctx.obj and ctx.obj.get("debug"):
                 import traceback
@@ -148,7 +153,27 @@ def _hard_exit(code: object) -> None:
         sys.stderr.flush()
     except BrokenPipeError:
         _broken_pipe()
+    except OSError as err:
+        os.write(2, f"gmodsctl: {_io_failure(err)}\n".encode())
+        os._exit(2)
     os._exit(code or 0)
+
+
+def _discard_stdout() -> None:
+    import io
+    import os
+
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError, io.UnsupportedOperation):   # not a file (in-process)
+        return
+    os.dup2(os.open(os.devnull, os.O_WRONLY), fd)
+
+
+def _io_failure(err: OSError) -> str:
+    """An OSError that reached the top: the environment's failure, not a bug of ours."""
+    where = f"{err.filename}: " if err.filename else "cannot write the output: "
+    return f"{where}{err.strerror or err}"
 
 
 def _broken_pipe() -> None:

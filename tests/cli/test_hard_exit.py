@@ -57,3 +57,16 @@ def test_output_into_a_closed_pipe_exits_141_without_a_traceback(tmp_path: Path)
     err = p.stderr.read().decode()
     p.wait(timeout=60)
     assert p.returncode in (1, 141) and "Traceback" not in err, err
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("argv", [["check", "specs/ied.gmods"], ["show", "specs/ied.gmods"],
+                                  ["check", "--format", "json", "specs"]])
+def test_output_that_cannot_be_written_is_a_one_line_error(argv: list[str]) -> None:
+    """A full disk (/dev/full) is the environment's failure: one line naming it, exit 2,
+    no traceback and no "this is a bug"."""
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([EXE, *argv], cwd=ROOT, stdout=full, stderr=subprocess.PIPE,
+                              text=True, env=BUFFERED)
+    assert done.returncode == 2
+    assert done.stderr == "gmodsctl: cannot write the output: No space left on device\n"
