@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     """The console entry point. After ``check`` and ``run`` the process ends with
     ``os._exit`` once its output is flushed, as mypy's does: tearing the interpreter down
     frees every object one by one (the model, the modules) and runs a last full
-    collection, 0.1-0.3 s after checking a 10,000-goal model, and neither command leaves
+    collection, 0.2-0.4 s after checking a 10,000-goal model, and neither command leaves
     anything for exit handlers to do (it has written its output and its cache entry by
     then). Other commands (servers, workers, the simulator) exit normally; so does
     everything called in-process (``cli`` itself, as tests and library users call it)."""
