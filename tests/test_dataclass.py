@@ -92,6 +92,8 @@ def test_every_method_is_the_standard_librarys() -> None:
     assert not any(s["shipped"] for s in executed.values())
 
 
+@pytest.mark.skipif(_dataclass._CODE is None,
+                    reason="generated against CPython 3.11's dataclasses")
 def test_shipped_module_is_what_the_generator_writes() -> None:
     done = subprocess.run([sys.executable, "scripts/gen_dataclass_code.py", "--check"],
                           cwd=ROOT, capture_output=True, text=True)
