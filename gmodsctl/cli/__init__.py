@@ -146,11 +146,13 @@ def _hard_exit(code: object) -> None:
     import os
 
     if code is not None and not isinstance(code, int):
-        print(code, file=sys.stderr)      # what SystemExit does with a message
+        if sys.stderr is not None:
+            print(code, file=sys.stderr)  # what SystemExit does with a message
         code = 1
     try:
-        sys.stdout.flush()
-        sys.stderr.flush()
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:       # None: closed when the process started (`>&-`)
+                stream.flush()
     except BrokenPipeError:
         _broken_pipe()
     except OSError as err:
@@ -163,6 +165,8 @@ def _discard_stdout() -> None:
     import io
     import os
 
+    if sys.stdout is None:
+        return
     try:
         fd = sys.stdout.fileno()
     except (OSError, ValueError, io.UnsupportedOperation):   # not a file (in-process)

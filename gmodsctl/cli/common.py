@@ -134,7 +134,7 @@ def use_colour(flag: bool | None) -> bool:
         return flag
     if os.environ.get("NO_COLOR"):
         return False
-    return sys.stdout.isatty()
+    return sys.stdout is not None and sys.stdout.isatty()    # None: stdout closed (`>&-`)
 
 
 def role_model_option(f: F) -> F:

@@ -77,7 +77,7 @@ class Progress:
         self.total, self.label, self.echo = total, label, echo
         self.done = 0
         self.bar: Any = None
-        if sys.stdout.isatty() and not os.environ.get("CI"):
+        if sys.stdout is not None and sys.stdout.isatty() and not os.environ.get("CI"):
             from rich.progress import Progress as RichProgress
 
             self.bar = RichProgress(transient=True)

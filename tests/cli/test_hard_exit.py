@@ -70,3 +70,16 @@ def test_output_that_cannot_be_written_is_a_one_line_error(argv: list[str]) -> N
                               text=True, env=BUFFERED)
     assert done.returncode == 2
     assert done.stderr == "gmodsctl: cannot write the output: No space left on device\n"
+
+
+@pytest.mark.parametrize("argv", [["check", "specs/ied.gmods"], ["check", "tests/models/invalid"],
+                                  ["run", "examples/ied/patrol-and-reassign.trace"],
+                                  ["show", "specs/ied.gmods"]])
+def test_a_closed_stdout_is_no_traceback(argv: list[str]) -> None:
+    """`gmodsctl check >&-`: Python starts with sys.stdout None; the command still exits
+    with its status, quietly."""
+    inproc = CliRunner().invoke(cli, argv)
+    done = subprocess.run([EXE, *argv], cwd=ROOT, stderr=subprocess.PIPE, text=True,
+                          env=BUFFERED, preexec_fn=lambda: os.close(1))   # fd 1 closed
+    assert "Traceback" not in done.stderr and "internal error" not in done.stderr, done.stderr
+    assert done.returncode == inproc.exit_code
