@@ -6,16 +6,17 @@ a model exported and imported again keeps its names; the original text is kept a
 
 from __future__ import annotations
 
-import re
 import unicodedata
+
+from gmodsctl import _regex
 
 KEYWORDS = frozenset("""model title goal trigger capability attribute characteristic table pmf
 role agenttype agent agents and or in precedes moderates utilizes achieves requires needs uses
 contains goodness gains when possesses has quality quantity unbounded higher lower if then else
 let not sum count""".split())
 
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-_WORD = re.compile(r"[A-Za-z0-9_]+")
+_IDENT = _regex.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+_WORD = _regex.compile(r"[A-Za-z0-9_]+")
 
 
 def identifier(text: str) -> str:

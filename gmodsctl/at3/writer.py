@@ -4,10 +4,10 @@ agents, tables, parameter domains) is listed in ``dropped`` (docs/compatibility.
 
 from __future__ import annotations
 
-import re
 from dataclasses import field
 from xml.sax.saxutils import quoteattr
 
+from gmodsctl import _regex
 from gmodsctl._dataclass import dataclass
 from gmodsctl.at3.layout import auto_layout
 from gmodsctl.at3.reader import AT3_CLASS, default_id
@@ -22,7 +22,7 @@ class Exported:
     dropped: list[str] = field(default_factory=list)
 
 
-_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+_NOT_XML = _regex.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 """Characters XML 1.0 cannot hold, even escaped; export leaves them out."""
 
 

@@ -12,6 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from gmodsctl import _regex
 from gmodsctl.check.results import Config, LintResult, config_for
 from gmodsctl.check.rules import RULES, diag
 from gmodsctl.model import Model
@@ -22,7 +23,7 @@ from gmodsctl.report.diagnostics import Diagnostic
 if TYPE_CHECKING:   # the rules are imported when a model is checked, not to decode or parse
     from gmodsctl.check.checkers import RuleCache
 
-_IGNORE = re.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
+_IGNORE = _regex.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
 
 
 def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
@@ -192,7 +193,7 @@ def at3_terms(m: Model, d: Diagnostic) -> Diagnostic:
     spelled = {k: v for k, v in names.items() if k != v}
     if not spelled:   # quick fixes edit .gmods text; on XML they would not apply
         return replace(d, fixes=())
-    pattern = re.compile("'(" + "|".join(re.escape(k) for k in sorted(spelled, key=len,
+    pattern = _regex.compile("'(" + "|".join(re.escape(k) for k in sorted(spelled, key=len,
                                                                        reverse=True)) + ")'")
 
     def words(text: str | None) -> str | None:

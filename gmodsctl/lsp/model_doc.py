@@ -13,6 +13,7 @@ from dataclasses import field
 from functools import cached_property
 from typing import NamedTuple
 
+from gmodsctl import _regex
 from gmodsctl._dataclass import dataclass
 from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import Config, LintResult, lint_text
@@ -35,7 +36,7 @@ KEYWORDS = ("model", "title", "goal", "and", "or", "in", "trigger", "precedes", 
             "sum", "count")
 """Every keyword of grammar/gmods.lark (a test keeps this list and the grammar equal)."""
 
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+IDENT = _regex.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 @dataclass(frozen=True)

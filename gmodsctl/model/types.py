@@ -9,8 +9,9 @@ for ``number`` and ``int`` keys, a truth value for ``bool`` keys (docs/language.
 from __future__ import annotations
 
 import math
-import re
 from typing import TYPE_CHECKING, Literal
+
+from gmodsctl import _regex
 
 if TYPE_CHECKING:
     from gmodsctl.model.spec import Param
@@ -18,8 +19,8 @@ if TYPE_CHECKING:
 ParamType = Literal["string", "number", "int", "bool"]
 PARAM_TYPES: tuple[ParamType, ...] = ("string", "number", "int", "bool")
 
-_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-_INT = re.compile(r"[+-]?\d+")
+_NUMBER = _regex.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+_INT = _regex.compile(r"[+-]?\d+")
 BOOLS = {"true": True, "false": False}
 
 

@@ -3,12 +3,12 @@ around an edit: what the parser and the symbol index read piece by piece."""
 
 from __future__ import annotations
 
-import re
 from bisect import bisect_right
 
+from gmodsctl import _regex
 from gmodsctl.parse.lexical import segments
 
-_CHUNK_START = re.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"
+_CHUNK_START = _regex.compile(r"(@|(goal|trigger|capability|attribute|characteristic|table|pmf|"
                           r"lemma|role|agenttype|agents?|property|title)\b)")
 
 

@@ -17,15 +17,16 @@ from functools import cache
 from sys import intern as _intern
 from typing import Any
 
+from gmodsctl import _regex
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.spec import Param, Precedes, Trigger
 from gmodsctl.model.types import PARAM_TYPES
 from gmodsctl.parse import fast_org
 from gmodsctl.parse.nodes import GoalNode
 
-_TOKEN = re.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
+_TOKEN = _regex.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
 """Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
-_ODD_SPACE = re.compile(r"[^\S \t\r\f\n]")
+_ODD_SPACE = _regex.compile(r"[^\S \t\r\f\n]")
 """Whitespace the grammar does not skip (a vertical tab, Unicode spaces)."""
 
 
@@ -214,19 +215,19 @@ class _Reader:
 _W = r"[ \t\f\r]*"
 _N = r"([A-Za-z_][A-Za-z0-9_]*)"
 _END = _W + r"(?://[^\n]*)?"
-_GOAL_LINE = re.compile(_W + r"(goal)[ \t\f\r]+" + _N + _W + r"(?:(\()([^()\n]*)\))?" + _W +
+_GOAL_LINE = _regex.compile(_W + r"(goal)[ \t\f\r]+" + _N + _W + r"(?:(\()([^()\n]*)\))?" + _W +
                         r"(?:(and|or)(?![A-Za-z0-9_]))?" + _W + r"(\{)?" + _END)
-_CLOSE_LINE = re.compile(_W + r"(\})" + _END)
-_TRIGGER_LINE = re.compile(_W + r"(trigger)[ \t\f\r]+" + _N + _W +
+_CLOSE_LINE = _regex.compile(_W + r"(\})" + _END)
+_TRIGGER_LINE = _regex.compile(_W + r"(trigger)[ \t\f\r]+" + _N + _W +
                            r"(?:(\()([^()\n]*)\))?" + _W + ":" + _W + _N + _W +
                            r"(->|-x)" + _W + _N + _END)
-_PRECEDES_LINE = re.compile(_W + _N + r"[ \t\f\r]+precedes[ \t\f\r]+(" + _N[1:-1] +
+_PRECEDES_LINE = _regex.compile(_W + _N + r"[ \t\f\r]+precedes[ \t\f\r]+(" + _N[1:-1] +
                             r"(?:" + _W + "," + _W + _N[1:-1] + r")*)" + _END)
-_MODEL_LINE = re.compile(_W + r"(model)[ \t\f\r]+" + _N + _END)
-_BLANK_LINE = re.compile(_END)
-_PIECE = re.compile(_W + _N + _W + r"(?::" + _W + _N + _W + r")?")
-_NAMES = re.compile(_N)
-_FIRST_WORD = re.compile(r"\s*(?://[^\n]*\n\s*)*(?:@[A-Za-z_][A-Za-z0-9_]*\s*\(\s*\"[^\"\\\n]*\"\s*\)"
+_MODEL_LINE = _regex.compile(_W + r"(model)[ \t\f\r]+" + _N + _END)
+_BLANK_LINE = _regex.compile(_END)
+_PIECE = _regex.compile(_W + _N + _W + r"(?::" + _W + _N + _W + r")?")
+_NAMES = _regex.compile(_N)
+_FIRST_WORD = _regex.compile(r"\s*(?://[^\n]*\n\s*)*(?:@[A-Za-z_][A-Za-z0-9_]*\s*\(\s*\"[^\"\\\n]*\"\s*\)"
                          r"\s*(?://[^\n]*\n\s*)*)*" + _N)
 
 
@@ -367,7 +368,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
     return out
 
 
-_KEYS = re.compile(_W + "(?:" + _N[1:-1] + "(?:" + _W + "," + _W + _N[1:-1] + ")*" + _W + ")?")
+_KEYS = _regex.compile(_W + "(?:" + _N[1:-1] + "(?:" + _W + "," + _W + _N[1:-1] + ")*" + _W + ")?")
 
 
 def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | None:

@@ -14,18 +14,18 @@ chunk. ``tests/parse/test_fast.py`` compares both on every model, spans included
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
 from sys import intern as _intern
 from typing import Any
 
+from gmodsctl import _regex
 from gmodsctl.model import expr as E
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.parse.nodes import MAX_AGENT_RANGE, Clause
 
-_TOKEN = re.compile(r'(//[^\n]*)|(@?[A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
+_TOKEN = _regex.compile(r'(//[^\n]*)|(@?[A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
                     r'|("[^"\\\n]*")|(\.\.|==|!=|<=|>=|=>|->|[-+*/?.\[\](){},:=<>])|(\S)')
 """Per line: a comment, a name, a number, a string without escapes, an operator or
 punctuation, or anything else (give up)."""
@@ -38,7 +38,7 @@ _CONTEXT = frozenset({"agent", "goal", "role"})
 ``a.goal.type``, ``role.c``): no keyword can stand where a name of an expression does."""
 CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "leaves"})
 """Names an expression reads that are not symbols of the model (the index skips them)."""
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+IDENT = _regex.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _CMP = {"==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">="}
 
 

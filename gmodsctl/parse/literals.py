@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from typing import Any
 
+from gmodsctl import _regex
 from gmodsctl.model.span import Span
 from gmodsctl.parse.errors import ParseFailure
 
@@ -39,7 +39,7 @@ def unquote(tok: str) -> str:
     return text
 
 
-_SURROGATE = re.compile("[\ud800-\udfff]")
+_SURROGATE = _regex.compile("[\ud800-\udfff]")
 
 
 def number(tok: str) -> float:

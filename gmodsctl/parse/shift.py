@@ -16,6 +16,7 @@ import re
 from dataclasses import fields, is_dataclass
 from typing import Any
 
+from gmodsctl import _regex
 from gmodsctl.model.span import Span
 from gmodsctl.model.spec import Param, SpecGoal, Trigger
 from gmodsctl.parse.nodes import GoalNode
@@ -31,7 +32,7 @@ _KEEP_WORDS = frozenset(("str", "int", "float", "bool", "None", "bytes", "tuple"
                          "ParamType", "Severity"))
 """Annotation words of fields that hold no span (names, numbers, annotations)."""
 
-_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_WORD = _regex.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _plan(t: type) -> tuple[tuple[str, ...], tuple[str, ...], bool]:

@@ -8,27 +8,28 @@ import sys
 from collections.abc import Iterator
 from dataclasses import replace
 
+from gmodsctl import _regex
 from gmodsctl.parse.errors import ParseFailure
 from gmodsctl.parse.grammars import grammar_text
 from gmodsctl.parse.literals import unquote
 from gmodsctl.trace import ops as T
 from gmodsctl.trace.lines import strip_comment
 
-_ODD_SPACE = re.compile(r"[^\S \t\n]")
+_ODD_SPACE = _regex.compile(r"[^\S \t\n]")
 _KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', grammar_text("trace.lark")))
 _ID = r"[A-Za-z_][A-Za-z0-9_]*"
 _INST = rf"{_ID}\[[0-9]+\]"
 _VAL = r'"(?:[^"\\\n]|\\.)*"|-?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?|' + _ID
-_KV = re.compile(rf"[ \t\f]*({_ID})[ \t\f]*=[ \t\f]*({_VAL})[ \t\f]*(?:,|$)")
+_KV = _regex.compile(rf"[ \t\f]*({_ID})[ \t\f]*=[ \t\f]*({_VAL})[ \t\f]*(?:,|$)")
 _FAST = {
-    "event": re.compile(rf"event[ \t\f]+({_ID})[ \t\f]*(?:\((.*)\))?[ \t\f]*by[ \t\f]+"
+    "event": _regex.compile(rf"event[ \t\f]+({_ID})[ \t\f]*(?:\((.*)\))?[ \t\f]*by[ \t\f]+"
                         rf"({_INST})"),
-    "modify": re.compile(rf"modify[ \t\f]+({_INST})[ \t\f]+(.+)"),
-    "achieve": re.compile(rf"achieve[ \t\f]+({_INST})"),
-    "fail": re.compile(rf"fail[ \t\f]+({_INST})"),
-    "start": re.compile(r"start(?:[ \t\f]+(.*))?"),
-    "model": re.compile(r'model[ \t\f]*("(?:[^"\\\n]|\\.)*")'),
-    "semantics": re.compile(r"semantics[ \t\f]+([A-Za-z_][A-Za-z0-9_.-]*)"),
+    "modify": _regex.compile(rf"modify[ \t\f]+({_INST})[ \t\f]+(.+)"),
+    "achieve": _regex.compile(rf"achieve[ \t\f]+({_INST})"),
+    "fail": _regex.compile(rf"fail[ \t\f]+({_INST})"),
+    "start": _regex.compile(r"start(?:[ \t\f]+(.*))?"),
+    "model": _regex.compile(r'model[ \t\f]*("(?:[^"\\\n]|\\.)*")'),
+    "semantics": _regex.compile(r"semantics[ \t\f]+([A-Za-z_][A-Za-z0-9_.-]*)"),
 }
 
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import re
 
+from gmodsctl import _regex
 from gmodsctl.model.span import Span
 from gmodsctl.parse.symbols import Occurrence
 from gmodsctl.trace.parse import strip_comment
 
-_INSTANCE = re.compile(r"\b([A-Za-z_]\w*)\[(\d+)\]")
-_KV = re.compile(r"\b([A-Za-z_]\w*)\s*=(?!=)")
+_INSTANCE = _regex.compile(r"\b([A-Za-z_]\w*)\[(\d+)\]")
+_KV = _regex.compile(r"\b([A-Za-z_]\w*)\s*=(?!=)")
 
 
 def _span(line: int, start: int, end: int) -> Span:

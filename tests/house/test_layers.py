@@ -46,9 +46,10 @@ def test_no_cycle_between_packages() -> None:
             visit(n, [])
 
 
-BASE = {"_dataclass"}
-"""Below the model: `gmodsctl._dataclass` (dataclasses with methods compiled ahead), which
-imports nothing of the package but its generated code."""
+BASE = {"_dataclass", "_regex"}
+"""Below the model: `gmodsctl._dataclass` and `gmodsctl._regex` (dataclass methods and
+regular expressions compiled ahead), which import nothing of the package but their
+generated code."""
 
 
 def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -> None:
@@ -56,7 +57,8 @@ def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -
     assert edges.get("model", set()) <= BASE
     assert edges.get("parse", set()) <= {"model"} | BASE
     assert edges.get("_dataclass", set()) <= {"_dataclass_code"}
-    assert edges.get("_dataclass_code", set()) == set()
+    assert edges.get("_regex", set()) <= {"_regex_code"}
+    assert edges.get("_dataclass_code", set()) == edges.get("_regex_code", set()) == set()
     assert not [p for p, targets in edges.items() if "cli" in targets]
     assert not {"verifier", "cli", "sim", "experiments"} & edges.get("runtime", set())
 
