@@ -15,6 +15,7 @@ from gmodsctl.check.ranges import check_ranges
 from gmodsctl.check.rules import RULES, Rule
 from gmodsctl.check.spec import check_params, check_precedes, check_reachability, check_triggers
 from gmodsctl.model import Model
+from gmodsctl.model.lines import line_map
 from gmodsctl.report.diagnostics import Diagnostic
 
 Checker = Callable[[Model], Iterable[Diagnostic]]
@@ -80,7 +81,11 @@ def check_model(m: Model, cache: RuleCache | None = None) -> list[Diagnostic]:
     was_enabled = gc.isenabled()
     gc.disable()
     try:
-        return _check_model(m, cache)
+        found = _check_model(m, cache)
+        lm = line_map(m)    # the language server's parser reads at read lines: the
+        if lm is not None:  # diagnostics say the text's (gmodsctl/model/lines.py)
+            found = [d.relocated(lm) for d in found]
+        return found
     finally:
         if was_enabled:
             gc.enable()

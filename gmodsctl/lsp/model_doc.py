@@ -19,6 +19,7 @@ from gmodsctl.check.checkers import RuleCache
 from gmodsctl.check.lint import Config, LintResult, lint_text
 from gmodsctl.model import Model
 from gmodsctl.model.describe import goal_facts, goal_markdown, key_sources
+from gmodsctl.model.lines import line_map
 from gmodsctl.model.printer import expr_text, fmt_literal, fmt_number, property_text
 from gmodsctl.model.span import Span
 from gmodsctl.model.types import expected
@@ -152,18 +153,22 @@ def document_symbols(doc: ModelDoc) -> list[Symbol]:
     if m is None or ix is None:
         return []
     where = {(o.kind, o.name): o.span for o in ix.occurrences if o.definition}
+    lm = line_map(m)        # the model's spans are at read lines (model/lines.py)
+    place = lm.span if lm is not None else _same_span
 
     def goal(name: str) -> Symbol:
         g = m.goal(name)
         detail = " ".join(x for x in (g.decomposition or "",
                                       f"({', '.join(g.keys)})" if g.keys else "") if x)
-        keys = tuple(Symbol(p.name, "key", p.span) for p in g.params)
+        keys = tuple(Symbol(p.name, "key", place(p.span)) for p in g.params)
         kids = tuple(goal(c) for c in g.children)
-        return Symbol(name, "goal", where.get(("goal", name), g.span), detail, keys + kids)
+        got = where.get(("goal", name))
+        return Symbol(name, "goal", got if got is not None else place(g.span), detail,
+                      keys + kids)
 
     out: list[Symbol] = [goal(g.name) for g in m.goals if g.parent is None]
-    out += [Symbol(t.event, "event", t.event_span or t.span, f"{t.source} {t.arrow} {t.target}")
-            for t in m.triggers]
+    out += [Symbol(t.event, "event", place(t.event_span or t.span),
+                   f"{t.source} {t.arrow} {t.target}") for t in m.triggers]
     for kind, names in (("capability", [c.name for c in m.capabilities]),
                         ("attribute", [a.name for a in m.attributes]),
                         ("characteristic", [c.name for c in m.characteristics]),
@@ -175,6 +180,10 @@ def document_symbols(doc: ModelDoc) -> list[Symbol]:
                         ("property", [p.name for p in m.properties])):
         out += [Symbol(n, kind, where.get((kind, n), Span(1, 1, 1, 1))) for n in names]
     return out
+
+
+def _same_span(s: Span) -> Span:
+    return s
 
 
 # ---- hover -------------------------------------------------------------------------

@@ -488,8 +488,50 @@ def _moved_line(hit: tuple[Any, ...], sh: Any) -> tuple[Any, ...]:
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}
 """The symbols of the chunks the language server's parser read with the line reader
 (filled by :func:`read_with_symbols`) that the index has not taken yet: it takes them
-instead of reading the chunk a second time. Keyed by (first line, text), which decide
-them; after each version only the pieces still in the text are kept."""
+instead of reading the chunk a second time. Keyed by (first read line, text), which
+decide them; after each version only the pieces still in the text are kept."""
+
+READ_LINES: list[Any] = [None]
+"""The read lines (a LineMap, gmodsctl/model/lines.py) of the last version the language
+server's parser read: the index finds a piece's symbols by its read line and moves
+them to the text's lines (:func:`symbols_at`). Any map gives right answers (a piece's
+symbols are a function of its text and read line); a wrong one only misses."""
+
+
+def symbols_at(line: int, chunk: str) -> Symbols | None:
+    """The symbols the parser read of the piece ``chunk`` that stands at text line
+    ``line``, at that line (taken: the index asks once)."""
+    lm = READ_LINES[0]
+    at = lm.read_line(line) if lm is not None else line
+    sym = READ_SYMBOLS.pop((at, chunk), None)
+    if sym is None or at == line:
+        return sym
+    return moved_symbols(sym, line - at)
+
+
+def moved_symbols(sym: Symbols, d: int) -> Symbols:
+    """What reading the piece ``d`` lines further down gives (tested equal)."""
+    from gmodsctl.parse.fast_org import Tk
+
+    out = Symbols()
+    out.parents = sym.parents
+    moved = out.out
+    for o in sym.out:
+        s, scope = o[2], o[4]
+        if o[0] == "variable" and scope is not None:   # its binder's place: moves too
+            at, _, col = scope.partition(":")
+            scope = f"{int(at) + d}:{col}"
+        moved.append((o[0], o[1], _new_tuple(Span, (s[0] + d, s[1], s[2] + d, s[3]))
+                      if s[0] else s, o[3], scope))
+    for hint, tok, scope in sym.pending:
+        k = Tk(tok)
+        k.line, k.column = tok.line + d, tok.column
+        k.end_line, k.end_column = tok.end_line + d, tok.end_column
+        out.pending.append((hint, k, scope))
+    return out
+
+
+_new_tuple = tuple.__new__
 
 
 def _trigger_chunk(chunk: str, line: int) -> tuple[list[Any], Symbols] | None:
@@ -573,4 +615,5 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
         return None
 
 
-__all__ = ["READ_SYMBOLS", "Symbols", "read", "read_symbols", "read_with_symbols"]
+__all__ = ["READ_LINES", "READ_SYMBOLS", "Symbols", "moved_symbols", "read", "read_symbols",
+           "read_with_symbols", "symbols_at"]

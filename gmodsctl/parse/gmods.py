@@ -7,25 +7,26 @@ needs it."""
 from __future__ import annotations
 
 import gc
-from bisect import bisect_left
+from bisect import bisect_left, bisect_right
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from gmodsctl.model import expr as E
+from gmodsctl.model.lines import GAP, VIRTUAL, LineMap, line_map
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
 from gmodsctl.model.spec import Model, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.cut import _LAST_SPLIT, Split, split_chunks
-from gmodsctl.parse.errors import TooDeep
+from gmodsctl.parse.errors import ParseFailure, TooDeep
 from gmodsctl.parse.literals import number, unquote
 from gmodsctl.parse.moves import Inner, Leaves, Moves, materialized, same_params
 from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
 from gmodsctl.parse.shift import Shift
 
-__all__ = ["IncrementalParser", "bare_chunk_parser", "bare_parser", "number",
-           "parse_model", "parse_model_file", "split_chunks", "unquote"]
+__all__ = ["IncrementalParser", "bare_chunk_parser", "bare_parser", "layout", "number",
+           "parse_model", "parse_model_file", "split_chunks", "text_lines", "unquote"]
 
 MAX_GOAL_DEPTH = 256
 MAX_EXPR_DEPTH = 256
@@ -131,6 +132,13 @@ class IncrementalParser:
         """Goal trees moved to other lines whose nodes still hold the lines they were
         read at, by root: how many lines off they are (their spec goals are moved)."""
         self._model: Model | None = None
+        self._starts: list[int] | None = None
+        """The read line of each piece of the last version (``_split``'s)."""
+        self._lines: LineMap | None = None
+        """The last version's read lines (gmodsctl/model/lines.py)."""
+        self._first: tuple[int, str] | None = None
+        """The last version's first piece, by read line and text (never moved: it is
+        read as the model line)."""
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -145,31 +153,57 @@ class IncrementalParser:
         return chunks
 
     def parse(self, text: str) -> Model:
+        """The model of ``text``, its pieces read at read lines (gmodsctl/model/lines.py:
+        its spans are mapped to text lines by the LineMap in ``line_map(model)``)."""
         self.moved = False
         patched = self._patch(text)
         if patched is not None:
             return patched
+        try:
+            return self._parse(text)
+        except ParseFailure as err:   # a limit: at a read line; the text's, as the CLI
+            lm = self._lines
+            if lm is None:
+                raise
+            raise type(err)(lm.text(err.message), lm.span(err.span),
+                            lm.text(err.hint) if err.hint else err.hint) from None
+
+    def _parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
-        moves = Moves(self._memo, self._flat, self._stale, self._leaves, self._inner)
+        moves = Moves(self._memo, self._flat, self._stale, self._leaves, self._inner,
+                      self._first)
         from gmodsctl.parse import fast
 
         was_enabled = gc.isenabled()
         gc.disable()      # the model's objects are acyclic: assembling them too
+        old_split, old_starts = self._split, self._starts
+        statements: list[Any] | None = None
+        model: Model | None = None
+        leaves: Leaves = {}
+        inner: Inner = {}
         try:
             below = self._below(text)
-            if below is not None:     # lines moved: goal lines below the edit are moved
-                fast.LINE_SHIFT[:] = [(below[0], moves.shift(below[1]))]
             chunks = self.cut(text)
-            statements = _read_chunks(text, self._memo, memo, symbols=True, chunks=chunks,
-                                      moved=moves.find if below is not None else None) \
-                if chunks is not None else None
-            leaves: Leaves = {}
-            inner: Inner = {}
-            model = _assemble(statements, self._flat, flat,
-                              (self._leaves, leaves, (self._inner, inner),
-                               moves.shift(below[1]) if below is not None else None)) \
-                if statements is not None else None
+            if chunks is not None:
+                starts, fresh = layout(old_split, old_starts, chunks)
+                self._starts = starts
+                self._lines = lines = LineMap(starts, [ln for ln, _ in chunks],
+                                              [c.count("\n") + 1 for _, c in chunks])
+                fast.READ_LINES[:] = [lines]
+                shift = None
+                if below is not None and not fresh:   # lines moved inside the edited
+                    k = bisect_right(lines.lines, below[0]) - 1   # piece: its goal lines
+                    shift = moves.shift(below[1])      # below the edit are moved
+                    fast.LINE_SHIFT[:] = [(starts[k] + below[0] - chunks[k][0], shift)]
+                read_at = [(v, c) for v, (_, c) in zip(starts, chunks, strict=True)]
+                statements = _read_chunks(text, self._memo, memo, symbols=True,
+                                          chunks=read_at,
+                                          moved=moves.find if fresh and self._memo else None)
+                self._first = read_at[0]
+                model = _assemble(statements, self._flat, flat,
+                                  (self._leaves, leaves, (self._inner, inner), shift)) \
+                    if statements is not None else None
         finally:
             fast.LINE_SHIFT.clear()
             if was_enabled:
@@ -178,6 +212,8 @@ class IncrementalParser:
             self._memo = {}
             self._flat = {}
             self._stale = {}
+            self._starts = self._lines = None
+            fast.READ_LINES[:] = [None]
             return _parse_whole(text)
         self._memo = memo
         self._flat = flat
@@ -200,6 +236,7 @@ class IncrementalParser:
             model.adopt(self._model)
             if moved:
                 model.__dict__["_moved"] = (self._model, moved)
+        model.__dict__["_lines"] = self._lines
         self._model = model
         return model
 
@@ -258,21 +295,23 @@ class IncrementalParser:
 
         from gmodsctl.parse import fast, patch
 
-        sp, model = self._split, self._model
-        if sp is None or model is None:
+        sp, model, starts = self._split, self._model, self._starts
+        if sp is None or model is None or starts is None or len(starts) != len(sp.chunks):
             return None
         edit = patch.line_edit(sp.text, text, sp.offsets)
         if edit is None:
             return None
         line_k, chunk = sp.chunks[edit.piece]
-        stmts = self._memo.get((line_k, chunk))
+        at_k = starts[edit.piece]           # the piece's read line
+        line = at_k + edit.line - line_k    # the edited line's
+        stmts = self._memo.get((at_k, chunk))
         if stmts is None:
             return None
         if self._stale and any(id(st) in self._stale for st in stmts):
-            stmts = self._materialize((line_k, chunk), stmts)
+            stmts = self._materialize((at_k, chunk), stmts)
             if stmts is None:
                 return None
-        path = patch.path_to(stmts, edit.line)
+        path = patch.path_to(stmts, line)
         if path is None:
             return None
         old_leaf, old_root = path[-1], path[0]
@@ -281,18 +320,18 @@ class IncrementalParser:
         if kept is None or kept[0] is not old_leaf or flat is None or flat[0] is not old_root:
             return None
         old_goal = kept[2]
-        got = fast.read(edit.new, edit.line, False)
+        got = fast.read(edit.new, line, False)
         if got is None:
             from gmodsctl.parse import lark_build
 
-            got = lark_build.parse_chunk(edit.new, edit.line, False)
+            got = lark_build.parse_chunk(edit.new, line, False)
         if got is None or len(got) != 1 or not isinstance(got[0], _GoalNode):
             return None
         leaf = got[0]
         goal = patch.leaf_goal(old_goal, leaf)
         goals = model.goals
-        i = bisect_left(goals, edit.line, key=lambda g: g.span.line)
-        j = bisect_left(flat[1], edit.line, key=lambda g: g.span.line)
+        i = bisect_left(goals, line, key=lambda g: g.span.line)
+        j = bisect_left(flat[1], line, key=lambda g: g.span.line)
         if i >= len(goals) or goals[i] is not old_goal or j >= len(flat[1]) or \
                 flat[1][j] is not old_goal:
             return None
@@ -306,16 +345,68 @@ class IncrementalParser:
                                                  sp.offsets[edit.piece + 1:]]
         self._split = Split(text, chunks, offsets)
         _LAST_SPLIT[:] = [(text, chunks)]
-        del self._memo[(line_k, chunk)]
-        self._memo[(line_k, new_chunk)] = [root if st is old_root else st for st in stmts]
+        del self._memo[(at_k, chunk)]
+        self._memo[(at_k, new_chunk)] = [root if st is old_root else st for st in stmts]
         del self._flat[id(old_root)]
         self._flat[id(root)] = (root, [*flat[1][:j], goal, *flat[1][j + 1:]])
         del self._leaves[id(old_leaf)]
         self._leaves[id(leaf)] = (leaf, old_goal.parent, goal)
         new = replace(model, goals=(*goals[:i], goal, *goals[i + 1:]))
         new.adopt(model)
+        new.__dict__["_lines"] = self._lines
         self._model = new
         return new
+
+
+def text_lines(m: Model) -> Model:
+    """``m`` with every span on its text line (a copy of a model the language server's
+    parser read at read lines, gmodsctl/model/lines.py; any other model is itself)."""
+    from gmodsctl.parse.shift import real
+
+    return real(m, line_map(m))  # type: ignore[no-any-return]
+
+
+def layout(old: Split | None, old_starts: list[int] | None,
+           chunks: list[tuple[int, str]]) -> tuple[list[int], bool]:
+    """Each piece's read line (gmodsctl/model/lines.py), and whether the layout is fresh.
+    The pieces before and after an edit keep the read lines they had (the same text in
+    the same order: their objects are kept as they are, wherever the text now puts
+    them); each piece in between takes the read line of the piece it replaces when that
+    still fits, else a place in the room between its neighbours. With no room left (32
+    pieces inserted at one place), every piece is laid out afresh: the last version's
+    pieces are then copied with their spans moved (gmodsctl/parse/moves.py)."""
+    fresh = [ln * GAP for ln, _ in chunks]
+    if old is None or old_starts is None or len(old_starts) != len(old.chunks):
+        return fresh, True
+    oc = old.chunks
+    n, m = len(chunks), len(oc)
+    top = min(n, m)
+    p = 0
+    while p < top and oc[p][1] == chunks[p][1]:
+        p += 1
+    s = 0
+    while s < top - p and oc[m - 1 - s][1] == chunks[n - 1 - s][1]:
+        s += 1
+    starts = old_starts[:p] + [0] * (n - p - s) + old_starts[m - s:]
+    prev_end = old_starts[p - 1] + oc[p - 1][1].count("\n") + 1 if p else VIRTUAL
+    limit = old_starts[m - s] if s else None
+    sizes = [chunks[k][1].count("\n") + 1 for k in range(p, n - s)]
+    need = sum(sizes)
+    for i, size in enumerate(sizes):
+        need -= size                  # what the pieces after this one take
+        cand: int | None = old_starts[p + i] if p + i < m - s else None
+        if cand is None or cand < prev_end or \
+                (limit is not None and cand + size + need > limit):
+            if limit is None:
+                cand = prev_end + GAP
+            else:
+                room = limit - prev_end - size - need
+                if room < 0:
+                    return fresh, True
+                cand = prev_end + room // (len(sizes) - i + 1)
+        starts[p + i] = cand
+        prev_end = cand + size
+    return starts, False
 
 
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:

@@ -14,6 +14,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from gmodsctl._dataclass import dataclass
 from gmodsctl.model import expr as E
+from gmodsctl.model.lines import VIRTUAL
 from gmodsctl.model.org import Agent, AgentType, Attribute, Gain, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Meta, Span
@@ -485,12 +486,25 @@ def _chunk_parser() -> Lark:
 
 def parse_chunk(chunk: str, line: int, first: bool) -> list[Any] | None:
     """One declaration chunk's statements (the text padded to its line), or None when it
-    does not parse."""
+    does not parse. At a read line (gmodsctl/model/lines.py: billions) the chunk is read
+    at line 1 and its spans moved there (gmodsctl/parse/shift.py: equal, tested)."""
+    far = line >= VIRTUAL
     try:
         got: list[Any] = _chunk_parser().parse(  # type: ignore[assignment]
-            "\n" * (line - 1) + chunk, start="start" if first else "statements")
+            chunk if far else "\n" * (line - 1) + chunk,
+            start="start" if first else "statements")
     except (UnexpectedInput, VisitError, RecursionError):
         return None
+    except ParseFailure as err:       # a limit: where the chunk stands
+        if not far:
+            raise
+        sp = err.span
+        raise type(err)(err.message, Span(sp[0] + line - 1, sp[1], sp[2] + line - 1, sp[3])
+                        if sp[0] else sp, err.hint) from None
+    if far:
+        from gmodsctl.parse.shift import Shift
+
+        return Shift(line - 1)(got)  # type: ignore[no-any-return]
     return got
 
 

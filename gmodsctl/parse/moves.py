@@ -29,10 +29,12 @@ class Moves:
     def __init__(self, memo: dict[tuple[int, str], list[Any]],
                  flat: dict[int, tuple[GoalNode, list[SpecGoal]]],
                  stale: dict[int, tuple[GoalNode, int]], leaves: Leaves,
-                 inner: Inner) -> None:
+                 inner: Inner, first: tuple[int, str] | None = None) -> None:
         """The last version's pieces read (``memo``), flattened trees (``flat``: a moved
-        tree's spec goals go in), trees off their lines, leaves and inner goals."""
+        tree's spec goals go in), trees off their lines, leaves and inner goals, and its
+        first piece (read as the model line: never another piece's reading)."""
         self._memo, self._flat, self._stale = memo, flat, stale
+        self._first = first
         self._leaves, self._inner = leaves, inner
         self._by_text: dict[str, tuple[int, list[Any]]] | None = None
         self._shifts: dict[int, Shift] = {}
@@ -42,7 +44,9 @@ class Moves:
         """The statements of ``chunk`` read at ``line``, from the last version's at
         another line (never the first piece: it is read as the model line)."""
         if self._by_text is None:
-            self._by_text = {c: (ln, st) for (ln, c), st in self._memo.items() if ln > 1}
+            first = self._first
+            self._by_text = {c: (ln, st) for (ln, c), st in self._memo.items()
+                             if ln > 1 and (ln, c) != first}
         hit = self._by_text.get(chunk)
         if hit is None or hit[0] == line:
             return None

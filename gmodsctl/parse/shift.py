@@ -17,6 +17,7 @@ from dataclasses import fields, is_dataclass
 from typing import Any
 
 from gmodsctl import _regex
+from gmodsctl.model.lines import LineMap
 from gmodsctl.model.span import Span
 from gmodsctl.model.spec import Param, SpecGoal, Trigger
 from gmodsctl.parse.nodes import GoalNode
@@ -194,3 +195,55 @@ def _goal_node(sh: Shift, n: GoalNode) -> GoalNode:
 
 _FAST: dict[type, Any] = {Param: _param, SpecGoal: _spec_goal, Trigger: _trigger,
                           GoalNode: _goal_node}
+
+
+class Relocate:
+    """Copies with every read line a text line again (gmodsctl/model/lines.py): the
+    generic walk of :class:`Shift`, each span through the version's LineMap. Not on any
+    hot path: the tests compare the language server's models with ``parse_model``'s
+    through it, spans included."""
+
+    def __init__(self, lm: LineMap) -> None:
+        self.map = lm
+        self.moved: dict[int, Any] = {}
+
+    def __call__(self, v: Any) -> Any:
+        t = type(v)
+        if t in _ATOMS:
+            return v
+        if t is Span:
+            return self.map.span(v)
+        got = self.moved.get(id(v))
+        if got is not None:
+            return got
+        new: Any
+        if t is tuple:
+            new = tuple(self(x) for x in v)
+        elif t is list:
+            new = [self(x) for x in v]
+        elif t is dict:
+            new = {k: self(x) for k, x in v.items()}
+        elif issubclass(t, tuple):                 # a NamedTuple
+            new = _new_tuple(t, tuple(self(x) for x in v))
+        else:
+            deep, keep, slotted = _plan(t)
+            new = _make(t)
+            if slotted:
+                for name in deep:
+                    _set(new, name, self(getattr(v, name)))
+                for name in keep:
+                    _set(new, name, getattr(v, name))
+            else:
+                d = v.__dict__
+                new.__dict__.update((name, self(d[name])) for name in deep if name in d)
+                new.__dict__.update((name, d[name]) for name in keep if name in d)
+        self.moved[id(v)] = new
+        return new
+
+
+def real(x: Any, lm: LineMap | None) -> Any:
+    """``x`` (a model, a declaration, any value made of them) with every span a text
+    span again: a copy (``x`` itself when ``lm`` is None: its spans are text spans)."""
+    if lm is None:
+        return x
+    return Relocate(lm)(x)

@@ -556,7 +556,7 @@ class IncrementalIndex:
                         if d:
                             deltas[(line, chunk)] = d
                 if got is None:
-                    sym = (fast.READ_SYMBOLS.pop((line, chunk), None) if self._shared
+                    sym = (fast.symbols_at(line, chunk) if self._shared
                            else None) or read_symbols(chunk, line, i == 0)
                     if sym is not None:
                         got = _Piece([_new(Occurrence, o) for o in sym.out], sym.parents,

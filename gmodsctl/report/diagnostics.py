@@ -7,6 +7,7 @@ from dataclasses import field, replace
 from enum import StrEnum
 
 from gmodsctl._dataclass import dataclass
+from gmodsctl.model.lines import VIRTUAL, LineMap
 from gmodsctl.model.span import NO_SPAN, Span
 
 
@@ -46,6 +47,19 @@ class Diagnostic:
 
     def at(self, file: str) -> Diagnostic:
         return replace(self, file=file)
+
+    def relocated(self, lm: LineMap) -> Diagnostic:
+        """Its read lines text lines again (gmodsctl/model/lines.py: the language
+        server's models): the span, the fixes' edits, a line the message names."""
+        fixes = self.fixes
+        if fixes:
+            fixes = tuple(Fix(f.title, tuple(Edit(lm.span(e.span), e.text) for e in f.edits))
+                          for f in fixes)
+        elif self.span[0] < VIRTUAL and self.span[2] < VIRTUAL and \
+                "line" not in self.message and not (self.hint and "line" in self.hint):
+            return self
+        return replace(self, span=lm.span(self.span), message=lm.text(self.message),
+                       hint=lm.text(self.hint) if self.hint else self.hint, fixes=fixes)
 
     @property
     def sort_key(self) -> tuple[str, int, int, str]:

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gmodsctl.parse import ParseFailure, fast, parse_model
-from gmodsctl.parse.gmods import IncrementalParser, _parse_whole, split_chunks
+from gmodsctl.parse.gmods import IncrementalParser, _parse_whole, split_chunks, text_lines
 from gmodsctl.parse.symbols import IncrementalIndex, build_index
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -50,7 +50,7 @@ def outcome(parse: Any, text: str) -> Any:
 def same(text: str) -> None:
     lark, ours = outcome(_parse_whole, text), outcome(parse_model, text)
     deep(lark, ours)
-    deep(lark, outcome(IncrementalParser().parse, text))
+    deep(lark, outcome(lambda t: text_lines(IncrementalParser().parse(t)), text))
     # the symbol index: the fast reader's symbols are the walk of lark's trees
     whole = build_index(text)
     deep(whole, IncrementalIndex().build(text))

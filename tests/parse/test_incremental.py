@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from gmodsctl.check.checkers import check_model
 from gmodsctl.parse import ParseFailure, parse_model
 from gmodsctl.parse.cut import Split, _split_chunks
-from gmodsctl.parse.gmods import IncrementalParser, split_chunks
+from gmodsctl.parse.gmods import IncrementalParser, split_chunks, text_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 TEXTS = [p.read_text() for p in sorted(ROOT.glob("specs/*.gmods"))]
@@ -25,10 +25,11 @@ def _outcome(parse: object, text: str) -> object:
         m = parse(text)  # type: ignore[operator]
     except ParseFailure as f:
         return ("error", f.message, f.span)
-    spans = [(g.name, g.span) for g in m.goals] + [(t.event, t.span, t.key_spans)
-                                                   for t in m.triggers]
+    diags = [(d.code, d.span, d.message) for d in check_model(m)]   # (text lines)
+    m = text_lines(m)       # the language server's model: read lines (model/lines.py)
+    spans: list[object] = [(g.name, g.span) for g in m.goals]
+    spans += [(t.event, t.span, t.key_spans) for t in m.triggers]
     spans += [(r.name, r.span, r.name_spans) for r in m.roles]
-    diags = [(d.code, d.span, d.message) for d in check_model(m)]
     return (m, spans, diags)
 
 

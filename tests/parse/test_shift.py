@@ -12,11 +12,12 @@ from typing import Any
 import pytest
 
 from gmodsctl.check.checkers import RuleCache, check_model
+from gmodsctl.model.lines import line_map
 from gmodsctl.model.span import Span
 from gmodsctl.model.spec import Trigger
 from gmodsctl.parse import fast, parse_model
 from gmodsctl.parse import shift as S
-from gmodsctl.parse.gmods import IncrementalParser, split_chunks
+from gmodsctl.parse.gmods import IncrementalParser, split_chunks, text_lines
 from gmodsctl.parse.symbols import IncrementalIndex, build_index
 from tests.conftest import model_texts
 
@@ -95,8 +96,10 @@ def _shifted(text: str, at: int, add: str) -> str:
 @pytest.mark.parametrize("which", range(len(MODELS)))
 def test_lines_added_above_are_copied_not_read(which: int,
                                                monkeypatch: pytest.MonkeyPatch) -> None:
-    """A blank line (then a comment line) near the top: no piece is read again, and the
-    parser, the checks and the index answer as for a fresh read of the new text."""
+    """A blank line (then a comment line) near the top: no piece but the edited first is
+    read again, every other declaration is the very object it was (read lines,
+    gmodsctl/model/lines.py), and the parser, the checks and the index answer as for a
+    fresh read of the new text."""
     text = MODELS[which]
     parser, rules, index = IncrementalParser(), RuleCache(), IncrementalIndex()
     check_model(parser.parse(text), rules)
@@ -110,13 +113,19 @@ def test_lines_added_above_are_copied_not_read(which: int,
 
     for name in ("read", "read_with_symbols"):
         monkeypatch.setattr(fast, name, counting(getattr(fast, name)))
+    last = parser._model
+    assert last is not None
     for new in (_shifted(text, 1, ""), _shifted(_shifted(text, 1, ""), 1, "// a comment"),
                 text):
         reads.clear()
         got = parser.parse(new)
-        assert set(reads) <= {1}, reads      # only the edited first piece
+        assert parser._starts is not None
+        assert set(reads) <= {parser._starts[0]}, reads      # only the edited first piece
+        for f in ("goals", "triggers", "roles", "pmfs", "properties", "agents"):
+            assert all(a is b for a, b in zip(getattr(last, f), getattr(got, f),
+                                              strict=True)), f
         fresh = parse_model(new)
-        assert _layout(got) == _layout(fresh)
+        assert _layout(text_lines(got)) == _layout(fresh)
         diags = check_model(got, rules)
         assert [(d.code, d.span, d.message) for d in diags] == \
             [(d.code, d.span, d.message) for d in check_model(fresh)]
@@ -135,8 +144,10 @@ def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> 
     parser = IncrementalParser()
     parser.parse(text)
     moved = _shifted(text, 1, "")
-    parser.parse(moved)
-    assert parser._stale                 # the tree is kept as read, some lines off
+    before = parser._model
+    after = parser.parse(moved)
+    assert before is not None and after.goals == before.goals and \
+        all(a is b for a, b in zip(before.goals, after.goals, strict=True))  # as read
     leaf = next(ln for ln in moved.split("\n") if ln.startswith("        goal ") and
                 "{" not in ln and "(" in ln)
     edited = moved.replace(leaf, leaf.replace(")", ", extra)", 1), 1)
@@ -150,7 +161,7 @@ def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> 
     monkeypatch.setattr(fast, "read", read)
     got = parser.parse(edited)
     assert reads == [leaf.replace(")", ", extra)", 1)]
-    assert _layout(got) == _layout(parse_model(edited))
+    assert _layout(text_lines(got)) == _layout(parse_model(edited))
     assert not parser._stale
 
 
@@ -224,8 +235,10 @@ def test_an_enter_after_a_patched_line_still_reuses_the_tree() -> None:
     entered = "\n".join([*lines[:at], "", *lines[at:]])
     doc = analyse(entered)
     assert last is not None and doc.model is not None
+    lm = line_map(last)
+    assert lm is not None
     above = [(g, h) for g, h in zip(last.goals, doc.model.goals, strict=True)
-             if g.span.line <= at and g.name != "Task0_1"]
+             if lm.line(g.span.line) <= at and g.name != "Task0_1"]
     assert len(above) > 200 and all(g is h for g, h in above)   # the very spec goals
     assert rules.parts.rechecked <= 20, rules.parts.rechecked
     assert [(d.code, d.span, d.message) for d in doc.diagnostics] == \
