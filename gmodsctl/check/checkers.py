@@ -103,7 +103,6 @@ def _check_model(m: Model, cache: RuleCache | None) -> list[Diagnostic]:
         out.extend(cache.run(checker, m) if parts is None else
                    cache.parts.run(checker.__name__, parts, m))
     cache.parts.end()
-    m.__dict__.pop("_moved", None)      # the last version may go now
     return out
 
 
@@ -124,10 +123,6 @@ class RuleCache:
             return list(checker(m))
         key = tuple(getattr(m, f) for f in deps)
         old = self._last.get(checker.__name__)
-        moves = self.parts.moves
-        if old is not None and moves is not None:   # declarations moved to other lines
-            old = (tuple(moves.tuple(a) for a in old[0]), old[1]) \
-                if not old[1] else None     # a diagnostic is made again (spans moved)
         if old is not None and all(len(a) == len(b) and
                                    all(x is y for x, y in zip(a, b, strict=True))
                                    for a, b in zip(old[0], key, strict=True)):

@@ -13,8 +13,9 @@ server's :class:`PartCache` runs the same parts on the *delta* between two versi
   declaration the edit removed or added has the same *view* (what the part reads of it,
   spans included) on both sides.
 
-The incremental parser keeps the very objects of every declaration whose text and line
-did not change, so "changed" is object identity. Incremental and whole runs give the
+The incremental parser keeps the very objects of every declaration whose text did not
+change, wherever lines moved it (read lines, gmodsctl/model/lines.py), so "changed" is
+object identity. Incremental and whole runs give the
 same diagnostics in the same order: ``tests/check/test_incremental.py`` compares them
 over random edit sequences, and seeded gaps in ``reads`` are caught there.
 """
@@ -161,20 +162,13 @@ class Delta:
     declarations removed and added (by identity), the keys they touch, the pools whose
     value changed."""
 
-    def __init__(self, old: Model, new: Model, old_pools: dict[str, Any],
-                 moves: Moves | None = None) -> None:
+    def __init__(self, old: Model, new: Model, old_pools: dict[str, Any]) -> None:
         self.new = new
         self.removed: dict[str, list[Any]] = {}
         self.added: dict[str, list[Any]] = {}
         self.keys: set[Key] = set()
-        self.shifted = moves is not None
-        """Declarations moved to other lines (gmodsctl/parse/shift.py): their copies
-        count as the same declarations, and every diagnostic is made again (its spans,
-        and a message naming a line, may have moved)."""
         for f in FIELDS:
             a, b = getattr(old, f), getattr(new, f)
-            if moves is not None:
-                a = moves.tuple(a)
             if _unchanged(a, b):
                 continue
             ids_a, ids_b = set(map(id, a)), set(map(id, b))
@@ -241,8 +235,6 @@ class PartCache:
         the tests and the benchmark)."""
         self.kept = 0
         """Parts whose last diagnostics stood for the last version."""
-        self.moves: Moves | None = None
-        """This version's declarations that are copies of the last one's, moved."""
 
     @property
     def model(self) -> Model | None:
@@ -253,53 +245,14 @@ class PartCache:
         """A new version: the delta from the last one (every part then runs on it)."""
         if self._model is m:
             return
-        moved = moved_from(m, self._model)
-        self.moves = Moves(moved) if moved else None
-        if moved:
-            self._rebase(moved)
-        self._delta = Delta(self._model, m, self._pools, self.moves) \
-            if self._model is not None else None
+        self._delta = Delta(self._model, m, self._pools) if self._model is not None else None
         self._model = m
         self.rechecked = self.kept = 0
-
-    def _rebase(self, moved: dict[int, Any]) -> None:
-        """The last version's state, onto the copies of the declarations that moved to
-        other lines (their results are kept by the copy's id; pools hold the copies)."""
-        kept: set[int] = set()      # the ids the parts' state holds
-        for state in self._state.values():
-            if isinstance(state, _EachState):
-                kept.update(state.results)
-                kept.update(state.used)
-        to = {i: id(x) for i in kept if (x := moved.get(i)) is not None}
-        get = to.get
-        for key, state in self._state.items():
-            if not isinstance(state, _EachState):
-                continue
-            results: dict[int, tuple[Any, tuple[Key, ...], list[Diagnostic]]] = {}
-            for i, (x, keys, found) in state.results.items():
-                new = moved.get(i)
-                if new is None:
-                    results[i] = (x, keys, found)
-                else:
-                    results[id(new)] = (new, keys, found)
-            rev = {k: set(map(get, ids, ids)) for k, ids in state.rev.items()}
-            self._state[key] = _EachState(
-                results, rev, state.out, set(map(get, state.nonempty, state.nonempty)),
-                {get(i, i): n for i, n in state.used.items()}, state.total, state.exhausted)
-        for name, value in self._pools.items():
-            if name in _BY_VALUE:
-                continue
-            if name == "playing":
-                self._pools[name] = tuple((r, n, tuple([moved.get(id(g), g) for g in gs]))
-                                          for r, n, gs in value)
-            else:
-                self._pools[name] = tuple([moved.get(id(x), x) for x in value])
 
     def end(self) -> None:
         """Every part ran on this version: its pools become the reference."""
         if self._delta is not None:
             self._pools.update(self._delta.pools)
-        self.moves = None           # it holds the last version's fields
 
     def run(self, name: str, parts: tuple[Part, ...], m: Model) -> list[Diagnostic]:
         out: list[Diagnostic] = []
@@ -338,7 +291,7 @@ class PartCache:
     def _whole(self, p: Whole, m: Model, state: _WholeState | None) -> _WholeState:
         d = self._delta
         self._fresh_pools(p.pools)
-        if state is not None and d is not None and not (d.shifted and state.out) and \
+        if state is not None and d is not None and \
                 not any(d.pool_changed(n) for n in p.pools) and \
                 all(_same_views(p.views.get(f), d.removed.get(f, ()), d.added.get(f, ()))
                     for f in p.fields if f in d.removed):
@@ -371,9 +324,6 @@ class PartCache:
                         ids.discard(id(x))
         for x in d.added.get(p.field, ()):
             dirty[id(x)] = x
-        if d.shifted:           # every diagnostic made again: its spans may have moved
-            for i in state.nonempty:
-                dirty[i] = results[i][0]
         touched = (d.keys | changed_pools) if changed_pools else d.keys
         if p.dependents is not None:
             for k in touched:
@@ -470,35 +420,6 @@ class PartCache:
                           budget.left < 0)
 
 
-class Moves:
-    """The copies of the last version's declarations that moved to other lines, by the
-    original's id, and the last version's fields with the copies in place (made once
-    per version: the parts and the other checkers compare them)."""
-
-    __slots__ = ("_mapped", "moved")
-
-    def __init__(self, moved: dict[int, Any]) -> None:
-        self.moved = moved
-        self._mapped: dict[int, tuple[tuple[Any, ...], tuple[Any, ...]]] = {}
-
-    def tuple(self, items: tuple[Any, ...]) -> tuple[Any, ...]:
-        got = self._mapped.get(id(items))
-        if got is None or got[0] is not items:
-            get = self.moved.get
-            got = self._mapped[id(items)] = (items, tuple([get(id(x), x) for x in items]))
-        return got[1]
-
-
-def moved_from(m: Model, last: Model | None) -> dict[int, Any] | None:
-    """The declarations of ``last`` that ``m`` holds as copies moved to other lines, by
-    the original's id (set by the incremental parser: gmodsctl/parse/gmods.py)."""
-    got = m.__dict__.get("_moved")
-    if got is None or last is None or got[0] is not last:
-        return None
-    moved: dict[int, Any] = got[1]
-    return moved
-
-
 def _same_views(view: Callable[[Any], Hashable] | None, removed: Iterable[Any],
                 added: Iterable[Any]) -> bool:
     if view is None:
@@ -506,5 +427,4 @@ def _same_views(view: Callable[[Any], Hashable] | None, removed: Iterable[Any],
     return [view(x) for x in removed] == [view(x) for x in added]
 
 
-__all__ = ["POOLS", "Budget", "Delta", "Each", "Moves", "Part", "PartCache", "Whole", "moved_from",
-           "run_parts"]
+__all__ = ["POOLS", "Budget", "Delta", "Each", "Part", "PartCache", "Whole", "run_parts"]

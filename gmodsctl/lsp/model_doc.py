@@ -104,7 +104,8 @@ class ModelDoc:
         if self.model is None:
             return None
         indexer = self.indexer if self.indexer is not None else IncrementalIndex(shared=False)
-        return indexer.build(self.text)   # the fast readers: equal to build_index (tested)
+        # the fast readers: equal to build_index (tested); the parser's pieces as read
+        return indexer.build(self.text, line_map(self.model))
 
     @cached_property
     def lines(self) -> list[str]:

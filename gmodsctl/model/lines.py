@@ -4,10 +4,12 @@ that adding or removing a line moves no declaration (docs/editors.md, "Read line
 The CLI reads a file once, and every span holds the line it is on. The language server
 reads a document again after every edit; if a span held its line, a line added at the
 top would change every declaration below it (10,000 goals: a copy of each). So its
-parser reads each top-level piece at a *read line* instead: a number of at least
-:data:`VIRTUAL`, in the same order as the text's lines, with room between pieces. A piece
-whose text did not change keeps its read lines and its objects, wherever it now stands;
-only the :class:`LineMap` of the version (a few numbers per piece) says where that is.
+parser gives each line a *read line* instead: a number of at least :data:`VIRTUAL`, in
+the same order as the text's lines, with room between them, and reads every piece at its
+lines' read lines. A line that did not change keeps its read line, and a piece whose
+text did not change keeps its objects, wherever it now stands; a goal line that did
+not change keeps its node and its spec goal, wherever the tree now puts it. Only the
+version's :class:`LineMap` (one number per line) says where each stands.
 
 Spans become lines again where they leave the server: diagnostics (their spans, their
 fixes, and a message that names a line), the outline, the quick fixes. A real line is
@@ -26,41 +28,47 @@ VIRTUAL = 1 << 32
 """The first read line. A document's real lines stay far below it (``LIVE_LIMIT``)."""
 
 GAP = 1 << 32
-"""Read lines per text line in a fresh layout: the room a piece may grow into, and the
-room for pieces inserted between two (halved at most 32 times at one place before the
-layout is made afresh)."""
+"""Read lines between two text lines in a fresh layout (a piece that only the line
+reader reads, such as a goal tree; the lines of any other piece are consecutive, and
+the room is between pieces): the room for lines added between them."""
+
+STEP = 1 << 20
+"""The room a line added between two takes at most: typing downwards line after line
+adds 4,096 lines at one place before the room there is shared out again."""
 
 
 class LineMap:
-    """One version's read lines: piece ``i`` is read from ``starts[i]`` and stands from
-    text line ``lines[i]``, for ``sizes[i]`` lines. Immutable once made."""
+    """One version's read lines: ``reads[i]`` is the read line of text line ``i + 1``
+    (strictly increasing). Immutable once made (each version makes its own list)."""
 
-    __slots__ = ("lines", "sizes", "starts")
+    __slots__ = ("reads",)
 
-    def __init__(self, starts: list[int], lines: list[int], sizes: list[int]) -> None:
-        self.starts, self.lines, self.sizes = starts, lines, sizes
+    def __init__(self, reads: list[int]) -> None:
+        self.reads = reads
 
     def line(self, n: int) -> int:
         """The text line of read line ``n`` (a text line, or 0, is itself)."""
         if n < VIRTUAL:
             return n
-        i = bisect_right(self.starts, n) - 1
+        reads = self.reads
+        i = bisect_right(reads, n) - 1
         if i < 0:
             return n
-        return self.lines[i] + (n - self.starts[i])
+        return i + 1 + (n - reads[i])
 
     def read_line(self, n: int) -> int:
         """The read line of text line ``n`` (the inverse of :meth:`line`)."""
-        i = bisect_right(self.lines, n) - 1
-        if i < 0:
-            return n
-        return self.starts[i] + (n - self.lines[i])
+        reads = self.reads
+        if 0 < n <= len(reads):
+            return reads[n - 1]
+        return n
 
     def span(self, s: Span) -> Span:
         a, b = s[0], s[2]
         if a < VIRTUAL and b < VIRTUAL:
             return s
-        return Span(self.line(a), s[1], self.line(b), s[3])
+        la = self.line(a)
+        return Span(la, s[1], la if b == a else self.line(b), s[3])
 
     def text(self, message: str) -> str:
         """A message that names a read line ("first at line N") names its text line."""
@@ -80,4 +88,4 @@ def line_map(m: Any) -> LineMap | None:
     return d.get("_lines") if d is not None else None
 
 
-__all__ = ["GAP", "VIRTUAL", "LineMap", "line_map"]
+__all__ = ["GAP", "STEP", "VIRTUAL", "LineMap", "line_map"]

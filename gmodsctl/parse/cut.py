@@ -117,6 +117,10 @@ class Split:
         end_old = len(old) - s
         k0 = bisect_right(offsets, p) - 1
         k1 = bisect_right(offsets, end_old) - 1
+        if k0 == k1:
+            inside = self._inside(text, p, s, k0)
+            if inside is not None:
+                return inside
         a, b = max(k0 - 1, 0), k1 + 1
         delta = len(text) - len(old)
         dl = text.count("\n", p, len(text) - s) - old.count("\n", p, end_old)
@@ -144,5 +148,38 @@ class Split:
             here.append(at)
             at += len(piece)
         return Split(text, got + tail, here + after)
+
+    def _inside(self, text: str, p: int, s: int, k: int) -> Split | None:
+        """The cut when the edit (``p`` to ``len - s``) lies within lines inside piece
+        ``k``, after its first line, and neither the old lines nor the new ones could
+        start or end a piece: no declaration keyword at column 0, no comment opened or
+        closed, no annotation (nor any before them in the piece: an annotation's
+        declaration after a new line would start a piece). The pieces are the old ones,
+        that one's text replaced, the later ones moved. None: cut around it."""
+        old, chunks, offsets = self.text, self.chunks, self.offsets
+        start = old.rfind("\n", 0, p) + 1          # the first changed line's start
+        if start <= offsets[k]:
+            return None
+        stop_old = old.find("\n", len(old) - s)
+        stop_new = text.find("\n", len(text) - s)
+        nxt = offsets[k + 1] if k + 1 < len(offsets) else None
+        if (stop_old < 0) != (nxt is None) or (nxt is not None and stop_old >= nxt):
+            return None
+        rows_old = old[start:stop_old if stop_old >= 0 else len(old)]
+        rows_new = text[start:stop_new if stop_new >= 0 else len(text)]
+        for rows in (rows_old, rows_new):
+            if "/*" in rows or "*/" in rows or "@" in rows or \
+                    any(_CHUNK_START.match(r) for r in rows.split("\n")):
+                return None
+        if "@" in old[offsets[k]:start]:
+            return None
+        delta = len(text) - len(old)
+        dl = rows_new.count("\n") - rows_old.count("\n")
+        line_k = chunks[k][0]
+        piece = text[offsets[k]:nxt + delta] if nxt is not None else text[offsets[k]:]
+        tail = chunks[k + 1:] if dl == 0 else [(ln + dl, c) for ln, c in chunks[k + 1:]]
+        after = offsets[k + 1:] if delta == 0 else [o + delta for o in offsets[k + 1:]]
+        return Split(text, [*chunks[:k], (line_k, piece), *tail],
+                     offsets[:k + 1] + after)
 
 

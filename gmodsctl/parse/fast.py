@@ -13,6 +13,7 @@ on every shipped model, generated models and random goal trees.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from functools import cache
 from sys import intern as _intern
 from typing import Any
@@ -248,7 +249,7 @@ class Symbols:
 
 
 def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None,
-           record: bool = True) -> list[Any] | None:
+           record: bool = True, rows: Sequence[int] | None = None) -> list[Any] | None:
     """The common layout, a declaration per line (what ``gmodsctl fmt`` and the
     generators write), read with one match per line; None for anything else. ``sym``
     collects the chunk's symbols on the way, and then the goal lines read go into
@@ -261,7 +262,8 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
     out: list[Any] = []
     stack: list[list[Any]] = []      # open goals: [span, name, params, decomp, '{', kids]
     expect_model = first
-    for n, row in enumerate(chunk.split("\n"), line):
+    for n, row in (enumerate(chunk.split("\n"), line) if rows is None else
+                   zip(rows, chunk.split("\n"), strict=False)):  # each at its read line
         if _BLANK_LINE.fullmatch(row):
             continue
         if expect_model:
@@ -276,10 +278,6 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
             continue
         if sym is not None and not expect_model:
             hit = GOAL_LINES[0].get((n, row))
-            if hit is None and LINE_SHIFT and n >= LINE_SHIFT[0][0]:
-                hit = GOAL_LINES[0].get((n - LINE_SHIFT[0][1].lines, row))
-                if hit is not None:   # the line as read before lines were added above it
-                    hit = _moved_line(hit, LINE_SHIFT[0][1])
             if hit is not None:    # the line as the previous version read it, at this line
                 if recorded is not None:
                     recorded[(n, row)] = hit
@@ -443,7 +441,7 @@ def read_symbols(chunk: str, line: int, first: bool) -> Symbols | None:
 
 
 GOAL_LINES: list[dict[tuple[int, str], tuple[Any, ...]]] = [{}, {}]
-"""What the language server's parser read from each goal line, by (line number, text):
+"""What the language server's parser read from each goal line, by (read line, text):
 the previous version's (looked up) and this version's (filled). A leaf's node is shared
 between versions: nodes are not changed once built. Rotated by :func:`next_version`."""
 
@@ -453,36 +451,6 @@ def next_version() -> None:
     reuse (a version that read none - an edit outside the tree - keeps the older ones)."""
     if GOAL_LINES[1]:
         GOAL_LINES[0], GOAL_LINES[1] = GOAL_LINES[1], {}
-    MOVED_LEAVES.clear()
-
-
-LINE_SHIFT: list[tuple[int, Any]] = []
-"""While the language server's parser reads a version whose lines from ``[0][0]`` on
-stood ``[0][1].lines`` lines higher in the last one (an edit added or removed lines
-above them): a goal line found there in :data:`GOAL_LINES` is moved by that Shift
-(gmodsctl/parse/shift.py) instead of read again."""
-
-MOVED_LEAVES: dict[int, Any] = {}
-"""The leaf nodes moved so in this version, by the new node's id: the nodes they were
-(the parser then moves the leaves' spec goals too, as the checks expect)."""
-
-
-def _moved_line(hit: tuple[Any, ...], sh: Any) -> tuple[Any, ...]:
-    """A :data:`GOAL_LINES` entry read some lines higher: what reading the same line
-    here gives (tested equal)."""
-    from gmodsctl.parse.shift import _params as moved_params
-
-    name, params, head, nspan, keys, decomp, lb, leaf = hit
-    span = sh.span
-    new_params = moved_params(sh, params)
-    new_leaf = None
-    if leaf is not None:
-        new_leaf = GoalNode(leaf.name, new_params, leaf.decomposition, [], span(leaf.span),
-                            leaf.body_span, leaf.meta)
-        MOVED_LEAVES[id(new_leaf)] = leaf
-    return (name, new_params, span(head), span(nspan),
-            tuple((k[0], k[1], span(k[2]), k[3], k[4]) for k in keys), decomp,
-            span(lb) if lb is not None else None, new_leaf)
 
 
 READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}
@@ -491,47 +459,18 @@ READ_SYMBOLS: dict[tuple[int, str], Symbols] = {}
 instead of reading the chunk a second time. Keyed by (first read line, text), which
 decide them; after each version only the pieces still in the text are kept."""
 
-READ_LINES: list[Any] = [None]
-"""The read lines (a LineMap, gmodsctl/model/lines.py) of the last version the language
-server's parser read: the index finds a piece's symbols by its read line and moves
-them to the text's lines (:func:`symbols_at`). Any map gives right answers (a piece's
-symbols are a function of its text and read line); a wrong one only misses."""
+SAME_AS: dict[tuple[int, str], tuple[int, str]] = {}
+"""The pieces of the parser's last version that are an earlier version's with blank
+lines added or removed (by read line and text: the new key to the one it was read as),
+not read again: the index keeps its piece for them too."""
 
 
-def symbols_at(line: int, chunk: str) -> Symbols | None:
-    """The symbols the parser read of the piece ``chunk`` that stands at text line
-    ``line``, at that line (taken: the index asks once)."""
-    lm = READ_LINES[0]
-    at = lm.read_line(line) if lm is not None else line
-    sym = READ_SYMBOLS.pop((at, chunk), None)
-    if sym is None or at == line:
-        return sym
-    return moved_symbols(sym, line - at)
+def take_symbols(at: int, chunk: str) -> Symbols | None:
+    """The symbols the parser read of the piece ``chunk`` at read line ``at``
+    (gmodsctl/model/lines.py), at its read lines (taken: the index asks once)."""
+    return READ_SYMBOLS.pop((at, chunk), None)
 
 
-def moved_symbols(sym: Symbols, d: int) -> Symbols:
-    """What reading the piece ``d`` lines further down gives (tested equal)."""
-    from gmodsctl.parse.fast_org import Tk
-
-    out = Symbols()
-    out.parents = sym.parents
-    moved = out.out
-    for o in sym.out:
-        s, scope = o[2], o[4]
-        if o[0] == "variable" and scope is not None:   # its binder's place: moves too
-            at, _, col = scope.partition(":")
-            scope = f"{int(at) + d}:{col}"
-        moved.append((o[0], o[1], _new_tuple(Span, (s[0] + d, s[1], s[2] + d, s[3]))
-                      if s[0] else s, o[3], scope))
-    for hint, tok, scope in sym.pending:
-        k = Tk(tok)
-        k.line, k.column = tok.line + d, tok.column
-        k.end_line, k.end_column = tok.end_line + d, tok.end_column
-        out.pending.append((hint, k, scope))
-    return out
-
-
-_new_tuple = tuple.__new__
 
 
 def _trigger_chunk(chunk: str, line: int) -> tuple[list[Any], Symbols] | None:
@@ -582,6 +521,19 @@ def read_with_symbols(chunk: str, line: int, first: bool) -> list[Any] | None:
     return read(chunk, line, first)
 
 
+def read_lines(chunk: str, rows: Sequence[int], first: bool) -> list[Any] | None:
+    """:func:`read_with_symbols` of a piece in the one-declaration-per-line layout, each
+    line read at its own read line (``rows``, gmodsctl/model/lines.py: not consecutive
+    once lines were added between others); None for any other layout."""
+    if _ODD_SPACE.search(chunk) is not None or "/*" in chunk:
+        return None
+    sym = Symbols()
+    got = _lines(chunk, rows[0], first, GoalNode, sym, rows=rows)
+    if got is not None:
+        READ_SYMBOLS[(rows[0], chunk)] = sym
+    return got
+
+
 def read(chunk: str, line: int, first: bool) -> list[Any] | None:
     """What the grammar's callbacks give for ``chunk`` (a piece of
     :func:`~gmodsctl.parse.gmods.split_chunks`, starting at ``line``): the statements,
@@ -615,5 +567,5 @@ def read(chunk: str, line: int, first: bool) -> list[Any] | None:
         return None
 
 
-__all__ = ["READ_LINES", "READ_SYMBOLS", "Symbols", "moved_symbols", "read", "read_symbols",
-           "read_with_symbols", "symbols_at"]
+__all__ = ["READ_SYMBOLS", "SAME_AS", "Symbols", "read", "read_lines", "read_symbols",
+           "read_with_symbols", "take_symbols"]

@@ -7,8 +7,8 @@ needs it."""
 from __future__ import annotations
 
 import gc
-from bisect import bisect_left, bisect_right
-from collections.abc import Callable
+from bisect import bisect_left
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,17 +16,27 @@ from gmodsctl.model import expr as E
 from gmodsctl.model.lines import GAP, VIRTUAL, LineMap, line_map
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
 from gmodsctl.model.prop import Property
-from gmodsctl.model.spec import Model, Precedes, SpecGoal, Trigger
+from gmodsctl.model.spec import Model, Param, Precedes, SpecGoal, Trigger
 from gmodsctl.parse.cut import _LAST_SPLIT, Split, split_chunks
 from gmodsctl.parse.errors import ParseFailure, TooDeep
 from gmodsctl.parse.literals import number, unquote
-from gmodsctl.parse.moves import Inner, Leaves, Moves, materialized, same_params
 from gmodsctl.parse.nodes import Clause as _Clause
 from gmodsctl.parse.nodes import GoalNode as _GoalNode
-from gmodsctl.parse.shift import Shift
 
-__all__ = ["IncrementalParser", "bare_chunk_parser", "bare_parser", "layout", "number",
+__all__ = ["IncrementalParser", "bare_chunk_parser", "bare_parser", "number",
            "parse_model", "parse_model_file", "split_chunks", "text_lines", "unquote"]
+
+Leaves = dict[int, tuple[_GoalNode, str | None, SpecGoal]]
+"""A leaf goal node's spec goal, by node, with the parent it was made under."""
+Inner = dict[tuple[str, str | None], SpecGoal]
+"""An inner goal's spec goal, by name and parent (reused when every field is as it was,
+so that an edit in a tree changes only the spec goals it edits: the checkers' delta)."""
+
+
+def same_params(a: tuple[Param, ...], b: tuple[Param, ...]) -> bool:
+    """The same parameters at the same places (== on a Param skips its span)."""
+    return a is b or (a == b and all(x.span == y.span for x, y in zip(a, b, strict=True)))
+
 
 MAX_GOAL_DEPTH = 256
 MAX_EXPR_DEPTH = 256
@@ -126,19 +136,11 @@ class IncrementalParser:
         self._split: Split | None = None
         self._depth_checked: dict[int, E.Expr] = {}
         self._inner: Inner = {}
-        self.moved = False
-        """The last parse copied declarations that moved to other lines."""
-        self._stale: dict[int, tuple[_GoalNode, int]] = {}
-        """Goal trees moved to other lines whose nodes still hold the lines they were
-        read at, by root: how many lines off they are (their spec goals are moved)."""
         self._model: Model | None = None
-        self._starts: list[int] | None = None
-        """The read line of each piece of the last version (``_split``'s)."""
         self._lines: LineMap | None = None
         """The last version's read lines (gmodsctl/model/lines.py)."""
-        self._first: tuple[int, str] | None = None
-        """The last version's first piece, by read line and text (never moved: it is
-        read as the model line)."""
+        self._ends: dict[tuple[int, str], int] = {}
+        """The read line of each memo piece's last line."""
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -155,7 +157,6 @@ class IncrementalParser:
     def parse(self, text: str) -> Model:
         """The model of ``text``, its pieces read at read lines (gmodsctl/model/lines.py:
         its spans are mapped to text lines by the LineMap in ``line_map(model)``)."""
-        self.moved = False
         patched = self._patch(text)
         if patched is not None:
             return patched
@@ -163,6 +164,7 @@ class IncrementalParser:
             return self._parse(text)
         except ParseFailure as err:   # a limit: at a read line; the text's, as the CLI
             lm = self._lines
+            self._lines, self._memo = None, {}      # the next version is read afresh
             if lm is None:
                 raise
             raise type(err)(lm.text(err.message), lm.span(err.span),
@@ -171,61 +173,43 @@ class IncrementalParser:
     def _parse(self, text: str) -> Model:
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
-        moves = Moves(self._memo, self._flat, self._stale, self._leaves, self._inner,
-                      self._first)
-        from gmodsctl.parse import fast
+        from gmodsctl.parse.layout import row_layout
 
         was_enabled = gc.isenabled()
         gc.disable()      # the model's objects are acyclic: assembling them too
-        old_split, old_starts = self._split, self._starts
+        old_split, old_lines = self._split, self._lines
         statements: list[Any] | None = None
         model: Model | None = None
         leaves: Leaves = {}
         inner: Inner = {}
         try:
-            below = self._below(text)
             chunks = self.cut(text)
             if chunks is not None:
-                starts, fresh = layout(old_split, old_starts, chunks)
-                self._starts = starts
-                self._lines = lines = LineMap(starts, [ln for ln, _ in chunks],
-                                              [c.count("\n") + 1 for _, c in chunks])
-                fast.READ_LINES[:] = [lines]
-                shift = None
-                if below is not None and not fresh:   # lines moved inside the edited
-                    k = bisect_right(lines.lines, below[0]) - 1   # piece: its goal lines
-                    shift = moves.shift(below[1])      # below the edit are moved
-                    fast.LINE_SHIFT[:] = [(starts[k] + below[0] - chunks[k][0], shift)]
-                read_at = [(v, c) for v, (_, c) in zip(starts, chunks, strict=True)]
-                statements = _read_chunks(text, self._memo, memo, symbols=True,
-                                          chunks=read_at,
-                                          moved=moves.find if fresh and self._memo else None)
-                self._first = read_at[0]
+                if old_split is not None and old_lines is not None:
+                    reads, d0, d1, blank = row_layout(old_split.text, text,
+                                                      old_lines.reads)
+                    self._lines = LineMap(reads)    # (filled in as the pieces are read)
+                    statements = self._read(chunks, reads, (d0, d1), memo,
+                                            old_split.chunks if blank else None)
+                else:
+                    reads = []
+                    self._lines = LineMap(reads)
+                    statements = self._read(chunks, reads, None, memo)
                 model = _assemble(statements, self._flat, flat,
-                                  (self._leaves, leaves, (self._inner, inner), shift)) \
+                                  (self._leaves, leaves, (self._inner, inner))) \
                     if statements is not None else None
         finally:
-            fast.LINE_SHIFT.clear()
             if was_enabled:
                 gc.enable()
         if statements is None or model is None:
             self._memo = {}
             self._flat = {}
-            self._stale = {}
-            self._starts = self._lines = None
-            fast.READ_LINES[:] = [None]
+            self._lines = None
             return _parse_whole(text)
         self._memo = memo
         self._flat = flat
-        moved = moves.moved()
-        self.moved = bool(moved)
         if leaves:                  # a version that flattened no tree keeps the older ones
             self._leaves = leaves
-        if moved:
-            self._stale, self._inner = moves.carry(memo, inner if leaves else {}, moved)
-            self._depth_checked = {id(e): e for e in (
-                moved.get(i, e) for i, e in self._depth_checked.items())}
-        elif leaves:
             self._inner = inner
         try:
             _check_expression_depth(model, self._depth_checked)
@@ -234,58 +218,75 @@ class IncrementalParser:
             raise
         if self._model is not None:
             model.adopt(self._model)
-            if moved:
-                model.__dict__["_moved"] = (self._model, moved)
         model.__dict__["_lines"] = self._lines
         self._model = model
         return model
 
+    def _read(self, chunks: list[tuple[int, str]], reads: list[int],
+              dirty: tuple[int, int] | None, memo: dict[tuple[int, str], list[Any]],
+              blank: list[tuple[int, str]] | None = None) -> list[Any] | None:
+        """Every piece's statements: the last version's when the piece's text and the
+        read lines of its first and last line are as they were, else read at its lines'
+        read lines (a piece only the line reader reads takes them as they are; any other
+        needs them consecutive, and its lines get consecutive ones in their own room).
+        ``dirty``: lines whose read lines were shared out again (``row_layout``: their
+        pieces are read again); None: a fresh layout, made here (``reads`` is filled).
+        ``blank``: the last version's pieces, when the edit only added or removed blank
+        lines: a piece whose text differs is the last one's at the same place, read as
+        it was (every other line kept its text and read line), not read again. Each
+        piece goes in ``memo`` by its first line's read line and its text."""
+        from gmodsctl.parse import fast
 
-    def _materialize(self, key: tuple[int, str], stmts: list[Any]) -> list[Any] | None:
-        """The piece's statements with its moved trees' nodes where the trees now stand
-        (an edit in the tree is about to be patched by line)."""
-        out: list[Any] = []
-        for st in stmts:
-            got = self._stale.get(id(st))
-            if got is None or got[0] is not st:
-                out.append(st)
-                continue
-            kept = self._flat.get(id(st))
-            if kept is None or kept[0] is not st:
-                return None
-            leaves: Leaves = {}
-            root = materialized(st, got[1], kept[1], leaves)
-            if root is None:
-                return None
-            del self._stale[id(st)]
-            del self._flat[id(st)]
-            self._flat[id(root)] = (root, kept[1])
-            self._leaves.update(leaves)
-            out.append(root)
-        self._memo[key] = out
-        return out
-
-    def _below(self, text: str) -> tuple[int, int] | None:
-        """(first line, lines moved): from that line of ``text`` on, every line is the
-        last version's line that many lines higher (an edit above added or removed
-        lines); None when no line moved."""
-        from gmodsctl.parse.cut import _common_prefix, _common_suffix
-
-        sp = self._split
-        if sp is None:
-            return None
-        old = sp.text
-        moved = text.count("\n") - old.count("\n")
-        if not moved:
-            return None
-        p = _common_prefix(old, text)
-        start = len(text) - _common_suffix(old, text, min(len(old), len(text)) - p)
-        if start > 0 and text[start - 1] != "\n":     # the first line wholly after it
-            nl = text.find("\n", start)
-            if nl < 0:
-                return None
-            start = nl + 1
-        return text.count("\n", 0, start) + 1, moved
+        fast.next_version()
+        same_as, fast.SAME_AS = fast.SAME_AS, {}
+        statements: list[Any] = []
+        old, old_ends = self._memo, self._ends
+        if blank is not None and len(blank) != len(chunks):
+            blank = None
+        ends: dict[tuple[int, str], int] = {}
+        last = len(chunks) - 1
+        n_rows = len(reads) if dirty is not None else \
+            chunks[-1][0] + chunks[-1][1].count("\n")
+        d0, d1 = dirty if dirty is not None else (0, 0)
+        for i, (line, chunk) in enumerate(chunks):
+            r0 = line - 1
+            r1 = chunks[i + 1][0] - 1 if i < last else n_rows
+            got: Any = None
+            if dirty is None:
+                start = (reads[-1] if reads else VIRTUAL) + GAP   # room before line 1 too
+                rows: Sequence[int] = range(start, start + GAP * (r1 - r0), GAP)
+                reads.extend(rows)      # (a limit met in the piece is placed by them)
+            else:
+                key = (reads[r0], chunk)
+                end = reads[r1 - 1]
+                if (r1 <= d0 or r0 >= d1) and old_ends.get(key) == end:
+                    got = old.get(key)
+                    if got is not None:         # (the commonest case: nothing to do)
+                        memo[key] = got
+                        ends[key] = end
+                        statements.extend(got)
+                        if same_as and key in same_as:
+                            fast.SAME_AS[key] = same_as[key]
+                        continue
+                elif blank is not None and blank[i][1] != chunk:
+                    was = (reads[r0], blank[i][1])   # blank lines added or removed in it
+                    got = old.get(was)
+                    if got is not None:
+                        fast.SAME_AS[key] = same_as.get(was, was)
+                rows = reads[r0:r1]
+            if got is None:
+                got, rows = _read_piece(chunk, rows, i == 0)
+                if got is None:
+                    return None
+                if rows[-1] != reads[r1 - 1]:
+                    reads[r0:r1] = rows
+            memo[(rows[0], chunk)] = got
+            ends[(rows[0], chunk)] = rows[-1]
+            statements.extend(got)
+        kept = fast.READ_SYMBOLS       # what the index has not taken, of these pieces
+        fast.READ_SYMBOLS = {k: v for k in memo if (v := kept.get(k)) is not None}
+        self._ends = ends
+        return statements
 
     def _patch(self, text: str) -> Model | None:
         """The last version with one leaf goal line's text changed (gmodsctl/parse/
@@ -295,22 +296,18 @@ class IncrementalParser:
 
         from gmodsctl.parse import fast, patch
 
-        sp, model, starts = self._split, self._model, self._starts
-        if sp is None or model is None or starts is None or len(starts) != len(sp.chunks):
+        sp, model, lm = self._split, self._model, self._lines
+        if sp is None or model is None or lm is None:
             return None
         edit = patch.line_edit(sp.text, text, sp.offsets)
         if edit is None:
             return None
         line_k, chunk = sp.chunks[edit.piece]
-        at_k = starts[edit.piece]           # the piece's read line
-        line = at_k + edit.line - line_k    # the edited line's
+        at_k = lm.read_line(line_k)         # the piece's read line
+        line = lm.read_line(edit.line)      # the edited line's
         stmts = self._memo.get((at_k, chunk))
         if stmts is None:
             return None
-        if self._stale and any(id(st) in self._stale for st in stmts):
-            stmts = self._materialize((at_k, chunk), stmts)
-            if stmts is None:
-                return None
         path = patch.path_to(stmts, line)
         if path is None:
             return None
@@ -347,6 +344,7 @@ class IncrementalParser:
         _LAST_SPLIT[:] = [(text, chunks)]
         del self._memo[(at_k, chunk)]
         self._memo[(at_k, new_chunk)] = [root if st is old_root else st for st in stmts]
+        self._ends[(at_k, new_chunk)] = self._ends.pop((at_k, chunk), 0)
         del self._flat[id(old_root)]
         self._flat[id(root)] = (root, [*flat[1][:j], goal, *flat[1][j + 1:]])
         del self._leaves[id(old_leaf)]
@@ -366,47 +364,25 @@ def text_lines(m: Model) -> Model:
     return real(m, line_map(m))  # type: ignore[no-any-return]
 
 
-def layout(old: Split | None, old_starts: list[int] | None,
-           chunks: list[tuple[int, str]]) -> tuple[list[int], bool]:
-    """Each piece's read line (gmodsctl/model/lines.py), and whether the layout is fresh.
-    The pieces before and after an edit keep the read lines they had (the same text in
-    the same order: their objects are kept as they are, wherever the text now puts
-    them); each piece in between takes the read line of the piece it replaces when that
-    still fits, else a place in the room between its neighbours. With no room left (32
-    pieces inserted at one place), every piece is laid out afresh: the last version's
-    pieces are then copied with their spans moved (gmodsctl/parse/moves.py)."""
-    fresh = [ln * GAP for ln, _ in chunks]
-    if old is None or old_starts is None or len(old_starts) != len(old.chunks):
-        return fresh, True
-    oc = old.chunks
-    n, m = len(chunks), len(oc)
-    top = min(n, m)
-    p = 0
-    while p < top and oc[p][1] == chunks[p][1]:
-        p += 1
-    s = 0
-    while s < top - p and oc[m - 1 - s][1] == chunks[n - 1 - s][1]:
-        s += 1
-    starts = old_starts[:p] + [0] * (n - p - s) + old_starts[m - s:]
-    prev_end = old_starts[p - 1] + oc[p - 1][1].count("\n") + 1 if p else VIRTUAL
-    limit = old_starts[m - s] if s else None
-    sizes = [chunks[k][1].count("\n") + 1 for k in range(p, n - s)]
-    need = sum(sizes)
-    for i, size in enumerate(sizes):
-        need -= size                  # what the pieces after this one take
-        cand: int | None = old_starts[p + i] if p + i < m - s else None
-        if cand is None or cand < prev_end or \
-                (limit is not None and cand + size + need > limit):
-            if limit is None:
-                cand = prev_end + GAP
-            else:
-                room = limit - prev_end - size - need
-                if room < 0:
-                    return fresh, True
-                cand = prev_end + room // (len(sizes) - i + 1)
-        starts[p + i] = cand
-        prev_end = cand + size
-    return starts, False
+def _read_piece(chunk: str, rows: Sequence[int], first: bool
+                ) -> tuple[list[Any] | None, Sequence[int]]:
+    """A piece's statements read at ``rows`` (its lines' read lines), and the read
+    lines it was read at: ``rows``, or consecutive ones from its first when only the
+    line reader could take them as they are and it does not read this piece."""
+    from gmodsctl.parse import fast
+
+    if len(rows) > 1 and rows[-1] - rows[0] != len(rows) - 1:
+        got = fast.read_lines(chunk, rows, first)
+        if got is not None:
+            return got, rows
+        rows = range(rows[0], rows[0] + len(rows))   # room: the rows' own range
+    line = rows[0]
+    got = fast.read_with_symbols(chunk, line, first)
+    if got is None:
+        from gmodsctl.parse import lark_build
+
+        got = lark_build.parse_chunk(chunk, line, first)
+    return got, rows
 
 
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:
@@ -451,9 +427,8 @@ def parse_model_file(path: str | Path) -> Model:
     return parse_model(Path(path).read_text(encoding="utf-8"))
 
 
-Kept = tuple[Leaves, Leaves, tuple[Inner, Inner], Shift | None]
-"""The previous version's leaves and this one's, the same for inner goals, and the
-Shift of the goal lines read below an edit that moved lines (fast.MOVED_LEAVES)."""
+Kept = tuple[Leaves, Leaves, tuple[Inner, Inner]]
+"""The previous version's leaves and this one's, the same for inner goals."""
 
 
 def _assemble(statements: list[Any],
@@ -496,8 +471,6 @@ def _assemble(statements: list[Any],
 
 
 def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
-    from gmodsctl.parse.fast import MOVED_LEAVES as moved_leaves
-
     out: list[SpecGoal] = []
     stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
     while stack:
@@ -507,11 +480,6 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
                           f"'{node.name}')", node.span, "flatten the goal tree")
         if leaves is not None and not node.body:
             kept = leaves[0].get(id(node))
-            if (kept is None or kept[0] is not node) and leaves[3] is not None:
-                was = moved_leaves.get(id(node))  # a line read before lines moved: its
-                old = leaves[0].get(id(was))       # spec goal moved the same way
-                if old is not None and old[0] is was:
-                    kept = (node, old[1], leaves[3].goals([old[2]])[0])
             goal = kept[2] if kept is not None and kept[0] is node and kept[1] == parent \
                 else SpecGoal(node.name, node.params,
                               node.decomposition,  # type: ignore[arg-type]
@@ -524,14 +492,10 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
         if leaves is not None:       # an inner goal as it was: the previous object
             inner = leaves[2]
             was = inner[0].get((node.name, parent))
-            sh = leaves[3]
             if was is not None and was.children == goal.children and \
-                    was.meta == goal.meta and was.decomposition == goal.decomposition:
-                if was.span == goal.span and same_params(was.params, goal.params, 0):
-                    goal = was
-                elif sh is not None and sh.span(was.span) == goal.span and \
-                        same_params(was.params, goal.params, sh.lines):
-                    goal = sh.goals([was])[0]   # as it was, moved with the lines
+                    was.meta == goal.meta and was.decomposition == goal.decomposition and \
+                    was.span == goal.span and same_params(was.params, goal.params):
+                goal = was
             inner[1].setdefault((node.name, parent), goal)
         out.append(goal)
         stack.extend((ch, node.name, depth + 1) for ch in reversed(node.body))

@@ -1,13 +1,13 @@
-"""Moving what a declaration was read into to other lines: the language server's answer
-to an edit that adds or removes lines (every declaration below it moves).
+"""Moving what a piece was read into to other lines: a piece lark reads at a read line
+(gmodsctl/model/lines.py, billions) is read at line 1 and moved there, instead of being
+padded with that many newlines; and read lines are made text lines again (:func:`real`).
 
 Reading a piece of text at line ``L + d`` gives what reading it at ``L`` gave with every
 span ``d`` lines further down (the readers take the first line as a parameter and count
-from it; tested). So a piece whose text did not change but moved is not read again:
-its objects are copied with their spans moved (:class:`Shift`), which costs a fraction
-of a read. The copies are new objects (the model stays immutable); ``Shift.moved`` maps
-each old object's id to its copy, so the checks can tell a declaration that merely moved
-from one that changed (gmodsctl/check/incremental.py).
+from it; tested). So a piece is copied with its spans moved (:class:`Shift`), which
+costs a fraction of a read. The copies are new objects (the model stays immutable);
+``Shift.moved`` maps each old object's id to its copy, so that shared sub-objects stay
+shared.
 """
 
 from __future__ import annotations
@@ -75,17 +75,6 @@ class Shift:
         d = self.lines
         return _new_tuple(Span, (s[0] + d, s[1], s[2] + d, s[3]))
 
-    def goals(self, gs: list[SpecGoal]) -> list[SpecGoal]:
-        """A tree's spec goals, moved."""
-        moved = self.moved
-        out = []
-        for g in gs:
-            new = moved.get(id(g))
-            if new is None:
-                new = moved[id(g)] = _spec_goal(self, g)
-            out.append(new)
-        return out
-
     def __call__(self, v: Any) -> Any:
         t = type(v)
         if t in _ATOMS:
@@ -110,26 +99,35 @@ class Shift:
                 return (*v[:-1], self.span(v[-1]))   # a role's (clause, name, span)
             items = [self(x) for x in v]
             new = v if all(a is b for a, b in zip(items, v, strict=True)) else tuple(items)
-        elif t is list:
-            new = [self(x) for x in v]
-        elif t is dict:
-            new = {k: self(x) for k, x in v.items()}
-        elif issubclass(t, tuple):                 # a NamedTuple
-            new = _new_tuple(t, tuple(self(x) for x in v))
         else:
-            deep, keep, slotted = _plan(t)
-            new = _make(t)
-            if slotted:
-                for name in deep:
-                    _set(new, name, self(getattr(v, name)))
-                for name in keep:
-                    _set(new, name, getattr(v, name))
-            else:
-                d = v.__dict__
-                new.__dict__.update((name, self(d[name])) for name in deep)
-                new.__dict__.update((name, d[name]) for name in keep)
+            new = _copy(self, v, t)
         moved[id(v)] = new
         return new
+
+
+def _copy(sh: Any, v: Any, t: type) -> Any:
+    """A list, dict, tuple, NamedTuple or dataclass copied through ``sh`` (a Shift or a
+    Relocate: each element, each field that may hold a span)."""
+    if t is list:
+        return [sh(x) for x in v]
+    if t is dict:
+        return {k: sh(x) for k, x in v.items()}
+    if t is tuple:
+        return tuple(sh(x) for x in v)
+    if issubclass(t, tuple):                 # a NamedTuple
+        return _new_tuple(t, tuple(sh(x) for x in v))
+    deep, keep, slotted = _plan(t)
+    new = _make(t)
+    if slotted:
+        for name in deep:
+            _set(new, name, sh(getattr(v, name)))
+        for name in keep:
+            _set(new, name, getattr(v, name))
+    else:
+        d = v.__dict__
+        new.__dict__.update((name, sh(d[name])) for name in deep if name in d)
+        new.__dict__.update((name, d[name]) for name in keep if name in d)
+    return new
 
 
 # ---- the commonest objects of a large model, copied field by field ----------------
@@ -216,28 +214,7 @@ class Relocate:
         got = self.moved.get(id(v))
         if got is not None:
             return got
-        new: Any
-        if t is tuple:
-            new = tuple(self(x) for x in v)
-        elif t is list:
-            new = [self(x) for x in v]
-        elif t is dict:
-            new = {k: self(x) for k, x in v.items()}
-        elif issubclass(t, tuple):                 # a NamedTuple
-            new = _new_tuple(t, tuple(self(x) for x in v))
-        else:
-            deep, keep, slotted = _plan(t)
-            new = _make(t)
-            if slotted:
-                for name in deep:
-                    _set(new, name, self(getattr(v, name)))
-                for name in keep:
-                    _set(new, name, getattr(v, name))
-            else:
-                d = v.__dict__
-                new.__dict__.update((name, self(d[name])) for name in deep if name in d)
-                new.__dict__.update((name, d[name]) for name in keep if name in d)
-        self.moved[id(v)] = new
+        new = self.moved[id(v)] = _copy(self, v, t)
         return new
 
 

@@ -11,7 +11,7 @@ import bisect
 from collections import Counter
 from collections.abc import Callable, Container, Iterator, Mapping
 from dataclasses import field
-from itertools import chain, repeat
+from itertools import accumulate, chain, repeat
 from operator import itemgetter
 from typing import Any, NamedTuple, TypeGuard
 
@@ -19,6 +19,7 @@ from lark import Token, Tree
 from lark.exceptions import LarkError
 
 from gmodsctl._dataclass import dataclass
+from gmodsctl.model.lines import LineMap
 from gmodsctl.model.span import Span
 from gmodsctl.parse.fast import Symbols
 from gmodsctl.parse.fast_org import CONTEXT_NAMES, IDENT
@@ -58,15 +59,19 @@ class SymbolIndex:
     looks names up piece by piece, in each piece's own table, kept across versions while
     the piece's text is. A piece that moved to other lines (an edit above it added or
     removed lines) is not copied: it is read ``delta`` lines off, and what a request
-    returns from it is moved to where it now stands (``occurrences`` too, on first use)."""
+    returns from it is moved to where it now stands (``occurrences`` too, on first use).
+    A piece the language server's parser read is kept at its read lines (delta None,
+    gmodsctl/model/lines.py): a request's line is made a read line, and what it returns
+    a text line, through the version's LineMap."""
 
-    __slots__ = ("_by_name", "_deltas", "_lines", "_occurrences", "_pieces", "_starts",
-                 "goal_parent")
+    __slots__ = ("_by_name", "_deltas", "_lines", "_lm", "_occurrences", "_pieces",
+                 "_starts", "goal_parent")
 
     def __init__(self, occurrences: tuple[Occurrence, ...] | None = (),
                  goal_parent: tuple[tuple[str, str | None], ...] = (),
                  _lines: list[int] | None = None, _pieces: tuple[Any, ...] = (),
-                 _deltas: tuple[int, ...] = (), _starts: list[int] | None = None) -> None:
+                 _deltas: tuple[int | None, ...] = (), _starts: list[int] | None = None,
+                 _lm: LineMap | None = None) -> None:
         self._occurrences = occurrences
         self.goal_parent = goal_parent
         self._by_name: dict[tuple[str, str], list[Occurrence]] = {}
@@ -76,12 +81,20 @@ class SymbolIndex:
         """Per piece: how many lines below where it was read it now stands."""
         self._starts = _starts if _starts is not None else []
         """Per piece: the line it now starts at (with deltas: requests find the piece)."""
+        self._lm = _lm
+        """The read lines of the version (pieces with delta None are at read lines)."""
+
+    def _out(self, o: Occurrence, d: int | None) -> Occurrence:
+        """A piece's occurrence where it now stands."""
+        if d is None:
+            return _placed(o, self._lm)
+        return _at(o, d) if d else o
 
     @property
     def occurrences(self) -> tuple[Occurrence, ...]:
         if self._occurrences is None:
             self._occurrences = tuple(chain.from_iterable(
-                p.sorted_ or () if not d else [_at(o, d) for o in p.sorted_ or ()]
+                p.sorted_ or () if d == 0 else [self._out(o, d) for o in p.sorted_ or ()]
                 for p, d in zip(self._pieces, self._deltas, strict=True)))
         return self._occurrences
 
@@ -113,12 +126,14 @@ class SymbolIndex:
             if k < 0:
                 return out
             d = self._deltas[k]
-            got = self._pieces[k].names().get(("variable", f"{name}@{int(at) - d}:{col}"))
-            return [_at(o, d) for o in got] if got and d else list(got or ())
+            was = self._lm.read_line(int(at)) if d is None and self._lm is not None else \
+                int(at) - (d or 0)
+            got = self._pieces[k].names().get(("variable", f"{name}@{was}:{col}"))
+            return [self._out(o, d) for o in got] if got and d != 0 else list(got or ())
         for p, d in zip(self._pieces, self._deltas or repeat(0), strict=False):
             got = p.names().get(key)
             if got:
-                out.extend(got if not d else [_at(o, d) for o in got])
+                out.extend(got if d == 0 else [self._out(o, d) for o in got])
         return out
 
     @staticmethod
@@ -132,7 +147,9 @@ class SymbolIndex:
             if k < 0:
                 return None
             p, d = self._pieces[k], self._deltas[k]
-            occ, lines, line = p.sorted_ or [], p.lines, line - d
+            line = self._lm.read_line(line) if d is None and self._lm is not None else \
+                line - (d or 0)
+            occ, lines = p.sorted_ or [], p.lines
         else:
             if not self._lines and self.occurrences:
                 self._lines.extend(o.span.line for o in self.occurrences)
@@ -142,7 +159,7 @@ class SymbolIndex:
             if o.span.line != line:
                 break
             if o.contains(line, col):
-                return _at(o, d) if d else o
+                return self._out(o, d) if d != 0 else o
         return None
 
     def same(self, o: Occurrence) -> list[Occurrence]:
@@ -186,6 +203,20 @@ def _at(o: Occurrence, d: int) -> Occurrence:
         scope = f"{int(at) + d}:{col}"
     return _new(Occurrence, (o[0], o[1], _new(Span, (s[0] + d, s[1], s[2] + d, s[3])),
                              o[3], scope))
+
+
+def _placed(o: Occurrence, lm: LineMap | None) -> Occurrence:
+    """An occurrence read at read lines, at its text line (a variable's scope too)."""
+    if lm is None:
+        return o
+    s = o[2]
+    scope = o[4]
+    if o[0] == "variable" and scope is not None:
+        at, _, col = scope.partition(":")
+        scope = f"{lm.line(int(at))}:{col}"
+    a = lm.line(s[0])
+    return _new(Occurrence, (o[0], o[1], _new(Span, (a, s[1], a if s[2] == s[0] else
+                                                      lm.line(s[2]), s[3])), o[3], scope))
 
 
 def _tok(t: Any) -> TypeGuard[Token]:
@@ -494,6 +525,12 @@ class IncrementalIndex:
         self._memo: dict[tuple[int, str], _Piece] = {}
         self._deltas: dict[tuple[int, str], int] = {}
         """The pieces that stand lower than where they were read, by how many lines."""
+        self._read: dict[tuple[int, str], tuple[_Piece, int]] = {}
+        """The pieces the parser read, kept at their read lines: by their first line's
+        read line and text, with their last line's read line."""
+        self._lm: LineMap | None = None
+        self._placing: list[int | None] = []
+        """Per piece of the last index: its delta, or None (at read lines)."""
         self._last: dict[int, _Piece] = {}
         self._declared: dict[str, dict[str, int]] = {k: {} for k in RESOLVING}
         self._ctx = object()
@@ -508,11 +545,14 @@ class IncrementalIndex:
         """An index was built and stands for the last text (edits update it)."""
         return self._index is not None
 
-    def build(self, text: str) -> SymbolIndex | None:
+    def build(self, text: str, lm: LineMap | None = None) -> SymbolIndex | None:
         """A chunk in the one-declaration-per-line layout of goals, triggers and
         ``precedes`` gives its symbols straight from the fast reader
         (:func:`gmodsctl.parse.fast.read_symbols`, equal to the walk of its tree: tested);
-        every other chunk is parsed by lark and walked."""
+        every other chunk is parsed by lark and walked. ``lm``: the read lines of the
+        language server parser's version of ``text`` (the pieces it read are taken as
+        it read them, and kept at their read lines while their text and read lines
+        are)."""
         from gmodsctl.parse import fast
         from gmodsctl.parse.fast import read_symbols
         from gmodsctl.parse.gmods import bare_chunk_parser, split_chunks
@@ -525,9 +565,14 @@ class IncrementalIndex:
 
         parser: Any = None
         memo: dict[tuple[int, str], _Piece] = {}
+        read: dict[tuple[int, str], tuple[_Piece, int]] = {}
         pieces: list[_Piece] = []
         deltas: dict[tuple[int, str], int] = {}
+        placing: list[int | None] = []
         used: set[int] = set()
+        if not self._shared or (lm is not None and len(lm.reads) != text.count("\n") + 1):
+            lm = None           # (a map of another text: the pieces are read here)
+        self._lm = lm
         patched = self._patched(text, chunks)
         if patched is not None and self._index is not None and patched[2] is not None:
             return self._splice(text, chunks, patched)
@@ -536,7 +581,42 @@ class IncrementalIndex:
         by_text: dict[str, tuple[int, _Piece]] | None = None
         shifted = self._text is not None and text.count("\n") != self._text.count("\n")
         try:
+            last = len(chunks) - 1
+            reads = lm.reads if lm is not None else []
+            n_rows = len(reads)
+            was_at: dict[int, _Piece] | None = None
             for i, (line, chunk) in enumerate(chunks):
+                if lm is not None:      # a piece the parser read, at its read lines
+                    at = reads[line - 1]
+                    end = reads[(chunks[i + 1][0] if i < last else n_rows + 1) - 2]
+                    hit = self._read.get((at, chunk))
+                    if hit is None and patched is not None and patched[0] == (at, chunk):
+                        hit = (patched[1], end)
+                    if hit is None and (at, chunk) in fast.SAME_AS:   # blank lines
+                        origin = fast.SAME_AS[(at, chunk)]        # added or removed in
+                        was = self._read.get(origin)              # it: the piece as read
+                        if was is not None:
+                            hit = (was[0], end)
+                            read[origin] = was      # (what later versions are made from)
+                    if hit is not None and hit[1] == end:
+                        read[(at, chunk)] = hit
+                        pieces.append(hit[0])
+                        placing.append(None)
+                        continue
+                    taken = fast.take_symbols(at, chunk)
+                    if taken is not None:
+                        if was_at is None:
+                            was_at = {k[0]: p for k, (p, _) in self._read.items()}
+                        fresh = was_at.get(at)   # read again as it was (lines added
+                        if fresh is None or taken.pending or fresh.pending or \
+                                fresh.parents != taken.parents or fresh.out != taken.out:
+                            fresh = _Piece([_new(Occurrence, o) for o in taken.out],
+                                           taken.parents, taken.pending)   # in a tree)
+                            fresh.line_ordered = _ordered(fresh.out)
+                        read[(at, chunk)] = (fresh, end)
+                        pieces.append(fresh)
+                        placing.append(None)
+                        continue
                 got = self._memo.get((line, chunk))
                 if got is None and patched is not None and patched[0] == (line, chunk):
                     got = patched[1]
@@ -547,17 +627,16 @@ class IncrementalIndex:
                 elif i > 0 and shifted:   # the same text at another line: kept as read
                     if by_text is None:
                         by_text = {c: (ln, p) for (ln, c), p in self._memo.items() if ln > 1}
-                    hit = by_text.get(chunk)
-                    if hit is not None:
-                        got = hit[1]
+                    hit_t = by_text.get(chunk)
+                    if hit_t is not None:
+                        got = hit_t[1]
                         if id(got) in used:     # the same text twice: two pieces
                             got = got.twin()
-                        d = line - hit[0] + self._deltas.get((hit[0], chunk), 0)
+                        d = line - hit_t[0] + self._deltas.get((hit_t[0], chunk), 0)
                         if d:
                             deltas[(line, chunk)] = d
                 if got is None:
-                    sym = (fast.symbols_at(line, chunk) if self._shared
-                           else None) or read_symbols(chunk, line, i == 0)
+                    sym = read_symbols(chunk, line, i == 0)
                     if sym is not None:
                         got = _Piece([_new(Occurrence, o) for o in sym.out], sym.parents,
                                      sym.pending)
@@ -573,13 +652,16 @@ class IncrementalIndex:
                             return None
                 memo[(line, chunk)] = got
                 pieces.append(got)
+                placing.append(deltas.get((line, chunk), 0))
                 used.add(id(got))
             self._memo = memo
+            self._read = read
             self._deltas = deltas
+            self._placing = placing
             self._remember(text, chunks)
             self._pieces = pieces
-            self._index = self._join(pieces, [deltas.get(k, 0) for k in chunks]
-                                     if deltas else None, [ln for ln, _ in chunks])
+            self._index = self._join(pieces, placing if deltas or read else None,
+                                     [ln for ln, _ in chunks], lm)
             return self._index
         except LarkError:
             self._forget()
@@ -591,15 +673,15 @@ class IncrementalIndex:
     def _forget(self) -> None:
         self._memo, self._last, self._text, self._index = {}, {}, None, None
         self._deltas = {}
+        self._read = {}
+        self._placing = []
         self._pieces = []
         self._declared = {k: {} for k in RESOLVING}
         self._ctx = object()
 
     def _remember(self, text: str, chunks: list[tuple[int, str]]) -> None:
-        offsets, at = [], 0
-        for _, chunk in chunks:
-            offsets.append(at)
-            at += len(chunk)
+        offsets = [0, *accumulate(len(c) for _, c in chunks)]
+        offsets.pop()
         self._text, self._chunks, self._offsets = text, chunks, offsets
 
     def _patched(self, text: str, chunks: list[tuple[int, str]]
@@ -617,24 +699,34 @@ class IncrementalIndex:
             return None
         line_k, old_chunk = self._chunks[edit.piece]
         new_line, new_chunk = chunks[edit.piece]
-        old = self._memo.get((line_k, old_chunk))
-        if old is not None and self._deltas.get((line_k, old_chunk)):
-            return None         # a piece read elsewhere: read again (not patched)
+        lm = self._lm
+        if edit.piece < len(self._placing) and self._placing[edit.piece] is None:
+            if lm is None:      # a piece at read lines: patched there
+                return None
+            at_k = lm.read_line(line_k)
+            hit = self._read.get((at_k, old_chunk))
+            old = hit[0] if hit is not None else None
+            line, key = lm.read_line(edit.line), (at_k, new_chunk)
+        else:
+            old = self._memo.get((line_k, old_chunk))
+            if old is not None and self._deltas.get((line_k, old_chunk)):
+                return None         # a piece read elsewhere: read again (not patched)
+            line, key = edit.line, (new_line, new_chunk)
         at = edit.start - self._offsets[edit.piece]
         if old is None or new_line != line_k or \
                 new_chunk != old_chunk[:at] + edit.new + old_chunk[at + len(edit.old):]:
             return None
-        if any(tok_line(t) == edit.line for _, t, _ in old.pending):
+        if any(tok_line(t) == line for _, t, _ in old.pending):
             return None
-        sym = read_symbols(edit.new, edit.line, False)
+        sym = read_symbols(edit.new, line, False)
         if sym is None or sym.pending or len(sym.parents) != 1:
             return None
         if old.line_ordered:
-            lo = bisect.bisect_left(old.out, edit.line, key=_line_of)
-            hi = bisect.bisect_right(old.out, edit.line, key=_line_of)
+            lo = bisect.bisect_left(old.out, line, key=_line_of)
+            hi = bisect.bisect_right(old.out, line, key=_line_of)
             where = list(range(lo, hi))
         else:
-            where = [i for i, o in enumerate(old.out) if o.span.line == edit.line]
+            where = [i for i, o in enumerate(old.out) if o.span.line == line]
         heads = [old.out[i] for i in where if old.out[i].kind == "goal" and
                  old.out[i].definition]
         if not where or len(heads) != 1 or where[-1] - where[0] + 1 != len(where):
@@ -650,11 +742,11 @@ class IncrementalIndex:
         if old.sorted_ is not None and old.ctx is self._ctx:
             # the line's resolved occurrences are its own (no pending name on it): the
             # old sorted list with that line's run replaced is the new one
-            lo = bisect.bisect_left(old.lines, edit.line)
-            hi = bisect.bisect_right(old.lines, edit.line)
+            lo = bisect.bisect_left(old.lines, line)
+            hi = bisect.bisect_right(old.lines, line)
             mine = sorted(fresh, key=_span_key)
             piece.sorted_ = old.sorted_[:lo] + mine + old.sorted_[hi:]
-            piece.lines = old.lines[:lo] + [edit.line] * len(mine) + old.lines[hi:]
+            piece.lines = old.lines[:lo] + [line] * len(mine) + old.lines[hi:]
             piece.ctx = old.ctx
             if old.by_name is not None:
                 table = dict(old.by_name)
@@ -669,7 +761,7 @@ class IncrementalIndex:
                     table[k].sort(key=_span_key)
                 piece.by_name = table
             derived = True
-        return (new_line, new_chunk), piece, edit.piece if derived else None
+        return key, piece, edit.piece if derived else None
 
     def _splice(self, text: str, chunks: list[tuple[int, str]],
                 patched: tuple[tuple[int, str], _Piece, int | None]) -> SymbolIndex:
@@ -682,9 +774,15 @@ class IncrementalIndex:
         start = sum(len(p.sorted_ or ()) for p in self._pieces[:k])
         stop = start + len(old.sorted_ or ())
         ix = self._index
-        self._memo = dict(self._memo)
-        del self._memo[self._chunks[k]]
-        self._memo[key] = piece
+        if self._placing[k] is None:        # at read lines (the same ones)
+            self._read = dict(self._read)
+            old_key = (key[0], self._chunks[k][1])
+            end = self._read.pop(old_key)[1]
+            self._read[key] = (piece, end)
+        else:
+            self._memo = dict(self._memo)
+            del self._memo[self._chunks[k]]
+            self._memo[key] = piece
         self._pieces = [*self._pieces[:k], piece, *self._pieces[k + 1:]]
         del self._last[id(old)]
         self._last[id(piece)] = piece
@@ -693,7 +791,7 @@ class IncrementalIndex:
         self._offsets = self._offsets[:k + 1] + [o + delta for o in self._offsets[k + 1:]]
         if ix._deltas:          # pieces read at other lines: the index is piece by piece
             self._index = SymbolIndex(None, ix.goal_parent, _pieces=tuple(self._pieces),
-                                      _deltas=ix._deltas, _starts=ix._starts)
+                                      _deltas=ix._deltas, _starts=ix._starts, _lm=ix._lm)
             return self._index
         occ = ix.occurrences
         lines = ix._lines if ix._lines else [o.span.line for o in occ]
@@ -703,8 +801,8 @@ class IncrementalIndex:
                                   _pieces=tuple(self._pieces))
         return self._index
 
-    def _join(self, pieces: list[_Piece], deltas: list[int] | None = None,
-              starts: list[int] | None = None) -> SymbolIndex:
+    def _join(self, pieces: list[_Piece], deltas: list[int | None] | None = None,
+              starts: list[int] | None = None, lm: LineMap | None = None) -> SymbolIndex:
         """The pieces' occurrences, each piece resolved and sorted on its own: pieces
         hold disjoint line ranges in order, so the concatenation is the whole sort."""
         now = {id(p): p for p in pieces}
@@ -751,7 +849,7 @@ class IncrementalIndex:
         parents = tuple(chain.from_iterable(p.parents for p in pieces))
         if deltas is not None:      # pieces read at other lines: looked up piece by piece
             return SymbolIndex(None, parents, _pieces=tuple(pieces), _deltas=tuple(deltas),
-                               _starts=starts)
+                               _starts=starts, _lm=lm)
         return SymbolIndex(tuple(chain.from_iterable(p.sorted_ or () for p in pieces)),
                            parents, _lines=list(chain.from_iterable(p.lines for p in pieces)),
                            _pieces=tuple(pieces))

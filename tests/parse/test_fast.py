@@ -50,9 +50,12 @@ def outcome(parse: Any, text: str) -> Any:
 def same(text: str) -> None:
     lark, ours = outcome(_parse_whole, text), outcome(parse_model, text)
     deep(lark, ours)
-    deep(lark, outcome(lambda t: text_lines(IncrementalParser().parse(t)), text))
-    # the symbol index: the fast reader's symbols are the walk of lark's trees
+    parser = IncrementalParser()
+    deep(lark, outcome(lambda t: text_lines(parser.parse(t)), text))
+    # the symbol index: the fast reader's symbols are the walk of lark's trees, taken
+    # from the parser's reading (at its read lines) or read by the index
     whole = build_index(text)
+    deep(whole, IncrementalIndex().build(text, parser._lines))
     deep(whole, IncrementalIndex().build(text))
 
 

@@ -71,7 +71,7 @@ def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -
     parser, index = IncrementalParser(), IncrementalIndex()
     text = TEXTS[edits[0][0]]
     parser.parse(text)
-    first = index.build(text)
+    first = index.build(text, parser._lines)     # the parser's pieces as read
     if first is not None and first.occurrences:
         first.same(first.occurrences[0])
     for _, pos, kind, piece in edits:
@@ -90,7 +90,7 @@ def test_incremental_equals_full_parse(edits: list[tuple[int, int, str, str]]) -
         elif kind == "delete-char":
             text = text[:at] + text[at + 1:]
         assert _outcome(parser.parse, text) == _outcome(parse_model, text)
-        _same_index(index.build(text), build_index(text))
+        _same_index(index.build(text, parser._lines), build_index(text))
 
 
 CUT_PIECES = ["\n", "role ", "goal X", "/*", "*/", "@a(1)\n", "  ", "trigger ", "x", "\n\n",
@@ -166,13 +166,13 @@ def test_a_patched_leaf_line_equals_a_whole_parse(
     parser, index = IncrementalParser(), IncrementalIndex()
     text = TEXTS[which]
     parser.parse(text)
-    first = index.build(text)
+    first = index.build(text, parser._lines)     # the parser's pieces as read
     if first is not None:
         first.same(first.occurrences[0])       # the by-name tables exist: patched too
     for pick, params, comment in edits:
         text = _leaf_edit(text, pick, params, comment)
         assert _outcome(parser.parse, text) == _outcome(parse_model, text)
-        _same_index(index.build(text), build_index(text))
+        _same_index(index.build(text, parser._lines), build_index(text))
 
 
 def test_a_leaf_line_edit_is_patched() -> None:

@@ -1,7 +1,8 @@
-"""A piece that moved to other lines is copied with its spans moved, not read again
-(gmodsctl/parse/shift.py): the copy equals reading the piece where it now stands, every
-span included, for every piece of every shipped and test model; the language server's
-parser and index then answer as a fresh read does."""
+"""A piece copied with its spans moved (gmodsctl/parse/shift.py: how lark reads a piece
+at a read line) equals reading the piece there, every span included, for every piece of
+every shipped and test model; and lines added or removed move nothing in the language
+server's parser (read lines, gmodsctl/model/lines.py), whose parser, checks and index
+then answer as a fresh read does."""
 
 from __future__ import annotations
 
@@ -103,7 +104,7 @@ def test_lines_added_above_are_copied_not_read(which: int,
     text = MODELS[which]
     parser, rules, index = IncrementalParser(), RuleCache(), IncrementalIndex()
     check_model(parser.parse(text), rules)
-    index.build(text).warm()  # type: ignore[union-attr]
+    index.build(text, parser._lines).warm()  # type: ignore[union-attr]
     reads: list[int] = []
     def counting(real: Any) -> Any:
         def read(chunk: str, line: int, first: bool) -> Any:
@@ -119,8 +120,9 @@ def test_lines_added_above_are_copied_not_read(which: int,
                 text):
         reads.clear()
         got = parser.parse(new)
-        assert parser._starts is not None
-        assert set(reads) <= {parser._starts[0]}, reads      # only the edited first piece
+        lm = line_map(got)
+        assert lm is not None
+        assert set(reads) <= {lm.read_line(1)}, reads      # only the edited first piece
         for f in ("goals", "triggers", "roles", "pmfs", "properties", "agents"):
             assert all(a is b for a, b in zip(getattr(last, f), getattr(got, f),
                                               strict=True)), f
@@ -130,7 +132,7 @@ def test_lines_added_above_are_copied_not_read(which: int,
         assert [(d.code, d.span, d.message) for d in diags] == \
             [(d.code, d.span, d.message) for d in check_model(fresh)]
         assert rules.parts.rechecked <= sum(1 for _ in diags)
-        ix, whole = index.build(new), build_index(new)
+        ix, whole = index.build(new, parser._lines), build_index(new)
         assert ix == whole and ix is not None and whole is not None
         for o in {whole.key(o): o for o in whole.occurrences}.values():
             assert ix.same(o) == whole.same(o)
@@ -162,7 +164,6 @@ def test_an_edit_in_a_moved_tree_is_patched(monkeypatch: pytest.MonkeyPatch) -> 
     got = parser.parse(edited)
     assert reads == [leaf.replace(")", ", extra)", 1)]
     assert _layout(text_lines(got)) == _layout(parse_model(edited))
-    assert not parser._stale
 
 
 def _enter_in_a_tree(text: str) -> str | None:
@@ -185,18 +186,66 @@ def _enter_in_a_tree(text: str) -> str | None:
 TREES = [(t, new) for t in MODELS if (new := _enter_in_a_tree(t)) is not None]
 
 
+@pytest.mark.parametrize("which", range(0, len(TREES), 2))
+def test_blank_lines_in_a_tree_read_nothing_again(which: int,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """Blank lines added and removed in a goal tree, several versions with no request
+    between: no piece is read again (each is the last one's: gmodsctl/parse/layout.py),
+    and the index, built only then, keeps its tree piece and answers as a fresh one."""
+    text, new = TREES[which]
+    parser, index = IncrementalParser(), IncrementalIndex()
+    before = parser.parse(text)
+    ix0 = index.build(text, parser._lines)
+    assert ix0 is not None
+    twice = _enter_in_a_tree(new) or new
+    reads: list[str] = []
+
+    def counting(real: Any) -> Any:
+        def read(chunk: str, *args: Any) -> Any:
+            reads.append(chunk)
+            return real(chunk, *args)
+        return read
+
+    for name in ("read", "read_with_symbols", "read_lines"):
+        monkeypatch.setattr(fast, name, counting(getattr(fast, name)))
+    for version in (new, twice, new):
+        got = parser.parse(version)
+        assert all(a is b for a, b in zip(before.goals, got.goals, strict=True))
+    assert reads == []
+    ix, whole = index.build(new, parser._lines), build_index(new)
+    assert ix is not None and whole is not None and ix == whole
+    assert {id(p) for p in ix._pieces} <= {id(p) for p in ix0._pieces}
+    assert [(d.code, d.span, d.message) for d in check_model(got)] == \
+        [(d.code, d.span, d.message) for d in check_model(parse_model(new))]
+
+
 @pytest.mark.parametrize("which", range(len(TREES)))
 def test_an_enter_in_a_tree_rechecks_only_what_has_diagnostics(which: int) -> None:
-    """A blank line inside a goal tree: the tree is read again, the goal lines below it
-    are moved with their spec goals, and the checks see no change (they check again
-    only what has diagnostics), with a fresh read's diagnostics."""
+    """A blank line inside a goal tree: the tree is read again, each goal line from
+    the last version's reading of it (its read line did not change: model/lines.py),
+    so every spec goal is the very object it was, the checks check nothing again, and
+    the diagnostics are a fresh read's."""
     text, new = TREES[which]
-    parser, rules = IncrementalParser(), RuleCache()
-    check_model(parser.parse(text), rules)
-    diags = check_model(parser.parse(new), rules)
+    parser, rules, index = IncrementalParser(), RuleCache(), IncrementalIndex()
+    before = parser.parse(text)
+    check_model(before, rules)
+    ix0 = index.build(text, parser._lines)
+    assert ix0 is not None
+    after = parser.parse(new)
+    assert all(a is b for a, b in zip(before.goals, after.goals, strict=True))
+    diags = check_model(after, rules)
     assert [(d.code, d.span, d.message) for d in diags] == \
         [(d.code, d.span, d.message) for d in check_model(parse_model(new))]
-    assert rules.parts.rechecked <= len(diags)
+    assert rules.parts.rechecked == 0
+    # the index: the tree's piece, read again at the same read lines, is the same piece
+    # (kept at its read lines), and every answer is a fresh index's
+    ix, whole = index.build(new, parser._lines), build_index(new)
+    assert ix is not None and whole is not None and ix == whole
+    assert len({id(p) for p in ix._pieces} & {id(p) for p in ix0._pieces}) == \
+        len(ix._pieces)
+    for o in {whole.key(o): o for o in whole.occurrences}.values():
+        assert ix.same(o) == whole.same(o)
+        assert ix.at(o.span.line, o.span.col) == whole.at(o.span.line, o.span.col)
 
 
 def test_an_enter_after_a_patched_line_still_reuses_the_tree() -> None:
