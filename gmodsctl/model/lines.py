@@ -18,6 +18,7 @@ always below :data:`VIRTUAL` (the server's size limit), so the two never mix up.
 
 from __future__ import annotations
 
+import re
 from bisect import bisect_right
 from typing import Any
 
@@ -71,11 +72,18 @@ class LineMap:
         return Span(la, s[1], la if b == a else self.line(b), s[3])
 
     def text(self, message: str) -> str:
-        """A message that names a read line ("first at line N") names its text line."""
+        """A message that names a read line ("first at line N") names its text line
+        (only a number that is one of the version's read lines: a number the message
+        quotes from the text stays as it is)."""
         if "line" not in message:
             return message
-        return _LINE_WORD.sub(lambda m: m.group(1) + str(self.line(int(m.group(2)))),
-                              message)
+        return _LINE_WORD.sub(self._named, message)
+
+    def _named(self, m: re.Match[str]) -> str:
+        n = int(m.group(2))
+        reads = self.reads
+        i = bisect_right(reads, n) - 1
+        return m.group(1) + str(i + 1) if i >= 0 and reads[i] == n else m.group(0)
 
 
 _LINE_WORD = _regex.compile(r"(\blines? )(\d{10,})")

@@ -72,7 +72,11 @@ def _expected_words(parser: Lark, names: set[str] | frozenset[str]) -> str:
     return ", ".join(words[:-1]) + " or " + words[-1]
 
 
-def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFailure:
+def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str,
+                      whole: str | None = None) -> ParseFailure:
+    """The error in words. ``text``: what was parsed (positions are in it); ``whole``:
+    the file, when that was a part of it (an unclosed brace is looked for in all of it,
+    as a whole-text parse does)."""
     from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
     line = getattr(err, "line", 1) or 1
@@ -90,7 +94,7 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str) -> ParseFai
                         tok.end_line or line, tok.end_column or col + 1)
         expected = _expected_words(parser, err.accepts or err.expected)
         if "'}'" in expected:
-            opened = unclosed_brace(text)
+            opened = unclosed_brace(whole if whole is not None else text)
             if opened is not None:
                 ol, oc, what = opened
                 return ParseFailure(
@@ -123,6 +127,8 @@ def unclosed_brace(text: str) -> tuple[int, int, str] | None:
     unclosed: list[tuple[int, int, int, str]] = []
     in_block = False
     for n, raw in enumerate(text.split("\n"), start=1):
+        if not in_block and "{" not in raw and "}" not in raw and "/*" not in raw:
+            continue            # nothing to open, close or comment out
         indent = len(raw) - len(raw.lstrip(" \t"))
         segs, in_block = segments(raw, in_block)
         col = 0

@@ -9,6 +9,7 @@ from __future__ import annotations
 import gc
 from bisect import bisect_left
 from collections.abc import Callable, Sequence
+from itertools import accumulate
 from pathlib import Path
 from typing import Any
 
@@ -141,6 +142,9 @@ class IncrementalParser:
         """The last version's read lines (gmodsctl/model/lines.py)."""
         self._ends: dict[tuple[int, str], int] = {}
         """The read line of each memo piece's last line."""
+        self._failed: int | None = None
+        """The piece the last read could not read (its error is the text's first)."""
+        self._same_as: dict[tuple[int, str], tuple[int, str]] = {}
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -161,7 +165,7 @@ class IncrementalParser:
         if patched is not None:
             return patched
         try:
-            return self._parse(text)
+            got = self._parse(text)
         except ParseFailure as err:   # a limit: at a read line; the text's, as the CLI
             lm = self._lines
             self._lines, self._memo = None, {}      # the next version is read afresh
@@ -169,8 +173,14 @@ class IncrementalParser:
                 raise
             raise type(err)(lm.text(err.message), lm.span(err.span),
                             lm.text(err.hint) if err.hint else err.hint) from None
+        if isinstance(got, ParseFailure):   # a syntax error, raised here (no chain) and
+            try:                           # not held by this frame (no reference cycle)
+                raise got
+            finally:
+                del got
+        return got
 
-    def _parse(self, text: str) -> Model:
+    def _parse(self, text: str) -> Model | ParseFailure:
         memo: dict[tuple[int, str], list[Any]] = {}
         flat: dict[int, tuple[_GoalNode, list[SpecGoal]]] = {}
         from gmodsctl.parse.layout import row_layout
@@ -202,6 +212,15 @@ class IncrementalParser:
             if was_enabled:
                 gc.enable()
         if statements is None or model is None:
+            if chunks is not None and self._failed is not None and old_lines is not None:
+                failure = _tail_failure(text, chunks, self._failed)
+                if failure is not None:
+                    from gmodsctl.parse import fast
+
+                    # while typing: the next version is read against the last good one
+                    self._split, self._lines = old_split, old_lines
+                    fast.SAME_AS = self._same_as
+                    return failure
             self._memo = {}
             self._flat = {}
             self._lines = None
@@ -238,7 +257,9 @@ class IncrementalParser:
         from gmodsctl.parse import fast
 
         fast.next_version()
+        self._failed = None
         same_as, fast.SAME_AS = fast.SAME_AS, {}
+        self._same_as = same_as
         statements: list[Any] = []
         old, old_ends = self._memo, self._ends
         if blank is not None and len(blank) != len(chunks):
@@ -277,6 +298,7 @@ class IncrementalParser:
             if got is None:
                 got, rows = _read_piece(chunk, rows, i == 0)
                 if got is None:
+                    self._failed = i
                     return None
                 if rows[-1] != reads[r1 - 1]:
                     reads[r0:r1] = rows
@@ -362,6 +384,28 @@ def text_lines(m: Model) -> Model:
     from gmodsctl.parse.shift import real
 
     return real(m, line_map(m))  # type: ignore[no-any-return]
+
+
+def _tail_failure(text: str, chunks: list[tuple[int, str]], k: int) -> ParseFailure | None:
+    """The syntax error a whole-text parse reports, found from piece ``k`` (the first
+    that does not read: every piece before it parses) with lark over as few pieces as
+    it takes: an error at the end of those is looked for again over twice as many. A
+    syntax error while typing in a 10,000-goal model then costs what lies between the
+    piece and the error, not 1-2 s of the whole text; None: the whole text decides."""
+    from gmodsctl.parse import lark_build
+
+    offsets = [0, *accumulate(len(c) for _, c in chunks)]
+    n = len(chunks)
+    j = k + 1
+    while True:
+        got = lark_build.first_failure(text[offsets[k]:offsets[j]], chunks[k][0], k == 0,
+                                       text)
+        if got is None:
+            return None
+        failure, at_end = got
+        if not at_end or j >= n:
+            return failure
+        j = min(n, k + 2 * (j - k))
 
 
 def _read_piece(chunk: str, rows: Sequence[int], first: bool

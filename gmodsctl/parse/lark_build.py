@@ -508,6 +508,34 @@ def parse_chunk(chunk: str, line: int, first: bool) -> list[Any] | None:
     return got
 
 
+def first_failure(segment: str, line: int, first: bool, whole: str
+                  ) -> tuple[ParseFailure, bool] | None:
+    """The error a whole-text parse meets in ``segment`` (the text from a piece at
+    ``line``, at a piece boundary: what comes before parses, statement by statement),
+    and whether it is at the segment's end (a longer segment may place it elsewhere);
+    None when the segment parses. The same grammar, lexer and words as
+    :func:`parse_statements`' (tested equal over random edits)."""
+    from lark.exceptions import UnexpectedEOF, UnexpectedToken
+
+    from gmodsctl.parse.errors import failure_from_lark
+
+    parser = _chunk_parser()
+    padded = "\n" * (line - 1) + segment
+    try:
+        parser.parse(padded, start="start" if first else "statements")
+    except UnexpectedInput as err:
+        at_end = isinstance(err, UnexpectedEOF) or (
+            isinstance(err, UnexpectedToken) and err.token.type == "$END")
+        return failure_from_lark(parser, err, padded, whole), at_end
+    except VisitError as err:
+        if isinstance(err.orig_exc, ParseFailure):
+            return err.orig_exc, False
+        return None
+    except RecursionError:
+        return None
+    return None
+
+
 def parse_statements(text: str) -> list[Any]:
     """The whole text's statements; ParseFailure in words on bad input."""
     parser = _parser()

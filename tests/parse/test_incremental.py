@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -187,3 +188,46 @@ def test_a_leaf_line_edit_is_patched() -> None:
     parser2.parse(text)
     assert _outcome(parser2.parse, edited) == _outcome(parse_model, edited)
     assert _outcome(parser.parse, text) == _outcome(parse_model, text)   # and back
+
+
+def test_a_syntax_error_is_found_from_its_piece(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Typing a declaration at 10,000 goals: the error of a piece that does not read is
+    found by lark from that piece on (``_tail_failure``), not over the whole text, and
+    is the CLI's; an unclosed brace later in the file is named as the CLI names it; the
+    next good version is read against the last good one (nothing else read again)."""
+    import sys
+
+    from gmodsctl.parse import fast, lark_build
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from lint_scale import generate  # type: ignore[import-not-found]
+
+    text = generate(400)
+    parser = IncrementalParser()
+    parser.parse(text)
+    at = text.index("role Worker0 ")
+    broken = [text[:at] + "trigger go(spot) : Lead0 ->\n" + text[at:],
+              text[:at] + "trigger go(spot :\n" + text[at:],
+              text.replace("    }\n", "", 1)]                 # an unclosed brace
+    expected = [_outcome(parse_model, b) for b in broken]
+    whole = lark_build.parse_statements
+
+    def refuse(t: str) -> object:
+        raise AssertionError("the whole text went to lark")
+
+    monkeypatch.setattr(lark_build, "parse_statements", refuse)
+    for b, want in zip(broken[:2], expected[:2], strict=True):
+        assert _outcome(parser.parse, b) == want
+    monkeypatch.setattr(lark_build, "parse_statements", whole)
+    assert _outcome(parser.parse, broken[2]) == expected[2]
+    reads: list[str] = []
+    real = fast.read_with_symbols
+
+    def counting(c: str, *a: object) -> object:
+        reads.append(c)
+        return real(c, *a)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(fast, "read_with_symbols", counting)
+    good = text[:at] + "trigger go(spot) : Lead0 -> Task0_1\n" + text[at:]
+    assert _outcome(parser.parse, good) == _outcome(parse_model, good)
+    assert reads == ["trigger go(spot) : Lead0 -> Task0_1\n"]

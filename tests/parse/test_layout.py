@@ -163,4 +163,5 @@ def test_a_message_names_text_lines_only_for_read_lines() -> None:
     assert lm.text(f"lines {VIRTUAL + 21} and 7") == "lines 3 and 7"
     assert lm.text("first at line 12") == "first at line 12"
     assert lm.text("line 1234567890") == "line 1234567890"    # below VIRTUAL: a text line
+    assert lm.text(f"line {VIRTUAL + 15}") == f"line {VIRTUAL + 15}"   # not a read line
     assert lm.line(0) == 0 and lm.line(3) == 3
