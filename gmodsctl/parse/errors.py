@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from gmodsctl import _regex
 from gmodsctl.model.span import Span
 
 if TYPE_CHECKING:      # lark is imported only when a text needs the grammar
@@ -116,6 +117,9 @@ def failure_from_lark(parser: Lark, err: UnexpectedInput, text: str,
     return ParseFailure(str(err), Span(line, col, line, col + 1))
 
 
+_BRACE = _regex.compile(r"[{}]")
+
+
 def unclosed_brace(text: str) -> tuple[int, int, str] | None:
     """A '{' the whole file leaves open, by indentation: a '}' closes the innermost open
     brace whose line is indented as the '}' is (else the innermost), so the block a '}'
@@ -130,11 +134,15 @@ def unclosed_brace(text: str) -> tuple[int, int, str] | None:
         if not in_block and "{" not in raw and "}" not in raw and "/*" not in raw:
             continue            # nothing to open, close or comment out
         indent = len(raw) - len(raw.lstrip(" \t"))
-        segs, in_block = segments(raw, in_block)
+        if not in_block and '"' not in raw and "/" not in raw:
+            segs: list[tuple[str, str]] = [("code", raw)]     # (all of it code)
+        else:
+            segs, in_block = segments(raw, in_block)
         col = 0
         for kind, piece in segs:
             if kind == "code":
-                for i, ch in enumerate(piece):
+                for m in _BRACE.finditer(piece):
+                    i, ch = m.start(), m.group()
                     if ch == "{":
                         stack.append((n, col + i + 1, indent, raw.strip()))
                     elif ch == "}" and stack:

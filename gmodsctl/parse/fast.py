@@ -248,6 +248,18 @@ class Symbols:
         with its place, scope)."""
 
 
+FAILED: list[tuple[int, list[int]] | None] = [None]
+"""Where the line reader last gave up inside a piece: the read line of that line and
+the read lines of the goals still open there (gmodsctl/parse/gmods.py finds the piece's
+syntax error from them, with lark over those lines alone)."""
+
+
+def _failed(n: int, stack: list[list[Any]]) -> list[Any] | None:
+    """None, the line reader's answer, with where it gave up (``FAILED``)."""
+    FAILED[0] = (n, [e[0][0] for e in stack])
+    return None
+
+
 def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = None,
            record: bool = True, rows: Sequence[int] | None = None) -> list[Any] | None:
     """The common layout, a declaration per line (what ``gmodsctl fmt`` and the
@@ -269,7 +281,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
         if expect_model:
             m = _MODEL_LINE.fullmatch(row)
             if m is None or m.group(2) in reserved:
-                return None
+                return _failed(n, stack)
             out.append(("model", m.group(2), Span(n, m.start(1) + 1, n, m.end(2) + 1), ()))
             if sym is not None:
                 sym.out.append(("model", m.group(2), Span(n, m.start(2) + 1, n, m.end(2) + 1),
@@ -294,13 +306,13 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
         if m is not None:
             name = _intern(m.group(2))
             if name in reserved:
-                return None
+                return _failed(n, stack)
             params: tuple[Param, ...] = ()
             names: list[Span] = []
             if m.group(3) is not None:
                 got = _params(m.group(4), n, m.start(4), reserved, names)
                 if got is None:
-                    return None
+                    return _failed(n, stack)
                 params = got
             head = Span(n, m.start(1) + 1, n, m.end(2) + 1)
             lb = Span(n, m.start(6) + 1, n, m.end(6) + 1) if m.group(6) is not None else None
@@ -325,19 +337,19 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
         m = _CLOSE_LINE.fullmatch(row)
         if m is not None:
             if not stack:
-                return None
+                return _failed(n, stack)
             head, name, params, decomp, lb, kids = stack.pop()
             body = Span(lb.line, lb.col, n, m.end(1) + 1)
             built = node(name, params, decomp, kids, head, body, ())
             (stack[-1][5] if stack else out).append(built)
             continue
         if stack:
-            return None                  # only goals inside a goal's body
+            return _failed(n, stack)                  # only goals inside a goal's body
         m = _TRIGGER_LINE.fullmatch(row)
         if m is not None:
             trig = _trigger(m, n, reserved)
             if trig is None:
-                return None
+                return _failed(n, stack)
             out.append(trig)
             if sym is not None:
                 sym.out.append(("event", trig.event, trig.event_span, True, trig.source))
@@ -351,7 +363,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
             before = m.group(1)
             after = [(a.group(1), a.start() + m.start(2)) for a in _NAMES.finditer(m.group(2))]
             if before in reserved or reserved.intersection(a for a, _ in after):
-                return None
+                return _failed(n, stack)
             out.append([Precedes(before, a, Span(n, m.start(1) + 1, n, c + len(a) + 1),
                                  Span(n, c + 1, n, c + len(a) + 1)) for a, c in after])
             if sym is not None:
@@ -360,7 +372,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 sym.out.extend(("goal", a, Span(n, c + 1, n, c + len(a) + 1), False, None)
                                for a, c in after)
             continue
-        return None
+        return _failed(n, stack)
     if stack or expect_model:
         return None
     return out

@@ -142,9 +142,12 @@ class IncrementalParser:
         """The last version's read lines (gmodsctl/model/lines.py)."""
         self._ends: dict[tuple[int, str], int] = {}
         """The read line of each memo piece's last line."""
-        self._failed: int | None = None
-        """The piece the last read could not read (its error is the text's first)."""
+        self._failed: tuple[int, tuple[int, list[int]] | None, Sequence[int]] | None = None
+        """The piece the last read could not read (its error is the text's first), where
+        the line reader gave up in it (``fast.FAILED``), and the read lines it used."""
         self._same_as: dict[tuple[int, str], tuple[int, str]] = {}
+        self._found: ParseFailure | None = None
+        """The failing piece's error, when found before lark read the piece."""
 
     def cut(self, text: str) -> list[tuple[int, str]] | None:
         """The text's pieces, re-cut from the last version's around the edit (shared
@@ -200,7 +203,7 @@ class IncrementalParser:
                                                       old_lines.reads)
                     self._lines = LineMap(reads)    # (filled in as the pieces are read)
                     statements = self._read(chunks, reads, (d0, d1), memo,
-                                            old_split.chunks if blank else None)
+                                            old_split.chunks if blank else None, text)
                 else:
                     reads = []
                     self._lines = LineMap(reads)
@@ -213,7 +216,7 @@ class IncrementalParser:
                 gc.enable()
         if statements is None or model is None:
             if chunks is not None and self._failed is not None and old_lines is not None:
-                failure = _tail_failure(text, chunks, self._failed)
+                failure = self._found or _tail_failure(text, chunks, *self._failed)
                 if failure is not None:
                     from gmodsctl.parse import fast
 
@@ -243,7 +246,8 @@ class IncrementalParser:
 
     def _read(self, chunks: list[tuple[int, str]], reads: list[int],
               dirty: tuple[int, int] | None, memo: dict[tuple[int, str], list[Any]],
-              blank: list[tuple[int, str]] | None = None) -> list[Any] | None:
+              blank: list[tuple[int, str]] | None = None, text: str | None = None
+              ) -> list[Any] | None:
         """Every piece's statements: the last version's when the piece's text and the
         read lines of its first and last line are as they were, else read at its lines'
         read lines (a piece only the line reader reads takes them as they are; any other
@@ -258,6 +262,7 @@ class IncrementalParser:
 
         fast.next_version()
         self._failed = None
+        self._found = None
         same_as, fast.SAME_AS = fast.SAME_AS, {}
         self._same_as = same_as
         statements: list[Any] = []
@@ -296,9 +301,32 @@ class IncrementalParser:
                         fast.SAME_AS[key] = same_as.get(was, was)
                 rows = reads[r0:r1]
             if got is None:
-                got, rows = _read_piece(chunk, rows, i == 0)
+                fast.FAILED[0] = None
+                found: list[Any] = []
+
+                def doomed(at: Sequence[int], i: int = i, chunk: str = chunk,
+                           found: list[Any] = found) -> bool:
+                    """A goal line the line reader gave up on: its error, from the
+                    goals open there, is the piece's (no other reader, and no lark over
+                    all of a large tree)."""
+                    gave_up = fast.FAILED[0]
+                    if i == 0 or text is None or gave_up is None:
+                        return False
+                    got = _first_failure(text, chunks, i, _blanked(chunk, gave_up, at),
+                                         once=True)
+                    if got is not None:
+                        found[:] = [got, gave_up]
+                    return got is not None
+
+                got, rows = _read_fast(chunk, rows, i == 0, doomed)
+                if got is None and not found:
+                    from gmodsctl.parse import lark_build
+
+                    gave_up = fast.FAILED[0]
+                    got = lark_build.parse_chunk(chunk, rows[0], i == 0)
                 if got is None:
-                    self._failed = i
+                    self._failed = (i, found[1] if found else gave_up, rows)
+                    self._found = found[0] if found else None
                     return None
                 if rows[-1] != reads[r1 - 1]:
                     reads[r0:r1] = rows
@@ -386,47 +414,82 @@ def text_lines(m: Model) -> Model:
     return real(m, line_map(m))  # type: ignore[no-any-return]
 
 
-def _tail_failure(text: str, chunks: list[tuple[int, str]], k: int) -> ParseFailure | None:
+def _tail_failure(text: str, chunks: list[tuple[int, str]], k: int,
+                  gave_up: tuple[int, list[int]] | None = None,
+                  rows: Sequence[int] = ()) -> ParseFailure | None:
     """The syntax error a whole-text parse reports, found from piece ``k`` (the first
     that does not read: every piece before it parses) with lark over as few pieces as
     it takes: an error at the end of those is looked for again over twice as many. A
     syntax error while typing in a 10,000-goal model then costs what lies between the
     piece and the error, not 1-2 s of the whole text; None: the whole text decides."""
+    return _first_failure(text, chunks, k, _blanked(chunks[k][1], gave_up, rows) if k > 0
+                          else chunks[k][1])
+
+
+def _blanked(chunk: str, gave_up: tuple[int, list[int]] | None, rows: Sequence[int]
+             ) -> str:
+    """The piece as lark needs it to find its first error, given where the line reader
+    gave up (``fast.FAILED``, at the read lines ``rows``): every line before that parses,
+    so of those only the goals still open there are kept, the others blanked (every line
+    and column stays where it is; a goal's body is the same state of the parser after
+    any number of complete goals). A half-typed goal line in a 10,000-goal tree is then
+    parsed with its ancestors' lines, not the whole tree."""
+    if gave_up is None or not rows:
+        return chunk
+    at = _row_of(rows, gave_up[0])
+    heads = {_row_of(rows, h) for h in gave_up[1]}
+    if at is None or not at or None in heads:
+        return chunk
+    lines = chunk.split("\n")
+    return "\n".join(ln if i >= at or i in heads else "" for i, ln in enumerate(lines))
+
+
+def _first_failure(text: str, chunks: list[tuple[int, str]], k: int, piece: str,
+                   once: bool = False) -> ParseFailure | None:
+    """:func:`_tail_failure` with piece ``k``'s text given (``_blanked``); ``once``: only
+    an error inside the piece (None when lark needs to read on)."""
     from gmodsctl.parse import lark_build
 
     offsets = [0, *accumulate(len(c) for _, c in chunks)]
     n = len(chunks)
     j = k + 1
     while True:
-        got = lark_build.first_failure(text[offsets[k]:offsets[j]], chunks[k][0], k == 0,
-                                       text)
+        segment = piece + text[offsets[k + 1]:offsets[j]] if j > k + 1 else piece
+        got = lark_build.first_failure(segment, chunks[k][0], k == 0, text)
         if got is None:
             return None
         failure, at_end = got
         if not at_end or j >= n:
             return failure
+        if once:
+            return None
         j = min(n, k + 2 * (j - k))
 
 
-def _read_piece(chunk: str, rows: Sequence[int], first: bool
-                ) -> tuple[list[Any] | None, Sequence[int]]:
-    """A piece's statements read at ``rows`` (its lines' read lines), and the read
-    lines it was read at: ``rows``, or consecutive ones from its first when only the
-    line reader could take them as they are and it does not read this piece."""
+def _row_of(rows: Sequence[int], n: int) -> int | None:
+    """The index of read line ``n`` in ``rows`` (increasing), or None."""
+    i = bisect_left(rows, n)
+    return i if i < len(rows) and rows[i] == n else None
+
+
+def _read_fast(chunk: str, rows: Sequence[int], first: bool,
+               doomed: Callable[[Sequence[int]], bool] | None = None
+               ) -> tuple[list[Any] | None, Sequence[int]]:
+    """A piece's statements read by the fast readers at ``rows`` (its lines' read
+    lines), and the read lines it was read at: ``rows``, or consecutive ones from its
+    first when only the line reader could take them as they are and it does not read
+    this piece (None: lark reads it, at those). ``doomed``: asked when the line reader
+    gave up on the piece; True (its error is found) stops the other readers."""
     from gmodsctl.parse import fast
 
     if len(rows) > 1 and rows[-1] - rows[0] != len(rows) - 1:
         got = fast.read_lines(chunk, rows, first)
         if got is not None:
             return got, rows
+        if doomed is not None and fast.FAILED[0] is not None and doomed(rows):
+            return None, rows
         rows = range(rows[0], rows[0] + len(rows))   # room: the rows' own range
-    line = rows[0]
-    got = fast.read_with_symbols(chunk, line, first)
-    if got is None:
-        from gmodsctl.parse import lark_build
-
-        got = lark_build.parse_chunk(chunk, line, first)
-    return got, rows
+    return fast.read_with_symbols(chunk, rows[0], first), rows
 
 
 def _check_expression_depth(m: Model, checked: dict[int, E.Expr] | None = None) -> None:
