@@ -430,10 +430,11 @@ def _blanked(chunk: str, gave_up: tuple[int, list[int]] | None, rows: Sequence[i
              ) -> str:
     """The piece as lark needs it to find its first error, given where the line reader
     gave up (``fast.FAILED``, at the read lines ``rows``): every line before that parses,
-    so of those only the goals still open there are kept, the others blanked (every line
-    and column stays where it is; a goal's body is the same state of the parser after
-    any number of complete goals). A half-typed goal line in a 10,000-goal tree is then
-    parsed with its ancestors' lines, not the whole tree."""
+    so of those only the goals still open there and the goal line just before are kept,
+    the others blanked (every line and column stays where it is; a goal's body is the
+    same state of the parser after any number of complete goals, and the goal before
+    may still take a body). A half-typed goal line in a 10,000-goal tree is then parsed
+    with its ancestors' lines, not the whole tree (tested against whole-text parses)."""
     if gave_up is None or not rows:
         return chunk
     at = _row_of(rows, gave_up[0])
@@ -441,6 +442,11 @@ def _blanked(chunk: str, gave_up: tuple[int, list[int]] | None, rows: Sequence[i
     if at is None or not at or None in heads:
         return chunk
     lines = chunk.split("\n")
+    before = at - 1         # the line before, when a goal without a body: the parser
+    while before >= 0 and not lines[before].strip():    # has not closed it yet (a '{'
+        before -= 1                                      # may follow), so it is kept
+    if before >= 0 and not lines[before].lstrip().startswith("}"):
+        heads.add(before)
     return "\n".join(ln if i >= at or i in heads else "" for i, ln in enumerate(lines))
 
 

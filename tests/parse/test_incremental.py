@@ -231,3 +231,38 @@ def test_a_syntax_error_is_found_from_its_piece(monkeypatch: pytest.MonkeyPatch)
     good = text[:at] + "trigger go(spot) : Lead0 -> Task0_1\n" + text[at:]
     assert _outcome(parser.parse, good) == _outcome(parse_model, good)
     assert reads == ["trigger go(spot) : Lead0 -> Task0_1\n"]
+
+
+TYPED = "goal NewGoal(key in {\"a\"}, other) and {"
+
+
+def _tree_middle(text: str) -> int | None:
+    """The offset of the line after a goal line in the middle of a goal tree."""
+    lines = text.split("\n")
+    inside = [i for i, ln in enumerate(lines) if ln.startswith("    ") and
+              ln.lstrip().startswith("goal ")]
+    if len(inside) < 2:
+        return None
+    at = inside[len(inside) // 2] + 1
+    return sum(len(ln) + 1 for ln in lines[:at])
+
+
+@pytest.mark.parametrize("which", range(len(TEXTS)))
+def test_typing_a_goal_line_in_a_tree_reports_the_clis_errors(which: int) -> None:
+    """A goal line typed key by key in the middle of a goal tree (most versions do not
+    parse: the line reader gives up on the line and lark reads it with the goals open
+    there, ``gmods._blanked``), then a stray brace: every version's outcome is
+    parse_model's, message, span and hint."""
+    text = TEXTS[which]
+    at = _tree_middle(text)
+    if at is None:
+        pytest.skip("no goal tree with nested goals")
+    parser = IncrementalParser()
+    parser.parse(text)
+    indent = "        "
+    versions = [text[:at] + indent + TYPED[:k] + "\n" + text[at:]
+                for k in range(0, len(TYPED) + 1, 3)]
+    versions += [text[:at] + indent + "}\n" + text[at:], text[:at] + "#\n" + text[at:],
+                 text[:at] + indent + "goal X(a\n" + text[at:], text]
+    for v in versions:
+        assert _outcome(parser.parse, v) == _outcome(parse_model, v), v[at:at + 60]
