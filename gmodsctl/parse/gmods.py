@@ -327,7 +327,8 @@ class IncrementalParser:
                 if got is None:
                     self._failed = (i, found[1] if found else gave_up, rows)
                     self._found = found[0] if found else None
-                    return None
+                    fast.GOAL_LINES[1] = {}     # the goal lines read before it gave up
+                    return None                 # must not stand for the last good version
                 if rows[-1] != reads[r1 - 1]:
                     reads[r0:r1] = rows
             memo[(rows[0], chunk)] = got

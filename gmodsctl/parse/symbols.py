@@ -813,12 +813,12 @@ class IncrementalIndex:
         before: dict[tuple[str, str], bool] = {}
         plus: Counter[tuple[str, str]] = Counter()
         minus: Counter[tuple[str, str]] = Counter()
-        for p in came:
-            if p.defs is None or id(p.defs) not in same_defs:
-                plus.update(self._defs(p))
-        for p in gone:          # a piece read again defines mostly what it did: only the
-            if p.defs is None or id(p.defs) not in same_defs:   # difference is counted
-                minus.update(self._defs(p))
+        defs = self._defs
+        plus.update(chain.from_iterable(   # (one counting pass: 9,000 pieces at 10,000 goals)
+            defs(p) for p in came if p.defs is None or id(p.defs) not in same_defs))
+        minus.update(chain.from_iterable(  # a piece read again defines mostly what it did:
+            defs(p) for p in gone          # only the difference is counted
+            if p.defs is None or id(p.defs) not in same_defs))
         same = dict.__eq__(plus, minus)     # (Counter's == is a Python loop)
         for (kind, name) in (plus.keys() | minus.keys()) if not same else ():
             sign = plus[(kind, name)] - minus[(kind, name)]

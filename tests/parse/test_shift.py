@@ -16,7 +16,7 @@ from gmodsctl.check.checkers import RuleCache, check_model
 from gmodsctl.model.lines import line_map
 from gmodsctl.model.span import Span
 from gmodsctl.model.spec import Trigger
-from gmodsctl.parse import fast, parse_model
+from gmodsctl.parse import ParseFailure, fast, parse_model
 from gmodsctl.parse import shift as S
 from gmodsctl.parse.gmods import IncrementalParser, split_chunks, text_lines
 from gmodsctl.parse.symbols import IncrementalIndex, build_index
@@ -292,3 +292,32 @@ def test_an_enter_after_a_patched_line_still_reuses_the_tree() -> None:
     assert rules.parts.rechecked <= 20, rules.parts.rechecked
     assert [(d.code, d.span, d.message) for d in doc.diagnostics] == \
         [(d.code, d.span, d.message) for d in check_model(parse_model(entered))]
+
+
+def test_after_a_syntax_error_in_a_tree_its_lines_are_reused() -> None:
+    """A goal typed in a goal tree goes through versions that do not parse; the first
+    good one after them reads the tree's lines from the last good reading (the lines
+    read before the line reader gave up are not kept for it), so every other spec goal
+    is the very object it was and the checks check little again. A regression: the
+    lines read up to the error stood for the last version, and every goal below it was
+    read and checked again (0.6 s at 10,000 goals)."""
+    text = (ROOT / "specs" / "ied.gmods").read_text()
+    at = _enter_in_a_tree(text)
+    assert at is not None
+    lines = text.split("\n")
+    row = next(i for i, (a, b) in enumerate(zip(lines, at.split("\n"), strict=False))
+               if a != b)
+    parser, rules = IncrementalParser(), RuleCache()
+    before = parser.parse(text)
+    check_model(before, rules)
+    for typed in ("        go", "        goal", "        goal Fresh("):
+        with pytest.raises(ParseFailure):
+            parser.parse("\n".join([*lines[:row], typed, *lines[row:]]))
+    version = "\n".join([*lines[:row], "        goal Fresh", *lines[row:]])
+    after = parser.parse(version)
+    diags = check_model(after, rules)
+    assert [(d.code, d.span, d.message) for d in diags] == \
+        [(d.code, d.span, d.message) for d in check_model(parse_model(version))]
+    same = {id(g) for g in before.goals} & {id(g) for g in after.goals}
+    assert len(same) >= len(before.goals) - 3        # the new goal's parent and path
+    assert rules.parts.rechecked <= 40, rules.parts.rechecked
