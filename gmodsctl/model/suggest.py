@@ -2,9 +2,90 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable
 
 CUTOFF = 0.75
+INDEX_FROM = 256
+"""Pools of at least this many names are looked up through a :class:`_Pool` index."""
+_POOLS: dict[frozenset[str], _Pool] = {}
+"""The indexes of the last few pools (the language server asks the same pool of goal
+names on every keystroke; a pool changes only when a declaration does)."""
+_KEEP = 4
+
+
+class _Pool:
+    """A pool of names indexed by character counts: ``postings[(ch, k)]`` lists the
+    names with more than ``k`` of ``ch``. Summing a name's postings gives, for every
+    candidate at once, the size of the multiset intersection of their characters:
+    difflib's ``quick_ratio`` numerator, an upper bound of its ``ratio``'s."""
+
+    def __init__(self, pool: frozenset[str]) -> None:
+        self.names = sorted(pool)
+        self.postings: dict[tuple[str, int], list[int]] = {}
+        postings = self.postings
+        for i, c in enumerate(self.names):
+            seen: dict[str, int] = {}
+            for ch in c:
+                k = seen.get(ch, 0)
+                seen[ch] = k + 1
+                got = postings.get((ch, k))
+                if got is None:
+                    postings[(ch, k)] = [i]
+                else:
+                    got.append(i)
+        self.lower: dict[str, str] = {}
+        for c in self.names:          # sorted: the last of a case-only class wins (max)
+            self.lower[c.lower()] = c
+
+    def plausible(self, name: str) -> list[tuple[float, str]]:
+        """The names whose ``quick_ratio`` against ``name`` reaches ``CUTOFF`` (the same
+        float expression as difflib's: the only ones ``get_close_matches`` can keep),
+        with it, best first (then the greatest name)."""
+        shared: Counter[int] = Counter()
+        for ch, k in Counter(name).items():
+            for j in range(k):
+                got = self.postings.get((ch, j))
+                if got is None:
+                    break
+                shared.update(got)
+        la = len(name)
+        names = self.names
+        out = [(q, names[i]) for i, m in shared.items()
+               if (q := 2.0 * m / (la + len(names[i]))) >= CUTOFF]
+        out.sort(reverse=True)
+        return out
+
+    def best(self, name: str) -> str | None:
+        """``get_close_matches(name, names, n=1, cutoff=CUTOFF)``: the greatest (ratio,
+        name) at ``CUTOFF`` or above. Candidates are tried by falling ``quick_ratio``,
+        an upper bound of ``ratio`` (the same expression over at least as many
+        matches), and the search stops once that bound is below the best ratio found:
+        no later candidate can reach it."""
+        import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
+
+        s = difflib.SequenceMatcher()
+        s.set_seq2(name)
+        found: tuple[float, str] | None = None
+        for bound, c in self.plausible(name):
+            if found is not None and bound < found[0]:
+                break
+            if c == name:
+                continue
+            s.set_seq1(c)
+            r = s.ratio()
+            if r >= CUTOFF and (found is None or (r, c) > found):
+                found = (r, c)
+        return found[1] if found is not None else None
+
+
+def _indexed(pool: frozenset[str]) -> _Pool:
+    got = _POOLS.get(pool)
+    if got is None:
+        if len(_POOLS) >= _KEEP:
+            _POOLS.pop(next(iter(_POOLS)))
+        got = _POOLS[pool] = _Pool(pool)
+    return got
 
 
 def closest(name: str, candidates: Iterable[str]) -> str | None:
@@ -12,13 +93,26 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     difflib's best match at ``CUTOFF`` (the highest ratio, then the greatest name), else
     one that differs only in case.
 
-    Candidates whose length alone rules them out (difflib's ``real_quick_ratio``, the
-    same float expression) are dropped before difflib sees them: the answer is the one
-    difflib gives over all of them, and a pool of 10,000 goal names costs what its
-    plausible lengths cost (the language server suggests on every keystroke)."""
+    Candidates that cannot reach ``CUTOFF`` are dropped before difflib sees them, so the
+    answer is the one difflib gives over all of them: in a small pool those its length
+    rules out (``real_quick_ratio``, the same float expression); in a large one those
+    whose characters do (``quick_ratio``, through an index of the pool kept across
+    calls). A pool of 10,000 goal names then costs what its near names cost (the
+    language server suggests on every keystroke)."""
     import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
 
-    pool = set(candidates)
+    frozen = frozenset(candidates)
+    if len(frozen) >= INDEX_FROM:
+        index = _indexed(frozen)
+        hit = index.best(name)
+        if hit is not None:
+            return hit
+        best = index.lower.get(name.lower())
+        if best == name:         # the name itself: the greatest other of its class
+            best = max((c for c in index.names if c != name and c.lower() == best.lower()),
+                       default=None)
+        return best
+    pool = set(frozen)
     pool.discard(name)
     la = len(name)
     ok = {lb for lb in {len(c) for c in pool}

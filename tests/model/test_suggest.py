@@ -9,6 +9,7 @@ import difflib
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gmodsctl.model import suggest
 from gmodsctl.model.suggest import closest
 
 NAME = st.text(alphabet="abAB_x1", max_size=8)
@@ -33,3 +34,38 @@ def test_a_misspelt_goal_among_ten_thousand() -> None:
     assert closest("Laed0", pool) == "Lead0"
     assert closest("Task12_3", pool) == "Task912_3"   # never itself
     assert closest("task12_3", pool) == "Task12_3"
+
+
+@settings(max_examples=400, deadline=None)
+@given(NAME, st.lists(NAME, max_size=30))
+def test_the_indexed_pool_is_difflib_over_the_whole_pool(name: str, pool: list[str]) -> None:
+    """Every pool through the character index (large pools take it): the same answer,
+    the pruning by ``quick_ratio`` and the early stop included."""
+    was = suggest.INDEX_FROM
+    suggest.INDEX_FROM = 0
+    try:
+        assert closest(name, pool) == _difflib_over_all(name, pool)
+    finally:
+        suggest.INDEX_FROM = was
+
+
+def test_a_large_pool_is_indexed_once() -> None:
+    pool = [f"Goal{i}x{i % 7}" for i in range(3000)]
+    suggest._POOLS.clear()
+    assert closest("Gaol12x5", pool) == _difflib_over_all("Gaol12x5", pool)
+    assert closest("Goal12x55", list(reversed(pool))) == \
+        _difflib_over_all("Goal12x55", pool)
+    assert len(suggest._POOLS) == 1           # the same pool, in another order
+
+
+def test_the_early_stop_keeps_a_tie_of_a_greater_name() -> None:
+    """'aaba' has the higher bound (quick_ratio 1.0) and is tried first; 'aabb' reaches
+    only its bound, 0.75, the same ratio as 'aaba': the greater name wins the tie, so
+    the search must not stop at a bound equal to the best ratio."""
+    was = suggest.INDEX_FROM
+    suggest.INDEX_FROM = 0
+    try:
+        assert _difflib_over_all("aaab", ["aaba", "aabb"]) == "aabb"
+        assert closest("aaab", ["aaba", "aabb"]) == "aabb"
+    finally:
+        suggest.INDEX_FROM = was
