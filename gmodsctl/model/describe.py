@@ -68,10 +68,27 @@ def goals_named_by(m: Model, body: object) -> set[str]:
     return out & set(m.goal_index)
 
 
+def _goal_properties(m: Model) -> dict[str, tuple[str, ...]]:
+    """The properties that name each goal, in declaration order (once per model: the
+    page describes every goal)."""
+    got = m.__dict__.get("_goal_properties")
+    if got is None:
+        out: dict[str, list[str]] = {}
+        for p in m.properties:
+            if p.body is not None:
+                for g in sorted(goals_named_by(m, p.body)):
+                    out.setdefault(g, []).append(p.name)
+        got = m.__dict__["_goal_properties"] = {k: tuple(v) for k, v in out.items()}
+    return got
+
+
 def goal_facts(m: Model, name: str) -> GoalFacts:
+    """What hover and the page say of a goal: look-ups in the model's indexes, so that
+    describing every goal of a large model is linear."""
     g = m.goal_index[name]
-    ins = m.triggers_to.get(name, ()) + tuple(t for t in m.triggers
-                                              if not t.positive and t.target == name)
+    ins = m.triggers_to.get(name, ()) + tuple(t for t in m.triggers_into.get(name, ())
+                                              if not t.positive)
+    before, after = m.precedes_by_goal
     return GoalFacts(
         name=name, label=dict(g.meta).get("label", name),
         kind="leaf goal" if not g.children else f"{g.decomposition or 'and'} goal",
@@ -81,12 +98,11 @@ def goal_facts(m: Model, name: str) -> GoalFacts:
         triggers_in=tuple((t.event, t.arrow, t.source) for t in ins),
         triggers_out=tuple((t.event, tuple(t.keys), t.arrow, t.target)
                            for t in m.triggers_from.get(name, ())),
-        preceded_by=tuple(p.before for p in m.precedes if p.after == name),
-        precedes=tuple(p.after for p in m.precedes if p.before == name),
+        preceded_by=before.get(name, ()),
+        precedes=after.get(name, ()),
         achieved_by=tuple(r.name for r in m.roles_achieving(name)) if not g.children else (),
         leaf=not g.children,
-        properties=tuple(p.name for p in m.properties
-                         if p.body is not None and name in goals_named_by(m, p.body)))
+        properties=_goal_properties(m).get(name, ()))
 
 
 def goal_markdown(f: GoalFacts) -> str:

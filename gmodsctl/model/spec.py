@@ -376,7 +376,30 @@ class Model:
                 mine[prop] = theirs[prop]
 
     def roles_achieving(self, goal: str) -> list[Role]:
-        return [r for r in self.roles if goal in r.achieves]
+        return list(self.roles_by_goal.get(goal, ()))
+
+    @cached_property
+    def roles_by_goal(self) -> dict[str, tuple[Role, ...]]:
+        """The roles that achieve each goal, in declaration order, each role once (a
+        look-up per goal instead of a scan of every role: the page and the runtime ask
+        it for every goal)."""
+        out: dict[str, list[Role]] = {}
+        for r in self.roles:
+            for g in dict.fromkeys(r.achieves):
+                out.setdefault(g, []).append(r)
+        return {k: tuple(v) for k, v in out.items()}
+
+    @cached_property
+    def precedes_by_goal(self) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]]]:
+        """``precedes`` by goal: the goals before each goal, and the goals after it, in
+        declaration order."""
+        before: dict[str, list[str]] = {}
+        after: dict[str, list[str]] = {}
+        for p in self.precedes:
+            before.setdefault(p.after, []).append(p.before)
+            after.setdefault(p.before, []).append(p.after)
+        return ({k: tuple(v) for k, v in before.items()},
+                {k: tuple(v) for k, v in after.items()})
 
     def agent_possesses(self, agent: Agent) -> dict[str, float]:
         """possesses(a, c): the agent's own scores over its type's."""
@@ -414,6 +437,7 @@ _DERIVED: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("role_index", ("roles",)), ("pmf_index", ("pmfs",)), ("table_index", ("tables",)),
     ("attribute_index", ("attributes",)), ("agent_type_index", ("agent_types",)),
     ("achieved", ("roles",)), ("assignable", ("roles", "goals")),
+    ("roles_by_goal", ("roles",)), ("precedes_by_goal", ("precedes",)),
     ("capability_names", ("capabilities",)), ("characteristic_names", ("characteristics",)),
 )
 """Model's cached indexes and the fields each is computed from (``Model.adopt``)."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import field
 from html import escape
+from math import floor
 from typing import TYPE_CHECKING
 
 from gmodsctl._dataclass import dataclass
@@ -71,9 +72,18 @@ def overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float,
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
-def _band(b: Box) -> float:
-    kids = sum(_band(c) for c in b.children) + H_GAP * max(len(b.children) - 1, 0)
-    return max(b.w, kids)
+def _band(b: Box, bands: dict[int, float] | None = None) -> float:
+    """The width of ``b``'s band. ``bands``: each subtree's band once computed (laying
+    out a chain of 256 goals would otherwise compute every band once per ancestor)."""
+    if bands is not None:
+        got = bands.get(id(b))
+        if got is not None:
+            return got
+    kids = sum(_band(c, bands) for c in b.children) + H_GAP * max(len(b.children) - 1, 0)
+    band = max(b.w, kids)
+    if bands is not None:
+        bands[id(b)] = band
+    return band
 
 
 def layout(root: Box, x: float = 20.0, top: float = 60.0) -> list[Box]:
@@ -89,18 +99,58 @@ def layout(root: Box, x: float = 20.0, top: float = 60.0) -> list[Box]:
     for d in range(1, len(heights)):
         ys.append(ys[-1] + heights[d - 1] + V_GAP)
     out: list[Box] = []
+    bands: dict[int, float] = {}
 
     def place(b: Box, left: float, d: int) -> None:
-        band = _band(b)
+        band = _band(b, bands)
         b.x, b.y = left + (band - b.w) / 2, ys[d]
         out.append(b)
-        kids = sum(_band(c) for c in b.children) + H_GAP * max(len(b.children) - 1, 0)
+        kids = sum(_band(c, bands) for c in b.children) + \
+            H_GAP * max(len(b.children) - 1, 0)
         cx = left + (band - kids) / 2
         for c in b.children:
             place(c, cx, d + 1)
-            cx += _band(c) + H_GAP
+            cx += _band(c, bands) + H_GAP
     place(root, x, 0)
     return out
+
+
+class _Taken:
+    """The rectangles placed so far, bucketed in a grid of ``CELL``-pixel cells: whether
+    a label overlaps one looks only at the cells its rectangle touches. The answer is
+    the test against every rectangle (two rectangles that overlap share a point, whose
+    cell both are listed in); the cost is no longer labels x rectangles (at 2,000 goals
+    that was 13 million tests, 30 s)."""
+
+    CELL = 64.0
+
+    def __init__(self, rects: list[tuple[float, float, float, float]]) -> None:
+        self.rects = rects
+        self.grid: dict[tuple[int, int], list[tuple[float, float, float, float]]] = {}
+        for r in rects:
+            self._file(r)
+
+    def _cells(self, r: tuple[float, float, float, float]) -> list[tuple[int, int]]:
+        c = self.CELL
+        return [(i, j) for i in range(floor(r[0] / c), floor(r[2] / c) + 1)
+                for j in range(floor(r[1] / c), floor(r[3] / c) + 1)]
+
+    def _file(self, r: tuple[float, float, float, float]) -> None:
+        grid = self.grid
+        for cell in self._cells(r):
+            got = grid.get(cell)
+            if got is None:
+                grid[cell] = [r]
+            else:
+                got.append(r)
+
+    def add(self, r: tuple[float, float, float, float]) -> None:
+        self.rects.append(r)
+        self._file(r)
+
+    def hits(self, r: tuple[float, float, float, float]) -> bool:
+        grid = self.grid
+        return any(overlaps(r, s) for cell in self._cells(r) for s in grid.get(cell, ()))
 
 
 def _f(v: float) -> str:
@@ -133,7 +183,7 @@ def _geometry(root: Box, arcs: list[Arc], parts: list[str]
               ) -> tuple[list[Box], list[Label], list[tuple[float, float, float, float]]]:
     boxes = layout(root)
     by_key = {b.key: b for b in boxes}
-    taken = [b.rect() for b in boxes]
+    taken = _Taken([b.rect() for b in boxes])
     for b in boxes:
         for c in b.children:
             parts.append(f'<line x1="{_f(b.x + b.w / 2)}" y1="{_f(b.y + b.h)}" '
@@ -151,11 +201,11 @@ def _geometry(root: Box, arcs: list[Arc], parts: list[str]
         parts.append(f'<path d="M{_f(x1)},{_f(y1)} Q{_f(cx)},{_f(cy)} {_f(x2)},{_f(y2)}" '
                      f'fill="none" stroke="{a.colour}" stroke-dasharray="{a.dash}"{mark}/>')
         lab = Label(a.label, cx, (y1 + y2) / 4 + cy / 2)
-        while any(overlaps(lab.rect(), r) for r in taken):
+        while taken.hits(lab.rect()):
             lab.y -= 8
-        taken.append(lab.rect())
+        taken.add(lab.rect())
         labels.append(lab)
-    return boxes, labels, taken
+    return boxes, labels, taken.rects
 
 
 def draw(title: str, root: Box, arcs: list[Arc], legend: list[tuple[str, str, str]]) -> str:
@@ -309,8 +359,8 @@ def role_svg(m: Model) -> str:
     possess, in four rows ordered to keep lines from crossing."""
     if not m.roles:
         raise ValueError("the model has no roles")
-    leaves = [g.name for g in m.goals
-              if any(g.name in r.achieves for r in m.roles)]
+    achieved = m.achieved
+    leaves = [g.name for g in m.goals if g.name in achieved]
     goals = [Box(f"goal:{n}", [dict(m.goal_index[n].meta).get("label", n)], "#ffffff",
                  cls="goal", data=f' data-goal="{escape(n)}"') for n in leaves]
     roles = [Box(f"role:{r.name}", [r.name] + (["goodness: own"] if r.goodness else []),

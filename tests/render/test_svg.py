@@ -9,6 +9,8 @@ import re
 from pathlib import Path
 
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gmodsctl.cli import cli
 from gmodsctl.parse import parse_model, parse_model_file
@@ -113,3 +115,34 @@ def test_role_model_svg_draws_every_relation_without_overlap(tmp_path: Path) -> 
     r = CliRunner().invoke(cli, ["render", str(ROOT / "specs/ied.gmods"), "--roles",
                                  "--format", "svg", "-o", str(out)])
     assert r.exit_code == 0 and 'class="role"' in out.read_text(encoding="utf-8")
+
+
+RECT = st.tuples(st.integers(-300, 300), st.integers(-300, 300), st.integers(0, 200),
+                 st.integers(0, 200)).map(lambda t: (t[0] / 2, t[1] / 2, t[0] / 2 + t[2] / 2,
+                                                     t[1] / 2 + t[3] / 2))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(RECT, max_size=40), st.lists(RECT, min_size=1, max_size=10))
+def test_the_grid_of_placed_rectangles_answers_as_testing_every_one(
+        placed: list[tuple[float, float, float, float]],
+        asked: list[tuple[float, float, float, float]]) -> None:
+    """Label placement asks whether a rectangle overlaps any placed one: the grid's
+    answer is the scan's, for rectangles on cell edges, of zero width, and negative."""
+    taken = S._Taken(list(placed))
+    every = list(placed)
+    for r in asked:
+        assert taken.hits(r) == any(S.overlaps(r, s) for s in every), r
+        taken.add(r)
+        every.append(r)
+    assert taken.rects == every
+
+
+def test_a_chain_of_goals_is_laid_out_in_bands() -> None:
+    """Bands are computed once per subtree (memoised): the same places as without."""
+    text = "model chain\n" + "".join("  " * i + f"goal C{i} and {{\n" for i in range(60)) + \
+        "  " * 60 + "goal Leaf\n" + "".join("  " * i + "}\n" for i in reversed(range(60)))
+    boxes, _ = S.geometry(*S.model_parts(parse_model(text)))
+    assert len(boxes) == 61
+    assert len({b.x + b.w / 2 for b in boxes}) == 1     # every centre on one vertical
+    assert [b.y for b in boxes] == sorted(b.y for b in boxes)
