@@ -844,7 +844,7 @@ def _f103():
 def _f104():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other._lint,)
+   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)
   return NotImplemented
  return __eq__
 
@@ -3153,14 +3153,15 @@ def _f408(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __
  return __init__
 
 
-def _f409(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt__lint, _return_type):
- def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,_lint:_type__lint=_dflt__lint)->_return_type:
+def _f409(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):
+ def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,outline_cache:_type_outline_cache=_dflt_outline_cache,_lint:_type__lint=_dflt__lint)->_return_type:
   self.text=text
   self.path=path
   self.config=config
   self.parser=parser
   self.indexer=indexer
   self.rules=rules
+  self.outline_cache=outline_cache
   self._lint=_lint
  return __init__
 
@@ -4442,7 +4443,7 @@ CODE = {
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tag,self.attrs,self.line,self.col,self.children,self.text,)==(other.tag,other.attrs,other.line,other.col,other.children,other.text,)\n  return NotImplemented\n return __eq__': _f101,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tasks,self.omacs,self.czm,self.perfect,)==(other.tasks,other.omacs,other.czm,other.perfect,)\n  return NotImplemented\n return __eq__': _f102,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.ok,self.changed,)==(other.text,other.ok,other.changed,)\n  return NotImplemented\n return __eq__': _f103,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other._lint,)\n  return NotImplemented\n return __eq__': _f104,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)\n  return NotImplemented\n return __eq__': _f104,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.load_model,self._trace,)==(other.text,other.path,other.load_model,other._trace,)\n  return NotImplemented\n return __eq__': _f105,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.x,self.y,)==(other.text,other.x,other.y,)\n  return NotImplemented\n return __eq__': _f106,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.title,self.edits,)==(other.title,other.edits,)\n  return NotImplemented\n return __eq__': _f107,
@@ -4747,7 +4748,7 @@ CODE = {
     'def __create_fn__(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_children, _dflt_text, _return_type):\n def __init__(self,tag:_type_tag,attrs:_type_attrs,line:_type_line,col:_type_col,children:_type_children=_HAS_DEFAULT_FACTORY,text:_type_text=_dflt_text)->_return_type:\n  self.tag=tag\n  self.attrs=attrs\n  self.line=line\n  self.col=col\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.text=text\n return __init__': _f406,
     'def __create_fn__(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,tasks:_type_tasks,omacs:_type_omacs,czm:_type_czm,perfect:_type_perfect)->_return_type:\n  self.tasks=tasks\n  self.omacs=omacs\n  self.czm=czm\n  self.perfect=perfect\n return __init__': _f407,
     'def __create_fn__(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_changed, _return_type):\n def __init__(self,text:_type_text,ok:_type_ok=_dflt_ok,changed:_type_changed=_dflt_changed)->_return_type:\n  self.text=text\n  self.ok=ok\n  self.changed=changed\n return __init__': _f408,
-    'def __create_fn__(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt__lint, _return_type):\n def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,_lint:_type__lint=_dflt__lint)->_return_type:\n  self.text=text\n  self.path=path\n  self.config=config\n  self.parser=parser\n  self.indexer=indexer\n  self.rules=rules\n  self._lint=_lint\n return __init__': _f409,
+    'def __create_fn__(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):\n def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,outline_cache:_type_outline_cache=_dflt_outline_cache,_lint:_type__lint=_dflt__lint)->_return_type:\n  self.text=text\n  self.path=path\n  self.config=config\n  self.parser=parser\n  self.indexer=indexer\n  self.rules=rules\n  self.outline_cache=outline_cache\n  self._lint=_lint\n return __init__': _f409,
     'def __create_fn__(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__trace, _return_type):\n def __init__(self,text:_type_text,path:_type_path,load_model:_type_load_model,_trace:_type__trace=_dflt__trace)->_return_type:\n  self.text=text\n  self.path=path\n  self.load_model=load_model\n  self._trace=_trace\n return __init__': _f410,
     'def __create_fn__(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,text:_type_text,x:_type_x,y:_type_y)->_return_type:\n  self.text=text\n  self.x=x\n  self.y=y\n return __init__': _f411,
     "def __create_fn__(_type_title, _type_edits, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,title:_type_title,edits:_type_edits)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'title',title)\n  __dataclass_builtins_object__.__setattr__(self,'edits',edits)\n return __init__": _f412,

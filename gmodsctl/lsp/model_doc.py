@@ -82,6 +82,9 @@ class ModelDoc:
     rules: RuleCache | None = field(default=None, repr=False)
     """The document's checkers' last inputs and diagnostics (a checker whose declarations
     an edit did not touch is not run again)."""
+    outline_cache: OutlineCache | None = field(default=None, repr=False)
+    """The document's outline entries across versions (unchanged declarations keep
+    theirs)."""
     _lint: LintResult | None = field(default=None, repr=False)
 
     @property
@@ -106,6 +109,22 @@ class ModelDoc:
         indexer = self.indexer if self.indexer is not None else IncrementalIndex(shared=False)
         # the fast readers: equal to build_index (tested); the parser's pieces as read
         return indexer.build(self.text, line_map(self.model))
+
+    @cached_property
+    def outline(self) -> list[Symbol]:
+        """The outline of this version (computed once: editors ask for it after every
+        edit, and again when a view opens), with the collector paused: it makes tens of
+        thousands of acyclic objects at 10,000 goals, and a collection in the middle
+        walks the whole heap."""
+        import gc
+
+        was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            return _outline(self)
+        finally:
+            if was_enabled:
+                gc.enable()
 
     @cached_property
     def lines(self) -> list[str]:
@@ -149,27 +168,84 @@ def rename(doc: ModelDoc, line: int, col: int, new: str) -> tuple[Occurrence, li
 
 
 # ---- outline -----------------------------------------------------------------------
+class OutlineCache:
+    """A document's outline entries of its last version, by what they show: a version's
+    outline makes new entries only for the declarations an edit changed or moved, and an
+    entry whose declaration did not is the very object it was (the server keeps each
+    entry's JSON with it: at 10,000 goals the outline is 8 MB of JSON, and editors ask
+    for it after every edit). Places are kept too: while the version's read lines are
+    the last one's, a span is made a text line by a look-up."""
+
+    def __init__(self) -> None:
+        self.goals: dict[tuple[str, Span], tuple[tuple[object, ...], tuple[Span, ...],
+                                                 Symbol]] = {}
+        self.events: dict[tuple[str, Span], tuple[tuple[str, str, str], Symbol]] = {}
+        self.named: dict[tuple[str, str, Span], Symbol] = {}
+        self.reads: list[int] | None = None
+        self.placed: dict[Span, Span] = {}
+        self.rendered: dict[int, tuple[Symbol, str]] = {}
+        """The server's JSON of an entry, by the entry's identity (the entry is kept)."""
+
+
 def document_symbols(doc: ModelDoc) -> list[Symbol]:
+    """The outline: the goal trees (keys, then subgoals), the events, then the
+    organization's declarations, each at its name (the index's definition)."""
+    return doc.outline
+
+
+def _outline(doc: ModelDoc) -> list[Symbol]:
     m, ix = doc.model, doc.index
     if m is None or ix is None:
         return []
-    where = {(o.kind, o.name): o.span for o in ix.occurrences if o.definition}
+    cache = doc.outline_cache if doc.outline_cache is not None else OutlineCache()
     lm = line_map(m)        # the model's spans are at read lines (model/lines.py)
-    place = lm.span if lm is not None else _same_span
+    same_lines = lm is not None and cache.reads is not None and cache.reads == lm.reads
+    was_placed = cache.placed if same_lines else {}
+    placed: dict[Span, Span] = {}
+
+    def place(s: Span) -> Span:
+        got = was_placed.get(s)
+        if got is None:
+            got = lm.span(s) if lm is not None else s
+        placed[s] = got
+        return got
+
+    where = ix.definition_spans(place if lm is not None else None)
+    old_goals = cache.goals
+    goals: dict[tuple[str, Span], tuple[tuple[object, ...], tuple[Span, ...], Symbol]] = {}
 
     def goal(name: str) -> Symbol:
         g = m.goal(name)
-        detail = " ".join(x for x in (g.decomposition or "",
-                                      f"({', '.join(g.keys)})" if g.keys else "") if x)
-        keys = tuple(Symbol(p.name, "key", place(p.span)) for p in g.params)
-        kids = tuple(goal(c) for c in g.children)
         got = where.get(("goal", name))
-        return Symbol(name, "goal", got if got is not None else place(g.span), detail,
-                      keys + kids)
+        span = got if got is not None else place(g.span)
+        keys = tuple(place(p.span) for p in g.params)
+        kids = tuple(goal(c) for c in g.children)
+        shown = (g.decomposition, g.keys)
+        hit = old_goals.get((name, span))
+        if hit is not None and hit[0] == shown and hit[1] == keys and \
+                len(hit[2].children) == len(keys) + len(kids) and \
+                all(a is b for a, b in zip(hit[2].children[len(keys):], kids, strict=True)):
+            sym = hit[2]
+        else:
+            detail = " ".join(x for x in (g.decomposition or "",
+                                          f"({', '.join(g.keys)})" if g.keys else "") if x)
+            sym = Symbol(name, "goal", span, detail, tuple(
+                Symbol(p.name, "key", s) for p, s in zip(g.params, keys, strict=True)) + kids)
+        goals[(name, span)] = (shown, keys, sym)
+        return sym
 
     out: list[Symbol] = [goal(g.name) for g in m.goals if g.parent is None]
-    out += [Symbol(t.event, "event", place(t.event_span or t.span),
-                   f"{t.source} {t.arrow} {t.target}") for t in m.triggers]
+    old_events = cache.events
+    events: dict[tuple[str, Span], tuple[tuple[str, str, str], Symbol]] = {}
+    for t in m.triggers:
+        span = place(t.event_span or t.span)
+        arc = (t.source, t.arrow, t.target)
+        was = old_events.get((t.event, span))
+        sym = was[1] if was is not None and was[0] == arc else \
+            Symbol(t.event, "event", span, f"{t.source} {t.arrow} {t.target}")
+        events[(t.event, span)] = (arc, sym)
+        out.append(sym)
+    named: dict[tuple[str, str, Span], Symbol] = {}
     for kind, names in (("capability", [c.name for c in m.capabilities]),
                         ("attribute", [a.name for a in m.attributes]),
                         ("characteristic", [c.name for c in m.characteristics]),
@@ -179,7 +255,14 @@ def document_symbols(doc: ModelDoc) -> list[Symbol]:
                         ("agenttype", [t.name for t in m.agent_types]),
                         ("agent", [a.name for a in m.agents]),
                         ("property", [p.name for p in m.properties])):
-        out += [Symbol(n, kind, where.get((kind, n), Span(1, 1, 1, 1))) for n in names]
+        for n in names:
+            k = (kind, n, where.get((kind, n), Span(1, 1, 1, 1)))
+            sym = named.get(k) or cache.named.get(k) or Symbol(n, kind, k[2])
+            named[k] = sym
+            out.append(sym)
+    cache.goals, cache.events, cache.named = goals, events, named
+    cache.reads = list(lm.reads) if lm is not None else None
+    cache.placed = placed
     return out
 
 

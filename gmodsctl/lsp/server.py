@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import asyncio
 import heapq
+import inspect
+import json
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -94,6 +96,17 @@ class _Answered:
     jsonrpc = "answered"
 
 
+class RawResult:
+    """A result already in JSON (the outline of a large model: built from the JSON of
+    its entries, kept across versions, instead of one object per entry serialised on
+    every request)."""
+
+    __slots__ = ("json",)
+
+    def __init__(self, json_text: str) -> None:
+        self.json = json_text
+
+
 class GmodsProtocol(LanguageServerProtocol):
     """pygls's protocol, but a change to a document that was never opened is logged and
     ignored (pygls raises KeyError, shown as a pop-up), and a request whose parameters do
@@ -113,6 +126,23 @@ class GmodsProtocol(LanguageServerProtocol):
                     f"invalid parameters of {data['method']}: {why}").to_response_error())
                 return _Answered()
             raise
+
+    def _send_response(self, msg_id: Any, result: Any | None = None,
+                       error: Any | None = None) -> None:
+        """pygls's, but a :class:`RawResult` is written as it is."""
+        if error is not None or not isinstance(result, RawResult):
+            super()._send_response(msg_id, result, error)
+            return
+        self._result_types.pop(msg_id, None)
+        body = f'{{"id":{json.dumps(msg_id)},"jsonrpc":"2.0","result":{result.json}}}'
+        if self.writer is None:
+            return
+        data = body.encode("utf-8")
+        got = self.writer.write(b"Content-Length: %d\r\nContent-Type: %s; charset=utf-8"
+                                b"\r\n\r\n" % (len(data), self.CONTENT_TYPE.encode())
+                                + data)
+        if inspect.isawaitable(got):
+            asyncio.ensure_future(got)
 
     @lsp_method(L.TEXT_DOCUMENT_DID_CHANGE)
     def lsp_text_document__did_change(self, params: L.DidChangeTextDocumentParams
@@ -139,6 +169,7 @@ class GmodsServer(LanguageServer):
         self.parsers: dict[str, IncrementalParser] = {}
         self.indexers: dict[str, IncrementalIndex] = {}
         self.rule_caches: dict[str, RuleCache] = {}
+        self.outlines: dict[str, MD.OutlineCache] = {}
         self._settle: asyncio.TimerHandle | None = None
 
     def text(self, uri: str) -> str:
@@ -176,7 +207,8 @@ class GmodsServer(LanguageServer):
             doc = MD.ModelDoc(text, str(path), _config(path),
                               self.parsers.setdefault(uri, IncrementalParser()),
                               self.indexers.setdefault(uri, IncrementalIndex()),
-                              self.rule_caches.setdefault(uri, RuleCache()))
+                              self.rule_caches.setdefault(uri, RuleCache()),
+                              self.outlines.setdefault(uri, MD.OutlineCache()))
             self.models[uri] = doc
             if doc.model is not None:
                 self.last_good[uri] = doc
@@ -378,6 +410,7 @@ def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
     ls.parsers.pop(uri, None)
     ls.indexers.pop(uri, None)
     ls.rule_caches.pop(uri, None)
+    ls.outlines.pop(uri, None)
     ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
 
 
@@ -467,18 +500,70 @@ def references(ls: GmodsServer, params: L.ReferenceParams) -> list[L.Location]:
 
 
 @server.feature(L.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
-def document_symbols(ls: GmodsServer, params: L.DocumentSymbolParams) -> list[L.DocumentSymbol]:
+def document_symbols(ls: GmodsServer, params: L.DocumentSymbolParams) -> Any:
+    """The outline as LSP DocumentSymbols, in JSON made from each entry's JSON: an entry
+    the last version had (its declaration unchanged and unmoved) keeps its JSON."""
     uri = params.text_document.uri
     if ls.is_trace(uri):
         return []
+    return RawResult(outline_json(ls.model_doc(uri)))
 
-    def conv(s: MD.Symbol) -> L.DocumentSymbol:
-        r = to_range(s.span)
-        return L.DocumentSymbol(s.name, _SYMBOL_KIND.get(s.kind, L.SymbolKind.Variable), r, r,
-                                detail=s.detail or None,
-                                children=[conv(c) for c in s.children] or None)
 
-    return [conv(s) for s in MD.document_symbols(ls.model_doc(uri))]
+def outline_json(doc: MD.ModelDoc) -> str:
+    """The document's outline as the JSON of a DocumentSymbol list (kept with the
+    version: asked again, it is not made again)."""
+    import gc
+
+    done = doc.__dict__.get("_outline_json")
+    if isinstance(done, str):
+        return done
+    symbols = MD.document_symbols(doc)
+    cache = doc.outline_cache
+    old = cache.rendered if cache is not None else {}
+    new: dict[int, tuple[MD.Symbol, str]] = {}
+    was_enabled = gc.isenabled()
+    gc.disable()            # (acyclic strings and tuples: no collection walks the heap)
+    try:
+        text = "[" + ",".join(symbol_json(s, old, new) for s in symbols) + "]"
+    finally:
+        if was_enabled:
+            gc.enable()
+    if cache is not None:
+        cache.rendered = new
+    doc.__dict__["_outline_json"] = text
+    return text
+
+
+def symbol_json(s: MD.Symbol, old: dict[int, tuple[MD.Symbol, str]],
+                new: dict[int, tuple[MD.Symbol, str]]) -> str:
+    """One DocumentSymbol's JSON as pygls writes it (no ``detail`` when empty, no
+    ``children`` when none: tested equal), kept by the entry's identity."""
+    hit = old.get(id(s))
+    if hit is not None and hit[0] is s:
+        new[id(s)] = hit
+        stack = list(s.children)        # its entries' JSON stays for the next version
+        while stack:
+            c = stack.pop()
+            was = old.get(id(c))
+            if was is not None and was[0] is c:
+                new[id(c)] = was
+            stack.extend(c.children)
+        return hit[1]
+    r = to_range(s.span)
+    where = (f'{{"start":{{"line":{r.start.line},"character":{r.start.character}}},'
+             f'"end":{{"line":{r.end.line},"character":{r.end.character}}}}}')
+    kind = _SYMBOL_KIND.get(s.kind, L.SymbolKind.Variable).value
+    parts = [f'{{"name":{json.dumps(s.name)},"kind":{kind},"range":{where},'
+             f'"selectionRange":{where}']
+    if s.detail:
+        parts.append(f',"detail":{json.dumps(s.detail)}')
+    if s.children:
+        parts.append(',"children":[' + ",".join(symbol_json(c, old, new)
+                                               for c in s.children) + "]")
+    parts.append("}")
+    text = "".join(parts)
+    new[id(s)] = (s, text)
+    return text
 
 
 @server.feature(L.WORKSPACE_SYMBOL)

@@ -98,6 +98,26 @@ class SymbolIndex:
                 for p, d in zip(self._pieces, self._deltas, strict=True)))
         return self._occurrences
 
+    def definition_spans(self, place: Callable[[Span], Span] | None = None
+                         ) -> dict[tuple[str, str], Span]:
+        """Each definition's span at text lines by (kind, name), the last one in
+        occurrence order where a name is defined twice (the outline's places). Only the
+        definitions are moved to text lines, not every occurrence; ``place``: how a
+        span at read lines is made one at text lines (the version's LineMap's, or the
+        caller's memo of it)."""
+        out: dict[tuple[str, str], Span] = {}
+        if self._occurrences is not None:
+            for o in self._occurrences:
+                if o[3]:
+                    out[(o[0], o[1])] = o[2]
+            return out
+        for p, d in zip(self._pieces, self._deltas, strict=True):
+            for o in p.sorted_ or ():
+                if o[3]:
+                    out[(o[0], o[1])] = o[2] if d == 0 else \
+                        place(o[2]) if d is None and place is not None else self._out(o, d)[2]
+        return out
+
     def __eq__(self, other: object) -> bool:
         return isinstance(other, SymbolIndex) and self.occurrences == other.occurrences \
             and self.goal_parent == other.goal_parent
