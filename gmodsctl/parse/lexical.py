@@ -3,13 +3,20 @@ and the syntax-error locator both need it (and nothing else of the grammar)."""
 
 from __future__ import annotations
 
+from gmodsctl import _regex
+
+_SPECIAL = _regex.compile(r'["/]')
+"""What can start a string or a comment: the code between two of them is taken whole."""
+
 
 def segments(line: str, in_block: bool) -> tuple[list[tuple[str, str]], bool]:
     """The line as (kind, text) pieces: code, string, comment; and whether a block
-    comment is still open at its end."""
+    comment is still open at its end. Code runs up to the next quote or slash at once
+    (the formatter reads every line of a 30,000-line model)."""
     out: list[tuple[str, str]] = []
     i, n = 0, len(line)
     code = ""
+    search = _SPECIAL.search
     while i < n:
         if in_block:
             j = line.find("*/", i)
@@ -19,6 +26,13 @@ def segments(line: str, in_block: bool) -> tuple[list[tuple[str, str]], bool]:
             out.append(("comment", line[i:j + 2]))
             i, in_block = j + 2, False
             continue
+        m = search(line, i)
+        j = m.start() if m is not None else n
+        if j > i:
+            code += line[i:j]
+            i = j
+            if i >= n:
+                break
         ch = line[i]
         if ch == '"':
             j = i + 1
