@@ -23,22 +23,15 @@ def _files(paths: tuple[str, ...]) -> list[Path]:
     return out
 
 
-def _syntax_error(text: str, f: Path) -> str | None:
-    """Where the file does not parse, or None."""
+def _read(text: str, f: Path) -> tuple[object, str | None]:
+    """What the file says (the parsed model, spans excluded from equality, or the
+    trace's operations), or where it does not parse."""
     from gmodsctl.parse.errors import ParseFailure
 
     try:
-        if f.suffix == ".trace":
-            from gmodsctl.trace.parse import parse_trace
-
-            parse_trace(text, str(f))
-        else:
-            from gmodsctl.parse import parse_model
-
-            parse_model(text)
+        return _meaning(text, f), None
     except ParseFailure as err:
-        return f"line {err.span.line}, column {err.span.col}: {err}"
-    return None
+        return None, f"line {err.span.line}, column {err.span.col}: {err}"
 
 
 def _meaning(text: str, f: Path) -> object:
@@ -80,19 +73,19 @@ def fmt(paths: tuple[str, ...], check_only: bool, show_diff: bool) -> None:
                        "text)", err=True)
             skipped += 1
             continue
-        problem = _syntax_error(text, f)
+        meaning, problem = _read(text, f)     # (read once: the meaning is compared below)
         if problem is not None:
             click.echo(f"gmodsctl: skipped {f}: {problem} (fix it first: a file that does "
                        "not parse is not formatted)", err=True)
             skipped += 1
             continue
         new = format_text(text, str(f))
-        if _meaning(text, f) != _meaning(new, f):   # never change what the file says
+        if new == text:
+            continue
+        if meaning != _meaning(new, f):   # never change what the file says
             click.echo(f"gmodsctl: skipped {f}: formatting would change its meaning (a "
                        "gmodsctl bug; please report it)", err=True)
             skipped += 1
-            continue
-        if new == text:
             continue
         changed.append(f)
         if show_diff:
