@@ -131,6 +131,19 @@ def main(goals: int) -> None:
                 if k == 4:
                     took = request(c, uri, new, "hover")
                     shifts.setdefault(f"hover after a line added {where}", []).append(took)
+        outline: list[tuple[str, float]] = []   # documentSymbol (outline, breadcrumbs)
+        for label in ("first", "again (same version)", "after an edit (a role)"):
+            if label.startswith("after"):
+                version += 1
+                c.send("textDocument/didChange", {
+                    "textDocument": {"uri": uri, "version": version},
+                    "contentChanges": [{"text": text.replace(*edits[0][1:])}]})
+                c.until("textDocument/publishDiagnostics")
+            t0 = time.perf_counter()
+            rid = c.send("textDocument/documentSymbol", {"textDocument": {"uri": uri}}, True)
+            got = c.until(id_=rid)
+            outline.append((label, time.perf_counter() - t0))
+            assert isinstance(got.get("result"), list) and got["result"], got.get("error")
         peak_kb = 0
         try:
             status = Path(f"/proc/{c.proc.pid}/status").read_text()
@@ -160,6 +173,8 @@ def main(goals: int) -> None:
         print(f"  a line added or removed {where} (every later line moves): median "
               f"{statistics.median(waits) * 1000:.0f} ms, worst {max(waits) * 1000:.0f} ms "
               "(target 100 ms median, 250 ms worst; docs/editors.md)")
+    print("  document symbols (the whole outline; includes this client reading the JSON): "
+          + ", ".join(f"{label} {took * 1000:.0f} ms" for label, took in outline))
     for kind in first:
         print(f"  {kind:<10}: first request after an edit median "
               f"{statistics.median(first[kind]) * 1000:.1f} ms, worst "
