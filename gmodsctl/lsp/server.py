@@ -521,13 +521,19 @@ def outline_json(doc: MD.ModelDoc) -> str:
     cache = doc.outline_cache
     old = cache.rendered if cache is not None else {}
     new: dict[int, tuple[MD.Symbol, str]] = {}
+    out: list[str] = ["["]
     was_enabled = gc.isenabled()
     gc.disable()            # (acyclic strings and tuples: no collection walks the heap)
     try:
-        text = "[" + ",".join(symbol_json(s, old, new) for s in symbols) + "]"
+        for i, s in enumerate(symbols):
+            if i:
+                out.append(",")
+            symbol_json(s, old, new, out)
     finally:
         if was_enabled:
             gc.enable()
+    out.append("]")
+    text = "".join(out)
     if cache is not None:
         cache.rendered = new
     doc.__dict__["_outline_json"] = text
@@ -535,35 +541,32 @@ def outline_json(doc: MD.ModelDoc) -> str:
 
 
 def symbol_json(s: MD.Symbol, old: dict[int, tuple[MD.Symbol, str]],
-                new: dict[int, tuple[MD.Symbol, str]]) -> str:
+                new: dict[int, tuple[MD.Symbol, str]], out: list[str]) -> None:
     """One DocumentSymbol's JSON as pygls writes it (no ``detail`` when empty, no
-    ``children`` when none: tested equal), kept by the entry's identity."""
+    ``children`` when none: tested equal), appended to ``out``. Its own part (all but
+    its children's) is kept by the entry's identity: each entry's text is kept once,
+    not again inside each of its ancestors'."""
     hit = old.get(id(s))
     if hit is not None and hit[0] is s:
         new[id(s)] = hit
-        stack = list(s.children)        # its entries' JSON stays for the next version
-        while stack:
-            c = stack.pop()
-            was = old.get(id(c))
-            if was is not None and was[0] is c:
-                new[id(c)] = was
-            stack.extend(c.children)
-        return hit[1]
-    r = to_range(s.span)
-    where = (f'{{"start":{{"line":{r.start.line},"character":{r.start.character}}},'
-             f'"end":{{"line":{r.end.line},"character":{r.end.character}}}}}')
-    kind = _SYMBOL_KIND.get(s.kind, L.SymbolKind.Variable).value
-    parts = [f'{{"name":{json.dumps(s.name)},"kind":{kind},"range":{where},'
-             f'"selectionRange":{where}']
-    if s.detail:
-        parts.append(f',"detail":{json.dumps(s.detail)}')
+        head = hit[1]
+    else:
+        r = to_range(s.span)
+        where = (f'{{"start":{{"line":{r.start.line},"character":{r.start.character}}},'
+                 f'"end":{{"line":{r.end.line},"character":{r.end.character}}}}}')
+        kind = _SYMBOL_KIND.get(s.kind, L.SymbolKind.Variable).value
+        head = (f'{{"name":{json.dumps(s.name)},"kind":{kind},"range":{where},'
+                f'"selectionRange":{where}'
+                + (f',"detail":{json.dumps(s.detail)}' if s.detail else "")
+                + (',"children":[' if s.children else "}"))
+        new[id(s)] = (s, head)
+    out.append(head)
     if s.children:
-        parts.append(',"children":[' + ",".join(symbol_json(c, old, new)
-                                               for c in s.children) + "]")
-    parts.append("}")
-    text = "".join(parts)
-    new[id(s)] = (s, text)
-    return text
+        for i, c in enumerate(s.children):
+            if i:
+                out.append(",")
+            symbol_json(c, old, new, out)
+        out.append("]}")
 
 
 @server.feature(L.WORKSPACE_SYMBOL)

@@ -129,6 +129,7 @@ def test_an_edit_keeps_every_other_entry() -> None:
     assert all(a is b for a, b in zip(first, second, strict=True))
     S.outline_json(d2)
     rendered = dict(d2.outline_cache.rendered) if d2.outline_cache else {}
+    assert len(rendered) > 1000                         # every entry's JSON is kept
     edited = text.replace("goal Task3_1(mission, spot)", "goal Task3_1(mission, spott)")
     third = MD.document_symbols(d3 := kept.version(edited))
     S.outline_json(d3)
