@@ -170,8 +170,6 @@ class GmodsServer(LanguageServer):
         self.indexers: dict[str, IncrementalIndex] = {}
         self.rule_caches: dict[str, RuleCache] = {}
         self.outlines: dict[str, MD.OutlineCache] = {}
-        self._opened: set[str] = set()
-        """Documents whose first version was analysed (its warm-up was put off)."""
         self._settle: asyncio.TimerHandle | None = None
 
     def text(self, uri: str) -> str:
@@ -294,20 +292,15 @@ class GmodsServer(LanguageServer):
             uri, [to_diagnostic(d) for d in found]))
         if self.is_trace(uri):
             return False
-        if uri in self._opened:
-            self.warm(uri)
-        else:                   # the first version: not before the next message
-            self._opened.add(uri)
-            self.warm_later(uri)
+        self.warm(uri)
         doc = self.models.get(uri)
         return doc is not None and doc.model is not None
 
     def warm(self, uri: str) -> None:
-        """Once a version's diagnostics are out, if the document has no index yet: build
-        its symbol index and name tables now, so that the first request does not pay for
-        the whole model (later versions update them for what an edit changed, in the
-        first request). Run inside :meth:`publish` (what it builds is frozen with the
-        model), or :meth:`warm_later` for a document's first version."""
+        """A model's first version, once its diagnostics are out: build its symbol index
+        and name tables now, so that the first request does not pay for the whole model
+        (later versions update them for what an edit changed, in the first request).
+        Run inside :meth:`publish`, so what it builds is frozen with the model."""
         indexer = self.indexers.get(uri)
         doc = self.models.get(uri)
         if indexer is None or indexer.ready or doc is None:
@@ -319,35 +312,6 @@ class GmodsServer(LanguageServer):
             index.warm()
         except Exception:  # noqa: BLE001 - a request computes it again and reports
             return
-
-    def warm_later(self, uri: str) -> None:
-        """:meth:`warm` the first version ``WARM_AFTER`` seconds after its diagnostics:
-        an edit the editor sends meanwhile (typing right after opening) is analysed
-        first, and its version is warmed right after its diagnostics are out; so the
-        first edit does not wait for the index of a version nobody asks about (at
-        10,000 goals 150-200 ms). Without an event loop (a direct call), now."""
-        try:
-            loop = asyncio.get_running_loop()
-        except RuntimeError:
-            self.warm(uri)
-            return
-        loop.call_later(WARM_AFTER, self._warm_frozen, uri)
-
-    def _warm_frozen(self, uri: str) -> None:
-        """:meth:`warm` with the collector off, then what it built frozen, as
-        :meth:`publish` does for the analysis (the index is acyclic)."""
-        import gc
-
-        if uri not in self.workspace.text_documents:
-            return
-        was_enabled = gc.isenabled()
-        gc.disable()
-        try:
-            self.warm(uri)
-            gc.freeze()
-        finally:
-            if was_enabled:
-                gc.enable()
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
@@ -377,9 +341,6 @@ class GmodsServer(LanguageServer):
 
 
 _SETTLED = [0]
-WARM_AFTER = 0.05
-"""Seconds after a document's first diagnostics before its index is built (if no edit
-came first: an edit's version is warmed right after its own diagnostics)."""
 SETTLE_AFTER = 0.3
 """Seconds without a new analysis before the heap is settled."""
 SWEEP_EVERY = 32
@@ -450,7 +411,6 @@ def did_close(ls: GmodsServer, params: L.DidCloseTextDocumentParams) -> None:
     ls.indexers.pop(uri, None)
     ls.rule_caches.pop(uri, None)
     ls.outlines.pop(uri, None)
-    ls._opened.discard(uri)
     ls.text_document_publish_diagnostics(L.PublishDiagnosticsParams(uri, []))
 
 
