@@ -18,7 +18,7 @@ from urllib.parse import unquote, urlparse
 from urllib.request import pathname2url
 
 from lsprotocol import types as L
-from pygls.exceptions import JsonRpcException
+from pygls.exceptions import JsonRpcException, JsonRpcInternalError
 from pygls.lsp.server import LanguageServer
 from pygls.protocol import LanguageServerProtocol, lsp_method
 
@@ -138,11 +138,17 @@ class GmodsProtocol(LanguageServerProtocol):
         if self.writer is None:
             return
         data = body.encode("utf-8")
-        got = self.writer.write(b"Content-Length: %d\r\nContent-Type: %s; charset=utf-8"
-                                b"\r\n\r\n" % (len(data), self.CONTENT_TYPE.encode())
-                                + data)
-        if inspect.isawaitable(got):
-            asyncio.ensure_future(got)
+        if getattr(self, "_include_headers", True):
+            data = b"Content-Length: %d\r\nContent-Type: %s; charset=utf-8\r\n\r\n" % (
+                len(data), self.CONTENT_TYPE.encode()) + data
+        try:                                    # (as pygls's _send_data)
+            got = self.writer.write(data)
+            if inspect.isawaitable(got):
+                asyncio.ensure_future(got)
+        except BrokenPipeError:
+            raise
+        except Exception as err:  # noqa: BLE001 - reported, as pygls does
+            self._server._report_server_error(err, JsonRpcInternalError)
 
     @lsp_method(L.TEXT_DOCUMENT_DID_CHANGE)
     def lsp_text_document__did_change(self, params: L.DidChangeTextDocumentParams
