@@ -131,6 +131,22 @@ def main(goals: int) -> None:
                 if k == 4:
                     took = request(c, uri, new, "hover")
                     shifts.setdefault(f"hover after a line added {where}", []).append(took)
+        typing: list[float] = []     # a new goal typed key by key inside the tree
+        at = text.index(middle) + len(middle)
+        typed = "        goal Added(mission)"
+        for k in range(len(typed) + 1):
+            version += 1
+            new = text[:at] + typed[:k] + "\n" + text[at:]   # Enter first, then the keys
+            t0 = time.perf_counter()
+            c.send("textDocument/didChange", {
+                "textDocument": {"uri": uri, "version": version},
+                "contentChanges": [{"text": new}]})
+            c.until("textDocument/publishDiagnostics")
+            typing.append(time.perf_counter() - t0)
+        version += 1
+        c.send("textDocument/didChange", {"textDocument": {"uri": uri, "version": version},
+                                          "contentChanges": [{"text": text}]})
+        c.until("textDocument/publishDiagnostics")
         outline: list[tuple[str, float]] = []   # documentSymbol (outline, breadcrumbs)
         for label in ("first", "again (same version)", "after an edit (a role)"):
             if label.startswith("after"):
@@ -173,6 +189,9 @@ def main(goals: int) -> None:
         print(f"  a line added or removed {where} (every later line moves): median "
               f"{statistics.median(waits) * 1000:.0f} ms, worst {max(waits) * 1000:.0f} ms "
               "(target 100 ms median, 250 ms worst; docs/editors.md)")
+    print(f"  a goal line typed key by key inside the tree ({len(typing)} versions, most do "
+          f"not parse): median {statistics.median(typing) * 1000:.0f} ms, worst "
+          f"{max(typing) * 1000:.0f} ms (target 100 ms median, 250 ms worst)")
     print("  document symbols (the whole outline; includes this client reading the JSON): "
           + ", ".join(f"{label} {took * 1000:.0f} ms" for label, took in outline))
     for kind in first:

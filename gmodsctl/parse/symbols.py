@@ -545,9 +545,13 @@ class IncrementalIndex:
         self._memo: dict[tuple[int, str], _Piece] = {}
         self._deltas: dict[tuple[int, str], int] = {}
         """The pieces that stand lower than where they were read, by how many lines."""
-        self._read: dict[tuple[int, str], tuple[_Piece, int]] = {}
+        self._read: dict[tuple[int, str], tuple[_Piece, int, frozenset[int] | None]] = {}
         """The pieces the parser read, kept at their read lines: by their first line's
-        read line and text, with their last line's read line."""
+        read line and text, with their last line's read line and the read lines their
+        occurrences are on (None: all on the first). A piece is taken again only where
+        each of those is still a read line of its lines: a version the index was not
+        built for may have given an inner line another read line (the parser compares
+        with its last version, the index with the last one it was built for)."""
         self._lm: LineMap | None = None
         self._placing: list[int | None] = []
         """Per piece of the last index: its delta, or None (at read lines)."""
@@ -585,7 +589,7 @@ class IncrementalIndex:
 
         parser: Any = None
         memo: dict[tuple[int, str], _Piece] = {}
-        read: dict[tuple[int, str], tuple[_Piece, int]] = {}
+        read: dict[tuple[int, str], tuple[_Piece, int, frozenset[int] | None]] = {}
         pieces: list[_Piece] = []
         deltas: dict[tuple[int, str], int] = {}
         placing: list[int | None] = []
@@ -609,14 +613,17 @@ class IncrementalIndex:
                 if lm is not None:      # a piece the parser read, at its read lines
                     at = reads[line - 1]
                     end = reads[(chunks[i + 1][0] if i < last else n_rows + 1) - 2]
+                    stop = (chunks[i + 1][0] if i < last else n_rows + 1) - 1
                     hit = self._read.get((at, chunk))
+                    if hit is not None and not _rows_kept(hit[2], reads, line - 1, stop):
+                        hit = None
                     if hit is None and patched is not None and patched[0] == (at, chunk):
-                        hit = (patched[1], end)
+                        hit = (patched[1], end, patched[3])   # (the same rows)
                     if hit is None and (at, chunk) in fast.SAME_AS:   # blank lines
                         origin = fast.SAME_AS[(at, chunk)]        # added or removed in
                         was = self._read.get(origin)              # it: the piece as read
-                        if was is not None:
-                            hit = (was[0], end)
+                        if was is not None and _rows_kept(was[2], reads, line - 1, stop):
+                            hit = (was[0], end, was[2])
                             read[origin] = was      # (what later versions are made from)
                     if hit is not None and hit[1] == end:
                         read[(at, chunk)] = hit
@@ -626,14 +633,15 @@ class IncrementalIndex:
                     taken = fast.take_symbols(at, chunk)
                     if taken is not None:
                         if was_at is None:
-                            was_at = {k[0]: p for k, (p, _) in self._read.items()}
+                            was_at = {k[0]: p for k, (p, _, _) in self._read.items()}
                         fresh = was_at.get(at)   # read again as it was (lines added
                         if fresh is None or taken.pending or fresh.pending or \
                                 fresh.parents != taken.parents or fresh.out != taken.out:
                             fresh = _Piece([_new(Occurrence, o) for o in taken.out],
                                            taken.parents, taken.pending)   # in a tree)
                             fresh.line_ordered = _ordered(fresh.out)
-                        read[(at, chunk)] = (fresh, end)
+                        read[(at, chunk)] = (fresh, end, _occurrence_rows(fresh, at)
+                                             if end != at else None)
                         pieces.append(fresh)
                         placing.append(None)
                         continue
@@ -705,7 +713,8 @@ class IncrementalIndex:
         self._text, self._chunks, self._offsets = text, chunks, offsets
 
     def _patched(self, text: str, chunks: list[tuple[int, str]]
-                 ) -> tuple[tuple[int, str], _Piece, int | None] | None:
+                 ) -> tuple[tuple[int, str], _Piece, int | None, frozenset[int] | None
+                            ] | None:
         """The piece of a leaf goal line edited in place: the old piece with that line's
         occurrences read again (the goal keeps its name and parent, so its scope and the
         parents are the old ones)."""
@@ -725,9 +734,15 @@ class IncrementalIndex:
                 return None
             at_k = lm.read_line(line_k)
             hit = self._read.get((at_k, old_chunk))
+            stop = chunks[edit.piece + 1][0] - 1 if edit.piece + 1 < len(chunks) else \
+                len(lm.reads)
+            if hit is not None and not _rows_kept(hit[2], lm.reads, new_line - 1, stop):
+                hit = None          # (read lines changed under it: read again)
             old = hit[0] if hit is not None else None
+            rows = hit[2] if hit is not None else None
             line, key = lm.read_line(edit.line), (at_k, new_chunk)
         else:
+            rows = None
             old = self._memo.get((line_k, old_chunk))
             if old is not None and self._deltas.get((line_k, old_chunk)):
                 return None         # a piece read elsewhere: read again (not patched)
@@ -781,14 +796,15 @@ class IncrementalIndex:
                     table[k].sort(key=_span_key)
                 piece.by_name = table
             derived = True
-        return key, piece, edit.piece if derived else None
+        return key, piece, edit.piece if derived else None, rows
 
     def _splice(self, text: str, chunks: list[tuple[int, str]],
-                patched: tuple[tuple[int, str], _Piece, int | None]) -> SymbolIndex:
+                patched: tuple[tuple[int, str], _Piece, int | None, frozenset[int] | None]
+                ) -> SymbolIndex:
         """The last index with one piece's run of occurrences replaced by the patched
         piece's (the cut and every other piece unchanged: only that piece's text, and
         the offsets after it, moved)."""
-        key, piece, k = patched
+        key, piece, k, _ = patched
         assert k is not None and self._index is not None
         old = self._pieces[k]
         start = sum(len(p.sorted_ or ()) for p in self._pieces[:k])
@@ -797,8 +813,8 @@ class IncrementalIndex:
         if self._placing[k] is None:        # at read lines (the same ones)
             self._read = dict(self._read)
             old_key = (key[0], self._chunks[k][1])
-            end = self._read.pop(old_key)[1]
-            self._read[key] = (piece, end)
+            _, end, rows = self._read.pop(old_key)
+            self._read[key] = (piece, end, rows)    # (a line edited in place: its rows)
         else:
             self._memo = dict(self._memo)
             del self._memo[self._chunks[k]]
@@ -921,6 +937,20 @@ class _Piece:
                     got.append(o)
             self.by_name = table
         return self.by_name
+
+
+def _occurrence_rows(p: _Piece, first: int) -> frozenset[int] | None:
+    """The read lines a piece's occurrences and pending names are on (None: every one
+    on its first)."""
+    rows = frozenset(o[2][0] for o in p.out) | frozenset(o[2][2] for o in p.out) | \
+        frozenset(tok_line(t) for _, t, _ in p.pending)
+    return None if rows <= {first} else rows
+
+
+def _rows_kept(rows: frozenset[int] | None, reads: list[int], a: int, b: int) -> bool:
+    """Each of ``rows`` is still the read line of one of the piece's lines
+    (``reads[a:b]``)."""
+    return rows is None or rows.issubset(reads[a:b])
 
 
 def _line_of(o: Occurrence) -> int:

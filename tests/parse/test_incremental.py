@@ -266,3 +266,63 @@ def test_typing_a_goal_line_in_a_tree_reports_the_clis_errors(which: int) -> Non
                  text[:at] + indent + "goal X(a\n" + text[at:], text]
     for v in versions:
         assert _outcome(parser.parse, v) == _outcome(parse_model, v), v[at:at + 60]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(EDIT, st.booleans()), min_size=2, max_size=8))
+def test_an_index_built_for_some_versions_only(edits: list[tuple[tuple[int, int, str, str],
+                                                                 bool]]) -> None:
+    """The language server builds the index only for the versions a request asks about:
+    it is compared with the last version it was built for, the parser with its last
+    version. Random edits, the index built for a random subset of them: each index
+    equals a fresh one (a piece whose inner lines were given other read lines by the
+    versions between is not taken again)."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    parser, index = IncrementalParser(), IncrementalIndex()
+    text = TEXTS[edits[0][0][0]]
+    parser.parse(text)
+    index.build(text, parser._lines)
+    for (_, pos, kind, piece), build in edits:
+        lines = text.split("\n")
+        i = pos % len(lines)
+        if kind == "delete-line":
+            del lines[i]
+        elif kind == "duplicate-line":
+            lines.insert(i, lines[i])
+        elif kind == "newline":
+            lines.insert(i, "")
+        text = "\n".join(lines)
+        at = pos % (len(text) + 1)
+        if kind == "insert":
+            text = text[:at] + piece + text[at:]
+        elif kind == "delete-char":
+            text = text[:at] + text[at + 1:]
+        got = _outcome(parser.parse, text)
+        if build and not (isinstance(got, tuple) and got[0] == "error"):
+            _same_index(index.build(text, parser._lines), build_index(text))
+
+
+@pytest.mark.parametrize("which", range(len(TEXTS)))
+def test_a_goal_typed_with_no_request_between_then_undone(which: int) -> None:
+    """The benchmark's case: a goal line typed key by key in a tree with no request (no
+    index) between the keystrokes, then undone; the index built before and after. The
+    typed line was read in place of the line below it, which took its read line: the
+    tree's first and last read lines are as the index last saw them, an inner one is
+    not (before the fix: occurrences left at read lines, an LSP position beyond 2^31)."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    text = TEXTS[which]
+    at = _tree_middle(text)
+    if at is None:
+        pytest.skip("no goal tree with nested goals")
+    parser, index = IncrementalParser(), IncrementalIndex()
+    parser.parse(text)
+    index.build(text, parser._lines)
+    typed = "        goal Added(mission)"
+    for k in range(len(typed) + 1):
+        _outcome(parser.parse, text[:at] + typed[:k] + "\n" + text[at:])
+    parser.parse(text)
+    got = index.build(text, parser._lines)
+    _same_index(got, build_index(text))
+    assert got is not None and all(o.span.line < 2 ** 31 for o in got.occurrences)
