@@ -9,8 +9,12 @@ CUTOFF = 0.75
 INDEX_FROM = 256
 """Pools of at least this many names are looked up through a :class:`_Pool` index."""
 _POOLS: dict[frozenset[str], _Pool] = {}
-"""The indexes of the last few pools (the language server asks the same pool of goal
-names on every keystroke; a pool changes only when a declaration does)."""
+"""The indexes of the last few pools asked more than once (the language server asks the
+same pool of goal names on every keystroke; a pool changes only when a declaration
+does). A pool asked once (``check`` of a file with one misspelling) is not indexed: its
+characters are counted for that name alone, which costs a quarter of an index."""
+_ASKED: dict[frozenset[str], None] = {}
+"""The last few large pools asked once."""
 _KEEP = 4
 
 
@@ -56,30 +60,47 @@ class _Pool:
         out.sort(reverse=True)
         return out
 
-    def best(self, name: str) -> str | None:
-        """``get_close_matches(name, names, n=1, cutoff=CUTOFF)``: the greatest (ratio,
-        name) at ``CUTOFF`` or above. Candidates are tried by falling ``quick_ratio``,
-        an upper bound of ``ratio`` (the same expression over at least as many
-        matches), and the search stops once that bound is below the best ratio found:
-        no later candidate can reach it."""
-        import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
 
-        s = difflib.SequenceMatcher()
-        s.set_seq2(name)
-        found: tuple[float, str] | None = None
-        for bound, c in self.plausible(name):
-            if found is not None and bound < found[0]:
-                break
-            if c == name:
-                continue
-            s.set_seq1(c)
-            r = s.ratio()
-            if r >= CUTOFF and (found is None or (r, c) > found):
-                found = (r, c)
-        return found[1] if found is not None else None
+
+def _counted(name: str, names: list[str]) -> list[tuple[float, str]]:
+    """:meth:`_Pool.plausible` without an index: each of ``name``'s characters counted
+    in every name (``str.count``), the intersection summed from them."""
+    la = len(name)
+    shared = [0] * len(names)
+    for ch, k in Counter(name).items():
+        shared = [m + (n if n < k else k) for m, n in zip(shared, [c.count(ch) for c in names],
+                                                           strict=True)]
+    out = [(q, c) for c, m in zip(names, shared, strict=True)
+           if m and (q := 2.0 * m / (la + len(c))) >= CUTOFF]
+    out.sort(reverse=True)
+    return out
+
+
+def _best(name: str, plausible: list[tuple[float, str]]) -> str | None:
+    """``get_close_matches(name, names, n=1, cutoff=CUTOFF)`` from its plausible names
+    (by falling ``quick_ratio``): the greatest (ratio, name) at ``CUTOFF`` or above.
+    ``quick_ratio`` is an upper bound of ``ratio`` (the same expression over at least as
+    many matches), so the search stops once it is below the best ratio found: no later
+    candidate can reach it."""
+    import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
+
+    s = difflib.SequenceMatcher()
+    s.set_seq2(name)
+    found: tuple[float, str] | None = None
+    for bound, c in plausible:
+        if found is not None and bound < found[0]:
+            break
+        if c == name:
+            continue
+        s.set_seq1(c)
+        r = s.ratio()
+        if r >= CUTOFF and (found is None or (r, c) > found):
+            found = (r, c)
+    return found[1] if found is not None else None
 
 
 def _indexed(pool: frozenset[str]) -> _Pool:
+    _ASKED.pop(pool, None)
     got = _POOLS.get(pool)
     if got is None:
         if len(_POOLS) >= _KEEP:
@@ -96,15 +117,28 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     Candidates that cannot reach ``CUTOFF`` are dropped before difflib sees them, so the
     answer is the one difflib gives over all of them: in a small pool those its length
     rules out (``real_quick_ratio``, the same float expression); in a large one those
-    whose characters do (``quick_ratio``, through an index of the pool kept across
-    calls). A pool of 10,000 goal names then costs what its near names cost (the
-    language server suggests on every keystroke)."""
+    whose characters do (``quick_ratio``: counted for the name alone the first time a
+    pool is asked, through an index of the pool kept across calls after that). A pool
+    of 10,000 goal names then costs what its near names cost (the language server
+    suggests on every keystroke)."""
     import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
 
     frozen = frozenset(candidates)
     if len(frozen) >= INDEX_FROM:
-        index = _indexed(frozen)
-        hit = index.best(name)
+        index = _POOLS.get(frozen)
+        if index is None and frozen in _ASKED:
+            index = _indexed(frozen)
+        if index is None:               # asked once: counted, not indexed
+            if len(_ASKED) >= _KEEP:
+                _ASKED.pop(next(iter(_ASKED)))
+            _ASKED[frozen] = None
+            names = sorted(frozen)
+            hit = _best(name, _counted(name, names))
+            if hit is not None:
+                return hit
+            low = name.lower()
+            return max((c for c in names if c != name and c.lower() == low), default=None)
+        hit = _best(name, index.plausible(name))
         if hit is not None:
             return hit
         best = index.lower.get(name.lower())

@@ -43,8 +43,13 @@ def test_the_indexed_pool_is_difflib_over_the_whole_pool(name: str, pool: list[s
     the pruning by ``quick_ratio`` and the early stop included."""
     was = suggest.INDEX_FROM
     suggest.INDEX_FROM = 0
+    suggest._POOLS.clear()
+    suggest._ASKED.clear()
     try:
-        assert closest(name, pool) == _difflib_over_all(name, pool)
+        want = _difflib_over_all(name, pool)
+        assert closest(name, pool) == want          # asked once: counted
+        assert closest(name, pool) == want          # again: through the index
+        assert frozenset(pool) in suggest._POOLS
     finally:
         suggest.INDEX_FROM = was
 
@@ -52,9 +57,12 @@ def test_the_indexed_pool_is_difflib_over_the_whole_pool(name: str, pool: list[s
 def test_a_large_pool_is_indexed_once() -> None:
     pool = [f"Goal{i}x{i % 7}" for i in range(3000)]
     suggest._POOLS.clear()
+    suggest._ASKED.clear()
     assert closest("Gaol12x5", pool) == _difflib_over_all("Gaol12x5", pool)
+    assert not suggest._POOLS                 # asked once: not indexed
     assert closest("Goal12x55", list(reversed(pool))) == \
         _difflib_over_all("Goal12x55", pool)
+    assert closest("Goal1x2", pool) == _difflib_over_all("Goal1x2", pool)
     assert len(suggest._POOLS) == 1           # the same pool, in another order
 
 
@@ -64,8 +72,10 @@ def test_the_early_stop_keeps_a_tie_of_a_greater_name() -> None:
     the search must not stop at a bound equal to the best ratio."""
     was = suggest.INDEX_FROM
     suggest.INDEX_FROM = 0
+    suggest._ASKED.clear()
     try:
         assert _difflib_over_all("aaab", ["aaba", "aabb"]) == "aabb"
-        assert closest("aaab", ["aaba", "aabb"]) == "aabb"
+        assert closest("aaab", ["aaba", "aabb"]) == "aabb"      # counted
+        assert closest("aaab", ["aaba", "aabb"]) == "aabb"      # indexed
     finally:
         suggest.INDEX_FROM = was
