@@ -246,6 +246,8 @@ class Symbols:
         self.pending: list[tuple[str, Any, str | None]] = []
         """Names the walk resolves once every declaration is known (kind hint, name
         with its place, scope)."""
+        self.one_line = False
+        """Every occurrence is on one line, in span order (a trigger line's)."""
 
 
 FAILED: list[tuple[int, list[int]] | None] = [None]
@@ -498,6 +500,7 @@ def _trigger_chunk(chunk: str, line: int) -> tuple[list[Any], Symbols] | None:
     if trig is None:
         return None
     sym = Symbols()
+    sym.one_line = True     # event, keys, source, target: in column order on one line
     sym.out.append(("event", trig.event, trig.event_span, True, trig.source))
     sym.out.extend(("key", k, sp, False, trig.target)
                    for k, sp in zip(trig.keys, trig.key_spans, strict=True))

@@ -637,9 +637,14 @@ class IncrementalIndex:
                         fresh = was_at.get(at)   # read again as it was (lines added
                         if fresh is None or taken.pending or fresh.pending or \
                                 fresh.parents != taken.parents or fresh.out != taken.out:
-                            fresh = _Piece([_new(Occurrence, o) for o in taken.out],
-                                           taken.parents, taken.pending)   # in a tree)
-                            fresh.line_ordered = _ordered(fresh.out)
+                            out = [_new(Occurrence, o) for o in taken.out]
+                            fresh = _Piece(out, taken.parents, taken.pending)   # in a tree)
+                            if taken.one_line and not taken.pending:   # sorted already
+                                fresh.line_ordered = True
+                                fresh.sorted_, fresh.ctx = out, self._ctx
+                                fresh.lines = [at] * len(out)
+                            else:
+                                fresh.line_ordered = _ordered(out)
                         read[(at, chunk)] = (fresh, end, _occurrence_rows(fresh, at)
                                              if end != at else None)
                         pieces.append(fresh)
@@ -893,8 +898,8 @@ class IncrementalIndex:
     def _defs(self, p: _Piece) -> list[tuple[str, str]]:
         """The piece's definitions of the resolving kinds (kept on the piece)."""
         if p.defs is None:
-            p.defs = [(o.kind, o.name) for o in p.out
-                      if o.definition and o.kind in self._declared]
+            declared = self._declared           # (by index: a tuple's fields are
+            p.defs = [(o[0], o[1]) for o in p.out if o[3] and o[0] in declared]   # slow)
         return p.defs
 
 
