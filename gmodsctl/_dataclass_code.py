@@ -732,7 +732,7 @@ def _f89():
 def _f90():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.source,self.target,self.label,self.colour,self.dash,self.bar,)==(other.source,other.target,other.label,other.colour,other.dash,other.bar,)
+   return (self.source,self.data,self.enable,self.disable,)==(other.source,other.data,other.enable,other.disable,)
   return NotImplemented
  return __eq__
 
@@ -740,7 +740,7 @@ def _f90():
 def _f91():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.span,self.text,)==(other.span,other.text,)
+   return (self.source,self.target,self.label,self.colour,self.dash,self.bar,)==(other.source,other.target,other.label,other.colour,other.dash,other.bar,)
   return NotImplemented
  return __eq__
 
@@ -748,7 +748,7 @@ def _f91():
 def _f92():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.spec,self.values,)==(other.spec,other.values,)
+   return (self.span,self.text,)==(other.span,other.text,)
   return NotImplemented
  return __eq__
 
@@ -756,7 +756,7 @@ def _f92():
 def _f93():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.spec,self.values,self.under,)==(other.spec,other.values,other.under,)
+   return (self.spec,self.values,)==(other.spec,other.values,)
   return NotImplemented
  return __eq__
 
@@ -764,7 +764,7 @@ def _f93():
 def _f94():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.step,self.line,self.op,self.kind,self.ok,self.error,self.result,self.violations,self.assigned,self.unassigned,)==(other.step,other.line,other.op,other.kind,other.ok,other.error,other.result,other.violations,other.assigned,other.unassigned,)
+   return (self.spec,self.values,self.under,)==(other.spec,other.values,other.under,)
   return NotImplemented
  return __eq__
 
@@ -772,7 +772,7 @@ def _f94():
 def _f95():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.step,self.line,self.op,self.ok,self.kind,self.log,self.error,self.svg,self.state,)==(other.step,other.line,other.op,other.ok,other.kind,other.log,other.error,other.svg,other.state,)
+   return (self.step,self.line,self.op,self.kind,self.ok,self.error,self.result,self.violations,self.assigned,self.unassigned,)==(other.step,other.line,other.op,other.kind,other.ok,other.error,other.result,other.violations,other.assigned,other.unassigned,)
   return NotImplemented
  return __eq__
 
@@ -780,7 +780,7 @@ def _f95():
 def _f96():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.steps,self.fatigue,self.time_units,)==(other.steps,other.fatigue,other.time_units,)
+   return (self.step,self.line,self.op,self.ok,self.kind,self.log,self.error,self.svg,self.state,)==(other.step,other.line,other.op,other.ok,other.kind,other.log,other.error,other.svg,other.state,)
   return NotImplemented
  return __eq__
 
@@ -788,7 +788,7 @@ def _f96():
 def _f97():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.steps,self.gained,)==(other.steps,other.gained,)
+   return (self.steps,self.fatigue,self.time_units,)==(other.steps,other.fatigue,other.time_units,)
   return NotImplemented
  return __eq__
 
@@ -796,7 +796,7 @@ def _f97():
 def _f98():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.subject,self.state,)==(other.subject,other.state,)
+   return (self.steps,self.gained,)==(other.steps,other.gained,)
   return NotImplemented
  return __eq__
 
@@ -804,7 +804,7 @@ def _f98():
 def _f99():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.sums,self.count,self.last_kind,self.g_old,)==(other.sums,other.count,other.last_kind,other.g_old,)
+   return (self.subject,self.state,)==(other.subject,other.state,)
   return NotImplemented
  return __eq__
 
@@ -812,7 +812,7 @@ def _f99():
 def _f100():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.table,self.key,)==(other.table,other.key,)
+   return (self.sums,self.count,self.last_kind,self.g_old,)==(other.sums,other.count,other.last_kind,other.g_old,)
   return NotImplemented
  return __eq__
 
@@ -820,7 +820,7 @@ def _f100():
 def _f101():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.tag,self.attrs,self.line,self.col,self.children,self.text,)==(other.tag,other.attrs,other.line,other.col,other.children,other.text,)
+   return (self.table,self.key,)==(other.table,other.key,)
   return NotImplemented
  return __eq__
 
@@ -828,7 +828,7 @@ def _f101():
 def _f102():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.tasks,self.omacs,self.czm,self.perfect,)==(other.tasks,other.omacs,other.czm,other.perfect,)
+   return (self.tag,self.attrs,self.line,self.col,self.children,self.text,)==(other.tag,other.attrs,other.line,other.col,other.children,other.text,)
   return NotImplemented
  return __eq__
 
@@ -836,7 +836,7 @@ def _f102():
 def _f103():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.text,self.ok,self.changed,)==(other.text,other.ok,other.changed,)
+   return (self.tasks,self.omacs,self.czm,self.perfect,)==(other.tasks,other.omacs,other.czm,other.perfect,)
   return NotImplemented
  return __eq__
 
@@ -844,7 +844,7 @@ def _f103():
 def _f104():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)
+   return (self.text,self.ok,self.changed,)==(other.text,other.ok,other.changed,)
   return NotImplemented
  return __eq__
 
@@ -852,7 +852,7 @@ def _f104():
 def _f105():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.text,self.path,self.load_model,self._trace,)==(other.text,other.path,other.load_model,other._trace,)
+   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)
   return NotImplemented
  return __eq__
 
@@ -860,7 +860,7 @@ def _f105():
 def _f106():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.text,self.x,self.y,)==(other.text,other.x,other.y,)
+   return (self.text,self.path,self.load_model,self._trace,)==(other.text,other.path,other.load_model,other._trace,)
   return NotImplemented
  return __eq__
 
@@ -868,7 +868,7 @@ def _f106():
 def _f107():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.title,self.edits,)==(other.title,other.edits,)
+   return (self.text,self.x,self.y,)==(other.text,other.x,other.y,)
   return NotImplemented
  return __eq__
 
@@ -876,7 +876,7 @@ def _f107():
 def _f108():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.trace,self.engine,self.steps,)==(other.trace,other.engine,other.steps,)
+   return (self.title,self.edits,)==(other.title,other.edits,)
   return NotImplemented
  return __eq__
 
@@ -884,7 +884,7 @@ def _f108():
 def _f109():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.value,)==(other.value,)
+   return (self.trace,self.engine,self.steps,)==(other.trace,other.engine,other.steps,)
   return NotImplemented
  return __eq__
 
@@ -892,7 +892,7 @@ def _f109():
 def _f110():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.value,self.reason,)==(other.value,other.reason,)
+   return (self.value,)==(other.value,)
   return NotImplemented
  return __eq__
 
@@ -900,7 +900,7 @@ def _f110():
 def _f111():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.values,)==(other.values,)
+   return (self.value,self.reason,)==(other.value,other.reason,)
   return NotImplemented
  return __eq__
 
@@ -908,7 +908,7 @@ def _f111():
 def _f112():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.var,self.collection,self.body,)==(other.var,other.collection,other.body,)
+   return (self.values,)==(other.values,)
   return NotImplemented
  return __eq__
 
@@ -916,1122 +916,1142 @@ def _f112():
 def _f113():
  def __eq__(self,other):
   if other.__class__ is self.__class__:
-   return (self.where,self.goals,self.m,self.pmfs,self.role,self.roles,self.locals,self.sum_vars,)==(other.where,other.goals,other.m,other.pmfs,other.role,other.roles,other.locals,other.sum_vars,)
+   return (self.var,self.collection,self.body,)==(other.var,other.collection,other.body,)
   return NotImplemented
  return __eq__
 
 
 def _f114():
+ def __eq__(self,other):
+  if other.__class__ is self.__class__:
+   return (self.where,self.goals,self.m,self.pmfs,self.role,self.roles,self.locals,self.sum_vars,)==(other.where,other.goals,other.m,other.pmfs,other.role,other.roles,other.locals,other.sum_vars,)
+  return NotImplemented
+ return __eq__
+
+
+def _f115():
  def __hash__(self):
   return hash(())
  return __hash__
 
 
-def _f115():
+def _f116():
  def __hash__(self):
   return hash((self.agent,self.goal,))
  return __hash__
 
 
-def _f116():
+def _f117():
  def __hash__(self):
   return hash((self.agent,self.goal,self.role,))
  return __hash__
 
 
-def _f117():
+def _f118():
  def __hash__(self):
   return hash((self.agent,self.kind,self.key,self.value,))
  return __hash__
 
 
-def _f118():
+def _f119():
  def __hash__(self):
   return hash((self.agent,self.role,self.goal,))
  return __hash__
 
 
-def _f119():
+def _f120():
  def __hash__(self):
   return hash((self.agent,self.role,self.goal,self.goodness,))
  return __hash__
 
 
-def _f120():
+def _f121():
  def __hash__(self):
   return hash((self.algorithm,))
  return __hash__
 
 
-def _f121():
+def _f122():
  def __hash__(self):
   return hash((self.algorithm,self.seed,))
  return __hash__
 
 
-def _f122():
+def _f123():
  def __hash__(self):
   return hash((self.before,self.after,))
  return __hash__
 
 
-def _f123():
+def _f124():
  def __hash__(self):
   return hash((self.bindings,self.body,))
  return __hash__
 
 
-def _f124():
+def _f125():
  def __hash__(self):
   return hash((self.changed,self.value,self.has,self.carry,self.origin_changed,self.origin_value,self.grand_has,self.grand_value,self.first,))
  return __hash__
 
 
-def _f125():
+def _f126():
  def __hash__(self):
   return hash((self.code,self.severity,self.message,self.span,self.hint,self.file,))
  return __hash__
 
 
-def _f126():
+def _f127():
  def __hash__(self):
   return hash((self.code,self.severity,self.summary,self.fix,self.default,))
  return __hash__
 
 
-def _f127():
+def _f128():
  def __hash__(self):
   return hash((self.collection,))
  return __hash__
 
 
-def _f128():
+def _f129():
  def __hash__(self):
   return hash((self.cond,self.then,self.orelse,))
  return __hash__
 
 
-def _f129():
+def _f130():
  def __hash__(self):
   return hash((self.constraint,self.instance,self.key,self.message,))
  return __hash__
 
 
-def _f130():
+def _f131():
  def __hash__(self):
   return hash((self.disable,self.enable,))
  return __hash__
 
 
-def _f131():
+def _f132():
  def __hash__(self):
   return hash((self.event,self.keys,self.source,self.target,self.positive,self.meta,))
  return __hash__
 
 
-def _f132():
+def _f133():
  def __hash__(self):
   return hash((self.expr,self.default,))
  return __hash__
 
 
-def _f133():
+def _f134():
  def __hash__(self):
   return hash((self.field,self.check,self.reads,self.pools,self.dependents,self.budget,))
  return __hash__
 
 
-def _f134():
+def _f135():
  def __hash__(self):
   return hash((self.fields,self.run,self.views,self.pools,))
  return __hash__
 
 
-def _f135():
+def _f136():
  def __hash__(self):
   return hash((self.fn,self.args,))
  return __hash__
 
 
-def _f136():
+def _f137():
  def __hash__(self):
   return hash((self.goal,))
  return __hash__
 
 
-def _f137():
+def _f138():
  def __hash__(self):
   return hash((self.goal,self.values,))
  return __hash__
 
 
-def _f138():
+def _f139():
  def __hash__(self):
   return hash((self.has,self.value,self.mod_has,self.mod,self.init,))
  return __hash__
 
 
-def _f139():
+def _f140():
  def __hash__(self):
   return hash((self.kind,self.subject,self.key,self.cmp,self.value,))
  return __hash__
 
 
-def _f140():
+def _f141():
  def __hash__(self):
   return hash((self.kind,self.vars,self.domain,self.body,))
  return __hash__
 
 
-def _f141():
+def _f142():
  def __hash__(self):
   return hash((self.line,self.start,self.old,self.new,self.piece,))
  return __hash__
 
 
-def _f142():
+def _f143():
  def __hash__(self):
   return hash((self.lo,self.hi,))
  return __hash__
 
 
-def _f143():
+def _f144():
  def __hash__(self):
   return hash((self.meta,))
  return __hash__
 
 
-def _f144():
+def _f145():
  def __hash__(self):
   return hash((self.name,))
  return __hash__
 
 
-def _f145():
+def _f146():
  def __hash__(self):
   return hash((self.name,self.achieves,self.requires,self.needs,self.uses,self.contains,self.goodness,self.gains,self.meta,))
  return __hash__
 
 
-def _f146():
+def _f147():
  def __hash__(self):
   return hash((self.name,self.description,self.propagation,self.value_from,self.respect_trigger_keys,self.require_parent_key,self.record_mod,self.modify_adds_keys,self.fresh_on_create,self.init_follows_modify,self.mod_on_propagation,self.c51,self.keep_subtree_live,self.modify_final,self.whole_set_removal,self.partial_event_keys,self.null_missing,self.precedes_on_settle,self.preceded_start_triggered,self.and_waits_all,self.global_removal,self.descendant_raises,self.crash_notes,self.negative_as_positive,self.visible,))
  return __hash__
 
 
-def _f147():
+def _f148():
  def __hash__(self):
   return hash((self.name,self.domain,self.meta,self.type,self.range,))
  return __hash__
 
 
-def _f148():
+def _f149():
  def __hash__(self):
   return hash((self.name,self.domain,self.sources,self.type,))
  return __hash__
 
 
-def _f149():
+def _f150():
  def __hash__(self):
   return hash((self.name,self.entries,))
  return __hash__
 
 
-def _f150():
+def _f151():
  def __hash__(self):
   return hash((self.name,self.kind,self.better,))
  return __hash__
 
 
-def _f151():
+def _f152():
  def __hash__(self):
   return hash((self.name,self.kind,self.body,self.lose_agents,self.lose_capability,self.meta,self.assuming,self.fairness,self.lemma,))
  return __hash__
 
 
-def _f152():
+def _f153():
  def __hash__(self):
   return hash((self.name,self.kind,self.span,self.detail,self.children,))
  return __hash__
 
 
-def _f153():
+def _f154():
  def __hash__(self):
   return hash((self.name,self.label,self.kind,self.parent,self.keys,self.triggers_in,self.triggers_out,self.preceded_by,self.precedes,self.achieved_by,self.leaf,self.properties,))
  return __hash__
 
 
-def _f154():
+def _f155():
  def __hash__(self):
   return hash((self.name,self.meta,))
  return __hash__
 
 
-def _f155():
+def _f156():
  def __hash__(self):
   return hash((self.name,self.moderates,self.utilizes,self.body,))
  return __hash__
 
 
-def _f156():
+def _f157():
  def __hash__(self):
   return hash((self.name,self.params,self.decomposition,self.parent,self.children,self.meta,))
  return __hash__
 
 
-def _f157():
+def _f158():
  def __hash__(self):
   return hash((self.name,self.possesses,self.has,))
  return __hash__
 
 
-def _f158():
+def _f159():
  def __hash__(self):
   return hash((self.name,self.run,self.why,self.source,self.experiments,))
  return __hash__
 
 
-def _f159():
+def _f160():
  def __hash__(self):
   return hash((self.name,self.title,self.goals,self.triggers,self.precedes,self.capabilities,self.attributes,self.characteristics,self.tables,self.pmfs,self.roles,self.agent_types,self.agents,self.properties,self.meta,))
  return __hash__
 
 
-def _f160():
+def _f161():
  def __hash__(self):
   return hash((self.name,self.type,self.possesses,self.has,))
  return __hash__
 
 
-def _f161():
+def _f162():
  def __hash__(self):
   return hash((self.name,self.value,self.when,))
  return __hash__
 
 
-def _f162():
+def _f163():
  def __hash__(self):
   return hash((self.name,self.values,self.by,))
  return __hash__
 
 
-def _f163():
+def _f164():
  def __hash__(self):
   return hash((self.op,))
  return __hash__
 
 
-def _f164():
+def _f165():
  def __hash__(self):
   return hash((self.op,self.left,self.right,))
  return __hash__
 
 
-def _f165():
+def _f166():
  def __hash__(self):
   return hash((self.operand,))
  return __hash__
 
 
-def _f166():
+def _f167():
  def __hash__(self):
   return hash((self.path,))
  return __hash__
 
 
-def _f167():
+def _f168():
  def __hash__(self):
   return hash((self.path,self.ops,))
  return __hash__
 
 
-def _f168():
+def _f169():
  def __hash__(self):
   return hash((self.relays,self.queueing,self.ties,self.semantics,))
  return __hash__
 
 
-def _f169():
+def _f170():
  def __hash__(self):
   return hash((self.role,self.goal,))
  return __hash__
 
 
-def _f170():
+def _f171():
  def __hash__(self):
   return hash((self.slow_done_at_half,self.slow_left_when_idle,self.slow_kept,self.final,))
  return __hash__
 
 
-def _f171():
- def __hash__(self):
-  return hash((self.span,self.text,))
- return __hash__
-
-
 def _f172():
  def __hash__(self):
-  return hash((self.spec,self.values,))
+  return hash((self.source,self.data,self.enable,self.disable,))
  return __hash__
 
 
 def _f173():
  def __hash__(self):
-  return hash((self.spec,self.values,self.under,))
+  return hash((self.span,self.text,))
  return __hash__
 
 
 def _f174():
  def __hash__(self):
-  return hash((self.subject,self.state,))
+  return hash((self.spec,self.values,))
  return __hash__
 
 
 def _f175():
  def __hash__(self):
-  return hash((self.table,self.key,))
+  return hash((self.spec,self.values,self.under,))
  return __hash__
 
 
 def _f176():
  def __hash__(self):
-  return hash((self.title,self.edits,))
+  return hash((self.subject,self.state,))
  return __hash__
 
 
 def _f177():
  def __hash__(self):
-  return hash((self.value,))
+  return hash((self.table,self.key,))
  return __hash__
 
 
 def _f178():
  def __hash__(self):
-  return hash((self.value,self.reason,))
+  return hash((self.title,self.edits,))
  return __hash__
 
 
 def _f179():
  def __hash__(self):
-  return hash((self.values,))
+  return hash((self.value,))
  return __hash__
 
 
 def _f180():
  def __hash__(self):
-  return hash((self.var,self.collection,self.body,))
+  return hash((self.value,self.reason,))
  return __hash__
 
 
 def _f181():
+ def __hash__(self):
+  return hash((self.values,))
+ return __hash__
+
+
+def _f182():
+ def __hash__(self):
+  return hash((self.var,self.collection,self.body,))
+ return __hash__
+
+
+def _f183():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agent={self.agent!r}, keys={self.keys!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, locals={self.locals!r}, divisors={self.divisors!r})"
  return __repr__
 
 
-def _f182():
+def _f184():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r})"
  return __repr__
 
 
-def _f183():
+def _f185():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r}, goodness={self.goodness!r})"
  return __repr__
 
 
-def _f184():
+def _f186():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goodness={self.goodness!r}, reason={self.reason!r})"
  return __repr__
 
 
-def _f185():
+def _f187():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agents={self.agents!r}, _all={self._all!r}, by_goal={self.by_goal!r}, by_agent={self.by_agent!r})"
  return __repr__
 
 
-def _f186():
+def _f188():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(agents={self.agents!r}, sets={self.sets!r}, gain={self.gain!r}, usage={self.usage!r})"
  return __repr__
 
 
-def _f187():
+def _f189():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(algorithm={self.algorithm!r}, proposals={self.proposals!r}, candidates={self.candidates!r}, notes={self.notes!r}, objective={self.objective!r}, left={self.left!r}, reasoning={self.reasoning!r}, search={self.search!r}, plan={self.plan!r})"
  return __repr__
 
 
-def _f188():
+def _f190():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(before={self.before!r}, after={self.after!r})"
  return __repr__
 
 
-def _f189():
+def _f191():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(bindings={self.bindings!r}, body={self.body!r})"
  return __repr__
 
 
-def _f190():
+def _f192():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(changed={self.changed!r}, value={self.value!r}, has={self.has!r}, carry={self.carry!r}, origin_changed={self.origin_changed!r}, origin_value={self.origin_value!r}, grand_has={self.grand_has!r}, grand_value={self.grand_value!r}, first={self.first!r})"
  return __repr__
 
 
-def _f191():
+def _f193():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, message={self.message!r}, span={self.span!r}, hint={self.hint!r}, file={self.file!r}, fixes={self.fixes!r})"
  return __repr__
 
 
-def _f192():
+def _f194():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, summary={self.summary!r}, fix={self.fix!r}, default={self.default!r})"
  return __repr__
 
 
-def _f193():
+def _f195():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(collection={self.collection!r})"
  return __repr__
 
 
-def _f194():
+def _f196():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(command={self.command!r}, seed={self.seed!r}, version={self.version!r}, model_hash={self.model_hash!r}, config={self.config!r})"
  return __repr__
 
 
-def _f195():
+def _f197():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(cond={self.cond!r}, then={self.then!r}, orelse={self.orelse!r})"
  return __repr__
 
 
-def _f196():
+def _f198():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(constraint={self.constraint!r}, instance={self.instance!r}, key={self.key!r}, message={self.message!r})"
  return __repr__
 
 
-def _f197():
+def _f199():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(created={self.created!r}, states={self.states!r}, changed={self.changed!r}, explicit={self.explicit!r}, affected={self.affected!r}, notified={self.notified!r}, messages={self.messages!r})"
  return __repr__
 
 
-def _f198():
+def _f200():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(disable={self.disable!r}, enable={self.enable!r})"
  return __repr__
 
 
-def _f199():
+def _f201():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(el={self.el!r}, id={self.id!r}, text={self.text!r}, name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, children={self.children!r}, triggers={self.triggers!r}, precedes={self.precedes!r})"
  return __repr__
 
 
-def _f200():
+def _f202():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(event={self.event!r}, keys={self.keys!r}, source={self.source!r}, target={self.target!r}, positive={self.positive!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f201():
+def _f203():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(expr={self.expr!r}, default={self.default!r})"
  return __repr__
 
 
-def _f202():
+def _f204():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(field={self.field!r}, check={self.check!r}, reads={self.reads!r}, pools={self.pools!r}, dependents={self.dependents!r}, budget={self.budget!r})"
  return __repr__
 
 
-def _f203():
+def _f205():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(fields={self.fields!r}, run={self.run!r}, views={self.views!r}, pools={self.pools!r})"
  return __repr__
 
 
-def _f204():
+def _f206():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(finish={self.finish!r}, searched={self.searched!r}, reassigned={self.reassigned!r})"
  return __repr__
 
 
-def _f205():
+def _f207():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(fn={self.fn!r}, args={self.args!r})"
  return __repr__
 
 
-def _f206():
+def _f208():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(goal_xml={self.goal_xml!r}, role_xml={self.role_xml!r}, dropped={self.dropped!r})"
  return __repr__
 
 
-def _f207():
+def _f209():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(goals={self.goals!r}, views={self.views!r}, agents={self.agents!r}, roles_for={self.roles_for!r}, scorer={self.scorer!r}, policy={self.policy!r}, secondary_spec={self.secondary_spec!r}, notes={self.notes!r}, plan={self.plan!r})"
  return __repr__
 
 
-def _f208():
+def _f210():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(has={self.has!r}, value={self.value!r}, mod_has={self.mod_has!r}, mod={self.mod!r}, init={self.init!r})"
  return __repr__
 
 
-def _f209():
+def _f211():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(id={self.id!r}, spec={self.spec!r}, parent={self.parent!r}, state={self.state!r}, values={self.values!r}, init={self.init!r}, trig={self.trig!r}, trigger={self.trigger!r}, mod={self.mod!r}, children={self.children!r}, seq={self.seq!r}, live_kids={self.live_kids!r}, failed_kids={self.failed_kids!r}, achieved_kids={self.achieved_kids!r})"
  return __repr__
 
 
-def _f210():
+def _f212():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(implications={self.implications!r}, fired={self.fired!r})"
  return __repr__
 
 
-def _f211():
+def _f213():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(key={self.key!r}, lines={self.lines!r}, fill={self.fill!r}, children={self.children!r}, cls={self.cls!r}, data={self.data!r}, x={self.x!r}, y={self.y!r})"
  return __repr__
 
 
-def _f212():
+def _f214():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(kind={self.kind!r}, appear={self.appear!r}, distance={self.distance!r})"
  return __repr__
 
 
-def _f213():
+def _f215():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(kind={self.kind!r}, items={self.items!r}, span={self.span!r}, name_spans={self.name_spans!r})"
  return __repr__
 
 
-def _f214():
+def _f216():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(kind={self.kind!r}, vars={self.vars!r}, domain={self.domain!r}, body={self.body!r})"
  return __repr__
 
 
-def _f215():
+def _f217():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(kinds={self.kinds!r}, counts={self.counts!r}, agents={self.agents!r}, role_of={self.role_of!r}, X={self.X!r}, weights={self.weights!r}, cache={self.cache!r})"
  return __repr__
 
 
-def _f216():
+def _f218():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, start={self.start!r}, old={self.old!r}, new={self.new!r}, piece={self.piece!r})"
  return __repr__
 
 
-def _f217():
+def _f219():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r})"
  return __repr__
 
 
-def _f218():
+def _f220():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r})"
  return __repr__
 
 
-def _f219():
+def _f221():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r}, role={self.role!r})"
  return __repr__
 
 
-def _f220():
+def _f222():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, kind={self.kind!r}, key={self.key!r}, value={self.value!r})"
  return __repr__
 
 
-def _f221():
+def _f223():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r})"
  return __repr__
 
 
-def _f222():
+def _f224():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r}, seed={self.seed!r})"
  return __repr__
 
 
-def _f223():
+def _f225():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r})"
  return __repr__
 
 
-def _f224():
+def _f226():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r}, values={self.values!r})"
  return __repr__
 
 
-def _f225():
+def _f227():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, kind={self.kind!r}, subject={self.subject!r}, key={self.key!r}, cmp={self.cmp!r}, value={self.value!r})"
  return __repr__
 
 
-def _f226():
+def _f228():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r})"
  return __repr__
 
 
-def _f227():
+def _f229():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"
  return __repr__
 
 
-def _f228():
+def _f230():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, values={self.values!r}, by={self.by!r})"
  return __repr__
 
 
-def _f229():
+def _f231():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, op={self.op!r})"
  return __repr__
 
 
-def _f230():
+def _f232():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, path={self.path!r})"
  return __repr__
 
 
-def _f231():
+def _f233():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, spec={self.spec!r}, values={self.values!r}, under={self.under!r})"
  return __repr__
 
 
-def _f232():
+def _f234():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, values={self.values!r})"
  return __repr__
 
 
-def _f233():
+def _f235():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(lines={self.lines!r}, problem={self.problem!r})"
  return __repr__
 
 
-def _f234():
+def _f236():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(lo={self.lo!r}, hi={self.hi!r})"
  return __repr__
 
 
-def _f235():
+def _f237():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(meta={self.meta!r})"
  return __repr__
 
 
-def _f236():
+def _f238():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(model={self.model!r}, _producers={self._producers!r})"
  return __repr__
 
 
-def _f237():
+def _f239():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(model={self.model!r}, agent={self.agent!r}, goal={self.goal!r}, role_contains={self.role_contains!r}, assignments={self.assignments!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r}, bound={self.bound!r}, sums={self.sums!r})"
  return __repr__
 
 
-def _f238():
+def _f240():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(model={self.model!r}, model_path={self.model_path!r}, semantics={self.semantics!r}, journal={self.journal!r}, ops={self.ops!r}, redo_stack={self.redo_stack!r}, saved_len={self.saved_len!r}, last={self.last!r})"
  return __repr__
 
 
-def _f239():
+def _f241():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(model={self.model!r}, n={self.n!r}, agent={self.agent!r}, goal={self.goal!r}, spec={self.spec!r}, role_contains={self.role_contains!r}, sums={self.sums!r}, count={self.count!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r})"
  return __repr__
 
 
-def _f240():
+def _f242():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(model={self.model!r}, names={self.names!r}, review={self.review!r}, stress={self.stress!r}, incentive={self.incentive!r}, rcf={self.rcf!r})"
  return __repr__
 
 
-def _f241():
+def _f243():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(move={self.move!r}, search={self.search!r}, slow={self.slow!r}, slow_agent={self.slow_agent!r}, deal={self.deal!r})"
  return __repr__
 
 
-def _f242():
+def _f244():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, achieves={self.achieves!r}, requires={self.requires!r}, needs={self.needs!r}, uses={self.uses!r}, contains={self.contains!r}, goodness={self.goodness!r}, gains={self.gains!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f243():
+def _f245():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, description={self.description!r}, propagation={self.propagation!r}, value_from={self.value_from!r}, respect_trigger_keys={self.respect_trigger_keys!r}, require_parent_key={self.require_parent_key!r}, record_mod={self.record_mod!r}, modify_adds_keys={self.modify_adds_keys!r}, fresh_on_create={self.fresh_on_create!r}, init_follows_modify={self.init_follows_modify!r}, mod_on_propagation={self.mod_on_propagation!r}, c51={self.c51!r}, keep_subtree_live={self.keep_subtree_live!r}, modify_final={self.modify_final!r}, whole_set_removal={self.whole_set_removal!r}, partial_event_keys={self.partial_event_keys!r}, null_missing={self.null_missing!r}, precedes_on_settle={self.precedes_on_settle!r}, preceded_start_triggered={self.preceded_start_triggered!r}, and_waits_all={self.and_waits_all!r}, global_removal={self.global_removal!r}, descendant_raises={self.descendant_raises!r}, crash_notes={self.crash_notes!r}, negative_as_positive={self.negative_as_positive!r}, visible={self.visible!r})"
  return __repr__
 
 
-def _f244():
+def _f246():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, meta={self.meta!r}, type={self.type!r}, range={self.range!r})"
  return __repr__
 
 
-def _f245():
+def _f247():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, sources={self.sources!r}, type={self.type!r})"
  return __repr__
 
 
-def _f246():
+def _f248():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, entries={self.entries!r})"
  return __repr__
 
 
-def _f247():
+def _f249():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, better={self.better!r})"
  return __repr__
 
 
-def _f248():
+def _f250():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, body={self.body!r}, lose_agents={self.lose_agents!r}, lose_capability={self.lose_capability!r}, meta={self.meta!r}, assuming={self.assuming!r}, fairness={self.fairness!r}, lemma={self.lemma!r})"
  return __repr__
 
 
-def _f249():
+def _f251():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, span={self.span!r}, detail={self.detail!r}, children={self.children!r})"
  return __repr__
 
 
-def _f250():
+def _f252():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, label={self.label!r}, kind={self.kind!r}, parent={self.parent!r}, keys={self.keys!r}, triggers_in={self.triggers_in!r}, triggers_out={self.triggers_out!r}, preceded_by={self.preceded_by!r}, precedes={self.precedes!r}, achieved_by={self.achieved_by!r}, leaf={self.leaf!r}, properties={self.properties!r})"
  return __repr__
 
 
-def _f251():
+def _f253():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f252():
+def _f254():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, moderates={self.moderates!r}, utilizes={self.utilizes!r}, body={self.body!r})"
  return __repr__
 
 
-def _f253():
+def _f255():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, body={self.body!r}, span={self.span!r}, body_span={self.body_span!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f254():
+def _f256():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, parent={self.parent!r}, children={self.children!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f255():
+def _f257():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, possesses={self.possesses!r}, has={self.has!r})"
  return __repr__
 
 
-def _f256():
+def _f258():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, run={self.run!r}, why={self.why!r}, source={self.source!r}, experiments={self.experiments!r})"
  return __repr__
 
 
-def _f257():
+def _f259():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, semantics={self.semantics!r}, steps={self.steps!r}, note={self.note!r})"
  return __repr__
 
 
-def _f258():
+def _f260():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, title={self.title!r}, goals={self.goals!r}, triggers={self.triggers!r}, precedes={self.precedes!r}, capabilities={self.capabilities!r}, attributes={self.attributes!r}, characteristics={self.characteristics!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, roles={self.roles!r}, agent_types={self.agent_types!r}, agents={self.agents!r}, properties={self.properties!r}, meta={self.meta!r})"
  return __repr__
 
 
-def _f259():
+def _f261():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"
  return __repr__
 
 
-def _f260():
+def _f262():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(name={self.name!r}, value={self.value!r}, when={self.when!r})"
  return __repr__
 
 
-def _f261():
+def _f263():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(node={self.node!r}, divisor={self.divisor!r})"
  return __repr__
 
 
-def _f262():
+def _f264():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(nodes={self.nodes!r}, best={self.best!r}, bound={self.bound!r}, finished={self.finished!r}, monotone={self.monotone!r}, pool={self.pool!r}, columns={self.columns!r}, batched={self.batched!r}, batch_mismatches={self.batch_mismatches!r})"
  return __repr__
 
 
-def _f263():
+def _f265():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(op={self.op!r}, left={self.left!r}, right={self.right!r})"
  return __repr__
 
 
-def _f264():
+def _f266():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(operand={self.operand!r})"
  return __repr__
 
 
-def _f265():
+def _f267():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(out={self.out!r}, parents={self.parents!r}, pending={self.pending!r}, defs={self.defs!r}, sorted_={self.sorted_!r}, ctx={self.ctx!r}, lines={self.lines!r}, by_name={self.by_name!r}, line_ordered={self.line_ordered!r})"
  return __repr__
 
 
-def _f266():
+def _f268():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(path={self.path!r})"
  return __repr__
 
 
-def _f267():
+def _f269():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(path={self.path!r}, diagnostics={self.diagnostics!r}, model={self.model!r}, text={self.text!r}, suppressed={self.suppressed!r})"
  return __repr__
 
 
-def _f268():
+def _f270():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(path={self.path!r}, ops={self.ops!r})"
  return __repr__
 
 
-def _f269():
+def _f271():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(path={self.path!r}, problems={self.problems!r})"
  return __repr__
 
 
-def _f270():
+def _f272():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r})"
  return __repr__
 
 
-def _f271():
+def _f273():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r}, assignments={self.assignments!r}, sums={self.sums!r})"
  return __repr__
 
 
-def _f272():
+def _f274():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(relays={self.relays!r}, queueing={self.queueing!r}, ties={self.ties!r}, semantics={self.semantics!r})"
  return __repr__
 
 
-def _f273():
+def _f275():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(role={self.role!r}, goal={self.goal!r})"
  return __repr__
 
 
-def _f274():
+def _f276():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(role={self.role!r}, goals={self.goals!r}, pmfs={self.pmfs!r})"
  return __repr__
 
 
-def _f275():
+def _f277():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(rows={self.rows!r}, interest={self.interest!r}, files={self.files!r})"
  return __repr__
 
 
-def _f276():
+def _f278():
  def __repr__(self):
   return self.__class__.__qualname__ + f"(slow_done_at_half={self.slow_done_at_half!r}, slow_left_when_idle={self.slow_left_when_idle!r}, slow_kept={self.slow_kept!r}, final={self.final!r})"
  return __repr__
 
 
-def _f277():
- def __repr__(self):
-  return self.__class__.__qualname__ + f"(source={self.source!r}, target={self.target!r}, label={self.label!r}, colour={self.colour!r}, dash={self.dash!r}, bar={self.bar!r})"
- return __repr__
-
-
-def _f278():
- def __repr__(self):
-  return self.__class__.__qualname__ + f"(span={self.span!r}, text={self.text!r})"
- return __repr__
-
-
 def _f279():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(spec={self.spec!r}, values={self.values!r})"
+  return self.__class__.__qualname__ + f"(source={self.source!r}, data={self.data!r}, enable={self.enable!r}, disable={self.disable!r})"
  return __repr__
 
 
 def _f280():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, kind={self.kind!r}, ok={self.ok!r}, error={self.error!r}, result={self.result!r}, violations={self.violations!r}, assigned={self.assigned!r}, unassigned={self.unassigned!r})"
+  return self.__class__.__qualname__ + f"(source={self.source!r}, target={self.target!r}, label={self.label!r}, colour={self.colour!r}, dash={self.dash!r}, bar={self.bar!r})"
  return __repr__
 
 
 def _f281():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, ok={self.ok!r}, kind={self.kind!r}, log={self.log!r}, error={self.error!r}, svg={self.svg!r}, state={self.state!r})"
+  return self.__class__.__qualname__ + f"(span={self.span!r}, text={self.text!r})"
  return __repr__
 
 
 def _f282():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(steps={self.steps!r}, fatigue={self.fatigue!r}, time_units={self.time_units!r})"
+  return self.__class__.__qualname__ + f"(spec={self.spec!r}, values={self.values!r})"
  return __repr__
 
 
 def _f283():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(steps={self.steps!r}, gained={self.gained!r})"
+  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, kind={self.kind!r}, ok={self.ok!r}, error={self.error!r}, result={self.result!r}, violations={self.violations!r}, assigned={self.assigned!r}, unassigned={self.unassigned!r})"
  return __repr__
 
 
 def _f284():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(subject={self.subject!r}, state={self.state!r})"
+  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, ok={self.ok!r}, kind={self.kind!r}, log={self.log!r}, error={self.error!r}, svg={self.svg!r}, state={self.state!r})"
  return __repr__
 
 
 def _f285():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(sums={self.sums!r}, count={self.count!r}, last_kind={self.last_kind!r}, g_old={self.g_old!r})"
+  return self.__class__.__qualname__ + f"(steps={self.steps!r}, fatigue={self.fatigue!r}, time_units={self.time_units!r})"
  return __repr__
 
 
 def _f286():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(table={self.table!r}, key={self.key!r})"
+  return self.__class__.__qualname__ + f"(steps={self.steps!r}, gained={self.gained!r})"
  return __repr__
 
 
 def _f287():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(tag={self.tag!r}, attrs={self.attrs!r}, line={self.line!r}, col={self.col!r}, children={self.children!r}, text={self.text!r})"
+  return self.__class__.__qualname__ + f"(subject={self.subject!r}, state={self.state!r})"
  return __repr__
 
 
 def _f288():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(tasks={self.tasks!r}, omacs={self.omacs!r}, czm={self.czm!r}, perfect={self.perfect!r})"
+  return self.__class__.__qualname__ + f"(sums={self.sums!r}, count={self.count!r}, last_kind={self.last_kind!r}, g_old={self.g_old!r})"
  return __repr__
 
 
 def _f289():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(text={self.text!r}, ok={self.ok!r}, changed={self.changed!r})"
+  return self.__class__.__qualname__ + f"(table={self.table!r}, key={self.key!r})"
  return __repr__
 
 
 def _f290():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, config={self.config!r})"
+  return self.__class__.__qualname__ + f"(tag={self.tag!r}, attrs={self.attrs!r}, line={self.line!r}, col={self.col!r}, children={self.children!r}, text={self.text!r})"
  return __repr__
 
 
 def _f291():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, load_model={self.load_model!r})"
+  return self.__class__.__qualname__ + f"(tasks={self.tasks!r}, omacs={self.omacs!r}, czm={self.czm!r}, perfect={self.perfect!r})"
  return __repr__
 
 
 def _f292():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(text={self.text!r}, x={self.x!r}, y={self.y!r})"
+  return self.__class__.__qualname__ + f"(text={self.text!r}, ok={self.ok!r}, changed={self.changed!r})"
  return __repr__
 
 
 def _f293():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(title={self.title!r}, edits={self.edits!r})"
+  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, config={self.config!r})"
  return __repr__
 
 
 def _f294():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(trace={self.trace!r}, engine={self.engine!r}, steps={self.steps!r})"
+  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, load_model={self.load_model!r})"
  return __repr__
 
 
 def _f295():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(value={self.value!r})"
+  return self.__class__.__qualname__ + f"(text={self.text!r}, x={self.x!r}, y={self.y!r})"
  return __repr__
 
 
 def _f296():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(value={self.value!r}, reason={self.reason!r})"
+  return self.__class__.__qualname__ + f"(title={self.title!r}, edits={self.edits!r})"
  return __repr__
 
 
 def _f297():
  def __repr__(self):
-  return self.__class__.__qualname__ + f"(var={self.var!r}, collection={self.collection!r}, body={self.body!r})"
+  return self.__class__.__qualname__ + f"(trace={self.trace!r}, engine={self.engine!r}, steps={self.steps!r})"
  return __repr__
 
 
 def _f298():
  def __repr__(self):
+  return self.__class__.__qualname__ + f"(value={self.value!r})"
+ return __repr__
+
+
+def _f299():
+ def __repr__(self):
+  return self.__class__.__qualname__ + f"(value={self.value!r}, reason={self.reason!r})"
+ return __repr__
+
+
+def _f300():
+ def __repr__(self):
+  return self.__class__.__qualname__ + f"(var={self.var!r}, collection={self.collection!r}, body={self.body!r})"
+ return __repr__
+
+
+def _f301():
+ def __repr__(self):
   return self.__class__.__qualname__ + f"(where={self.where!r}, goals={self.goals!r}, m={self.m!r}, pmfs={self.pmfs!r}, role={self.role!r}, roles={self.roles!r}, locals={self.locals!r}, sum_vars={self.sum_vars!r})"
  return __repr__
 
 
-def _f299(_type_agent, _type_keys, _type_tables, _type_pmfs, _type_locals, _type_divisors, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_keys, _dflt_tables, _dflt_pmfs, _dflt_locals, _dflt_divisors, _return_type):
+def _f302(_type_agent, _type_keys, _type_tables, _type_pmfs, _type_locals, _type_divisors, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_keys, _dflt_tables, _dflt_pmfs, _dflt_locals, _dflt_divisors, _return_type):
  def __init__(self,agent:_type_agent,keys:_type_keys=_HAS_DEFAULT_FACTORY,tables:_type_tables=_HAS_DEFAULT_FACTORY,pmfs:_type_pmfs=_HAS_DEFAULT_FACTORY,locals:_type_locals=_HAS_DEFAULT_FACTORY,divisors:_type_divisors=_HAS_DEFAULT_FACTORY)->_return_type:
   self.agent=agent
   self.keys=_dflt_keys() if keys is _HAS_DEFAULT_FACTORY else keys
@@ -2042,7 +2062,7 @@ def _f299(_type_agent, _type_keys, _type_tables, _type_pmfs, _type_locals, _type
  return __init__
 
 
-def _f300(_type_agent, _type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f303(_type_agent, _type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'agent',agent)
   __dataclass_builtins_object__.__setattr__(self,'role',role)
@@ -2050,7 +2070,7 @@ def _f300(_type_agent, _type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __
  return __init__
 
 
-def _f301(_type_agent, _type_role, _type_goal, _type_goodness, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f304(_type_agent, _type_role, _type_goal, _type_goodness, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal,goodness:_type_goodness)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'agent',agent)
   __dataclass_builtins_object__.__setattr__(self,'role',role)
@@ -2059,7 +2079,7 @@ def _f301(_type_agent, _type_role, _type_goal, _type_goodness, MISSING, _HAS_DEF
  return __init__
 
 
-def _f302(_type_agent, _type_role, _type_goodness, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f305(_type_agent, _type_role, _type_goodness, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,agent:_type_agent,role:_type_role,goodness:_type_goodness,reason:_type_reason)->_return_type:
   self.agent=agent
   self.role=role
@@ -2068,7 +2088,7 @@ def _f302(_type_agent, _type_role, _type_goodness, _type_reason, MISSING, _HAS_D
  return __init__
 
 
-def _f303(_type_agents, _type__all, _type_by_goal, _type_by_agent, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_agents, _dflt__all, _dflt_by_goal, _dflt_by_agent, _return_type):
+def _f306(_type_agents, _type__all, _type_by_goal, _type_by_agent, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_agents, _dflt__all, _dflt_by_goal, _dflt_by_agent, _return_type):
  def __init__(self,agents:_type_agents=_HAS_DEFAULT_FACTORY,_all:_type__all=_HAS_DEFAULT_FACTORY,by_goal:_type_by_goal=_HAS_DEFAULT_FACTORY,by_agent:_type_by_agent=_HAS_DEFAULT_FACTORY)->_return_type:
   self.agents=_dflt_agents() if agents is _HAS_DEFAULT_FACTORY else agents
   self._all=_dflt__all() if _all is _HAS_DEFAULT_FACTORY else _all
@@ -2077,7 +2097,7 @@ def _f303(_type_agents, _type__all, _type_by_goal, _type_by_agent, MISSING, _HAS
  return __init__
 
 
-def _f304(_type_agents, _type_sets, _type_gain, _type_usage, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f307(_type_agents, _type_sets, _type_gain, _type_usage, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,agents:_type_agents,sets:_type_sets,gain:_type_gain,usage:_type_usage)->_return_type:
   self.agents=agents
   self.sets=sets
@@ -2086,7 +2106,7 @@ def _f304(_type_agents, _type_sets, _type_gain, _type_usage, MISSING, _HAS_DEFAU
  return __init__
 
 
-def _f305(_type_algorithm, _type_proposals, _type_candidates, _type_notes, _type_objective, _type_left, _type_reasoning, _type_search, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reasoning, _dflt_search, _dflt_plan, _return_type):
+def _f308(_type_algorithm, _type_proposals, _type_candidates, _type_notes, _type_objective, _type_left, _type_reasoning, _type_search, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reasoning, _dflt_search, _dflt_plan, _return_type):
  def __init__(self,algorithm:_type_algorithm,proposals:_type_proposals,candidates:_type_candidates,notes:_type_notes,objective:_type_objective,left:_type_left,reasoning:_type_reasoning=_HAS_DEFAULT_FACTORY,search:_type_search=_dflt_search,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:
   self.algorithm=algorithm
   self.proposals=proposals
@@ -2100,7 +2120,7 @@ def _f305(_type_algorithm, _type_proposals, _type_candidates, _type_notes, _type
  return __init__
 
 
-def _f306(_type_before, _type_after, _type_span, _type_after_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_after_span, _return_type):
+def _f309(_type_before, _type_after, _type_span, _type_after_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_after_span, _return_type):
  def __init__(self,before:_type_before,after:_type_after,span:_type_span=_dflt_span,after_span:_type_after_span=_dflt_after_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'before',before)
   __dataclass_builtins_object__.__setattr__(self,'after',after)
@@ -2109,7 +2129,7 @@ def _f306(_type_before, _type_after, _type_span, _type_after_span, MISSING, _HAS
  return __init__
 
 
-def _f307(_type_bindings, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f310(_type_bindings, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,bindings:_type_bindings,body:_type_body,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'bindings',bindings)
   __dataclass_builtins_object__.__setattr__(self,'body',body)
@@ -2117,7 +2137,7 @@ def _f307(_type_bindings, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY,
  return __init__
 
 
-def _f308(_type_changed, _type_value, _type_has, _type_carry, _type_origin_changed, _type_origin_value, _type_grand_has, _type_grand_value, _type_first, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f311(_type_changed, _type_value, _type_has, _type_carry, _type_origin_changed, _type_origin_value, _type_grand_has, _type_grand_value, _type_first, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,changed:_type_changed,value:_type_value,has:_type_has,carry:_type_carry,origin_changed:_type_origin_changed,origin_value:_type_origin_value,grand_has:_type_grand_has,grand_value:_type_grand_value,first:_type_first)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'changed',changed)
   __dataclass_builtins_object__.__setattr__(self,'value',value)
@@ -2131,7 +2151,7 @@ def _f308(_type_changed, _type_value, _type_has, _type_carry, _type_origin_chang
  return __init__
 
 
-def _f309(_type_code, _type_severity, _type_message, _type_span, _type_hint, _type_file, _type_fixes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_hint, _dflt_file, _dflt_fixes, _return_type):
+def _f312(_type_code, _type_severity, _type_message, _type_span, _type_hint, _type_file, _type_fixes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_hint, _dflt_file, _dflt_fixes, _return_type):
  def __init__(self,code:_type_code,severity:_type_severity,message:_type_message,span:_type_span=_dflt_span,hint:_type_hint=_dflt_hint,file:_type_file=_dflt_file,fixes:_type_fixes=_dflt_fixes)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'code',code)
   __dataclass_builtins_object__.__setattr__(self,'severity',severity)
@@ -2143,7 +2163,7 @@ def _f309(_type_code, _type_severity, _type_message, _type_span, _type_hint, _ty
  return __init__
 
 
-def _f310(_type_code, _type_severity, _type_summary, _type_fix, _type_default, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_default, _return_type):
+def _f313(_type_code, _type_severity, _type_summary, _type_fix, _type_default, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_default, _return_type):
  def __init__(self,code:_type_code,severity:_type_severity,summary:_type_summary,fix:_type_fix,default:_type_default=_dflt_default)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'code',code)
   __dataclass_builtins_object__.__setattr__(self,'severity',severity)
@@ -2153,14 +2173,14 @@ def _f310(_type_code, _type_severity, _type_summary, _type_fix, _type_default, M
  return __init__
 
 
-def _f311(_type_collection, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f314(_type_collection, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,collection:_type_collection,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'collection',collection)
   __dataclass_builtins_object__.__setattr__(self,'span',span)
  return __init__
 
 
-def _f312(_type_command, _type_seed, _type_version, _type_model_hash, _type_config, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f315(_type_command, _type_seed, _type_version, _type_model_hash, _type_config, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,command:_type_command,seed:_type_seed,version:_type_version,model_hash:_type_model_hash,config:_type_config)->_return_type:
   self.command=command
   self.seed=seed
@@ -2170,7 +2190,7 @@ def _f312(_type_command, _type_seed, _type_version, _type_model_hash, _type_conf
  return __init__
 
 
-def _f313(_type_cond, _type_then, _type_orelse, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f316(_type_cond, _type_then, _type_orelse, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,cond:_type_cond,then:_type_then,orelse:_type_orelse,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'cond',cond)
   __dataclass_builtins_object__.__setattr__(self,'then',then)
@@ -2179,7 +2199,7 @@ def _f313(_type_cond, _type_then, _type_orelse, _type_span, MISSING, _HAS_DEFAUL
  return __init__
 
 
-def _f314(_type_constraint, _type_instance, _type_key, _type_message, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f317(_type_constraint, _type_instance, _type_key, _type_message, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,constraint:_type_constraint,instance:_type_instance,key:_type_key,message:_type_message)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'constraint',constraint)
   __dataclass_builtins_object__.__setattr__(self,'instance',instance)
@@ -2188,7 +2208,7 @@ def _f314(_type_constraint, _type_instance, _type_key, _type_message, MISSING, _
  return __init__
 
 
-def _f315(_type_created, _type_states, _type_changed, _type_explicit, _type_affected, _type_notified, _type_messages, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_created, _dflt_states, _dflt_changed, _dflt_explicit, _dflt_affected, _dflt_notified, _dflt_messages, _return_type):
+def _f318(_type_created, _type_states, _type_changed, _type_explicit, _type_affected, _type_notified, _type_messages, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_created, _dflt_states, _dflt_changed, _dflt_explicit, _dflt_affected, _dflt_notified, _dflt_messages, _return_type):
  def __init__(self,created:_type_created=_HAS_DEFAULT_FACTORY,states:_type_states=_HAS_DEFAULT_FACTORY,changed:_type_changed=_HAS_DEFAULT_FACTORY,explicit:_type_explicit=_HAS_DEFAULT_FACTORY,affected:_type_affected=_HAS_DEFAULT_FACTORY,notified:_type_notified=_HAS_DEFAULT_FACTORY,messages:_type_messages=_HAS_DEFAULT_FACTORY)->_return_type:
   self.created=_dflt_created() if created is _HAS_DEFAULT_FACTORY else created
   self.states=_dflt_states() if states is _HAS_DEFAULT_FACTORY else states
@@ -2200,14 +2220,14 @@ def _f315(_type_created, _type_states, _type_changed, _type_explicit, _type_affe
  return __init__
 
 
-def _f316(_type_disable, _type_enable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_disable, _dflt_enable, _return_type):
+def _f319(_type_disable, _type_enable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_disable, _dflt_enable, _return_type):
  def __init__(self,disable:_type_disable=_HAS_DEFAULT_FACTORY,enable:_type_enable=_HAS_DEFAULT_FACTORY)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'disable',_dflt_disable() if disable is _HAS_DEFAULT_FACTORY else disable)
   __dataclass_builtins_object__.__setattr__(self,'enable',_dflt_enable() if enable is _HAS_DEFAULT_FACTORY else enable)
  return __init__
 
 
-def _f317(_type_el, _type_id, _type_text, _type_name, _type_params, _type_decomposition, _type_children, _type_triggers, _type_precedes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_children, _dflt_triggers, _dflt_precedes, _return_type):
+def _f320(_type_el, _type_id, _type_text, _type_name, _type_params, _type_decomposition, _type_children, _type_triggers, _type_precedes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_children, _dflt_triggers, _dflt_precedes, _return_type):
  def __init__(self,el:_type_el,id:_type_id,text:_type_text,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,children:_type_children=_HAS_DEFAULT_FACTORY,triggers:_type_triggers=_HAS_DEFAULT_FACTORY,precedes:_type_precedes=_HAS_DEFAULT_FACTORY)->_return_type:
   self.el=el
   self.id=id
@@ -2221,7 +2241,7 @@ def _f317(_type_el, _type_id, _type_text, _type_name, _type_params, _type_decomp
  return __init__
 
 
-def _f318(_type_event, _type_keys, _type_source, _type_target, _type_positive, _type_span, _type_source_span, _type_target_span, _type_meta, _type_event_span, _type_key_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_positive, _dflt_span, _dflt_source_span, _dflt_target_span, _dflt_meta, _dflt_event_span, _dflt_key_spans, _return_type):
+def _f321(_type_event, _type_keys, _type_source, _type_target, _type_positive, _type_span, _type_source_span, _type_target_span, _type_meta, _type_event_span, _type_key_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_positive, _dflt_span, _dflt_source_span, _dflt_target_span, _dflt_meta, _dflt_event_span, _dflt_key_spans, _return_type):
  def __init__(self,event:_type_event,keys:_type_keys,source:_type_source,target:_type_target,positive:_type_positive=_dflt_positive,span:_type_span=_dflt_span,source_span:_type_source_span=_dflt_source_span,target_span:_type_target_span=_dflt_target_span,meta:_type_meta=_dflt_meta,event_span:_type_event_span=_dflt_event_span,key_spans:_type_key_spans=_dflt_key_spans)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'event',event)
   __dataclass_builtins_object__.__setattr__(self,'keys',keys)
@@ -2237,7 +2257,7 @@ def _f318(_type_event, _type_keys, _type_source, _type_target, _type_positive, _
  return __init__
 
 
-def _f319(_type_expr, _type_default, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f322(_type_expr, _type_default, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,expr:_type_expr,default:_type_default,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'expr',expr)
   __dataclass_builtins_object__.__setattr__(self,'default',default)
@@ -2245,7 +2265,7 @@ def _f319(_type_expr, _type_default, _type_span, MISSING, _HAS_DEFAULT_FACTORY, 
  return __init__
 
 
-def _f320(_type_field, _type_check, _type_reads, _type_pools, _type_dependents, _type_budget, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pools, _dflt_dependents, _dflt_budget, _return_type):
+def _f323(_type_field, _type_check, _type_reads, _type_pools, _type_dependents, _type_budget, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pools, _dflt_dependents, _dflt_budget, _return_type):
  def __init__(self,field:_type_field,check:_type_check,reads:_type_reads,pools:_type_pools=_dflt_pools,dependents:_type_dependents=_dflt_dependents,budget:_type_budget=_dflt_budget)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'field',field)
   __dataclass_builtins_object__.__setattr__(self,'check',check)
@@ -2256,7 +2276,7 @@ def _f320(_type_field, _type_check, _type_reads, _type_pools, _type_dependents, 
  return __init__
 
 
-def _f321(_type_fields, _type_run, _type_views, _type_pools, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_views, _dflt_pools, _return_type):
+def _f324(_type_fields, _type_run, _type_views, _type_pools, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_views, _dflt_pools, _return_type):
  def __init__(self,fields:_type_fields,run:_type_run,views:_type_views=_HAS_DEFAULT_FACTORY,pools:_type_pools=_dflt_pools)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'fields',fields)
   __dataclass_builtins_object__.__setattr__(self,'run',run)
@@ -2265,7 +2285,7 @@ def _f321(_type_fields, _type_run, _type_views, _type_pools, MISSING, _HAS_DEFAU
  return __init__
 
 
-def _f322(_type_finish, _type_searched, _type_reassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reassigned, _return_type):
+def _f325(_type_finish, _type_searched, _type_reassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reassigned, _return_type):
  def __init__(self,finish:_type_finish,searched:_type_searched,reassigned:_type_reassigned=_HAS_DEFAULT_FACTORY)->_return_type:
   self.finish=finish
   self.searched=searched
@@ -2273,7 +2293,7 @@ def _f322(_type_finish, _type_searched, _type_reassigned, MISSING, _HAS_DEFAULT_
  return __init__
 
 
-def _f323(_type_fn, _type_args, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f326(_type_fn, _type_args, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,fn:_type_fn,args:_type_args,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'fn',fn)
   __dataclass_builtins_object__.__setattr__(self,'args',args)
@@ -2281,7 +2301,7 @@ def _f323(_type_fn, _type_args, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dat
  return __init__
 
 
-def _f324(_type_goal_xml, _type_role_xml, _type_dropped, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_dropped, _return_type):
+def _f327(_type_goal_xml, _type_role_xml, _type_dropped, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_dropped, _return_type):
  def __init__(self,goal_xml:_type_goal_xml,role_xml:_type_role_xml,dropped:_type_dropped=_HAS_DEFAULT_FACTORY)->_return_type:
   self.goal_xml=goal_xml
   self.role_xml=role_xml
@@ -2289,7 +2309,7 @@ def _f324(_type_goal_xml, _type_role_xml, _type_dropped, MISSING, _HAS_DEFAULT_F
  return __init__
 
 
-def _f325(_type_goals, _type_views, _type_agents, _type_roles_for, _type_scorer, _type_policy, _type_secondary_spec, _type_notes, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_policy, _dflt_secondary_spec, _dflt_notes, _dflt_plan, _return_type):
+def _f328(_type_goals, _type_views, _type_agents, _type_roles_for, _type_scorer, _type_policy, _type_secondary_spec, _type_notes, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_policy, _dflt_secondary_spec, _dflt_notes, _dflt_plan, _return_type):
  def __init__(self,goals:_type_goals,views:_type_views,agents:_type_agents,roles_for:_type_roles_for,scorer:_type_scorer,policy:_type_policy=_dflt_policy,secondary_spec:_type_secondary_spec=_dflt_secondary_spec,notes:_type_notes=_HAS_DEFAULT_FACTORY,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:
   self.goals=goals
   self.views=views
@@ -2303,7 +2323,7 @@ def _f325(_type_goals, _type_views, _type_agents, _type_roles_for, _type_scorer,
  return __init__
 
 
-def _f326(_type_has, _type_value, _type_mod_has, _type_mod, _type_init, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f329(_type_has, _type_value, _type_mod_has, _type_mod, _type_init, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,has:_type_has,value:_type_value,mod_has:_type_mod_has,mod:_type_mod,init:_type_init)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'has',has)
   __dataclass_builtins_object__.__setattr__(self,'value',value)
@@ -2313,7 +2333,7 @@ def _f326(_type_has, _type_value, _type_mod_has, _type_mod, _type_init, MISSING,
  return __init__
 
 
-def _f327(_type_id, _type_spec, _type_parent, _type_state, _type_values, _type_init, _type_trig, _type_trigger, _type_mod, _type_children, _type_seq, _type_live_kids, _type_failed_kids, _type_achieved_kids, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_mod, _dflt_children, _dflt_seq, _dflt_live_kids, _dflt_failed_kids, _dflt_achieved_kids, _return_type):
+def _f330(_type_id, _type_spec, _type_parent, _type_state, _type_values, _type_init, _type_trig, _type_trigger, _type_mod, _type_children, _type_seq, _type_live_kids, _type_failed_kids, _type_achieved_kids, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_mod, _dflt_children, _dflt_seq, _dflt_live_kids, _dflt_failed_kids, _dflt_achieved_kids, _return_type):
  def __init__(self,id:_type_id,spec:_type_spec,parent:_type_parent,state:_type_state,values:_type_values,init:_type_init,trig:_type_trig,trigger:_type_trigger,mod:_type_mod=_HAS_DEFAULT_FACTORY,children:_type_children=_HAS_DEFAULT_FACTORY,seq:_type_seq=_dflt_seq,live_kids:_type_live_kids=_dflt_live_kids,failed_kids:_type_failed_kids=_dflt_failed_kids,achieved_kids:_type_achieved_kids=_dflt_achieved_kids)->_return_type:
   self.id=id
   self.spec=spec
@@ -2332,14 +2352,14 @@ def _f327(_type_id, _type_spec, _type_parent, _type_state, _type_values, _type_i
  return __init__
 
 
-def _f328(_type_implications, _type_fired, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_implications, _dflt_fired, _return_type):
+def _f331(_type_implications, _type_fired, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_implications, _dflt_fired, _return_type):
  def __init__(self,implications:_type_implications=_HAS_DEFAULT_FACTORY,fired:_type_fired=_HAS_DEFAULT_FACTORY)->_return_type:
   self.implications=_dflt_implications() if implications is _HAS_DEFAULT_FACTORY else implications
   self.fired=_dflt_fired() if fired is _HAS_DEFAULT_FACTORY else fired
  return __init__
 
 
-def _f329(_type_key, _type_lines, _type_fill, _type_children, _type_cls, _type_data, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_fill, _dflt_children, _dflt_cls, _dflt_data, _dflt_x, _dflt_y, _return_type):
+def _f332(_type_key, _type_lines, _type_fill, _type_children, _type_cls, _type_data, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_fill, _dflt_children, _dflt_cls, _dflt_data, _dflt_x, _dflt_y, _return_type):
  def __init__(self,key:_type_key,lines:_type_lines,fill:_type_fill=_dflt_fill,children:_type_children=_HAS_DEFAULT_FACTORY,cls:_type_cls=_dflt_cls,data:_type_data=_dflt_data,x:_type_x=_dflt_x,y:_type_y=_dflt_y)->_return_type:
   self.key=key
   self.lines=lines
@@ -2352,7 +2372,7 @@ def _f329(_type_key, _type_lines, _type_fill, _type_children, _type_cls, _type_d
  return __init__
 
 
-def _f330(_type_kind, _type_appear, _type_distance, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f333(_type_kind, _type_appear, _type_distance, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,kind:_type_kind,appear:_type_appear,distance:_type_distance)->_return_type:
   self.kind=kind
   self.appear=appear
@@ -2360,7 +2380,7 @@ def _f330(_type_kind, _type_appear, _type_distance, MISSING, _HAS_DEFAULT_FACTOR
  return __init__
 
 
-def _f331(_type_kind, _type_items, _type_span, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_items, _dflt_span, _dflt_name_spans, _return_type):
+def _f334(_type_kind, _type_items, _type_span, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_items, _dflt_span, _dflt_name_spans, _return_type):
  def __init__(self,kind:_type_kind,items:_type_items=_HAS_DEFAULT_FACTORY,span:_type_span=_dflt_span,name_spans:_type_name_spans=_HAS_DEFAULT_FACTORY)->_return_type:
   self.kind=kind
   self.items=_dflt_items() if items is _HAS_DEFAULT_FACTORY else items
@@ -2369,7 +2389,7 @@ def _f331(_type_kind, _type_items, _type_span, _type_name_spans, MISSING, _HAS_D
  return __init__
 
 
-def _f332(_type_kind, _type_vars, _type_domain, _type_body, _type_span, _type_domain_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_domain_span, _return_type):
+def _f335(_type_kind, _type_vars, _type_domain, _type_body, _type_span, _type_domain_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_domain_span, _return_type):
  def __init__(self,kind:_type_kind,vars:_type_vars,domain:_type_domain,body:_type_body,span:_type_span=_dflt_span,domain_span:_type_domain_span=_dflt_domain_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'kind',kind)
   __dataclass_builtins_object__.__setattr__(self,'vars',vars)
@@ -2380,7 +2400,7 @@ def _f332(_type_kind, _type_vars, _type_domain, _type_body, _type_span, _type_do
  return __init__
 
 
-def _f333(_type_kinds, _type_counts, _type_agents, _type_role_of, _type_X, _type_weights, _type_cache, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f336(_type_kinds, _type_counts, _type_agents, _type_role_of, _type_X, _type_weights, _type_cache, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,kinds:_type_kinds,counts:_type_counts,agents:_type_agents,role_of:_type_role_of,X:_type_X,weights:_type_weights,cache:_type_cache)->_return_type:
   self.kinds=kinds
   self.counts=counts
@@ -2392,7 +2412,7 @@ def _f333(_type_kinds, _type_counts, _type_agents, _type_role_of, _type_X, _type
  return __init__
 
 
-def _f334(_type_line, _type_start, _type_old, _type_new, _type_piece, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f337(_type_line, _type_start, _type_old, _type_new, _type_piece, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,line:_type_line,start:_type_start,old:_type_old,new:_type_new,piece:_type_piece)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'start',start)
@@ -2402,14 +2422,14 @@ def _f334(_type_line, _type_start, _type_old, _type_new, _type_piece, MISSING, _
  return __init__
 
 
-def _f335(_type_line, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f338(_type_line, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
  return __init__
 
 
-def _f336(_type_line, _type_text, _type_agent, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f339(_type_line, _type_text, _type_agent, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,agent:_type_agent,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2418,7 +2438,7 @@ def _f336(_type_line, _type_text, _type_agent, _type_goal, MISSING, _HAS_DEFAULT
  return __init__
 
 
-def _f337(_type_line, _type_text, _type_agent, _type_goal, _type_role, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_role, _return_type):
+def _f340(_type_line, _type_text, _type_agent, _type_goal, _type_role, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_role, _return_type):
  def __init__(self,agent:_type_agent,goal:_type_goal,role:_type_role=_dflt_role,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2428,7 +2448,7 @@ def _f337(_type_line, _type_text, _type_agent, _type_goal, _type_role, MISSING, 
  return __init__
 
 
-def _f338(_type_line, _type_text, _type_agent, _type_kind, _type_key, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f341(_type_line, _type_text, _type_agent, _type_kind, _type_key, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,agent:_type_agent,kind:_type_kind,key:_type_key,value:_type_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2439,7 +2459,7 @@ def _f338(_type_line, _type_text, _type_agent, _type_kind, _type_key, _type_valu
  return __init__
 
 
-def _f339(_type_line, _type_text, _type_algorithm, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f342(_type_line, _type_text, _type_algorithm, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,algorithm:_type_algorithm,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2447,7 +2467,7 @@ def _f339(_type_line, _type_text, _type_algorithm, MISSING, _HAS_DEFAULT_FACTORY
  return __init__
 
 
-def _f340(_type_line, _type_text, _type_algorithm, _type_seed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_algorithm, _dflt_seed, _return_type):
+def _f343(_type_line, _type_text, _type_algorithm, _type_seed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_algorithm, _dflt_seed, _return_type):
  def __init__(self,algorithm:_type_algorithm=_dflt_algorithm,seed:_type_seed=_dflt_seed,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2456,7 +2476,7 @@ def _f340(_type_line, _type_text, _type_algorithm, _type_seed, MISSING, _HAS_DEF
  return __init__
 
 
-def _f341(_type_line, _type_text, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f344(_type_line, _type_text, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2464,7 +2484,7 @@ def _f341(_type_line, _type_text, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __d
  return __init__
 
 
-def _f342(_type_line, _type_text, _type_goal, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f345(_type_line, _type_text, _type_goal, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,goal:_type_goal,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2473,7 +2493,7 @@ def _f342(_type_line, _type_text, _type_goal, _type_values, MISSING, _HAS_DEFAUL
  return __init__
 
 
-def _f343(_type_line, _type_text, _type_kind, _type_subject, _type_key, _type_cmp, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_subject, _dflt_key, _dflt_cmp, _dflt_value, _return_type):
+def _f346(_type_line, _type_text, _type_kind, _type_subject, _type_key, _type_cmp, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_subject, _dflt_key, _dflt_cmp, _dflt_value, _return_type):
  def __init__(self,kind:_type_kind,subject:_type_subject=_dflt_subject,key:_type_key=_dflt_key,cmp:_type_cmp=_dflt_cmp,value:_type_value=_dflt_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2485,7 +2505,7 @@ def _f343(_type_line, _type_text, _type_kind, _type_subject, _type_key, _type_cm
  return __init__
 
 
-def _f344(_type_line, _type_text, _type_name, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f347(_type_line, _type_text, _type_name, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,name:_type_name,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2493,7 +2513,7 @@ def _f344(_type_line, _type_text, _type_name, MISSING, _HAS_DEFAULT_FACTORY, __d
  return __init__
 
 
-def _f345(_type_line, _type_text, _type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_possesses, _dflt_has, _return_type):
+def _f348(_type_line, _type_text, _type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_possesses, _dflt_has, _return_type):
  def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2504,7 +2524,7 @@ def _f345(_type_line, _type_text, _type_name, _type_type, _type_possesses, _type
  return __init__
 
 
-def _f346(_type_line, _type_text, _type_name, _type_values, _type_by, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f349(_type_line, _type_text, _type_name, _type_values, _type_by, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,name:_type_name,values:_type_values,by:_type_by,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2514,7 +2534,7 @@ def _f346(_type_line, _type_text, _type_name, _type_values, _type_by, MISSING, _
  return __init__
 
 
-def _f347(_type_line, _type_text, _type_op, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f350(_type_line, _type_text, _type_op, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,op:_type_op,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2522,7 +2542,7 @@ def _f347(_type_line, _type_text, _type_op, MISSING, _HAS_DEFAULT_FACTORY, __dat
  return __init__
 
 
-def _f348(_type_line, _type_text, _type_path, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f351(_type_line, _type_text, _type_path, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,path:_type_path,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2530,7 +2550,7 @@ def _f348(_type_line, _type_text, _type_path, MISSING, _HAS_DEFAULT_FACTORY, __d
  return __init__
 
 
-def _f349(_type_line, _type_text, _type_spec, _type_values, _type_under, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f352(_type_line, _type_text, _type_spec, _type_values, _type_under, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,spec:_type_spec,values:_type_values,under:_type_under,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2540,7 +2560,7 @@ def _f349(_type_line, _type_text, _type_spec, _type_values, _type_under, MISSING
  return __init__
 
 
-def _f350(_type_line, _type_text, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
+def _f353(_type_line, _type_text, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):
  def __init__(self,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'line',line)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
@@ -2548,34 +2568,34 @@ def _f350(_type_line, _type_text, _type_values, MISSING, _HAS_DEFAULT_FACTORY, _
  return __init__
 
 
-def _f351(_type_lines, _type_problem, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problem, _return_type):
+def _f354(_type_lines, _type_problem, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problem, _return_type):
  def __init__(self,lines:_type_lines,problem:_type_problem=_dflt_problem)->_return_type:
   self.lines=lines
   self.problem=problem
  return __init__
 
 
-def _f352(_type_lo, _type_hi, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f355(_type_lo, _type_hi, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,lo:_type_lo,hi:_type_hi)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'lo',lo)
   __dataclass_builtins_object__.__setattr__(self,'hi',hi)
  return __init__
 
 
-def _f353(_type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f356(_type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,meta:_type_meta)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'meta',meta)
  return __init__
 
 
-def _f354(_type_model, _type__producers, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__producers, _return_type):
+def _f357(_type_model, _type__producers, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__producers, _return_type):
  def __init__(self,model:_type_model,_producers:_type__producers=_HAS_DEFAULT_FACTORY)->_return_type:
   self.model=model
   self._producers=_dflt__producers() if _producers is _HAS_DEFAULT_FACTORY else _producers
  return __init__
 
 
-def _f355(_type_model, _type_agent, _type_goal, _type_role_contains, _type_assignments, _type_pmfs, _type_pmf_names, _type_locals, _type_bound, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _dflt_bound, _dflt_sums, _return_type):
+def _f358(_type_model, _type_agent, _type_goal, _type_role_contains, _type_assignments, _type_pmfs, _type_pmf_names, _type_locals, _type_bound, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _dflt_bound, _dflt_sums, _return_type):
  def __init__(self,model:_type_model,agent:_type_agent,goal:_type_goal,role_contains:_type_role_contains,assignments:_type_assignments,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY,bound:_type_bound=_HAS_DEFAULT_FACTORY,sums:_type_sums=_dflt_sums)->_return_type:
   self.model=model
   self.agent=agent
@@ -2590,7 +2610,7 @@ def _f355(_type_model, _type_agent, _type_goal, _type_role_contains, _type_assig
  return __init__
 
 
-def _f356(_type_model, _type_model_path, _type_semantics, _type_journal, _type_ops, _type_redo_stack, _type_saved_len, _type_last, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_semantics, _dflt_journal, _dflt_ops, _dflt_redo_stack, _dflt_saved_len, _dflt_last, _return_type):
+def _f359(_type_model, _type_model_path, _type_semantics, _type_journal, _type_ops, _type_redo_stack, _type_saved_len, _type_last, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_semantics, _dflt_journal, _dflt_ops, _dflt_redo_stack, _dflt_saved_len, _dflt_last, _return_type):
  def __init__(self,model:_type_model,model_path:_type_model_path,semantics:_type_semantics=_dflt_semantics,journal:_type_journal=_dflt_journal,ops:_type_ops=_HAS_DEFAULT_FACTORY,redo_stack:_type_redo_stack=_HAS_DEFAULT_FACTORY,saved_len:_type_saved_len=_dflt_saved_len,last:_type_last=_dflt_last)->_return_type:
   self.model=model
   self.model_path=model_path
@@ -2604,7 +2624,7 @@ def _f356(_type_model, _type_model_path, _type_semantics, _type_journal, _type_o
  return __init__
 
 
-def _f357(_type_model, _type_n, _type_agent, _type_goal, _type_spec, _type_role_contains, _type_sums, _type_count, _type_pmfs, _type_pmf_names, _type_locals, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_role_contains, _dflt_sums, _dflt_count, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _return_type):
+def _f360(_type_model, _type_n, _type_agent, _type_goal, _type_spec, _type_role_contains, _type_sums, _type_count, _type_pmfs, _type_pmf_names, _type_locals, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_role_contains, _dflt_sums, _dflt_count, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _return_type):
  def __init__(self,model:_type_model,n:_type_n,agent:_type_agent,goal:_type_goal,spec:_type_spec,role_contains:_type_role_contains=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY,count:_type_count=_dflt_count,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY)->_return_type:
   self.model=model
   self.n=n
@@ -2620,7 +2640,7 @@ def _f357(_type_model, _type_n, _type_agent, _type_goal, _type_spec, _type_role_
  return __init__
 
 
-def _f358(_type_model, _type_names, _type_review, _type_stress, _type_incentive, _type_rcf, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f361(_type_model, _type_names, _type_review, _type_stress, _type_incentive, _type_rcf, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,model:_type_model,names:_type_names,review:_type_review,stress:_type_stress,incentive:_type_incentive,rcf:_type_rcf)->_return_type:
   self.model=model
   self.names=names
@@ -2631,7 +2651,7 @@ def _f358(_type_model, _type_names, _type_review, _type_stress, _type_incentive,
  return __init__
 
 
-def _f359(_type_move, _type_search, _type_slow, _type_slow_agent, _type_deal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_move, _dflt_search, _dflt_slow, _dflt_slow_agent, _dflt_deal, _return_type):
+def _f362(_type_move, _type_search, _type_slow, _type_slow_agent, _type_deal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_move, _dflt_search, _dflt_slow, _dflt_slow_agent, _dflt_deal, _return_type):
  def __init__(self,move:_type_move=_dflt_move,search:_type_search=_dflt_search,slow:_type_slow=_dflt_slow,slow_agent:_type_slow_agent=_dflt_slow_agent,deal:_type_deal=_dflt_deal)->_return_type:
   self.move=move
   self.search=search
@@ -2641,7 +2661,7 @@ def _f359(_type_move, _type_search, _type_slow, _type_slow_agent, _type_deal, MI
  return __init__
 
 
-def _f360(_type_name, _type_achieves, _type_requires, _type_needs, _type_uses, _type_contains, _type_goodness, _type_gains, _type_span, _type_meta, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_achieves, _dflt_requires, _dflt_needs, _dflt_uses, _dflt_contains, _dflt_goodness, _dflt_gains, _dflt_span, _dflt_meta, _dflt_name_spans, _return_type):
+def _f363(_type_name, _type_achieves, _type_requires, _type_needs, _type_uses, _type_contains, _type_goodness, _type_gains, _type_span, _type_meta, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_achieves, _dflt_requires, _dflt_needs, _dflt_uses, _dflt_contains, _dflt_goodness, _dflt_gains, _dflt_span, _dflt_meta, _dflt_name_spans, _return_type):
  def __init__(self,name:_type_name,achieves:_type_achieves=_dflt_achieves,requires:_type_requires=_dflt_requires,needs:_type_needs=_dflt_needs,uses:_type_uses=_dflt_uses,contains:_type_contains=_dflt_contains,goodness:_type_goodness=_dflt_goodness,gains:_type_gains=_dflt_gains,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,name_spans:_type_name_spans=_dflt_name_spans)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'achieves',achieves)
@@ -2657,7 +2677,7 @@ def _f360(_type_name, _type_achieves, _type_requires, _type_needs, _type_uses, _
  return __init__
 
 
-def _f361(_type_name, _type_description, _type_propagation, _type_value_from, _type_respect_trigger_keys, _type_require_parent_key, _type_record_mod, _type_modify_adds_keys, _type_fresh_on_create, _type_init_follows_modify, _type_mod_on_propagation, _type_c51, _type_keep_subtree_live, _type_modify_final, _type_whole_set_removal, _type_partial_event_keys, _type_null_missing, _type_precedes_on_settle, _type_preceded_start_triggered, _type_and_waits_all, _type_global_removal, _type_descendant_raises, _type_crash_notes, _type_negative_as_positive, _type_visible, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_propagation, _dflt_value_from, _dflt_respect_trigger_keys, _dflt_require_parent_key, _dflt_record_mod, _dflt_modify_adds_keys, _dflt_fresh_on_create, _dflt_init_follows_modify, _dflt_mod_on_propagation, _dflt_c51, _dflt_keep_subtree_live, _dflt_modify_final, _dflt_whole_set_removal, _dflt_partial_event_keys, _dflt_null_missing, _dflt_precedes_on_settle, _dflt_preceded_start_triggered, _dflt_and_waits_all, _dflt_global_removal, _dflt_descendant_raises, _dflt_crash_notes, _dflt_negative_as_positive, _dflt_visible, _return_type):
+def _f364(_type_name, _type_description, _type_propagation, _type_value_from, _type_respect_trigger_keys, _type_require_parent_key, _type_record_mod, _type_modify_adds_keys, _type_fresh_on_create, _type_init_follows_modify, _type_mod_on_propagation, _type_c51, _type_keep_subtree_live, _type_modify_final, _type_whole_set_removal, _type_partial_event_keys, _type_null_missing, _type_precedes_on_settle, _type_preceded_start_triggered, _type_and_waits_all, _type_global_removal, _type_descendant_raises, _type_crash_notes, _type_negative_as_positive, _type_visible, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_propagation, _dflt_value_from, _dflt_respect_trigger_keys, _dflt_require_parent_key, _dflt_record_mod, _dflt_modify_adds_keys, _dflt_fresh_on_create, _dflt_init_follows_modify, _dflt_mod_on_propagation, _dflt_c51, _dflt_keep_subtree_live, _dflt_modify_final, _dflt_whole_set_removal, _dflt_partial_event_keys, _dflt_null_missing, _dflt_precedes_on_settle, _dflt_preceded_start_triggered, _dflt_and_waits_all, _dflt_global_removal, _dflt_descendant_raises, _dflt_crash_notes, _dflt_negative_as_positive, _dflt_visible, _return_type):
  def __init__(self,name:_type_name,description:_type_description,propagation:_type_propagation=_dflt_propagation,value_from:_type_value_from=_dflt_value_from,respect_trigger_keys:_type_respect_trigger_keys=_dflt_respect_trigger_keys,require_parent_key:_type_require_parent_key=_dflt_require_parent_key,record_mod:_type_record_mod=_dflt_record_mod,modify_adds_keys:_type_modify_adds_keys=_dflt_modify_adds_keys,fresh_on_create:_type_fresh_on_create=_dflt_fresh_on_create,init_follows_modify:_type_init_follows_modify=_dflt_init_follows_modify,mod_on_propagation:_type_mod_on_propagation=_dflt_mod_on_propagation,c51:_type_c51=_dflt_c51,keep_subtree_live:_type_keep_subtree_live=_dflt_keep_subtree_live,modify_final:_type_modify_final=_dflt_modify_final,whole_set_removal:_type_whole_set_removal=_dflt_whole_set_removal,partial_event_keys:_type_partial_event_keys=_dflt_partial_event_keys,null_missing:_type_null_missing=_dflt_null_missing,precedes_on_settle:_type_precedes_on_settle=_dflt_precedes_on_settle,preceded_start_triggered:_type_preceded_start_triggered=_dflt_preceded_start_triggered,and_waits_all:_type_and_waits_all=_dflt_and_waits_all,global_removal:_type_global_removal=_dflt_global_removal,descendant_raises:_type_descendant_raises=_dflt_descendant_raises,crash_notes:_type_crash_notes=_dflt_crash_notes,negative_as_positive:_type_negative_as_positive=_dflt_negative_as_positive,visible:_type_visible=_dflt_visible)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'description',description)
@@ -2687,7 +2707,7 @@ def _f361(_type_name, _type_description, _type_propagation, _type_value_from, _t
  return __init__
 
 
-def _f362(_type_name, _type_domain, _type_sources, _type_type, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _return_type):
+def _f365(_type_name, _type_domain, _type_sources, _type_type, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _return_type):
  def __init__(self,name:_type_name,domain:_type_domain,sources:_type_sources,type:_type_type=_dflt_type)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'domain',domain)
@@ -2696,7 +2716,7 @@ def _f362(_type_name, _type_domain, _type_sources, _type_type, MISSING, _HAS_DEF
  return __init__
 
 
-def _f363(_type_name, _type_domain, _type_span, _type_meta, _type_type, _type_range, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_domain, _dflt_span, _dflt_meta, _dflt_type, _dflt_range, _return_type):
+def _f366(_type_name, _type_domain, _type_span, _type_meta, _type_type, _type_range, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_domain, _dflt_span, _dflt_meta, _dflt_type, _dflt_range, _return_type):
  def __init__(self,name:_type_name,domain:_type_domain=_dflt_domain,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,type:_type_type=_dflt_type,range:_type_range=_dflt_range)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'domain',domain)
@@ -2707,7 +2727,7 @@ def _f363(_type_name, _type_domain, _type_span, _type_meta, _type_type, _type_ra
  return __init__
 
 
-def _f364(_type_name, _type_entries, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f367(_type_name, _type_entries, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,name:_type_name,entries:_type_entries,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'entries',entries)
@@ -2715,7 +2735,7 @@ def _f364(_type_name, _type_entries, _type_span, MISSING, _HAS_DEFAULT_FACTORY, 
  return __init__
 
 
-def _f365(_type_name, _type_kind, _type_better, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_kind, _dflt_better, _dflt_span, _return_type):
+def _f368(_type_name, _type_kind, _type_better, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_kind, _dflt_better, _dflt_span, _return_type):
  def __init__(self,name:_type_name,kind:_type_kind=_dflt_kind,better:_type_better=_dflt_better,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'kind',kind)
@@ -2724,7 +2744,7 @@ def _f365(_type_name, _type_kind, _type_better, _type_span, MISSING, _HAS_DEFAUL
  return __init__
 
 
-def _f366(_type_name, _type_kind, _type_body, _type_lose_agents, _type_lose_capability, _type_span, _type_name_span, _type_detail_span, _type_meta, _type_assuming, _type_fairness, _type_lemma, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body, _dflt_lose_agents, _dflt_lose_capability, _dflt_span, _dflt_name_span, _dflt_detail_span, _dflt_meta, _dflt_assuming, _dflt_fairness, _dflt_lemma, _return_type):
+def _f369(_type_name, _type_kind, _type_body, _type_lose_agents, _type_lose_capability, _type_span, _type_name_span, _type_detail_span, _type_meta, _type_assuming, _type_fairness, _type_lemma, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body, _dflt_lose_agents, _dflt_lose_capability, _dflt_span, _dflt_name_span, _dflt_detail_span, _dflt_meta, _dflt_assuming, _dflt_fairness, _dflt_lemma, _return_type):
  def __init__(self,name:_type_name,kind:_type_kind,body:_type_body=_dflt_body,lose_agents:_type_lose_agents=_dflt_lose_agents,lose_capability:_type_lose_capability=_dflt_lose_capability,span:_type_span=_dflt_span,name_span:_type_name_span=_dflt_name_span,detail_span:_type_detail_span=_dflt_detail_span,meta:_type_meta=_dflt_meta,assuming:_type_assuming=_dflt_assuming,fairness:_type_fairness=_dflt_fairness,lemma:_type_lemma=_dflt_lemma)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'kind',kind)
@@ -2741,7 +2761,7 @@ def _f366(_type_name, _type_kind, _type_body, _type_lose_agents, _type_lose_capa
  return __init__
 
 
-def _f367(_type_name, _type_kind, _type_span, _type_detail, _type_children, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_detail, _dflt_children, _return_type):
+def _f370(_type_name, _type_kind, _type_span, _type_detail, _type_children, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_detail, _dflt_children, _return_type):
  def __init__(self,name:_type_name,kind:_type_kind,span:_type_span,detail:_type_detail=_dflt_detail,children:_type_children=_dflt_children)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'kind',kind)
@@ -2751,7 +2771,7 @@ def _f367(_type_name, _type_kind, _type_span, _type_detail, _type_children, MISS
  return __init__
 
 
-def _f368(_type_name, _type_label, _type_kind, _type_parent, _type_keys, _type_triggers_in, _type_triggers_out, _type_preceded_by, _type_precedes, _type_achieved_by, _type_leaf, _type_properties, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f371(_type_name, _type_label, _type_kind, _type_parent, _type_keys, _type_triggers_in, _type_triggers_out, _type_preceded_by, _type_precedes, _type_achieved_by, _type_leaf, _type_properties, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,name:_type_name,label:_type_label,kind:_type_kind,parent:_type_parent,keys:_type_keys,triggers_in:_type_triggers_in,triggers_out:_type_triggers_out,preceded_by:_type_preceded_by,precedes:_type_precedes,achieved_by:_type_achieved_by,leaf:_type_leaf,properties:_type_properties)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'label',label)
@@ -2768,7 +2788,7 @@ def _f368(_type_name, _type_label, _type_kind, _type_parent, _type_keys, _type_t
  return __init__
 
 
-def _f369(_type_name, _type_moderates, _type_utilizes, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f372(_type_name, _type_moderates, _type_utilizes, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,name:_type_name,moderates:_type_moderates,utilizes:_type_utilizes,body:_type_body,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'moderates',moderates)
@@ -2778,7 +2798,7 @@ def _f369(_type_name, _type_moderates, _type_utilizes, _type_body, _type_span, M
  return __init__
 
 
-def _f370(_type_name, _type_params, _type_decomposition, _type_body, _type_span, _type_body_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body_span, _dflt_meta, _return_type):
+def _f373(_type_name, _type_params, _type_decomposition, _type_body, _type_span, _type_body_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body_span, _dflt_meta, _return_type):
  def __init__(self,name:_type_name,params:_type_params,decomposition:_type_decomposition,body:_type_body,span:_type_span,body_span:_type_body_span=_dflt_body_span,meta:_type_meta=_dflt_meta)->_return_type:
   self.name=name
   self.params=params
@@ -2790,7 +2810,7 @@ def _f370(_type_name, _type_params, _type_decomposition, _type_body, _type_span,
  return __init__
 
 
-def _f371(_type_name, _type_params, _type_decomposition, _type_parent, _type_children, _type_span, _type_meta, _type_keys, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_parent, _dflt_children, _dflt_span, _dflt_meta, _dflt_keys, _return_type):
+def _f374(_type_name, _type_params, _type_decomposition, _type_parent, _type_children, _type_span, _type_meta, _type_keys, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_parent, _dflt_children, _dflt_span, _dflt_meta, _dflt_keys, _return_type):
  def __init__(self,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,parent:_type_parent=_dflt_parent,children:_type_children=_dflt_children,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'params',params)
@@ -2804,7 +2824,7 @@ def _f371(_type_name, _type_params, _type_decomposition, _type_parent, _type_chi
  return __init__
 
 
-def _f372(_type_name, _type_possesses, _type_has, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_possesses, _dflt_has, _dflt_span, _return_type):
+def _f375(_type_name, _type_possesses, _type_has, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_possesses, _dflt_has, _dflt_span, _return_type):
  def __init__(self,name:_type_name,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)
@@ -2813,7 +2833,7 @@ def _f372(_type_name, _type_possesses, _type_has, _type_span, MISSING, _HAS_DEFA
  return __init__
 
 
-def _f373(_type_name, _type_run, _type_why, _type_source, _type_experiments, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_experiments, _return_type):
+def _f376(_type_name, _type_run, _type_why, _type_source, _type_experiments, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_experiments, _return_type):
  def __init__(self,name:_type_name,run:_type_run,why:_type_why,source:_type_source,experiments:_type_experiments=_dflt_experiments)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'run',run)
@@ -2823,7 +2843,7 @@ def _f373(_type_name, _type_run, _type_why, _type_source, _type_experiments, MIS
  return __init__
 
 
-def _f374(_type_name, _type_semantics, _type_steps, _type_note, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _dflt_note, _return_type):
+def _f377(_type_name, _type_semantics, _type_steps, _type_note, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _dflt_note, _return_type):
  def __init__(self,name:_type_name,semantics:_type_semantics,steps:_type_steps=_HAS_DEFAULT_FACTORY,note:_type_note=_dflt_note)->_return_type:
   self.name=name
   self.semantics=semantics
@@ -2832,7 +2852,7 @@ def _f374(_type_name, _type_semantics, _type_steps, _type_note, MISSING, _HAS_DE
  return __init__
 
 
-def _f375(_type_name, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_meta, _return_type):
+def _f378(_type_name, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_meta, _return_type):
  def __init__(self,name:_type_name,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'span',span)
@@ -2840,7 +2860,7 @@ def _f375(_type_name, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __d
  return __init__
 
 
-def _f376(_type_name, _type_title, _type_goals, _type_triggers, _type_precedes, _type_capabilities, _type_attributes, _type_characteristics, _type_tables, _type_pmfs, _type_roles, _type_agent_types, _type_agents, _type_properties, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_title, _dflt_goals, _dflt_triggers, _dflt_precedes, _dflt_capabilities, _dflt_attributes, _dflt_characteristics, _dflt_tables, _dflt_pmfs, _dflt_roles, _dflt_agent_types, _dflt_agents, _dflt_properties, _dflt_span, _dflt_meta, _return_type):
+def _f379(_type_name, _type_title, _type_goals, _type_triggers, _type_precedes, _type_capabilities, _type_attributes, _type_characteristics, _type_tables, _type_pmfs, _type_roles, _type_agent_types, _type_agents, _type_properties, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_title, _dflt_goals, _dflt_triggers, _dflt_precedes, _dflt_capabilities, _dflt_attributes, _dflt_characteristics, _dflt_tables, _dflt_pmfs, _dflt_roles, _dflt_agent_types, _dflt_agents, _dflt_properties, _dflt_span, _dflt_meta, _return_type):
  def __init__(self,name:_type_name,title:_type_title=_dflt_title,goals:_type_goals=_dflt_goals,triggers:_type_triggers=_dflt_triggers,precedes:_type_precedes=_dflt_precedes,capabilities:_type_capabilities=_dflt_capabilities,attributes:_type_attributes=_dflt_attributes,characteristics:_type_characteristics=_dflt_characteristics,tables:_type_tables=_dflt_tables,pmfs:_type_pmfs=_dflt_pmfs,roles:_type_roles=_dflt_roles,agent_types:_type_agent_types=_dflt_agent_types,agents:_type_agents=_dflt_agents,properties:_type_properties=_dflt_properties,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'title',title)
@@ -2861,7 +2881,7 @@ def _f376(_type_name, _type_title, _type_goals, _type_triggers, _type_precedes, 
  return __init__
 
 
-def _f377(_type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f380(_type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses,has:_type_has)->_return_type:
   self.name=name
   self.type=type
@@ -2870,7 +2890,7 @@ def _f377(_type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFA
  return __init__
 
 
-def _f378(_type_name, _type_type, _type_possesses, _type_has, _type_span, _type_type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _dflt_possesses, _dflt_has, _dflt_span, _dflt_type_span, _return_type):
+def _f381(_type_name, _type_type, _type_possesses, _type_has, _type_span, _type_type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _dflt_possesses, _dflt_has, _dflt_span, _dflt_type_span, _return_type):
  def __init__(self,name:_type_name,type:_type_type=_dflt_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span,type_span:_type_type_span=_dflt_type_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'type',type)
@@ -2881,7 +2901,7 @@ def _f378(_type_name, _type_type, _type_possesses, _type_has, _type_span, _type_
  return __init__
 
 
-def _f379(_type_name, _type_value, _type_when, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_when, _dflt_span, _return_type):
+def _f382(_type_name, _type_value, _type_when, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_when, _dflt_span, _return_type):
  def __init__(self,name:_type_name,value:_type_value,when:_type_when=_dflt_when,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'name',name)
   __dataclass_builtins_object__.__setattr__(self,'value',value)
@@ -2890,14 +2910,14 @@ def _f379(_type_name, _type_value, _type_when, _type_span, MISSING, _HAS_DEFAULT
  return __init__
 
 
-def _f380(_type_node, _type_divisor, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f383(_type_node, _type_divisor, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,node:_type_node,divisor:_type_divisor)->_return_type:
   self.node=node
   self.divisor=divisor
  return __init__
 
 
-def _f381(_type_nodes, _type_best, _type_bound, _type_finished, _type_monotone, _type_pool, _type_columns, _type_batched, _type_batch_mismatches, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_nodes, _dflt_best, _dflt_bound, _dflt_finished, _dflt_monotone, _dflt_pool, _dflt_columns, _dflt_batched, _dflt_batch_mismatches, _return_type):
+def _f384(_type_nodes, _type_best, _type_bound, _type_finished, _type_monotone, _type_pool, _type_columns, _type_batched, _type_batch_mismatches, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_nodes, _dflt_best, _dflt_bound, _dflt_finished, _dflt_monotone, _dflt_pool, _dflt_columns, _dflt_batched, _dflt_batch_mismatches, _return_type):
  def __init__(self,nodes:_type_nodes=_dflt_nodes,best:_type_best=_dflt_best,bound:_type_bound=_dflt_bound,finished:_type_finished=_dflt_finished,monotone:_type_monotone=_dflt_monotone,pool:_type_pool=_dflt_pool,columns:_type_columns=_dflt_columns,batched:_type_batched=_dflt_batched,batch_mismatches:_type_batch_mismatches=_dflt_batch_mismatches)->_return_type:
   self.nodes=nodes
   self.best=best
@@ -2911,7 +2931,7 @@ def _f381(_type_nodes, _type_best, _type_bound, _type_finished, _type_monotone, 
  return __init__
 
 
-def _f382(_type_op, _type_left, _type_right, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f385(_type_op, _type_left, _type_right, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,op:_type_op,left:_type_left,right:_type_right,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'op',op)
   __dataclass_builtins_object__.__setattr__(self,'left',left)
@@ -2920,14 +2940,14 @@ def _f382(_type_op, _type_left, _type_right, _type_span, MISSING, _HAS_DEFAULT_F
  return __init__
 
 
-def _f383(_type_operand, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f386(_type_operand, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,operand:_type_operand,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'operand',operand)
   __dataclass_builtins_object__.__setattr__(self,'span',span)
  return __init__
 
 
-def _f384(_type_out, _type_parents, _type_pending, _type_defs, _type_sorted_, _type_ctx, _type_lines, _type_by_name, _type_line_ordered, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_defs, _dflt_sorted_, _dflt_ctx, _dflt_lines, _dflt_by_name, _dflt_line_ordered, _return_type):
+def _f387(_type_out, _type_parents, _type_pending, _type_defs, _type_sorted_, _type_ctx, _type_lines, _type_by_name, _type_line_ordered, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_defs, _dflt_sorted_, _dflt_ctx, _dflt_lines, _dflt_by_name, _dflt_line_ordered, _return_type):
  def __init__(self,out:_type_out,parents:_type_parents,pending:_type_pending,defs:_type_defs=_dflt_defs,sorted_:_type_sorted_=_dflt_sorted_,ctx:_type_ctx=_dflt_ctx,lines:_type_lines=_HAS_DEFAULT_FACTORY,by_name:_type_by_name=_dflt_by_name,line_ordered:_type_line_ordered=_dflt_line_ordered)->_return_type:
   self.out=out
   self.parents=parents
@@ -2941,7 +2961,7 @@ def _f384(_type_out, _type_parents, _type_pending, _type_defs, _type_sorted_, _t
  return __init__
 
 
-def _f385(_type_path, _type_diagnostics, _type_model, _type_text, _type_suppressed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_model, _dflt_text, _dflt_suppressed, _return_type):
+def _f388(_type_path, _type_diagnostics, _type_model, _type_text, _type_suppressed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_model, _dflt_text, _dflt_suppressed, _return_type):
  def __init__(self,path:_type_path,diagnostics:_type_diagnostics,model:_type_model=_dflt_model,text:_type_text=_dflt_text,suppressed:_type_suppressed=_dflt_suppressed)->_return_type:
   self.path=path
   self.diagnostics=diagnostics
@@ -2951,35 +2971,35 @@ def _f385(_type_path, _type_diagnostics, _type_model, _type_text, _type_suppress
  return __init__
 
 
-def _f386(_type_path, _type_ops, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f389(_type_path, _type_ops, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,path:_type_path,ops:_type_ops)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'path',path)
   __dataclass_builtins_object__.__setattr__(self,'ops',ops)
  return __init__
 
 
-def _f387(_type_path, _type_problems, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problems, _return_type):
+def _f390(_type_path, _type_problems, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problems, _return_type):
  def __init__(self,path:_type_path,problems:_type_problems=_HAS_DEFAULT_FACTORY)->_return_type:
   self.path=path
   self.problems=_dflt_problems() if problems is _HAS_DEFAULT_FACTORY else problems
  return __init__
 
 
-def _f388(_type_path, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f391(_type_path, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,path:_type_path,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'path',path)
   __dataclass_builtins_object__.__setattr__(self,'span',span)
  return __init__
 
 
-def _f389(_type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f392(_type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,possesses:_type_possesses,has:_type_has)->_return_type:
   self.possesses=possesses
   self.has=has
  return __init__
 
 
-def _f390(_type_possesses, _type_has, _type_assignments, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_assignments, _dflt_sums, _return_type):
+def _f393(_type_possesses, _type_has, _type_assignments, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_assignments, _dflt_sums, _return_type):
  def __init__(self,possesses:_type_possesses,has:_type_has,assignments:_type_assignments=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY)->_return_type:
   self.possesses=possesses
   self.has=has
@@ -2988,7 +3008,7 @@ def _f390(_type_possesses, _type_has, _type_assignments, _type_sums, MISSING, _H
  return __init__
 
 
-def _f391(_type_relays, _type_queueing, _type_ties, _type_semantics, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_relays, _dflt_queueing, _dflt_ties, _dflt_semantics, _return_type):
+def _f394(_type_relays, _type_queueing, _type_ties, _type_semantics, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_relays, _dflt_queueing, _dflt_ties, _dflt_semantics, _return_type):
  def __init__(self,relays:_type_relays=_dflt_relays,queueing:_type_queueing=_dflt_queueing,ties:_type_ties=_dflt_ties,semantics:_type_semantics=_dflt_semantics)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'relays',relays)
   __dataclass_builtins_object__.__setattr__(self,'queueing',queueing)
@@ -2998,14 +3018,14 @@ def _f391(_type_relays, _type_queueing, _type_ties, _type_semantics, MISSING, _H
  return __init__
 
 
-def _f392(_type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f395(_type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,role:_type_role,goal:_type_goal)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'role',role)
   __dataclass_builtins_object__.__setattr__(self,'goal',goal)
  return __init__
 
 
-def _f393(_type_role, _type_goals, _type_pmfs, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f396(_type_role, _type_goals, _type_pmfs, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,role:_type_role,goals:_type_goals,pmfs:_type_pmfs)->_return_type:
   self.role=role
   self.goals=goals
@@ -3013,7 +3033,7 @@ def _f393(_type_role, _type_goals, _type_pmfs, MISSING, _HAS_DEFAULT_FACTORY, __
  return __init__
 
 
-def _f394(_type_rows, _type_interest, _type_files, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_rows, _dflt_interest, _dflt_files, _return_type):
+def _f397(_type_rows, _type_interest, _type_files, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_rows, _dflt_interest, _dflt_files, _return_type):
  def __init__(self,rows:_type_rows=_HAS_DEFAULT_FACTORY,interest:_type_interest=_HAS_DEFAULT_FACTORY,files:_type_files=_HAS_DEFAULT_FACTORY)->_return_type:
   self.rows=_dflt_rows() if rows is _HAS_DEFAULT_FACTORY else rows
   self.interest=_dflt_interest() if interest is _HAS_DEFAULT_FACTORY else interest
@@ -3021,7 +3041,7 @@ def _f394(_type_rows, _type_interest, _type_files, MISSING, _HAS_DEFAULT_FACTORY
  return __init__
 
 
-def _f395(_type_slow_done_at_half, _type_slow_left_when_idle, _type_slow_kept, _type_final, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f398(_type_slow_done_at_half, _type_slow_left_when_idle, _type_slow_kept, _type_final, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,slow_done_at_half:_type_slow_done_at_half,slow_left_when_idle:_type_slow_left_when_idle,slow_kept:_type_slow_kept,final:_type_final)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'slow_done_at_half',slow_done_at_half)
   __dataclass_builtins_object__.__setattr__(self,'slow_left_when_idle',slow_left_when_idle)
@@ -3030,7 +3050,16 @@ def _f395(_type_slow_done_at_half, _type_slow_left_when_idle, _type_slow_kept, _
  return __init__
 
 
-def _f396(_type_source, _type_target, _type_label, _type_colour, _type_dash, _type_bar, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_bar, _return_type):
+def _f399(_type_source, _type_data, _type_enable, _type_disable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_source, _dflt_data, _dflt_enable, _dflt_disable, _return_type):
+ def __init__(self,source:_type_source=_dflt_source,data:_type_data=_dflt_data,enable:_type_enable=_HAS_DEFAULT_FACTORY,disable:_type_disable=_HAS_DEFAULT_FACTORY)->_return_type:
+  __dataclass_builtins_object__.__setattr__(self,'source',source)
+  __dataclass_builtins_object__.__setattr__(self,'data',data)
+  __dataclass_builtins_object__.__setattr__(self,'enable',_dflt_enable() if enable is _HAS_DEFAULT_FACTORY else enable)
+  __dataclass_builtins_object__.__setattr__(self,'disable',_dflt_disable() if disable is _HAS_DEFAULT_FACTORY else disable)
+ return __init__
+
+
+def _f400(_type_source, _type_target, _type_label, _type_colour, _type_dash, _type_bar, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_bar, _return_type):
  def __init__(self,source:_type_source,target:_type_target,label:_type_label,colour:_type_colour,dash:_type_dash,bar:_type_bar=_dflt_bar)->_return_type:
   self.source=source
   self.target=target
@@ -3041,21 +3070,21 @@ def _f396(_type_source, _type_target, _type_label, _type_colour, _type_dash, _ty
  return __init__
 
 
-def _f397(_type_span, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f401(_type_span, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,span:_type_span,text:_type_text)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'span',span)
   __dataclass_builtins_object__.__setattr__(self,'text',text)
  return __init__
 
 
-def _f398(_type_spec, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f402(_type_spec, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,spec:_type_spec,values:_type_values)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'spec',spec)
   __dataclass_builtins_object__.__setattr__(self,'values',values)
  return __init__
 
 
-def _f399(_type_step, _type_line, _type_op, _type_kind, _type_ok, _type_error, _type_result, _type_violations, _type_assigned, _type_unassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_error, _dflt_result, _dflt_violations, _dflt_assigned, _dflt_unassigned, _return_type):
+def _f403(_type_step, _type_line, _type_op, _type_kind, _type_ok, _type_error, _type_result, _type_violations, _type_assigned, _type_unassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_error, _dflt_result, _dflt_violations, _dflt_assigned, _dflt_unassigned, _return_type):
  def __init__(self,step:_type_step,line:_type_line,op:_type_op,kind:_type_kind,ok:_type_ok=_dflt_ok,error:_type_error=_dflt_error,result:_type_result=_dflt_result,violations:_type_violations=_HAS_DEFAULT_FACTORY,assigned:_type_assigned=_HAS_DEFAULT_FACTORY,unassigned:_type_unassigned=_HAS_DEFAULT_FACTORY)->_return_type:
   self.step=step
   self.line=line
@@ -3070,7 +3099,7 @@ def _f399(_type_step, _type_line, _type_op, _type_kind, _type_ok, _type_error, _
  return __init__
 
 
-def _f400(_type_step, _type_line, _type_op, _type_ok, _type_kind, _type_log, _type_error, _type_svg, _type_state, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f404(_type_step, _type_line, _type_op, _type_ok, _type_kind, _type_log, _type_error, _type_svg, _type_state, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,step:_type_step,line:_type_line,op:_type_op,ok:_type_ok,kind:_type_kind,log:_type_log,error:_type_error,svg:_type_svg,state:_type_state)->_return_type:
   self.step=step
   self.line=line
@@ -3084,7 +3113,7 @@ def _f400(_type_step, _type_line, _type_op, _type_ok, _type_kind, _type_log, _ty
  return __init__
 
 
-def _f401(_type_steps, _type_fatigue, _type_time_units, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f405(_type_steps, _type_fatigue, _type_time_units, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,steps:_type_steps,fatigue:_type_fatigue,time_units:_type_time_units)->_return_type:
   self.steps=steps
   self.fatigue=fatigue
@@ -3092,14 +3121,14 @@ def _f401(_type_steps, _type_fatigue, _type_time_units, MISSING, _HAS_DEFAULT_FA
  return __init__
 
 
-def _f402(_type_steps, _type_gained, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_gained, _return_type):
+def _f406(_type_steps, _type_gained, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_gained, _return_type):
  def __init__(self,steps:_type_steps,gained:_type_gained=_HAS_DEFAULT_FACTORY)->_return_type:
   self.steps=steps
   self.gained=_dflt_gained() if gained is _HAS_DEFAULT_FACTORY else gained
  return __init__
 
 
-def _f403(_type_subject, _type_state, _type_span, _type_state_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_state_span, _return_type):
+def _f407(_type_subject, _type_state, _type_span, _type_state_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_state_span, _return_type):
  def __init__(self,subject:_type_subject,state:_type_state,span:_type_span=_dflt_span,state_span:_type_state_span=_dflt_state_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'subject',subject)
   __dataclass_builtins_object__.__setattr__(self,'state',state)
@@ -3108,7 +3137,7 @@ def _f403(_type_subject, _type_state, _type_span, _type_state_span, MISSING, _HA
  return __init__
 
 
-def _f404(_type_sums, _type_count, _type_last_kind, _type_g_old, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f408(_type_sums, _type_count, _type_last_kind, _type_g_old, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,sums:_type_sums,count:_type_count,last_kind:_type_last_kind,g_old:_type_g_old)->_return_type:
   self.sums=sums
   self.count=count
@@ -3117,7 +3146,7 @@ def _f404(_type_sums, _type_count, _type_last_kind, _type_g_old, MISSING, _HAS_D
  return __init__
 
 
-def _f405(_type_table, _type_key, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f409(_type_table, _type_key, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,table:_type_table,key:_type_key,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'table',table)
   __dataclass_builtins_object__.__setattr__(self,'key',key)
@@ -3125,7 +3154,7 @@ def _f405(_type_table, _type_key, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __d
  return __init__
 
 
-def _f406(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_children, _dflt_text, _return_type):
+def _f410(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_children, _dflt_text, _return_type):
  def __init__(self,tag:_type_tag,attrs:_type_attrs,line:_type_line,col:_type_col,children:_type_children=_HAS_DEFAULT_FACTORY,text:_type_text=_dflt_text)->_return_type:
   self.tag=tag
   self.attrs=attrs
@@ -3136,7 +3165,7 @@ def _f406(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_t
  return __init__
 
 
-def _f407(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f411(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,tasks:_type_tasks,omacs:_type_omacs,czm:_type_czm,perfect:_type_perfect)->_return_type:
   self.tasks=tasks
   self.omacs=omacs
@@ -3145,7 +3174,7 @@ def _f407(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFA
  return __init__
 
 
-def _f408(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_changed, _return_type):
+def _f412(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_changed, _return_type):
  def __init__(self,text:_type_text,ok:_type_ok=_dflt_ok,changed:_type_changed=_dflt_changed)->_return_type:
   self.text=text
   self.ok=ok
@@ -3153,7 +3182,7 @@ def _f408(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __
  return __init__
 
 
-def _f409(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):
+def _f413(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):
  def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,outline_cache:_type_outline_cache=_dflt_outline_cache,_lint:_type__lint=_dflt__lint)->_return_type:
   self.text=text
   self.path=path
@@ -3166,7 +3195,7 @@ def _f409(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _ty
  return __init__
 
 
-def _f410(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__trace, _return_type):
+def _f414(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__trace, _return_type):
  def __init__(self,text:_type_text,path:_type_path,load_model:_type_load_model,_trace:_type__trace=_dflt__trace)->_return_type:
   self.text=text
   self.path=path
@@ -3175,7 +3204,7 @@ def _f410(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_
  return __init__
 
 
-def _f411(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f415(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,text:_type_text,x:_type_x,y:_type_y)->_return_type:
   self.text=text
   self.x=x
@@ -3183,14 +3212,14 @@ def _f411(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __datacla
  return __init__
 
 
-def _f412(_type_title, _type_edits, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f416(_type_title, _type_edits, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,title:_type_title,edits:_type_edits)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'title',title)
   __dataclass_builtins_object__.__setattr__(self,'edits',edits)
  return __init__
 
 
-def _f413(_type_trace, _type_engine, _type_steps, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _return_type):
+def _f417(_type_trace, _type_engine, _type_steps, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _return_type):
  def __init__(self,trace:_type_trace,engine:_type_engine,steps:_type_steps=_HAS_DEFAULT_FACTORY)->_return_type:
   self.trace=trace
   self.engine=engine
@@ -3198,21 +3227,21 @@ def _f413(_type_trace, _type_engine, _type_steps, MISSING, _HAS_DEFAULT_FACTORY,
  return __init__
 
 
-def _f414(_type_value, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
+def _f418(_type_value, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):
  def __init__(self,value:_type_value,reason:_type_reason)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'value',value)
   __dataclass_builtins_object__.__setattr__(self,'reason',reason)
  return __init__
 
 
-def _f415(_type_value, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f419(_type_value, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,value:_type_value,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'value',value)
   __dataclass_builtins_object__.__setattr__(self,'span',span)
  return __init__
 
 
-def _f416(_type_var, _type_collection, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
+def _f420(_type_var, _type_collection, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):
  def __init__(self,var:_type_var,collection:_type_collection,body:_type_body,span:_type_span=_dflt_span)->_return_type:
   __dataclass_builtins_object__.__setattr__(self,'var',var)
   __dataclass_builtins_object__.__setattr__(self,'collection',collection)
@@ -3221,7 +3250,7 @@ def _f416(_type_var, _type_collection, _type_body, _type_span, MISSING, _HAS_DEF
  return __init__
 
 
-def _f417(_type_where, _type_goals, _type_m, _type_pmfs, _type_role, _type_roles, _type_locals, _type_sum_vars, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_locals, _dflt_sum_vars, _return_type):
+def _f421(_type_where, _type_goals, _type_m, _type_pmfs, _type_role, _type_roles, _type_locals, _type_sum_vars, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_locals, _dflt_sum_vars, _return_type):
  def __init__(self,where:_type_where,goals:_type_goals,m:_type_m,pmfs:_type_pmfs,role:_type_role,roles:_type_roles,locals:_type_locals=_HAS_DEFAULT_FACTORY,sum_vars:_type_sum_vars=_HAS_DEFAULT_FACTORY)->_return_type:
   self.where=where
   self.goals=goals
@@ -3234,41 +3263,9 @@ def _f417(_type_where, _type_goals, _type_m, _type_pmfs, _type_role, _type_roles
  return __init__
 
 
-def _f418(cls, FrozenInstanceError):
- def __delattr__(self,name):
-  if type(self) is cls or name in ('agent','role','goal','goodness',):
-   raise FrozenInstanceError(f"cannot delete field {name!r}")
-  super(cls, self).__delattr__(name)
- return __delattr__
-
-
-def _f419(cls, FrozenInstanceError):
- def __delattr__(self,name):
-  if type(self) is cls or name in ('agent','role','goal',):
-   raise FrozenInstanceError(f"cannot delete field {name!r}")
-  super(cls, self).__delattr__(name)
- return __delattr__
-
-
-def _f420(cls, FrozenInstanceError):
- def __delattr__(self,name):
-  if type(self) is cls or name in ('before','after','span','after_span',):
-   raise FrozenInstanceError(f"cannot delete field {name!r}")
-  super(cls, self).__delattr__(name)
- return __delattr__
-
-
-def _f421(cls, FrozenInstanceError):
- def __delattr__(self,name):
-  if type(self) is cls or name in ('bindings','body','span',):
-   raise FrozenInstanceError(f"cannot delete field {name!r}")
-  super(cls, self).__delattr__(name)
- return __delattr__
-
-
 def _f422(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('changed','value','has','carry','origin_changed','origin_value','grand_has','grand_value','first',):
+  if type(self) is cls or name in ('agent','role','goal','goodness',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3276,7 +3273,7 @@ def _f422(cls, FrozenInstanceError):
 
 def _f423(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('code','severity','message','span','hint','file','fixes',):
+  if type(self) is cls or name in ('agent','role','goal',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3284,7 +3281,7 @@ def _f423(cls, FrozenInstanceError):
 
 def _f424(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('code','severity','summary','fix','default',):
+  if type(self) is cls or name in ('before','after','span','after_span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3292,7 +3289,7 @@ def _f424(cls, FrozenInstanceError):
 
 def _f425(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('collection','span',):
+  if type(self) is cls or name in ('bindings','body','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3300,7 +3297,7 @@ def _f425(cls, FrozenInstanceError):
 
 def _f426(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('cond','then','orelse','span',):
+  if type(self) is cls or name in ('changed','value','has','carry','origin_changed','origin_value','grand_has','grand_value','first',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3308,7 +3305,7 @@ def _f426(cls, FrozenInstanceError):
 
 def _f427(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('constraint','instance','key','message',):
+  if type(self) is cls or name in ('code','severity','message','span','hint','file','fixes',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3316,7 +3313,7 @@ def _f427(cls, FrozenInstanceError):
 
 def _f428(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('disable','enable',):
+  if type(self) is cls or name in ('code','severity','summary','fix','default',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3324,7 +3321,7 @@ def _f428(cls, FrozenInstanceError):
 
 def _f429(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('event','keys','source','target','positive','span','source_span','target_span','meta','event_span','key_spans',):
+  if type(self) is cls or name in ('collection','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3332,7 +3329,7 @@ def _f429(cls, FrozenInstanceError):
 
 def _f430(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('expr','default','span',):
+  if type(self) is cls or name in ('cond','then','orelse','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3340,7 +3337,7 @@ def _f430(cls, FrozenInstanceError):
 
 def _f431(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('field','check','reads','pools','dependents','budget',):
+  if type(self) is cls or name in ('constraint','instance','key','message',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3348,7 +3345,7 @@ def _f431(cls, FrozenInstanceError):
 
 def _f432(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('fields','run','views','pools',):
+  if type(self) is cls or name in ('disable','enable',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3356,7 +3353,7 @@ def _f432(cls, FrozenInstanceError):
 
 def _f433(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('fn','args','span',):
+  if type(self) is cls or name in ('event','keys','source','target','positive','span','source_span','target_span','meta','event_span','key_spans',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3364,7 +3361,7 @@ def _f433(cls, FrozenInstanceError):
 
 def _f434(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('has','value','mod_has','mod','init',):
+  if type(self) is cls or name in ('expr','default','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3372,7 +3369,7 @@ def _f434(cls, FrozenInstanceError):
 
 def _f435(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('kind','vars','domain','body','span','domain_span',):
+  if type(self) is cls or name in ('field','check','reads','pools','dependents','budget',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3380,7 +3377,7 @@ def _f435(cls, FrozenInstanceError):
 
 def _f436(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','start','old','new','piece',):
+  if type(self) is cls or name in ('fields','run','views','pools',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3388,7 +3385,7 @@ def _f436(cls, FrozenInstanceError):
 
 def _f437(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','agent','goal','role',):
+  if type(self) is cls or name in ('fn','args','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3396,7 +3393,7 @@ def _f437(cls, FrozenInstanceError):
 
 def _f438(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','agent','goal',):
+  if type(self) is cls or name in ('has','value','mod_has','mod','init',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3404,7 +3401,7 @@ def _f438(cls, FrozenInstanceError):
 
 def _f439(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','agent','kind','key','value',):
+  if type(self) is cls or name in ('kind','vars','domain','body','span','domain_span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3412,7 +3409,7 @@ def _f439(cls, FrozenInstanceError):
 
 def _f440(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','algorithm','seed',):
+  if type(self) is cls or name in ('line','start','old','new','piece',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3420,7 +3417,7 @@ def _f440(cls, FrozenInstanceError):
 
 def _f441(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','algorithm',):
+  if type(self) is cls or name in ('line','text','agent','goal','role',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3428,7 +3425,7 @@ def _f441(cls, FrozenInstanceError):
 
 def _f442(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','goal','values',):
+  if type(self) is cls or name in ('line','text','agent','goal',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3436,7 +3433,7 @@ def _f442(cls, FrozenInstanceError):
 
 def _f443(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','goal',):
+  if type(self) is cls or name in ('line','text','agent','kind','key','value',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3444,7 +3441,7 @@ def _f443(cls, FrozenInstanceError):
 
 def _f444(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','kind','subject','key','cmp','value',):
+  if type(self) is cls or name in ('line','text','algorithm','seed',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3452,7 +3449,7 @@ def _f444(cls, FrozenInstanceError):
 
 def _f445(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','name','type','possesses','has',):
+  if type(self) is cls or name in ('line','text','algorithm',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3460,7 +3457,7 @@ def _f445(cls, FrozenInstanceError):
 
 def _f446(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','name','values','by',):
+  if type(self) is cls or name in ('line','text','goal','values',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3468,7 +3465,7 @@ def _f446(cls, FrozenInstanceError):
 
 def _f447(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','name',):
+  if type(self) is cls or name in ('line','text','goal',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3476,7 +3473,7 @@ def _f447(cls, FrozenInstanceError):
 
 def _f448(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','op',):
+  if type(self) is cls or name in ('line','text','kind','subject','key','cmp','value',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3484,7 +3481,7 @@ def _f448(cls, FrozenInstanceError):
 
 def _f449(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','path',):
+  if type(self) is cls or name in ('line','text','name','type','possesses','has',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3492,7 +3489,7 @@ def _f449(cls, FrozenInstanceError):
 
 def _f450(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','spec','values','under',):
+  if type(self) is cls or name in ('line','text','name','values','by',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3500,7 +3497,7 @@ def _f450(cls, FrozenInstanceError):
 
 def _f451(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text','values',):
+  if type(self) is cls or name in ('line','text','name',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3508,7 +3505,7 @@ def _f451(cls, FrozenInstanceError):
 
 def _f452(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('line','text',):
+  if type(self) is cls or name in ('line','text','op',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3516,7 +3513,7 @@ def _f452(cls, FrozenInstanceError):
 
 def _f453(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('lo','hi',):
+  if type(self) is cls or name in ('line','text','path',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3524,7 +3521,7 @@ def _f453(cls, FrozenInstanceError):
 
 def _f454(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('meta',):
+  if type(self) is cls or name in ('line','text','spec','values','under',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3532,7 +3529,7 @@ def _f454(cls, FrozenInstanceError):
 
 def _f455(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','achieves','requires','needs','uses','contains','goodness','gains','span','meta','name_spans',):
+  if type(self) is cls or name in ('line','text','values',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3540,7 +3537,7 @@ def _f455(cls, FrozenInstanceError):
 
 def _f456(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','description','propagation','value_from','respect_trigger_keys','require_parent_key','record_mod','modify_adds_keys','fresh_on_create','init_follows_modify','mod_on_propagation','c51','keep_subtree_live','modify_final','whole_set_removal','partial_event_keys','null_missing','precedes_on_settle','preceded_start_triggered','and_waits_all','global_removal','descendant_raises','crash_notes','negative_as_positive','visible',):
+  if type(self) is cls or name in ('line','text',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3548,7 +3545,7 @@ def _f456(cls, FrozenInstanceError):
 
 def _f457(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','domain','sources','type',):
+  if type(self) is cls or name in ('lo','hi',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3556,7 +3553,7 @@ def _f457(cls, FrozenInstanceError):
 
 def _f458(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','domain','span','meta','type','range',):
+  if type(self) is cls or name in ('meta',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3564,7 +3561,7 @@ def _f458(cls, FrozenInstanceError):
 
 def _f459(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','entries','span',):
+  if type(self) is cls or name in ('name','achieves','requires','needs','uses','contains','goodness','gains','span','meta','name_spans',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3572,7 +3569,7 @@ def _f459(cls, FrozenInstanceError):
 
 def _f460(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','kind','better','span',):
+  if type(self) is cls or name in ('name','description','propagation','value_from','respect_trigger_keys','require_parent_key','record_mod','modify_adds_keys','fresh_on_create','init_follows_modify','mod_on_propagation','c51','keep_subtree_live','modify_final','whole_set_removal','partial_event_keys','null_missing','precedes_on_settle','preceded_start_triggered','and_waits_all','global_removal','descendant_raises','crash_notes','negative_as_positive','visible',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3580,7 +3577,7 @@ def _f460(cls, FrozenInstanceError):
 
 def _f461(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','kind','body','lose_agents','lose_capability','span','name_span','detail_span','meta','assuming','fairness','lemma',):
+  if type(self) is cls or name in ('name','domain','sources','type',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3588,7 +3585,7 @@ def _f461(cls, FrozenInstanceError):
 
 def _f462(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','kind','span','detail','children',):
+  if type(self) is cls or name in ('name','domain','span','meta','type','range',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3596,7 +3593,7 @@ def _f462(cls, FrozenInstanceError):
 
 def _f463(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','label','kind','parent','keys','triggers_in','triggers_out','preceded_by','precedes','achieved_by','leaf','properties',):
+  if type(self) is cls or name in ('name','entries','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3604,7 +3601,7 @@ def _f463(cls, FrozenInstanceError):
 
 def _f464(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','moderates','utilizes','body','span',):
+  if type(self) is cls or name in ('name','kind','better','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3612,7 +3609,7 @@ def _f464(cls, FrozenInstanceError):
 
 def _f465(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','params','decomposition','parent','children','span','meta','keys',):
+  if type(self) is cls or name in ('name','kind','body','lose_agents','lose_capability','span','name_span','detail_span','meta','assuming','fairness','lemma',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3620,7 +3617,7 @@ def _f465(cls, FrozenInstanceError):
 
 def _f466(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','possesses','has','span',):
+  if type(self) is cls or name in ('name','kind','span','detail','children',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3628,7 +3625,7 @@ def _f466(cls, FrozenInstanceError):
 
 def _f467(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','run','why','source','experiments',):
+  if type(self) is cls or name in ('name','label','kind','parent','keys','triggers_in','triggers_out','preceded_by','precedes','achieved_by','leaf','properties',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3636,7 +3633,7 @@ def _f467(cls, FrozenInstanceError):
 
 def _f468(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','span','meta',):
+  if type(self) is cls or name in ('name','moderates','utilizes','body','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3644,7 +3641,7 @@ def _f468(cls, FrozenInstanceError):
 
 def _f469(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','title','goals','triggers','precedes','capabilities','attributes','characteristics','tables','pmfs','roles','agent_types','agents','properties','span','meta',):
+  if type(self) is cls or name in ('name','params','decomposition','parent','children','span','meta','keys',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3652,7 +3649,7 @@ def _f469(cls, FrozenInstanceError):
 
 def _f470(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','type','possesses','has','span','type_span',):
+  if type(self) is cls or name in ('name','possesses','has','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3660,7 +3657,7 @@ def _f470(cls, FrozenInstanceError):
 
 def _f471(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('name','value','when','span',):
+  if type(self) is cls or name in ('name','run','why','source','experiments',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3668,7 +3665,7 @@ def _f471(cls, FrozenInstanceError):
 
 def _f472(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('op','left','right','span',):
+  if type(self) is cls or name in ('name','span','meta',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3676,7 +3673,7 @@ def _f472(cls, FrozenInstanceError):
 
 def _f473(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('operand','span',):
+  if type(self) is cls or name in ('name','title','goals','triggers','precedes','capabilities','attributes','characteristics','tables','pmfs','roles','agent_types','agents','properties','span','meta',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3684,7 +3681,7 @@ def _f473(cls, FrozenInstanceError):
 
 def _f474(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('path','ops',):
+  if type(self) is cls or name in ('name','type','possesses','has','span','type_span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3692,7 +3689,7 @@ def _f474(cls, FrozenInstanceError):
 
 def _f475(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('path','span',):
+  if type(self) is cls or name in ('name','value','when','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3700,7 +3697,7 @@ def _f475(cls, FrozenInstanceError):
 
 def _f476(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('relays','queueing','ties','semantics',):
+  if type(self) is cls or name in ('op','left','right','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3708,7 +3705,7 @@ def _f476(cls, FrozenInstanceError):
 
 def _f477(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('role','goal',):
+  if type(self) is cls or name in ('operand','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3716,7 +3713,7 @@ def _f477(cls, FrozenInstanceError):
 
 def _f478(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('slow_done_at_half','slow_left_when_idle','slow_kept','final',):
+  if type(self) is cls or name in ('path','ops',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3724,7 +3721,7 @@ def _f478(cls, FrozenInstanceError):
 
 def _f479(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('span','text',):
+  if type(self) is cls or name in ('path','span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3732,7 +3729,7 @@ def _f479(cls, FrozenInstanceError):
 
 def _f480(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('spec','values',):
+  if type(self) is cls or name in ('relays','queueing','ties','semantics',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3740,7 +3737,7 @@ def _f480(cls, FrozenInstanceError):
 
 def _f481(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('subject','state','span','state_span',):
+  if type(self) is cls or name in ('role','goal',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3748,7 +3745,7 @@ def _f481(cls, FrozenInstanceError):
 
 def _f482(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('table','key','span',):
+  if type(self) is cls or name in ('slow_done_at_half','slow_left_when_idle','slow_kept','final',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3756,7 +3753,7 @@ def _f482(cls, FrozenInstanceError):
 
 def _f483(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('title','edits',):
+  if type(self) is cls or name in ('source','data','enable','disable',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3764,7 +3761,7 @@ def _f483(cls, FrozenInstanceError):
 
 def _f484(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('value','reason',):
+  if type(self) is cls or name in ('span','text',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3772,7 +3769,7 @@ def _f484(cls, FrozenInstanceError):
 
 def _f485(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('value','span',):
+  if type(self) is cls or name in ('spec','values',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
@@ -3780,13 +3777,53 @@ def _f485(cls, FrozenInstanceError):
 
 def _f486(cls, FrozenInstanceError):
  def __delattr__(self,name):
-  if type(self) is cls or name in ('var','collection','body','span',):
+  if type(self) is cls or name in ('subject','state','span','state_span',):
    raise FrozenInstanceError(f"cannot delete field {name!r}")
   super(cls, self).__delattr__(name)
  return __delattr__
 
 
 def _f487(cls, FrozenInstanceError):
+ def __delattr__(self,name):
+  if type(self) is cls or name in ('table','key','span',):
+   raise FrozenInstanceError(f"cannot delete field {name!r}")
+  super(cls, self).__delattr__(name)
+ return __delattr__
+
+
+def _f488(cls, FrozenInstanceError):
+ def __delattr__(self,name):
+  if type(self) is cls or name in ('title','edits',):
+   raise FrozenInstanceError(f"cannot delete field {name!r}")
+  super(cls, self).__delattr__(name)
+ return __delattr__
+
+
+def _f489(cls, FrozenInstanceError):
+ def __delattr__(self,name):
+  if type(self) is cls or name in ('value','reason',):
+   raise FrozenInstanceError(f"cannot delete field {name!r}")
+  super(cls, self).__delattr__(name)
+ return __delattr__
+
+
+def _f490(cls, FrozenInstanceError):
+ def __delattr__(self,name):
+  if type(self) is cls or name in ('value','span',):
+   raise FrozenInstanceError(f"cannot delete field {name!r}")
+  super(cls, self).__delattr__(name)
+ return __delattr__
+
+
+def _f491(cls, FrozenInstanceError):
+ def __delattr__(self,name):
+  if type(self) is cls or name in ('var','collection','body','span',):
+   raise FrozenInstanceError(f"cannot delete field {name!r}")
+  super(cls, self).__delattr__(name)
+ return __delattr__
+
+
+def _f492(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('agent','role','goal','goodness',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3794,7 +3831,7 @@ def _f487(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f488(cls, FrozenInstanceError):
+def _f493(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('agent','role','goal',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3802,7 +3839,7 @@ def _f488(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f489(cls, FrozenInstanceError):
+def _f494(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('before','after','span','after_span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3810,7 +3847,7 @@ def _f489(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f490(cls, FrozenInstanceError):
+def _f495(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('bindings','body','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3818,7 +3855,7 @@ def _f490(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f491(cls, FrozenInstanceError):
+def _f496(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('changed','value','has','carry','origin_changed','origin_value','grand_has','grand_value','first',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3826,7 +3863,7 @@ def _f491(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f492(cls, FrozenInstanceError):
+def _f497(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('code','severity','message','span','hint','file','fixes',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3834,7 +3871,7 @@ def _f492(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f493(cls, FrozenInstanceError):
+def _f498(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('code','severity','summary','fix','default',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3842,7 +3879,7 @@ def _f493(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f494(cls, FrozenInstanceError):
+def _f499(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('collection','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3850,7 +3887,7 @@ def _f494(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f495(cls, FrozenInstanceError):
+def _f500(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('cond','then','orelse','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3858,7 +3895,7 @@ def _f495(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f496(cls, FrozenInstanceError):
+def _f501(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('constraint','instance','key','message',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3866,7 +3903,7 @@ def _f496(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f497(cls, FrozenInstanceError):
+def _f502(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('disable','enable',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3874,7 +3911,7 @@ def _f497(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f498(cls, FrozenInstanceError):
+def _f503(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('event','keys','source','target','positive','span','source_span','target_span','meta','event_span','key_spans',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3882,7 +3919,7 @@ def _f498(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f499(cls, FrozenInstanceError):
+def _f504(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('expr','default','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3890,7 +3927,7 @@ def _f499(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f500(cls, FrozenInstanceError):
+def _f505(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('field','check','reads','pools','dependents','budget',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3898,7 +3935,7 @@ def _f500(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f501(cls, FrozenInstanceError):
+def _f506(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('fields','run','views','pools',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3906,7 +3943,7 @@ def _f501(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f502(cls, FrozenInstanceError):
+def _f507(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('fn','args','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3914,7 +3951,7 @@ def _f502(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f503(cls, FrozenInstanceError):
+def _f508(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('has','value','mod_has','mod','init',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3922,7 +3959,7 @@ def _f503(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f504(cls, FrozenInstanceError):
+def _f509(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('kind','vars','domain','body','span','domain_span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3930,7 +3967,7 @@ def _f504(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f505(cls, FrozenInstanceError):
+def _f510(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','start','old','new','piece',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3938,7 +3975,7 @@ def _f505(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f506(cls, FrozenInstanceError):
+def _f511(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','agent','goal','role',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3946,7 +3983,7 @@ def _f506(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f507(cls, FrozenInstanceError):
+def _f512(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','agent','goal',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3954,7 +3991,7 @@ def _f507(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f508(cls, FrozenInstanceError):
+def _f513(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','agent','kind','key','value',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3962,7 +3999,7 @@ def _f508(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f509(cls, FrozenInstanceError):
+def _f514(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','algorithm','seed',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3970,7 +4007,7 @@ def _f509(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f510(cls, FrozenInstanceError):
+def _f515(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','algorithm',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3978,7 +4015,7 @@ def _f510(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f511(cls, FrozenInstanceError):
+def _f516(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','goal','values',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3986,7 +4023,7 @@ def _f511(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f512(cls, FrozenInstanceError):
+def _f517(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','goal',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -3994,7 +4031,7 @@ def _f512(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f513(cls, FrozenInstanceError):
+def _f518(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','kind','subject','key','cmp','value',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4002,7 +4039,7 @@ def _f513(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f514(cls, FrozenInstanceError):
+def _f519(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','name','type','possesses','has',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4010,7 +4047,7 @@ def _f514(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f515(cls, FrozenInstanceError):
+def _f520(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','name','values','by',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4018,7 +4055,7 @@ def _f515(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f516(cls, FrozenInstanceError):
+def _f521(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','name',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4026,7 +4063,7 @@ def _f516(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f517(cls, FrozenInstanceError):
+def _f522(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','op',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4034,7 +4071,7 @@ def _f517(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f518(cls, FrozenInstanceError):
+def _f523(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','path',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4042,7 +4079,7 @@ def _f518(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f519(cls, FrozenInstanceError):
+def _f524(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','spec','values','under',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4050,7 +4087,7 @@ def _f519(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f520(cls, FrozenInstanceError):
+def _f525(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text','values',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4058,7 +4095,7 @@ def _f520(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f521(cls, FrozenInstanceError):
+def _f526(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('line','text',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4066,7 +4103,7 @@ def _f521(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f522(cls, FrozenInstanceError):
+def _f527(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('lo','hi',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4074,7 +4111,7 @@ def _f522(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f523(cls, FrozenInstanceError):
+def _f528(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('meta',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4082,7 +4119,7 @@ def _f523(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f524(cls, FrozenInstanceError):
+def _f529(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','achieves','requires','needs','uses','contains','goodness','gains','span','meta','name_spans',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4090,7 +4127,7 @@ def _f524(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f525(cls, FrozenInstanceError):
+def _f530(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','description','propagation','value_from','respect_trigger_keys','require_parent_key','record_mod','modify_adds_keys','fresh_on_create','init_follows_modify','mod_on_propagation','c51','keep_subtree_live','modify_final','whole_set_removal','partial_event_keys','null_missing','precedes_on_settle','preceded_start_triggered','and_waits_all','global_removal','descendant_raises','crash_notes','negative_as_positive','visible',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4098,7 +4135,7 @@ def _f525(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f526(cls, FrozenInstanceError):
+def _f531(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','domain','sources','type',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4106,7 +4143,7 @@ def _f526(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f527(cls, FrozenInstanceError):
+def _f532(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','domain','span','meta','type','range',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4114,7 +4151,7 @@ def _f527(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f528(cls, FrozenInstanceError):
+def _f533(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','entries','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4122,7 +4159,7 @@ def _f528(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f529(cls, FrozenInstanceError):
+def _f534(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','kind','better','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4130,7 +4167,7 @@ def _f529(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f530(cls, FrozenInstanceError):
+def _f535(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','kind','body','lose_agents','lose_capability','span','name_span','detail_span','meta','assuming','fairness','lemma',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4138,7 +4175,7 @@ def _f530(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f531(cls, FrozenInstanceError):
+def _f536(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','kind','span','detail','children',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4146,7 +4183,7 @@ def _f531(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f532(cls, FrozenInstanceError):
+def _f537(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','label','kind','parent','keys','triggers_in','triggers_out','preceded_by','precedes','achieved_by','leaf','properties',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4154,7 +4191,7 @@ def _f532(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f533(cls, FrozenInstanceError):
+def _f538(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','moderates','utilizes','body','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4162,7 +4199,7 @@ def _f533(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f534(cls, FrozenInstanceError):
+def _f539(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','params','decomposition','parent','children','span','meta','keys',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4170,7 +4207,7 @@ def _f534(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f535(cls, FrozenInstanceError):
+def _f540(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','possesses','has','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4178,7 +4215,7 @@ def _f535(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f536(cls, FrozenInstanceError):
+def _f541(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','run','why','source','experiments',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4186,7 +4223,7 @@ def _f536(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f537(cls, FrozenInstanceError):
+def _f542(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','span','meta',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4194,7 +4231,7 @@ def _f537(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f538(cls, FrozenInstanceError):
+def _f543(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','title','goals','triggers','precedes','capabilities','attributes','characteristics','tables','pmfs','roles','agent_types','agents','properties','span','meta',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4202,7 +4239,7 @@ def _f538(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f539(cls, FrozenInstanceError):
+def _f544(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','type','possesses','has','span','type_span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4210,7 +4247,7 @@ def _f539(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f540(cls, FrozenInstanceError):
+def _f545(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('name','value','when','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4218,7 +4255,7 @@ def _f540(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f541(cls, FrozenInstanceError):
+def _f546(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('op','left','right','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4226,7 +4263,7 @@ def _f541(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f542(cls, FrozenInstanceError):
+def _f547(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('operand','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4234,7 +4271,7 @@ def _f542(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f543(cls, FrozenInstanceError):
+def _f548(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('path','ops',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4242,7 +4279,7 @@ def _f543(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f544(cls, FrozenInstanceError):
+def _f549(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('path','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4250,7 +4287,7 @@ def _f544(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f545(cls, FrozenInstanceError):
+def _f550(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('relays','queueing','ties','semantics',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4258,7 +4295,7 @@ def _f545(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f546(cls, FrozenInstanceError):
+def _f551(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('role','goal',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4266,7 +4303,7 @@ def _f546(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f547(cls, FrozenInstanceError):
+def _f552(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('slow_done_at_half','slow_left_when_idle','slow_kept','final',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4274,49 +4311,9 @@ def _f547(cls, FrozenInstanceError):
  return __setattr__
 
 
-def _f548(cls, FrozenInstanceError):
- def __setattr__(self,name,value):
-  if type(self) is cls or name in ('span','text',):
-   raise FrozenInstanceError(f"cannot assign to field {name!r}")
-  super(cls, self).__setattr__(name, value)
- return __setattr__
-
-
-def _f549(cls, FrozenInstanceError):
- def __setattr__(self,name,value):
-  if type(self) is cls or name in ('spec','values',):
-   raise FrozenInstanceError(f"cannot assign to field {name!r}")
-  super(cls, self).__setattr__(name, value)
- return __setattr__
-
-
-def _f550(cls, FrozenInstanceError):
- def __setattr__(self,name,value):
-  if type(self) is cls or name in ('subject','state','span','state_span',):
-   raise FrozenInstanceError(f"cannot assign to field {name!r}")
-  super(cls, self).__setattr__(name, value)
- return __setattr__
-
-
-def _f551(cls, FrozenInstanceError):
- def __setattr__(self,name,value):
-  if type(self) is cls or name in ('table','key','span',):
-   raise FrozenInstanceError(f"cannot assign to field {name!r}")
-  super(cls, self).__setattr__(name, value)
- return __setattr__
-
-
-def _f552(cls, FrozenInstanceError):
- def __setattr__(self,name,value):
-  if type(self) is cls or name in ('title','edits',):
-   raise FrozenInstanceError(f"cannot assign to field {name!r}")
-  super(cls, self).__setattr__(name, value)
- return __setattr__
-
-
 def _f553(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
-  if type(self) is cls or name in ('value','reason',):
+  if type(self) is cls or name in ('source','data','enable','disable',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
   super(cls, self).__setattr__(name, value)
  return __setattr__
@@ -4324,13 +4321,61 @@ def _f553(cls, FrozenInstanceError):
 
 def _f554(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
-  if type(self) is cls or name in ('value','span',):
+  if type(self) is cls or name in ('span','text',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
   super(cls, self).__setattr__(name, value)
  return __setattr__
 
 
 def _f555(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('spec','values',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f556(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('subject','state','span','state_span',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f557(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('table','key','span',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f558(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('title','edits',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f559(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('value','reason',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f560(cls, FrozenInstanceError):
+ def __setattr__(self,name,value):
+  if type(self) is cls or name in ('value','span',):
+   raise FrozenInstanceError(f"cannot assign to field {name!r}")
+  super(cls, self).__setattr__(name, value)
+ return __setattr__
+
+
+def _f561(cls, FrozenInstanceError):
  def __setattr__(self,name,value):
   if type(self) is cls or name in ('var','collection','body','span',):
    raise FrozenInstanceError(f"cannot assign to field {name!r}")
@@ -4429,470 +4474,476 @@ CODE = {
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.role,self.goals,self.pmfs,)==(other.role,other.goals,other.pmfs,)\n  return NotImplemented\n return __eq__': _f87,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.rows,self.interest,self.files,)==(other.rows,other.interest,other.files,)\n  return NotImplemented\n return __eq__': _f88,
     'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.slow_done_at_half,self.slow_left_when_idle,self.slow_kept,self.final,)==(other.slow_done_at_half,other.slow_left_when_idle,other.slow_kept,other.final,)\n  return NotImplemented\n return __eq__': _f89,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.source,self.target,self.label,self.colour,self.dash,self.bar,)==(other.source,other.target,other.label,other.colour,other.dash,other.bar,)\n  return NotImplemented\n return __eq__': _f90,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.span,self.text,)==(other.span,other.text,)\n  return NotImplemented\n return __eq__': _f91,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.spec,self.values,)==(other.spec,other.values,)\n  return NotImplemented\n return __eq__': _f92,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.spec,self.values,self.under,)==(other.spec,other.values,other.under,)\n  return NotImplemented\n return __eq__': _f93,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.step,self.line,self.op,self.kind,self.ok,self.error,self.result,self.violations,self.assigned,self.unassigned,)==(other.step,other.line,other.op,other.kind,other.ok,other.error,other.result,other.violations,other.assigned,other.unassigned,)\n  return NotImplemented\n return __eq__': _f94,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.step,self.line,self.op,self.ok,self.kind,self.log,self.error,self.svg,self.state,)==(other.step,other.line,other.op,other.ok,other.kind,other.log,other.error,other.svg,other.state,)\n  return NotImplemented\n return __eq__': _f95,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.steps,self.fatigue,self.time_units,)==(other.steps,other.fatigue,other.time_units,)\n  return NotImplemented\n return __eq__': _f96,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.steps,self.gained,)==(other.steps,other.gained,)\n  return NotImplemented\n return __eq__': _f97,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.subject,self.state,)==(other.subject,other.state,)\n  return NotImplemented\n return __eq__': _f98,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.sums,self.count,self.last_kind,self.g_old,)==(other.sums,other.count,other.last_kind,other.g_old,)\n  return NotImplemented\n return __eq__': _f99,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.table,self.key,)==(other.table,other.key,)\n  return NotImplemented\n return __eq__': _f100,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tag,self.attrs,self.line,self.col,self.children,self.text,)==(other.tag,other.attrs,other.line,other.col,other.children,other.text,)\n  return NotImplemented\n return __eq__': _f101,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tasks,self.omacs,self.czm,self.perfect,)==(other.tasks,other.omacs,other.czm,other.perfect,)\n  return NotImplemented\n return __eq__': _f102,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.ok,self.changed,)==(other.text,other.ok,other.changed,)\n  return NotImplemented\n return __eq__': _f103,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)\n  return NotImplemented\n return __eq__': _f104,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.load_model,self._trace,)==(other.text,other.path,other.load_model,other._trace,)\n  return NotImplemented\n return __eq__': _f105,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.x,self.y,)==(other.text,other.x,other.y,)\n  return NotImplemented\n return __eq__': _f106,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.title,self.edits,)==(other.title,other.edits,)\n  return NotImplemented\n return __eq__': _f107,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.trace,self.engine,self.steps,)==(other.trace,other.engine,other.steps,)\n  return NotImplemented\n return __eq__': _f108,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.value,)==(other.value,)\n  return NotImplemented\n return __eq__': _f109,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.value,self.reason,)==(other.value,other.reason,)\n  return NotImplemented\n return __eq__': _f110,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.values,)==(other.values,)\n  return NotImplemented\n return __eq__': _f111,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.var,self.collection,self.body,)==(other.var,other.collection,other.body,)\n  return NotImplemented\n return __eq__': _f112,
-    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.where,self.goals,self.m,self.pmfs,self.role,self.roles,self.locals,self.sum_vars,)==(other.where,other.goals,other.m,other.pmfs,other.role,other.roles,other.locals,other.sum_vars,)\n  return NotImplemented\n return __eq__': _f113,
-    'def __create_fn__():\n def __hash__(self):\n  return hash(())\n return __hash__': _f114,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.goal,))\n return __hash__': _f115,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.goal,self.role,))\n return __hash__': _f116,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.kind,self.key,self.value,))\n return __hash__': _f117,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.role,self.goal,))\n return __hash__': _f118,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.role,self.goal,self.goodness,))\n return __hash__': _f119,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.algorithm,))\n return __hash__': _f120,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.algorithm,self.seed,))\n return __hash__': _f121,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.before,self.after,))\n return __hash__': _f122,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.bindings,self.body,))\n return __hash__': _f123,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.changed,self.value,self.has,self.carry,self.origin_changed,self.origin_value,self.grand_has,self.grand_value,self.first,))\n return __hash__': _f124,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.code,self.severity,self.message,self.span,self.hint,self.file,))\n return __hash__': _f125,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.code,self.severity,self.summary,self.fix,self.default,))\n return __hash__': _f126,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.collection,))\n return __hash__': _f127,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.cond,self.then,self.orelse,))\n return __hash__': _f128,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.constraint,self.instance,self.key,self.message,))\n return __hash__': _f129,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.disable,self.enable,))\n return __hash__': _f130,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.event,self.keys,self.source,self.target,self.positive,self.meta,))\n return __hash__': _f131,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.expr,self.default,))\n return __hash__': _f132,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.field,self.check,self.reads,self.pools,self.dependents,self.budget,))\n return __hash__': _f133,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.fields,self.run,self.views,self.pools,))\n return __hash__': _f134,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.fn,self.args,))\n return __hash__': _f135,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.goal,))\n return __hash__': _f136,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.goal,self.values,))\n return __hash__': _f137,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.has,self.value,self.mod_has,self.mod,self.init,))\n return __hash__': _f138,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.kind,self.subject,self.key,self.cmp,self.value,))\n return __hash__': _f139,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.kind,self.vars,self.domain,self.body,))\n return __hash__': _f140,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.line,self.start,self.old,self.new,self.piece,))\n return __hash__': _f141,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.lo,self.hi,))\n return __hash__': _f142,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.meta,))\n return __hash__': _f143,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,))\n return __hash__': _f144,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.achieves,self.requires,self.needs,self.uses,self.contains,self.goodness,self.gains,self.meta,))\n return __hash__': _f145,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.description,self.propagation,self.value_from,self.respect_trigger_keys,self.require_parent_key,self.record_mod,self.modify_adds_keys,self.fresh_on_create,self.init_follows_modify,self.mod_on_propagation,self.c51,self.keep_subtree_live,self.modify_final,self.whole_set_removal,self.partial_event_keys,self.null_missing,self.precedes_on_settle,self.preceded_start_triggered,self.and_waits_all,self.global_removal,self.descendant_raises,self.crash_notes,self.negative_as_positive,self.visible,))\n return __hash__': _f146,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.domain,self.meta,self.type,self.range,))\n return __hash__': _f147,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.domain,self.sources,self.type,))\n return __hash__': _f148,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.entries,))\n return __hash__': _f149,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.better,))\n return __hash__': _f150,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.body,self.lose_agents,self.lose_capability,self.meta,self.assuming,self.fairness,self.lemma,))\n return __hash__': _f151,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.span,self.detail,self.children,))\n return __hash__': _f152,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.label,self.kind,self.parent,self.keys,self.triggers_in,self.triggers_out,self.preceded_by,self.precedes,self.achieved_by,self.leaf,self.properties,))\n return __hash__': _f153,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.meta,))\n return __hash__': _f154,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.moderates,self.utilizes,self.body,))\n return __hash__': _f155,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.params,self.decomposition,self.parent,self.children,self.meta,))\n return __hash__': _f156,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.possesses,self.has,))\n return __hash__': _f157,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.run,self.why,self.source,self.experiments,))\n return __hash__': _f158,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.title,self.goals,self.triggers,self.precedes,self.capabilities,self.attributes,self.characteristics,self.tables,self.pmfs,self.roles,self.agent_types,self.agents,self.properties,self.meta,))\n return __hash__': _f159,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.type,self.possesses,self.has,))\n return __hash__': _f160,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.value,self.when,))\n return __hash__': _f161,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.values,self.by,))\n return __hash__': _f162,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.op,))\n return __hash__': _f163,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.op,self.left,self.right,))\n return __hash__': _f164,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.operand,))\n return __hash__': _f165,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.path,))\n return __hash__': _f166,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.path,self.ops,))\n return __hash__': _f167,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.relays,self.queueing,self.ties,self.semantics,))\n return __hash__': _f168,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.role,self.goal,))\n return __hash__': _f169,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.slow_done_at_half,self.slow_left_when_idle,self.slow_kept,self.final,))\n return __hash__': _f170,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.span,self.text,))\n return __hash__': _f171,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.spec,self.values,))\n return __hash__': _f172,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.spec,self.values,self.under,))\n return __hash__': _f173,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.subject,self.state,))\n return __hash__': _f174,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.table,self.key,))\n return __hash__': _f175,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.title,self.edits,))\n return __hash__': _f176,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.value,))\n return __hash__': _f177,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.value,self.reason,))\n return __hash__': _f178,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.values,))\n return __hash__': _f179,
-    'def __create_fn__():\n def __hash__(self):\n  return hash((self.var,self.collection,self.body,))\n return __hash__': _f180,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, keys={self.keys!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, locals={self.locals!r}, divisors={self.divisors!r})"\n return __repr__': _f181,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r})"\n return __repr__': _f182,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r}, goodness={self.goodness!r})"\n return __repr__': _f183,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goodness={self.goodness!r}, reason={self.reason!r})"\n return __repr__': _f184,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agents={self.agents!r}, _all={self._all!r}, by_goal={self.by_goal!r}, by_agent={self.by_agent!r})"\n return __repr__': _f185,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agents={self.agents!r}, sets={self.sets!r}, gain={self.gain!r}, usage={self.usage!r})"\n return __repr__': _f186,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(algorithm={self.algorithm!r}, proposals={self.proposals!r}, candidates={self.candidates!r}, notes={self.notes!r}, objective={self.objective!r}, left={self.left!r}, reasoning={self.reasoning!r}, search={self.search!r}, plan={self.plan!r})"\n return __repr__': _f187,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(before={self.before!r}, after={self.after!r})"\n return __repr__': _f188,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(bindings={self.bindings!r}, body={self.body!r})"\n return __repr__': _f189,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(changed={self.changed!r}, value={self.value!r}, has={self.has!r}, carry={self.carry!r}, origin_changed={self.origin_changed!r}, origin_value={self.origin_value!r}, grand_has={self.grand_has!r}, grand_value={self.grand_value!r}, first={self.first!r})"\n return __repr__': _f190,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, message={self.message!r}, span={self.span!r}, hint={self.hint!r}, file={self.file!r}, fixes={self.fixes!r})"\n return __repr__': _f191,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, summary={self.summary!r}, fix={self.fix!r}, default={self.default!r})"\n return __repr__': _f192,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(collection={self.collection!r})"\n return __repr__': _f193,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(command={self.command!r}, seed={self.seed!r}, version={self.version!r}, model_hash={self.model_hash!r}, config={self.config!r})"\n return __repr__': _f194,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(cond={self.cond!r}, then={self.then!r}, orelse={self.orelse!r})"\n return __repr__': _f195,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(constraint={self.constraint!r}, instance={self.instance!r}, key={self.key!r}, message={self.message!r})"\n return __repr__': _f196,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(created={self.created!r}, states={self.states!r}, changed={self.changed!r}, explicit={self.explicit!r}, affected={self.affected!r}, notified={self.notified!r}, messages={self.messages!r})"\n return __repr__': _f197,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(disable={self.disable!r}, enable={self.enable!r})"\n return __repr__': _f198,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(el={self.el!r}, id={self.id!r}, text={self.text!r}, name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, children={self.children!r}, triggers={self.triggers!r}, precedes={self.precedes!r})"\n return __repr__': _f199,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(event={self.event!r}, keys={self.keys!r}, source={self.source!r}, target={self.target!r}, positive={self.positive!r}, meta={self.meta!r})"\n return __repr__': _f200,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(expr={self.expr!r}, default={self.default!r})"\n return __repr__': _f201,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(field={self.field!r}, check={self.check!r}, reads={self.reads!r}, pools={self.pools!r}, dependents={self.dependents!r}, budget={self.budget!r})"\n return __repr__': _f202,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(fields={self.fields!r}, run={self.run!r}, views={self.views!r}, pools={self.pools!r})"\n return __repr__': _f203,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(finish={self.finish!r}, searched={self.searched!r}, reassigned={self.reassigned!r})"\n return __repr__': _f204,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(fn={self.fn!r}, args={self.args!r})"\n return __repr__': _f205,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(goal_xml={self.goal_xml!r}, role_xml={self.role_xml!r}, dropped={self.dropped!r})"\n return __repr__': _f206,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(goals={self.goals!r}, views={self.views!r}, agents={self.agents!r}, roles_for={self.roles_for!r}, scorer={self.scorer!r}, policy={self.policy!r}, secondary_spec={self.secondary_spec!r}, notes={self.notes!r}, plan={self.plan!r})"\n return __repr__': _f207,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(has={self.has!r}, value={self.value!r}, mod_has={self.mod_has!r}, mod={self.mod!r}, init={self.init!r})"\n return __repr__': _f208,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(id={self.id!r}, spec={self.spec!r}, parent={self.parent!r}, state={self.state!r}, values={self.values!r}, init={self.init!r}, trig={self.trig!r}, trigger={self.trigger!r}, mod={self.mod!r}, children={self.children!r}, seq={self.seq!r}, live_kids={self.live_kids!r}, failed_kids={self.failed_kids!r}, achieved_kids={self.achieved_kids!r})"\n return __repr__': _f209,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(implications={self.implications!r}, fired={self.fired!r})"\n return __repr__': _f210,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(key={self.key!r}, lines={self.lines!r}, fill={self.fill!r}, children={self.children!r}, cls={self.cls!r}, data={self.data!r}, x={self.x!r}, y={self.y!r})"\n return __repr__': _f211,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, appear={self.appear!r}, distance={self.distance!r})"\n return __repr__': _f212,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, items={self.items!r}, span={self.span!r}, name_spans={self.name_spans!r})"\n return __repr__': _f213,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, vars={self.vars!r}, domain={self.domain!r}, body={self.body!r})"\n return __repr__': _f214,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kinds={self.kinds!r}, counts={self.counts!r}, agents={self.agents!r}, role_of={self.role_of!r}, X={self.X!r}, weights={self.weights!r}, cache={self.cache!r})"\n return __repr__': _f215,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, start={self.start!r}, old={self.old!r}, new={self.new!r}, piece={self.piece!r})"\n return __repr__': _f216,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r})"\n return __repr__': _f217,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r})"\n return __repr__': _f218,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r}, role={self.role!r})"\n return __repr__': _f219,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, kind={self.kind!r}, key={self.key!r}, value={self.value!r})"\n return __repr__': _f220,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r})"\n return __repr__': _f221,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r}, seed={self.seed!r})"\n return __repr__': _f222,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r})"\n return __repr__': _f223,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r}, values={self.values!r})"\n return __repr__': _f224,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, kind={self.kind!r}, subject={self.subject!r}, key={self.key!r}, cmp={self.cmp!r}, value={self.value!r})"\n return __repr__': _f225,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r})"\n return __repr__': _f226,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f227,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, values={self.values!r}, by={self.by!r})"\n return __repr__': _f228,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, op={self.op!r})"\n return __repr__': _f229,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, path={self.path!r})"\n return __repr__': _f230,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, spec={self.spec!r}, values={self.values!r}, under={self.under!r})"\n return __repr__': _f231,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, values={self.values!r})"\n return __repr__': _f232,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(lines={self.lines!r}, problem={self.problem!r})"\n return __repr__': _f233,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(lo={self.lo!r}, hi={self.hi!r})"\n return __repr__': _f234,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(meta={self.meta!r})"\n return __repr__': _f235,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, _producers={self._producers!r})"\n return __repr__': _f236,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, agent={self.agent!r}, goal={self.goal!r}, role_contains={self.role_contains!r}, assignments={self.assignments!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r}, bound={self.bound!r}, sums={self.sums!r})"\n return __repr__': _f237,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, model_path={self.model_path!r}, semantics={self.semantics!r}, journal={self.journal!r}, ops={self.ops!r}, redo_stack={self.redo_stack!r}, saved_len={self.saved_len!r}, last={self.last!r})"\n return __repr__': _f238,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, n={self.n!r}, agent={self.agent!r}, goal={self.goal!r}, spec={self.spec!r}, role_contains={self.role_contains!r}, sums={self.sums!r}, count={self.count!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r})"\n return __repr__': _f239,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, names={self.names!r}, review={self.review!r}, stress={self.stress!r}, incentive={self.incentive!r}, rcf={self.rcf!r})"\n return __repr__': _f240,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(move={self.move!r}, search={self.search!r}, slow={self.slow!r}, slow_agent={self.slow_agent!r}, deal={self.deal!r})"\n return __repr__': _f241,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, achieves={self.achieves!r}, requires={self.requires!r}, needs={self.needs!r}, uses={self.uses!r}, contains={self.contains!r}, goodness={self.goodness!r}, gains={self.gains!r}, meta={self.meta!r})"\n return __repr__': _f242,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, description={self.description!r}, propagation={self.propagation!r}, value_from={self.value_from!r}, respect_trigger_keys={self.respect_trigger_keys!r}, require_parent_key={self.require_parent_key!r}, record_mod={self.record_mod!r}, modify_adds_keys={self.modify_adds_keys!r}, fresh_on_create={self.fresh_on_create!r}, init_follows_modify={self.init_follows_modify!r}, mod_on_propagation={self.mod_on_propagation!r}, c51={self.c51!r}, keep_subtree_live={self.keep_subtree_live!r}, modify_final={self.modify_final!r}, whole_set_removal={self.whole_set_removal!r}, partial_event_keys={self.partial_event_keys!r}, null_missing={self.null_missing!r}, precedes_on_settle={self.precedes_on_settle!r}, preceded_start_triggered={self.preceded_start_triggered!r}, and_waits_all={self.and_waits_all!r}, global_removal={self.global_removal!r}, descendant_raises={self.descendant_raises!r}, crash_notes={self.crash_notes!r}, negative_as_positive={self.negative_as_positive!r}, visible={self.visible!r})"\n return __repr__': _f243,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, meta={self.meta!r}, type={self.type!r}, range={self.range!r})"\n return __repr__': _f244,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, sources={self.sources!r}, type={self.type!r})"\n return __repr__': _f245,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, entries={self.entries!r})"\n return __repr__': _f246,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, better={self.better!r})"\n return __repr__': _f247,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, body={self.body!r}, lose_agents={self.lose_agents!r}, lose_capability={self.lose_capability!r}, meta={self.meta!r}, assuming={self.assuming!r}, fairness={self.fairness!r}, lemma={self.lemma!r})"\n return __repr__': _f248,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, span={self.span!r}, detail={self.detail!r}, children={self.children!r})"\n return __repr__': _f249,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, label={self.label!r}, kind={self.kind!r}, parent={self.parent!r}, keys={self.keys!r}, triggers_in={self.triggers_in!r}, triggers_out={self.triggers_out!r}, preceded_by={self.preceded_by!r}, precedes={self.precedes!r}, achieved_by={self.achieved_by!r}, leaf={self.leaf!r}, properties={self.properties!r})"\n return __repr__': _f250,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, meta={self.meta!r})"\n return __repr__': _f251,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, moderates={self.moderates!r}, utilizes={self.utilizes!r}, body={self.body!r})"\n return __repr__': _f252,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, body={self.body!r}, span={self.span!r}, body_span={self.body_span!r}, meta={self.meta!r})"\n return __repr__': _f253,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, parent={self.parent!r}, children={self.children!r}, meta={self.meta!r})"\n return __repr__': _f254,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f255,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, run={self.run!r}, why={self.why!r}, source={self.source!r}, experiments={self.experiments!r})"\n return __repr__': _f256,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, semantics={self.semantics!r}, steps={self.steps!r}, note={self.note!r})"\n return __repr__': _f257,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, title={self.title!r}, goals={self.goals!r}, triggers={self.triggers!r}, precedes={self.precedes!r}, capabilities={self.capabilities!r}, attributes={self.attributes!r}, characteristics={self.characteristics!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, roles={self.roles!r}, agent_types={self.agent_types!r}, agents={self.agents!r}, properties={self.properties!r}, meta={self.meta!r})"\n return __repr__': _f258,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f259,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, value={self.value!r}, when={self.when!r})"\n return __repr__': _f260,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(node={self.node!r}, divisor={self.divisor!r})"\n return __repr__': _f261,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(nodes={self.nodes!r}, best={self.best!r}, bound={self.bound!r}, finished={self.finished!r}, monotone={self.monotone!r}, pool={self.pool!r}, columns={self.columns!r}, batched={self.batched!r}, batch_mismatches={self.batch_mismatches!r})"\n return __repr__': _f262,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(op={self.op!r}, left={self.left!r}, right={self.right!r})"\n return __repr__': _f263,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(operand={self.operand!r})"\n return __repr__': _f264,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(out={self.out!r}, parents={self.parents!r}, pending={self.pending!r}, defs={self.defs!r}, sorted_={self.sorted_!r}, ctx={self.ctx!r}, lines={self.lines!r}, by_name={self.by_name!r}, line_ordered={self.line_ordered!r})"\n return __repr__': _f265,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r})"\n return __repr__': _f266,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, diagnostics={self.diagnostics!r}, model={self.model!r}, text={self.text!r}, suppressed={self.suppressed!r})"\n return __repr__': _f267,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, ops={self.ops!r})"\n return __repr__': _f268,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, problems={self.problems!r})"\n return __repr__': _f269,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f270,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r}, assignments={self.assignments!r}, sums={self.sums!r})"\n return __repr__': _f271,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(relays={self.relays!r}, queueing={self.queueing!r}, ties={self.ties!r}, semantics={self.semantics!r})"\n return __repr__': _f272,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(role={self.role!r}, goal={self.goal!r})"\n return __repr__': _f273,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(role={self.role!r}, goals={self.goals!r}, pmfs={self.pmfs!r})"\n return __repr__': _f274,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(rows={self.rows!r}, interest={self.interest!r}, files={self.files!r})"\n return __repr__': _f275,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(slow_done_at_half={self.slow_done_at_half!r}, slow_left_when_idle={self.slow_left_when_idle!r}, slow_kept={self.slow_kept!r}, final={self.final!r})"\n return __repr__': _f276,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(source={self.source!r}, target={self.target!r}, label={self.label!r}, colour={self.colour!r}, dash={self.dash!r}, bar={self.bar!r})"\n return __repr__': _f277,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(span={self.span!r}, text={self.text!r})"\n return __repr__': _f278,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(spec={self.spec!r}, values={self.values!r})"\n return __repr__': _f279,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, kind={self.kind!r}, ok={self.ok!r}, error={self.error!r}, result={self.result!r}, violations={self.violations!r}, assigned={self.assigned!r}, unassigned={self.unassigned!r})"\n return __repr__': _f280,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, ok={self.ok!r}, kind={self.kind!r}, log={self.log!r}, error={self.error!r}, svg={self.svg!r}, state={self.state!r})"\n return __repr__': _f281,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(steps={self.steps!r}, fatigue={self.fatigue!r}, time_units={self.time_units!r})"\n return __repr__': _f282,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(steps={self.steps!r}, gained={self.gained!r})"\n return __repr__': _f283,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(subject={self.subject!r}, state={self.state!r})"\n return __repr__': _f284,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(sums={self.sums!r}, count={self.count!r}, last_kind={self.last_kind!r}, g_old={self.g_old!r})"\n return __repr__': _f285,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(table={self.table!r}, key={self.key!r})"\n return __repr__': _f286,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(tag={self.tag!r}, attrs={self.attrs!r}, line={self.line!r}, col={self.col!r}, children={self.children!r}, text={self.text!r})"\n return __repr__': _f287,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(tasks={self.tasks!r}, omacs={self.omacs!r}, czm={self.czm!r}, perfect={self.perfect!r})"\n return __repr__': _f288,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, ok={self.ok!r}, changed={self.changed!r})"\n return __repr__': _f289,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, config={self.config!r})"\n return __repr__': _f290,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, load_model={self.load_model!r})"\n return __repr__': _f291,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, x={self.x!r}, y={self.y!r})"\n return __repr__': _f292,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(title={self.title!r}, edits={self.edits!r})"\n return __repr__': _f293,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(trace={self.trace!r}, engine={self.engine!r}, steps={self.steps!r})"\n return __repr__': _f294,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(value={self.value!r})"\n return __repr__': _f295,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(value={self.value!r}, reason={self.reason!r})"\n return __repr__': _f296,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(var={self.var!r}, collection={self.collection!r}, body={self.body!r})"\n return __repr__': _f297,
-    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(where={self.where!r}, goals={self.goals!r}, m={self.m!r}, pmfs={self.pmfs!r}, role={self.role!r}, roles={self.roles!r}, locals={self.locals!r}, sum_vars={self.sum_vars!r})"\n return __repr__': _f298,
-    'def __create_fn__(_type_agent, _type_keys, _type_tables, _type_pmfs, _type_locals, _type_divisors, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_keys, _dflt_tables, _dflt_pmfs, _dflt_locals, _dflt_divisors, _return_type):\n def __init__(self,agent:_type_agent,keys:_type_keys=_HAS_DEFAULT_FACTORY,tables:_type_tables=_HAS_DEFAULT_FACTORY,pmfs:_type_pmfs=_HAS_DEFAULT_FACTORY,locals:_type_locals=_HAS_DEFAULT_FACTORY,divisors:_type_divisors=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.agent=agent\n  self.keys=_dflt_keys() if keys is _HAS_DEFAULT_FACTORY else keys\n  self.tables=_dflt_tables() if tables is _HAS_DEFAULT_FACTORY else tables\n  self.pmfs=_dflt_pmfs() if pmfs is _HAS_DEFAULT_FACTORY else pmfs\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.divisors=_dflt_divisors() if divisors is _HAS_DEFAULT_FACTORY else divisors\n return __init__': _f299,
-    "def __create_fn__(_type_agent, _type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f300,
-    "def __create_fn__(_type_agent, _type_role, _type_goal, _type_goodness, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal,goodness:_type_goodness)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'goodness',goodness)\n return __init__": _f301,
-    'def __create_fn__(_type_agent, _type_role, _type_goodness, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goodness:_type_goodness,reason:_type_reason)->_return_type:\n  self.agent=agent\n  self.role=role\n  self.goodness=goodness\n  self.reason=reason\n return __init__': _f302,
-    'def __create_fn__(_type_agents, _type__all, _type_by_goal, _type_by_agent, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_agents, _dflt__all, _dflt_by_goal, _dflt_by_agent, _return_type):\n def __init__(self,agents:_type_agents=_HAS_DEFAULT_FACTORY,_all:_type__all=_HAS_DEFAULT_FACTORY,by_goal:_type_by_goal=_HAS_DEFAULT_FACTORY,by_agent:_type_by_agent=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.agents=_dflt_agents() if agents is _HAS_DEFAULT_FACTORY else agents\n  self._all=_dflt__all() if _all is _HAS_DEFAULT_FACTORY else _all\n  self.by_goal=_dflt_by_goal() if by_goal is _HAS_DEFAULT_FACTORY else by_goal\n  self.by_agent=_dflt_by_agent() if by_agent is _HAS_DEFAULT_FACTORY else by_agent\n return __init__': _f303,
-    'def __create_fn__(_type_agents, _type_sets, _type_gain, _type_usage, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agents:_type_agents,sets:_type_sets,gain:_type_gain,usage:_type_usage)->_return_type:\n  self.agents=agents\n  self.sets=sets\n  self.gain=gain\n  self.usage=usage\n return __init__': _f304,
-    'def __create_fn__(_type_algorithm, _type_proposals, _type_candidates, _type_notes, _type_objective, _type_left, _type_reasoning, _type_search, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reasoning, _dflt_search, _dflt_plan, _return_type):\n def __init__(self,algorithm:_type_algorithm,proposals:_type_proposals,candidates:_type_candidates,notes:_type_notes,objective:_type_objective,left:_type_left,reasoning:_type_reasoning=_HAS_DEFAULT_FACTORY,search:_type_search=_dflt_search,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.algorithm=algorithm\n  self.proposals=proposals\n  self.candidates=candidates\n  self.notes=notes\n  self.objective=objective\n  self.left=left\n  self.reasoning=_dflt_reasoning() if reasoning is _HAS_DEFAULT_FACTORY else reasoning\n  self.search=search\n  self.plan=_dflt_plan() if plan is _HAS_DEFAULT_FACTORY else plan\n return __init__': _f305,
-    "def __create_fn__(_type_before, _type_after, _type_span, _type_after_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_after_span, _return_type):\n def __init__(self,before:_type_before,after:_type_after,span:_type_span=_dflt_span,after_span:_type_after_span=_dflt_after_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'before',before)\n  __dataclass_builtins_object__.__setattr__(self,'after',after)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'after_span',after_span)\n return __init__": _f306,
-    "def __create_fn__(_type_bindings, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,bindings:_type_bindings,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'bindings',bindings)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f307,
-    "def __create_fn__(_type_changed, _type_value, _type_has, _type_carry, _type_origin_changed, _type_origin_value, _type_grand_has, _type_grand_value, _type_first, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,changed:_type_changed,value:_type_value,has:_type_has,carry:_type_carry,origin_changed:_type_origin_changed,origin_value:_type_origin_value,grand_has:_type_grand_has,grand_value:_type_grand_value,first:_type_first)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'changed',changed)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'carry',carry)\n  __dataclass_builtins_object__.__setattr__(self,'origin_changed',origin_changed)\n  __dataclass_builtins_object__.__setattr__(self,'origin_value',origin_value)\n  __dataclass_builtins_object__.__setattr__(self,'grand_has',grand_has)\n  __dataclass_builtins_object__.__setattr__(self,'grand_value',grand_value)\n  __dataclass_builtins_object__.__setattr__(self,'first',first)\n return __init__": _f308,
-    "def __create_fn__(_type_code, _type_severity, _type_message, _type_span, _type_hint, _type_file, _type_fixes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_hint, _dflt_file, _dflt_fixes, _return_type):\n def __init__(self,code:_type_code,severity:_type_severity,message:_type_message,span:_type_span=_dflt_span,hint:_type_hint=_dflt_hint,file:_type_file=_dflt_file,fixes:_type_fixes=_dflt_fixes)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'code',code)\n  __dataclass_builtins_object__.__setattr__(self,'severity',severity)\n  __dataclass_builtins_object__.__setattr__(self,'message',message)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'hint',hint)\n  __dataclass_builtins_object__.__setattr__(self,'file',file)\n  __dataclass_builtins_object__.__setattr__(self,'fixes',fixes)\n return __init__": _f309,
-    "def __create_fn__(_type_code, _type_severity, _type_summary, _type_fix, _type_default, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_default, _return_type):\n def __init__(self,code:_type_code,severity:_type_severity,summary:_type_summary,fix:_type_fix,default:_type_default=_dflt_default)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'code',code)\n  __dataclass_builtins_object__.__setattr__(self,'severity',severity)\n  __dataclass_builtins_object__.__setattr__(self,'summary',summary)\n  __dataclass_builtins_object__.__setattr__(self,'fix',fix)\n  __dataclass_builtins_object__.__setattr__(self,'default',default)\n return __init__": _f310,
-    "def __create_fn__(_type_collection, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,collection:_type_collection,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'collection',collection)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f311,
-    'def __create_fn__(_type_command, _type_seed, _type_version, _type_model_hash, _type_config, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,command:_type_command,seed:_type_seed,version:_type_version,model_hash:_type_model_hash,config:_type_config)->_return_type:\n  self.command=command\n  self.seed=seed\n  self.version=version\n  self.model_hash=model_hash\n  self.config=config\n return __init__': _f312,
-    "def __create_fn__(_type_cond, _type_then, _type_orelse, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,cond:_type_cond,then:_type_then,orelse:_type_orelse,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'cond',cond)\n  __dataclass_builtins_object__.__setattr__(self,'then',then)\n  __dataclass_builtins_object__.__setattr__(self,'orelse',orelse)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f313,
-    "def __create_fn__(_type_constraint, _type_instance, _type_key, _type_message, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,constraint:_type_constraint,instance:_type_instance,key:_type_key,message:_type_message)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'constraint',constraint)\n  __dataclass_builtins_object__.__setattr__(self,'instance',instance)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'message',message)\n return __init__": _f314,
-    'def __create_fn__(_type_created, _type_states, _type_changed, _type_explicit, _type_affected, _type_notified, _type_messages, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_created, _dflt_states, _dflt_changed, _dflt_explicit, _dflt_affected, _dflt_notified, _dflt_messages, _return_type):\n def __init__(self,created:_type_created=_HAS_DEFAULT_FACTORY,states:_type_states=_HAS_DEFAULT_FACTORY,changed:_type_changed=_HAS_DEFAULT_FACTORY,explicit:_type_explicit=_HAS_DEFAULT_FACTORY,affected:_type_affected=_HAS_DEFAULT_FACTORY,notified:_type_notified=_HAS_DEFAULT_FACTORY,messages:_type_messages=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.created=_dflt_created() if created is _HAS_DEFAULT_FACTORY else created\n  self.states=_dflt_states() if states is _HAS_DEFAULT_FACTORY else states\n  self.changed=_dflt_changed() if changed is _HAS_DEFAULT_FACTORY else changed\n  self.explicit=_dflt_explicit() if explicit is _HAS_DEFAULT_FACTORY else explicit\n  self.affected=_dflt_affected() if affected is _HAS_DEFAULT_FACTORY else affected\n  self.notified=_dflt_notified() if notified is _HAS_DEFAULT_FACTORY else notified\n  self.messages=_dflt_messages() if messages is _HAS_DEFAULT_FACTORY else messages\n return __init__': _f315,
-    "def __create_fn__(_type_disable, _type_enable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_disable, _dflt_enable, _return_type):\n def __init__(self,disable:_type_disable=_HAS_DEFAULT_FACTORY,enable:_type_enable=_HAS_DEFAULT_FACTORY)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'disable',_dflt_disable() if disable is _HAS_DEFAULT_FACTORY else disable)\n  __dataclass_builtins_object__.__setattr__(self,'enable',_dflt_enable() if enable is _HAS_DEFAULT_FACTORY else enable)\n return __init__": _f316,
-    'def __create_fn__(_type_el, _type_id, _type_text, _type_name, _type_params, _type_decomposition, _type_children, _type_triggers, _type_precedes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_children, _dflt_triggers, _dflt_precedes, _return_type):\n def __init__(self,el:_type_el,id:_type_id,text:_type_text,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,children:_type_children=_HAS_DEFAULT_FACTORY,triggers:_type_triggers=_HAS_DEFAULT_FACTORY,precedes:_type_precedes=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.el=el\n  self.id=id\n  self.text=text\n  self.name=name\n  self.params=params\n  self.decomposition=decomposition\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.triggers=_dflt_triggers() if triggers is _HAS_DEFAULT_FACTORY else triggers\n  self.precedes=_dflt_precedes() if precedes is _HAS_DEFAULT_FACTORY else precedes\n return __init__': _f317,
-    "def __create_fn__(_type_event, _type_keys, _type_source, _type_target, _type_positive, _type_span, _type_source_span, _type_target_span, _type_meta, _type_event_span, _type_key_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_positive, _dflt_span, _dflt_source_span, _dflt_target_span, _dflt_meta, _dflt_event_span, _dflt_key_spans, _return_type):\n def __init__(self,event:_type_event,keys:_type_keys,source:_type_source,target:_type_target,positive:_type_positive=_dflt_positive,span:_type_span=_dflt_span,source_span:_type_source_span=_dflt_source_span,target_span:_type_target_span=_dflt_target_span,meta:_type_meta=_dflt_meta,event_span:_type_event_span=_dflt_event_span,key_spans:_type_key_spans=_dflt_key_spans)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'event',event)\n  __dataclass_builtins_object__.__setattr__(self,'keys',keys)\n  __dataclass_builtins_object__.__setattr__(self,'source',source)\n  __dataclass_builtins_object__.__setattr__(self,'target',target)\n  __dataclass_builtins_object__.__setattr__(self,'positive',positive)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'source_span',source_span)\n  __dataclass_builtins_object__.__setattr__(self,'target_span',target_span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'event_span',event_span)\n  __dataclass_builtins_object__.__setattr__(self,'key_spans',key_spans)\n return __init__": _f318,
-    "def __create_fn__(_type_expr, _type_default, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,expr:_type_expr,default:_type_default,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'expr',expr)\n  __dataclass_builtins_object__.__setattr__(self,'default',default)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f319,
-    "def __create_fn__(_type_field, _type_check, _type_reads, _type_pools, _type_dependents, _type_budget, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pools, _dflt_dependents, _dflt_budget, _return_type):\n def __init__(self,field:_type_field,check:_type_check,reads:_type_reads,pools:_type_pools=_dflt_pools,dependents:_type_dependents=_dflt_dependents,budget:_type_budget=_dflt_budget)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'field',field)\n  __dataclass_builtins_object__.__setattr__(self,'check',check)\n  __dataclass_builtins_object__.__setattr__(self,'reads',reads)\n  __dataclass_builtins_object__.__setattr__(self,'pools',pools)\n  __dataclass_builtins_object__.__setattr__(self,'dependents',dependents)\n  __dataclass_builtins_object__.__setattr__(self,'budget',budget)\n return __init__": _f320,
-    "def __create_fn__(_type_fields, _type_run, _type_views, _type_pools, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_views, _dflt_pools, _return_type):\n def __init__(self,fields:_type_fields,run:_type_run,views:_type_views=_HAS_DEFAULT_FACTORY,pools:_type_pools=_dflt_pools)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'fields',fields)\n  __dataclass_builtins_object__.__setattr__(self,'run',run)\n  __dataclass_builtins_object__.__setattr__(self,'views',_dflt_views() if views is _HAS_DEFAULT_FACTORY else views)\n  __dataclass_builtins_object__.__setattr__(self,'pools',pools)\n return __init__": _f321,
-    'def __create_fn__(_type_finish, _type_searched, _type_reassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reassigned, _return_type):\n def __init__(self,finish:_type_finish,searched:_type_searched,reassigned:_type_reassigned=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.finish=finish\n  self.searched=searched\n  self.reassigned=_dflt_reassigned() if reassigned is _HAS_DEFAULT_FACTORY else reassigned\n return __init__': _f322,
-    "def __create_fn__(_type_fn, _type_args, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,fn:_type_fn,args:_type_args,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'fn',fn)\n  __dataclass_builtins_object__.__setattr__(self,'args',args)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f323,
-    'def __create_fn__(_type_goal_xml, _type_role_xml, _type_dropped, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_dropped, _return_type):\n def __init__(self,goal_xml:_type_goal_xml,role_xml:_type_role_xml,dropped:_type_dropped=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.goal_xml=goal_xml\n  self.role_xml=role_xml\n  self.dropped=_dflt_dropped() if dropped is _HAS_DEFAULT_FACTORY else dropped\n return __init__': _f324,
-    'def __create_fn__(_type_goals, _type_views, _type_agents, _type_roles_for, _type_scorer, _type_policy, _type_secondary_spec, _type_notes, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_policy, _dflt_secondary_spec, _dflt_notes, _dflt_plan, _return_type):\n def __init__(self,goals:_type_goals,views:_type_views,agents:_type_agents,roles_for:_type_roles_for,scorer:_type_scorer,policy:_type_policy=_dflt_policy,secondary_spec:_type_secondary_spec=_dflt_secondary_spec,notes:_type_notes=_HAS_DEFAULT_FACTORY,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.goals=goals\n  self.views=views\n  self.agents=agents\n  self.roles_for=roles_for\n  self.scorer=scorer\n  self.policy=policy\n  self.secondary_spec=secondary_spec\n  self.notes=_dflt_notes() if notes is _HAS_DEFAULT_FACTORY else notes\n  self.plan=_dflt_plan() if plan is _HAS_DEFAULT_FACTORY else plan\n return __init__': _f325,
-    "def __create_fn__(_type_has, _type_value, _type_mod_has, _type_mod, _type_init, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,has:_type_has,value:_type_value,mod_has:_type_mod_has,mod:_type_mod,init:_type_init)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'mod_has',mod_has)\n  __dataclass_builtins_object__.__setattr__(self,'mod',mod)\n  __dataclass_builtins_object__.__setattr__(self,'init',init)\n return __init__": _f326,
-    'def __create_fn__(_type_id, _type_spec, _type_parent, _type_state, _type_values, _type_init, _type_trig, _type_trigger, _type_mod, _type_children, _type_seq, _type_live_kids, _type_failed_kids, _type_achieved_kids, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_mod, _dflt_children, _dflt_seq, _dflt_live_kids, _dflt_failed_kids, _dflt_achieved_kids, _return_type):\n def __init__(self,id:_type_id,spec:_type_spec,parent:_type_parent,state:_type_state,values:_type_values,init:_type_init,trig:_type_trig,trigger:_type_trigger,mod:_type_mod=_HAS_DEFAULT_FACTORY,children:_type_children=_HAS_DEFAULT_FACTORY,seq:_type_seq=_dflt_seq,live_kids:_type_live_kids=_dflt_live_kids,failed_kids:_type_failed_kids=_dflt_failed_kids,achieved_kids:_type_achieved_kids=_dflt_achieved_kids)->_return_type:\n  self.id=id\n  self.spec=spec\n  self.parent=parent\n  self.state=state\n  self.values=values\n  self.init=init\n  self.trig=trig\n  self.trigger=trigger\n  self.mod=_dflt_mod() if mod is _HAS_DEFAULT_FACTORY else mod\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.seq=seq\n  self.live_kids=live_kids\n  self.failed_kids=failed_kids\n  self.achieved_kids=achieved_kids\n return __init__': _f327,
-    'def __create_fn__(_type_implications, _type_fired, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_implications, _dflt_fired, _return_type):\n def __init__(self,implications:_type_implications=_HAS_DEFAULT_FACTORY,fired:_type_fired=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.implications=_dflt_implications() if implications is _HAS_DEFAULT_FACTORY else implications\n  self.fired=_dflt_fired() if fired is _HAS_DEFAULT_FACTORY else fired\n return __init__': _f328,
-    'def __create_fn__(_type_key, _type_lines, _type_fill, _type_children, _type_cls, _type_data, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_fill, _dflt_children, _dflt_cls, _dflt_data, _dflt_x, _dflt_y, _return_type):\n def __init__(self,key:_type_key,lines:_type_lines,fill:_type_fill=_dflt_fill,children:_type_children=_HAS_DEFAULT_FACTORY,cls:_type_cls=_dflt_cls,data:_type_data=_dflt_data,x:_type_x=_dflt_x,y:_type_y=_dflt_y)->_return_type:\n  self.key=key\n  self.lines=lines\n  self.fill=fill\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.cls=cls\n  self.data=data\n  self.x=x\n  self.y=y\n return __init__': _f329,
-    'def __create_fn__(_type_kind, _type_appear, _type_distance, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,kind:_type_kind,appear:_type_appear,distance:_type_distance)->_return_type:\n  self.kind=kind\n  self.appear=appear\n  self.distance=distance\n return __init__': _f330,
-    'def __create_fn__(_type_kind, _type_items, _type_span, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_items, _dflt_span, _dflt_name_spans, _return_type):\n def __init__(self,kind:_type_kind,items:_type_items=_HAS_DEFAULT_FACTORY,span:_type_span=_dflt_span,name_spans:_type_name_spans=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.kind=kind\n  self.items=_dflt_items() if items is _HAS_DEFAULT_FACTORY else items\n  self.span=span\n  self.name_spans=_dflt_name_spans() if name_spans is _HAS_DEFAULT_FACTORY else name_spans\n return __init__': _f331,
-    "def __create_fn__(_type_kind, _type_vars, _type_domain, _type_body, _type_span, _type_domain_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_domain_span, _return_type):\n def __init__(self,kind:_type_kind,vars:_type_vars,domain:_type_domain,body:_type_body,span:_type_span=_dflt_span,domain_span:_type_domain_span=_dflt_domain_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'vars',vars)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'domain_span',domain_span)\n return __init__": _f332,
-    'def __create_fn__(_type_kinds, _type_counts, _type_agents, _type_role_of, _type_X, _type_weights, _type_cache, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,kinds:_type_kinds,counts:_type_counts,agents:_type_agents,role_of:_type_role_of,X:_type_X,weights:_type_weights,cache:_type_cache)->_return_type:\n  self.kinds=kinds\n  self.counts=counts\n  self.agents=agents\n  self.role_of=role_of\n  self.X=X\n  self.weights=weights\n  self.cache=cache\n return __init__': _f333,
-    "def __create_fn__(_type_line, _type_start, _type_old, _type_new, _type_piece, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,line:_type_line,start:_type_start,old:_type_old,new:_type_new,piece:_type_piece)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'start',start)\n  __dataclass_builtins_object__.__setattr__(self,'old',old)\n  __dataclass_builtins_object__.__setattr__(self,'new',new)\n  __dataclass_builtins_object__.__setattr__(self,'piece',piece)\n return __init__": _f334,
-    "def __create_fn__(_type_line, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n return __init__": _f335,
-    "def __create_fn__(_type_line, _type_text, _type_agent, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,agent:_type_agent,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f336,
-    "def __create_fn__(_type_line, _type_text, _type_agent, _type_goal, _type_role, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_role, _return_type):\n def __init__(self,agent:_type_agent,goal:_type_goal,role:_type_role=_dflt_role,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n return __init__": _f337,
-    "def __create_fn__(_type_line, _type_text, _type_agent, _type_kind, _type_key, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,agent:_type_agent,kind:_type_kind,key:_type_key,value:_type_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n return __init__": _f338,
-    "def __create_fn__(_type_line, _type_text, _type_algorithm, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,algorithm:_type_algorithm,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'algorithm',algorithm)\n return __init__": _f339,
-    "def __create_fn__(_type_line, _type_text, _type_algorithm, _type_seed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_algorithm, _dflt_seed, _return_type):\n def __init__(self,algorithm:_type_algorithm=_dflt_algorithm,seed:_type_seed=_dflt_seed,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'algorithm',algorithm)\n  __dataclass_builtins_object__.__setattr__(self,'seed',seed)\n return __init__": _f340,
-    "def __create_fn__(_type_line, _type_text, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f341,
-    "def __create_fn__(_type_line, _type_text, _type_goal, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,goal:_type_goal,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f342,
-    "def __create_fn__(_type_line, _type_text, _type_kind, _type_subject, _type_key, _type_cmp, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_subject, _dflt_key, _dflt_cmp, _dflt_value, _return_type):\n def __init__(self,kind:_type_kind,subject:_type_subject=_dflt_subject,key:_type_key=_dflt_key,cmp:_type_cmp=_dflt_cmp,value:_type_value=_dflt_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'subject',subject)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'cmp',cmp)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n return __init__": _f343,
-    "def __create_fn__(_type_line, _type_text, _type_name, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,name:_type_name,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n return __init__": _f344,
-    "def __create_fn__(_type_line, _type_text, _type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_possesses, _dflt_has, _return_type):\n def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n return __init__": _f345,
-    "def __create_fn__(_type_line, _type_text, _type_name, _type_values, _type_by, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,name:_type_name,values:_type_values,by:_type_by,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n  __dataclass_builtins_object__.__setattr__(self,'by',by)\n return __init__": _f346,
-    "def __create_fn__(_type_line, _type_text, _type_op, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,op:_type_op,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'op',op)\n return __init__": _f347,
-    "def __create_fn__(_type_line, _type_text, _type_path, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,path:_type_path,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n return __init__": _f348,
-    "def __create_fn__(_type_line, _type_text, _type_spec, _type_values, _type_under, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,spec:_type_spec,values:_type_values,under:_type_under,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'spec',spec)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n  __dataclass_builtins_object__.__setattr__(self,'under',under)\n return __init__": _f349,
-    "def __create_fn__(_type_line, _type_text, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f350,
-    'def __create_fn__(_type_lines, _type_problem, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problem, _return_type):\n def __init__(self,lines:_type_lines,problem:_type_problem=_dflt_problem)->_return_type:\n  self.lines=lines\n  self.problem=problem\n return __init__': _f351,
-    "def __create_fn__(_type_lo, _type_hi, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,lo:_type_lo,hi:_type_hi)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'lo',lo)\n  __dataclass_builtins_object__.__setattr__(self,'hi',hi)\n return __init__": _f352,
-    "def __create_fn__(_type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,meta:_type_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f353,
-    'def __create_fn__(_type_model, _type__producers, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__producers, _return_type):\n def __init__(self,model:_type_model,_producers:_type__producers=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.model=model\n  self._producers=_dflt__producers() if _producers is _HAS_DEFAULT_FACTORY else _producers\n return __init__': _f354,
-    'def __create_fn__(_type_model, _type_agent, _type_goal, _type_role_contains, _type_assignments, _type_pmfs, _type_pmf_names, _type_locals, _type_bound, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _dflt_bound, _dflt_sums, _return_type):\n def __init__(self,model:_type_model,agent:_type_agent,goal:_type_goal,role_contains:_type_role_contains,assignments:_type_assignments,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY,bound:_type_bound=_HAS_DEFAULT_FACTORY,sums:_type_sums=_dflt_sums)->_return_type:\n  self.model=model\n  self.agent=agent\n  self.goal=goal\n  self.role_contains=role_contains\n  self.assignments=assignments\n  self.pmfs=pmfs\n  self.pmf_names=pmf_names\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.bound=_dflt_bound() if bound is _HAS_DEFAULT_FACTORY else bound\n  self.sums=sums\n return __init__': _f355,
-    'def __create_fn__(_type_model, _type_model_path, _type_semantics, _type_journal, _type_ops, _type_redo_stack, _type_saved_len, _type_last, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_semantics, _dflt_journal, _dflt_ops, _dflt_redo_stack, _dflt_saved_len, _dflt_last, _return_type):\n def __init__(self,model:_type_model,model_path:_type_model_path,semantics:_type_semantics=_dflt_semantics,journal:_type_journal=_dflt_journal,ops:_type_ops=_HAS_DEFAULT_FACTORY,redo_stack:_type_redo_stack=_HAS_DEFAULT_FACTORY,saved_len:_type_saved_len=_dflt_saved_len,last:_type_last=_dflt_last)->_return_type:\n  self.model=model\n  self.model_path=model_path\n  self.semantics=semantics\n  self.journal=journal\n  self.ops=_dflt_ops() if ops is _HAS_DEFAULT_FACTORY else ops\n  self.redo_stack=_dflt_redo_stack() if redo_stack is _HAS_DEFAULT_FACTORY else redo_stack\n  self.saved_len=saved_len\n  self.last=last\n  self.__post_init__()\n return __init__': _f356,
-    'def __create_fn__(_type_model, _type_n, _type_agent, _type_goal, _type_spec, _type_role_contains, _type_sums, _type_count, _type_pmfs, _type_pmf_names, _type_locals, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_role_contains, _dflt_sums, _dflt_count, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _return_type):\n def __init__(self,model:_type_model,n:_type_n,agent:_type_agent,goal:_type_goal,spec:_type_spec,role_contains:_type_role_contains=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY,count:_type_count=_dflt_count,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.model=model\n  self.n=n\n  self.agent=agent\n  self.goal=goal\n  self.spec=spec\n  self.role_contains=_dflt_role_contains() if role_contains is _HAS_DEFAULT_FACTORY else role_contains\n  self.sums=_dflt_sums() if sums is _HAS_DEFAULT_FACTORY else sums\n  self.count=count\n  self.pmfs=pmfs\n  self.pmf_names=pmf_names\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n return __init__': _f357,
-    'def __create_fn__(_type_model, _type_names, _type_review, _type_stress, _type_incentive, _type_rcf, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,model:_type_model,names:_type_names,review:_type_review,stress:_type_stress,incentive:_type_incentive,rcf:_type_rcf)->_return_type:\n  self.model=model\n  self.names=names\n  self.review=review\n  self.stress=stress\n  self.incentive=incentive\n  self.rcf=rcf\n return __init__': _f358,
-    'def __create_fn__(_type_move, _type_search, _type_slow, _type_slow_agent, _type_deal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_move, _dflt_search, _dflt_slow, _dflt_slow_agent, _dflt_deal, _return_type):\n def __init__(self,move:_type_move=_dflt_move,search:_type_search=_dflt_search,slow:_type_slow=_dflt_slow,slow_agent:_type_slow_agent=_dflt_slow_agent,deal:_type_deal=_dflt_deal)->_return_type:\n  self.move=move\n  self.search=search\n  self.slow=slow\n  self.slow_agent=slow_agent\n  self.deal=deal\n return __init__': _f359,
-    "def __create_fn__(_type_name, _type_achieves, _type_requires, _type_needs, _type_uses, _type_contains, _type_goodness, _type_gains, _type_span, _type_meta, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_achieves, _dflt_requires, _dflt_needs, _dflt_uses, _dflt_contains, _dflt_goodness, _dflt_gains, _dflt_span, _dflt_meta, _dflt_name_spans, _return_type):\n def __init__(self,name:_type_name,achieves:_type_achieves=_dflt_achieves,requires:_type_requires=_dflt_requires,needs:_type_needs=_dflt_needs,uses:_type_uses=_dflt_uses,contains:_type_contains=_dflt_contains,goodness:_type_goodness=_dflt_goodness,gains:_type_gains=_dflt_gains,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,name_spans:_type_name_spans=_dflt_name_spans)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'achieves',achieves)\n  __dataclass_builtins_object__.__setattr__(self,'requires',requires)\n  __dataclass_builtins_object__.__setattr__(self,'needs',needs)\n  __dataclass_builtins_object__.__setattr__(self,'uses',uses)\n  __dataclass_builtins_object__.__setattr__(self,'contains',contains)\n  __dataclass_builtins_object__.__setattr__(self,'goodness',goodness)\n  __dataclass_builtins_object__.__setattr__(self,'gains',gains)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'name_spans',name_spans)\n return __init__": _f360,
-    "def __create_fn__(_type_name, _type_description, _type_propagation, _type_value_from, _type_respect_trigger_keys, _type_require_parent_key, _type_record_mod, _type_modify_adds_keys, _type_fresh_on_create, _type_init_follows_modify, _type_mod_on_propagation, _type_c51, _type_keep_subtree_live, _type_modify_final, _type_whole_set_removal, _type_partial_event_keys, _type_null_missing, _type_precedes_on_settle, _type_preceded_start_triggered, _type_and_waits_all, _type_global_removal, _type_descendant_raises, _type_crash_notes, _type_negative_as_positive, _type_visible, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_propagation, _dflt_value_from, _dflt_respect_trigger_keys, _dflt_require_parent_key, _dflt_record_mod, _dflt_modify_adds_keys, _dflt_fresh_on_create, _dflt_init_follows_modify, _dflt_mod_on_propagation, _dflt_c51, _dflt_keep_subtree_live, _dflt_modify_final, _dflt_whole_set_removal, _dflt_partial_event_keys, _dflt_null_missing, _dflt_precedes_on_settle, _dflt_preceded_start_triggered, _dflt_and_waits_all, _dflt_global_removal, _dflt_descendant_raises, _dflt_crash_notes, _dflt_negative_as_positive, _dflt_visible, _return_type):\n def __init__(self,name:_type_name,description:_type_description,propagation:_type_propagation=_dflt_propagation,value_from:_type_value_from=_dflt_value_from,respect_trigger_keys:_type_respect_trigger_keys=_dflt_respect_trigger_keys,require_parent_key:_type_require_parent_key=_dflt_require_parent_key,record_mod:_type_record_mod=_dflt_record_mod,modify_adds_keys:_type_modify_adds_keys=_dflt_modify_adds_keys,fresh_on_create:_type_fresh_on_create=_dflt_fresh_on_create,init_follows_modify:_type_init_follows_modify=_dflt_init_follows_modify,mod_on_propagation:_type_mod_on_propagation=_dflt_mod_on_propagation,c51:_type_c51=_dflt_c51,keep_subtree_live:_type_keep_subtree_live=_dflt_keep_subtree_live,modify_final:_type_modify_final=_dflt_modify_final,whole_set_removal:_type_whole_set_removal=_dflt_whole_set_removal,partial_event_keys:_type_partial_event_keys=_dflt_partial_event_keys,null_missing:_type_null_missing=_dflt_null_missing,precedes_on_settle:_type_precedes_on_settle=_dflt_precedes_on_settle,preceded_start_triggered:_type_preceded_start_triggered=_dflt_preceded_start_triggered,and_waits_all:_type_and_waits_all=_dflt_and_waits_all,global_removal:_type_global_removal=_dflt_global_removal,descendant_raises:_type_descendant_raises=_dflt_descendant_raises,crash_notes:_type_crash_notes=_dflt_crash_notes,negative_as_positive:_type_negative_as_positive=_dflt_negative_as_positive,visible:_type_visible=_dflt_visible)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'description',description)\n  __dataclass_builtins_object__.__setattr__(self,'propagation',propagation)\n  __dataclass_builtins_object__.__setattr__(self,'value_from',value_from)\n  __dataclass_builtins_object__.__setattr__(self,'respect_trigger_keys',respect_trigger_keys)\n  __dataclass_builtins_object__.__setattr__(self,'require_parent_key',require_parent_key)\n  __dataclass_builtins_object__.__setattr__(self,'record_mod',record_mod)\n  __dataclass_builtins_object__.__setattr__(self,'modify_adds_keys',modify_adds_keys)\n  __dataclass_builtins_object__.__setattr__(self,'fresh_on_create',fresh_on_create)\n  __dataclass_builtins_object__.__setattr__(self,'init_follows_modify',init_follows_modify)\n  __dataclass_builtins_object__.__setattr__(self,'mod_on_propagation',mod_on_propagation)\n  __dataclass_builtins_object__.__setattr__(self,'c51',c51)\n  __dataclass_builtins_object__.__setattr__(self,'keep_subtree_live',keep_subtree_live)\n  __dataclass_builtins_object__.__setattr__(self,'modify_final',modify_final)\n  __dataclass_builtins_object__.__setattr__(self,'whole_set_removal',whole_set_removal)\n  __dataclass_builtins_object__.__setattr__(self,'partial_event_keys',partial_event_keys)\n  __dataclass_builtins_object__.__setattr__(self,'null_missing',null_missing)\n  __dataclass_builtins_object__.__setattr__(self,'precedes_on_settle',precedes_on_settle)\n  __dataclass_builtins_object__.__setattr__(self,'preceded_start_triggered',preceded_start_triggered)\n  __dataclass_builtins_object__.__setattr__(self,'and_waits_all',and_waits_all)\n  __dataclass_builtins_object__.__setattr__(self,'global_removal',global_removal)\n  __dataclass_builtins_object__.__setattr__(self,'descendant_raises',descendant_raises)\n  __dataclass_builtins_object__.__setattr__(self,'crash_notes',crash_notes)\n  __dataclass_builtins_object__.__setattr__(self,'negative_as_positive',negative_as_positive)\n  __dataclass_builtins_object__.__setattr__(self,'visible',visible)\n return __init__": _f361,
-    "def __create_fn__(_type_name, _type_domain, _type_sources, _type_type, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _return_type):\n def __init__(self,name:_type_name,domain:_type_domain,sources:_type_sources,type:_type_type=_dflt_type)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'sources',sources)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n return __init__": _f362,
-    "def __create_fn__(_type_name, _type_domain, _type_span, _type_meta, _type_type, _type_range, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_domain, _dflt_span, _dflt_meta, _dflt_type, _dflt_range, _return_type):\n def __init__(self,name:_type_name,domain:_type_domain=_dflt_domain,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,type:_type_type=_dflt_type,range:_type_range=_dflt_range)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'range',range)\n return __init__": _f363,
-    "def __create_fn__(_type_name, _type_entries, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,name:_type_name,entries:_type_entries,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'entries',entries)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f364,
-    "def __create_fn__(_type_name, _type_kind, _type_better, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_kind, _dflt_better, _dflt_span, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind=_dflt_kind,better:_type_better=_dflt_better,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'better',better)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f365,
-    "def __create_fn__(_type_name, _type_kind, _type_body, _type_lose_agents, _type_lose_capability, _type_span, _type_name_span, _type_detail_span, _type_meta, _type_assuming, _type_fairness, _type_lemma, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body, _dflt_lose_agents, _dflt_lose_capability, _dflt_span, _dflt_name_span, _dflt_detail_span, _dflt_meta, _dflt_assuming, _dflt_fairness, _dflt_lemma, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind,body:_type_body=_dflt_body,lose_agents:_type_lose_agents=_dflt_lose_agents,lose_capability:_type_lose_capability=_dflt_lose_capability,span:_type_span=_dflt_span,name_span:_type_name_span=_dflt_name_span,detail_span:_type_detail_span=_dflt_detail_span,meta:_type_meta=_dflt_meta,assuming:_type_assuming=_dflt_assuming,fairness:_type_fairness=_dflt_fairness,lemma:_type_lemma=_dflt_lemma)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'lose_agents',lose_agents)\n  __dataclass_builtins_object__.__setattr__(self,'lose_capability',lose_capability)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'name_span',name_span)\n  __dataclass_builtins_object__.__setattr__(self,'detail_span',detail_span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'assuming',assuming)\n  __dataclass_builtins_object__.__setattr__(self,'fairness',fairness)\n  __dataclass_builtins_object__.__setattr__(self,'lemma',lemma)\n return __init__": _f366,
-    "def __create_fn__(_type_name, _type_kind, _type_span, _type_detail, _type_children, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_detail, _dflt_children, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind,span:_type_span,detail:_type_detail=_dflt_detail,children:_type_children=_dflt_children)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'detail',detail)\n  __dataclass_builtins_object__.__setattr__(self,'children',children)\n return __init__": _f367,
-    "def __create_fn__(_type_name, _type_label, _type_kind, _type_parent, _type_keys, _type_triggers_in, _type_triggers_out, _type_preceded_by, _type_precedes, _type_achieved_by, _type_leaf, _type_properties, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,name:_type_name,label:_type_label,kind:_type_kind,parent:_type_parent,keys:_type_keys,triggers_in:_type_triggers_in,triggers_out:_type_triggers_out,preceded_by:_type_preceded_by,precedes:_type_precedes,achieved_by:_type_achieved_by,leaf:_type_leaf,properties:_type_properties)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'label',label)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'parent',parent)\n  __dataclass_builtins_object__.__setattr__(self,'keys',keys)\n  __dataclass_builtins_object__.__setattr__(self,'triggers_in',triggers_in)\n  __dataclass_builtins_object__.__setattr__(self,'triggers_out',triggers_out)\n  __dataclass_builtins_object__.__setattr__(self,'preceded_by',preceded_by)\n  __dataclass_builtins_object__.__setattr__(self,'precedes',precedes)\n  __dataclass_builtins_object__.__setattr__(self,'achieved_by',achieved_by)\n  __dataclass_builtins_object__.__setattr__(self,'leaf',leaf)\n  __dataclass_builtins_object__.__setattr__(self,'properties',properties)\n return __init__": _f368,
-    "def __create_fn__(_type_name, _type_moderates, _type_utilizes, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,name:_type_name,moderates:_type_moderates,utilizes:_type_utilizes,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'moderates',moderates)\n  __dataclass_builtins_object__.__setattr__(self,'utilizes',utilizes)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f369,
-    'def __create_fn__(_type_name, _type_params, _type_decomposition, _type_body, _type_span, _type_body_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,params:_type_params,decomposition:_type_decomposition,body:_type_body,span:_type_span,body_span:_type_body_span=_dflt_body_span,meta:_type_meta=_dflt_meta)->_return_type:\n  self.name=name\n  self.params=params\n  self.decomposition=decomposition\n  self.body=body\n  self.span=span\n  self.body_span=body_span\n  self.meta=meta\n return __init__': _f370,
-    "def __create_fn__(_type_name, _type_params, _type_decomposition, _type_parent, _type_children, _type_span, _type_meta, _type_keys, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_parent, _dflt_children, _dflt_span, _dflt_meta, _dflt_keys, _return_type):\n def __init__(self,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,parent:_type_parent=_dflt_parent,children:_type_children=_dflt_children,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'params',params)\n  __dataclass_builtins_object__.__setattr__(self,'decomposition',decomposition)\n  __dataclass_builtins_object__.__setattr__(self,'parent',parent)\n  __dataclass_builtins_object__.__setattr__(self,'children',children)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'keys',_dflt_keys)\n  self.__post_init__()\n return __init__": _f371,
-    "def __create_fn__(_type_name, _type_possesses, _type_has, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_possesses, _dflt_has, _dflt_span, _return_type):\n def __init__(self,name:_type_name,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f372,
-    "def __create_fn__(_type_name, _type_run, _type_why, _type_source, _type_experiments, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_experiments, _return_type):\n def __init__(self,name:_type_name,run:_type_run,why:_type_why,source:_type_source,experiments:_type_experiments=_dflt_experiments)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'run',run)\n  __dataclass_builtins_object__.__setattr__(self,'why',why)\n  __dataclass_builtins_object__.__setattr__(self,'source',source)\n  __dataclass_builtins_object__.__setattr__(self,'experiments',experiments)\n return __init__": _f373,
-    'def __create_fn__(_type_name, _type_semantics, _type_steps, _type_note, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _dflt_note, _return_type):\n def __init__(self,name:_type_name,semantics:_type_semantics,steps:_type_steps=_HAS_DEFAULT_FACTORY,note:_type_note=_dflt_note)->_return_type:\n  self.name=name\n  self.semantics=semantics\n  self.steps=_dflt_steps() if steps is _HAS_DEFAULT_FACTORY else steps\n  self.note=note\n return __init__': _f374,
-    "def __create_fn__(_type_name, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f375,
-    "def __create_fn__(_type_name, _type_title, _type_goals, _type_triggers, _type_precedes, _type_capabilities, _type_attributes, _type_characteristics, _type_tables, _type_pmfs, _type_roles, _type_agent_types, _type_agents, _type_properties, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_title, _dflt_goals, _dflt_triggers, _dflt_precedes, _dflt_capabilities, _dflt_attributes, _dflt_characteristics, _dflt_tables, _dflt_pmfs, _dflt_roles, _dflt_agent_types, _dflt_agents, _dflt_properties, _dflt_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,title:_type_title=_dflt_title,goals:_type_goals=_dflt_goals,triggers:_type_triggers=_dflt_triggers,precedes:_type_precedes=_dflt_precedes,capabilities:_type_capabilities=_dflt_capabilities,attributes:_type_attributes=_dflt_attributes,characteristics:_type_characteristics=_dflt_characteristics,tables:_type_tables=_dflt_tables,pmfs:_type_pmfs=_dflt_pmfs,roles:_type_roles=_dflt_roles,agent_types:_type_agent_types=_dflt_agent_types,agents:_type_agents=_dflt_agents,properties:_type_properties=_dflt_properties,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'title',title)\n  __dataclass_builtins_object__.__setattr__(self,'goals',goals)\n  __dataclass_builtins_object__.__setattr__(self,'triggers',triggers)\n  __dataclass_builtins_object__.__setattr__(self,'precedes',precedes)\n  __dataclass_builtins_object__.__setattr__(self,'capabilities',capabilities)\n  __dataclass_builtins_object__.__setattr__(self,'attributes',attributes)\n  __dataclass_builtins_object__.__setattr__(self,'characteristics',characteristics)\n  __dataclass_builtins_object__.__setattr__(self,'tables',tables)\n  __dataclass_builtins_object__.__setattr__(self,'pmfs',pmfs)\n  __dataclass_builtins_object__.__setattr__(self,'roles',roles)\n  __dataclass_builtins_object__.__setattr__(self,'agent_types',agent_types)\n  __dataclass_builtins_object__.__setattr__(self,'agents',agents)\n  __dataclass_builtins_object__.__setattr__(self,'properties',properties)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f376,
-    'def __create_fn__(_type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses,has:_type_has)->_return_type:\n  self.name=name\n  self.type=type\n  self.possesses=possesses\n  self.has=has\n return __init__': _f377,
-    "def __create_fn__(_type_name, _type_type, _type_possesses, _type_has, _type_span, _type_type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _dflt_possesses, _dflt_has, _dflt_span, _dflt_type_span, _return_type):\n def __init__(self,name:_type_name,type:_type_type=_dflt_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span,type_span:_type_type_span=_dflt_type_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'type_span',type_span)\n return __init__": _f378,
-    "def __create_fn__(_type_name, _type_value, _type_when, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_when, _dflt_span, _return_type):\n def __init__(self,name:_type_name,value:_type_value,when:_type_when=_dflt_when,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'when',when)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f379,
-    'def __create_fn__(_type_node, _type_divisor, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,node:_type_node,divisor:_type_divisor)->_return_type:\n  self.node=node\n  self.divisor=divisor\n return __init__': _f380,
-    'def __create_fn__(_type_nodes, _type_best, _type_bound, _type_finished, _type_monotone, _type_pool, _type_columns, _type_batched, _type_batch_mismatches, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_nodes, _dflt_best, _dflt_bound, _dflt_finished, _dflt_monotone, _dflt_pool, _dflt_columns, _dflt_batched, _dflt_batch_mismatches, _return_type):\n def __init__(self,nodes:_type_nodes=_dflt_nodes,best:_type_best=_dflt_best,bound:_type_bound=_dflt_bound,finished:_type_finished=_dflt_finished,monotone:_type_monotone=_dflt_monotone,pool:_type_pool=_dflt_pool,columns:_type_columns=_dflt_columns,batched:_type_batched=_dflt_batched,batch_mismatches:_type_batch_mismatches=_dflt_batch_mismatches)->_return_type:\n  self.nodes=nodes\n  self.best=best\n  self.bound=bound\n  self.finished=finished\n  self.monotone=monotone\n  self.pool=pool\n  self.columns=columns\n  self.batched=batched\n  self.batch_mismatches=batch_mismatches\n return __init__': _f381,
-    "def __create_fn__(_type_op, _type_left, _type_right, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,op:_type_op,left:_type_left,right:_type_right,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'op',op)\n  __dataclass_builtins_object__.__setattr__(self,'left',left)\n  __dataclass_builtins_object__.__setattr__(self,'right',right)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f382,
-    "def __create_fn__(_type_operand, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,operand:_type_operand,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'operand',operand)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f383,
-    'def __create_fn__(_type_out, _type_parents, _type_pending, _type_defs, _type_sorted_, _type_ctx, _type_lines, _type_by_name, _type_line_ordered, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_defs, _dflt_sorted_, _dflt_ctx, _dflt_lines, _dflt_by_name, _dflt_line_ordered, _return_type):\n def __init__(self,out:_type_out,parents:_type_parents,pending:_type_pending,defs:_type_defs=_dflt_defs,sorted_:_type_sorted_=_dflt_sorted_,ctx:_type_ctx=_dflt_ctx,lines:_type_lines=_HAS_DEFAULT_FACTORY,by_name:_type_by_name=_dflt_by_name,line_ordered:_type_line_ordered=_dflt_line_ordered)->_return_type:\n  self.out=out\n  self.parents=parents\n  self.pending=pending\n  self.defs=defs\n  self.sorted_=sorted_\n  self.ctx=ctx\n  self.lines=_dflt_lines() if lines is _HAS_DEFAULT_FACTORY else lines\n  self.by_name=by_name\n  self.line_ordered=line_ordered\n return __init__': _f384,
-    'def __create_fn__(_type_path, _type_diagnostics, _type_model, _type_text, _type_suppressed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_model, _dflt_text, _dflt_suppressed, _return_type):\n def __init__(self,path:_type_path,diagnostics:_type_diagnostics,model:_type_model=_dflt_model,text:_type_text=_dflt_text,suppressed:_type_suppressed=_dflt_suppressed)->_return_type:\n  self.path=path\n  self.diagnostics=diagnostics\n  self.model=model\n  self.text=text\n  self.suppressed=suppressed\n return __init__': _f385,
-    "def __create_fn__(_type_path, _type_ops, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,path:_type_path,ops:_type_ops)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n  __dataclass_builtins_object__.__setattr__(self,'ops',ops)\n return __init__": _f386,
-    'def __create_fn__(_type_path, _type_problems, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problems, _return_type):\n def __init__(self,path:_type_path,problems:_type_problems=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.path=path\n  self.problems=_dflt_problems() if problems is _HAS_DEFAULT_FACTORY else problems\n return __init__': _f387,
-    "def __create_fn__(_type_path, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,path:_type_path,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f388,
-    'def __create_fn__(_type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,possesses:_type_possesses,has:_type_has)->_return_type:\n  self.possesses=possesses\n  self.has=has\n return __init__': _f389,
-    'def __create_fn__(_type_possesses, _type_has, _type_assignments, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_assignments, _dflt_sums, _return_type):\n def __init__(self,possesses:_type_possesses,has:_type_has,assignments:_type_assignments=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.possesses=possesses\n  self.has=has\n  self.assignments=_dflt_assignments() if assignments is _HAS_DEFAULT_FACTORY else assignments\n  self.sums=_dflt_sums() if sums is _HAS_DEFAULT_FACTORY else sums\n return __init__': _f390,
-    "def __create_fn__(_type_relays, _type_queueing, _type_ties, _type_semantics, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_relays, _dflt_queueing, _dflt_ties, _dflt_semantics, _return_type):\n def __init__(self,relays:_type_relays=_dflt_relays,queueing:_type_queueing=_dflt_queueing,ties:_type_ties=_dflt_ties,semantics:_type_semantics=_dflt_semantics)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'relays',relays)\n  __dataclass_builtins_object__.__setattr__(self,'queueing',queueing)\n  __dataclass_builtins_object__.__setattr__(self,'ties',ties)\n  __dataclass_builtins_object__.__setattr__(self,'semantics',semantics)\n  self.__post_init__()\n return __init__": _f391,
-    "def __create_fn__(_type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,role:_type_role,goal:_type_goal)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f392,
-    'def __create_fn__(_type_role, _type_goals, _type_pmfs, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,role:_type_role,goals:_type_goals,pmfs:_type_pmfs)->_return_type:\n  self.role=role\n  self.goals=goals\n  self.pmfs=pmfs\n return __init__': _f393,
-    'def __create_fn__(_type_rows, _type_interest, _type_files, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_rows, _dflt_interest, _dflt_files, _return_type):\n def __init__(self,rows:_type_rows=_HAS_DEFAULT_FACTORY,interest:_type_interest=_HAS_DEFAULT_FACTORY,files:_type_files=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.rows=_dflt_rows() if rows is _HAS_DEFAULT_FACTORY else rows\n  self.interest=_dflt_interest() if interest is _HAS_DEFAULT_FACTORY else interest\n  self.files=_dflt_files() if files is _HAS_DEFAULT_FACTORY else files\n return __init__': _f394,
-    "def __create_fn__(_type_slow_done_at_half, _type_slow_left_when_idle, _type_slow_kept, _type_final, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,slow_done_at_half:_type_slow_done_at_half,slow_left_when_idle:_type_slow_left_when_idle,slow_kept:_type_slow_kept,final:_type_final)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'slow_done_at_half',slow_done_at_half)\n  __dataclass_builtins_object__.__setattr__(self,'slow_left_when_idle',slow_left_when_idle)\n  __dataclass_builtins_object__.__setattr__(self,'slow_kept',slow_kept)\n  __dataclass_builtins_object__.__setattr__(self,'final',final)\n return __init__": _f395,
-    'def __create_fn__(_type_source, _type_target, _type_label, _type_colour, _type_dash, _type_bar, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_bar, _return_type):\n def __init__(self,source:_type_source,target:_type_target,label:_type_label,colour:_type_colour,dash:_type_dash,bar:_type_bar=_dflt_bar)->_return_type:\n  self.source=source\n  self.target=target\n  self.label=label\n  self.colour=colour\n  self.dash=dash\n  self.bar=bar\n return __init__': _f396,
-    "def __create_fn__(_type_span, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,span:_type_span,text:_type_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n return __init__": _f397,
-    "def __create_fn__(_type_spec, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,spec:_type_spec,values:_type_values)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'spec',spec)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f398,
-    'def __create_fn__(_type_step, _type_line, _type_op, _type_kind, _type_ok, _type_error, _type_result, _type_violations, _type_assigned, _type_unassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_error, _dflt_result, _dflt_violations, _dflt_assigned, _dflt_unassigned, _return_type):\n def __init__(self,step:_type_step,line:_type_line,op:_type_op,kind:_type_kind,ok:_type_ok=_dflt_ok,error:_type_error=_dflt_error,result:_type_result=_dflt_result,violations:_type_violations=_HAS_DEFAULT_FACTORY,assigned:_type_assigned=_HAS_DEFAULT_FACTORY,unassigned:_type_unassigned=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.step=step\n  self.line=line\n  self.op=op\n  self.kind=kind\n  self.ok=ok\n  self.error=error\n  self.result=result\n  self.violations=_dflt_violations() if violations is _HAS_DEFAULT_FACTORY else violations\n  self.assigned=_dflt_assigned() if assigned is _HAS_DEFAULT_FACTORY else assigned\n  self.unassigned=_dflt_unassigned() if unassigned is _HAS_DEFAULT_FACTORY else unassigned\n return __init__': _f399,
-    'def __create_fn__(_type_step, _type_line, _type_op, _type_ok, _type_kind, _type_log, _type_error, _type_svg, _type_state, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,step:_type_step,line:_type_line,op:_type_op,ok:_type_ok,kind:_type_kind,log:_type_log,error:_type_error,svg:_type_svg,state:_type_state)->_return_type:\n  self.step=step\n  self.line=line\n  self.op=op\n  self.ok=ok\n  self.kind=kind\n  self.log=log\n  self.error=error\n  self.svg=svg\n  self.state=state\n return __init__': _f400,
-    'def __create_fn__(_type_steps, _type_fatigue, _type_time_units, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,steps:_type_steps,fatigue:_type_fatigue,time_units:_type_time_units)->_return_type:\n  self.steps=steps\n  self.fatigue=fatigue\n  self.time_units=time_units\n return __init__': _f401,
-    'def __create_fn__(_type_steps, _type_gained, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_gained, _return_type):\n def __init__(self,steps:_type_steps,gained:_type_gained=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.steps=steps\n  self.gained=_dflt_gained() if gained is _HAS_DEFAULT_FACTORY else gained\n return __init__': _f402,
-    "def __create_fn__(_type_subject, _type_state, _type_span, _type_state_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_state_span, _return_type):\n def __init__(self,subject:_type_subject,state:_type_state,span:_type_span=_dflt_span,state_span:_type_state_span=_dflt_state_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'subject',subject)\n  __dataclass_builtins_object__.__setattr__(self,'state',state)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'state_span',state_span)\n return __init__": _f403,
-    'def __create_fn__(_type_sums, _type_count, _type_last_kind, _type_g_old, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,sums:_type_sums,count:_type_count,last_kind:_type_last_kind,g_old:_type_g_old)->_return_type:\n  self.sums=sums\n  self.count=count\n  self.last_kind=last_kind\n  self.g_old=g_old\n return __init__': _f404,
-    "def __create_fn__(_type_table, _type_key, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,table:_type_table,key:_type_key,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'table',table)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f405,
-    'def __create_fn__(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_children, _dflt_text, _return_type):\n def __init__(self,tag:_type_tag,attrs:_type_attrs,line:_type_line,col:_type_col,children:_type_children=_HAS_DEFAULT_FACTORY,text:_type_text=_dflt_text)->_return_type:\n  self.tag=tag\n  self.attrs=attrs\n  self.line=line\n  self.col=col\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.text=text\n return __init__': _f406,
-    'def __create_fn__(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,tasks:_type_tasks,omacs:_type_omacs,czm:_type_czm,perfect:_type_perfect)->_return_type:\n  self.tasks=tasks\n  self.omacs=omacs\n  self.czm=czm\n  self.perfect=perfect\n return __init__': _f407,
-    'def __create_fn__(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_changed, _return_type):\n def __init__(self,text:_type_text,ok:_type_ok=_dflt_ok,changed:_type_changed=_dflt_changed)->_return_type:\n  self.text=text\n  self.ok=ok\n  self.changed=changed\n return __init__': _f408,
-    'def __create_fn__(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):\n def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,outline_cache:_type_outline_cache=_dflt_outline_cache,_lint:_type__lint=_dflt__lint)->_return_type:\n  self.text=text\n  self.path=path\n  self.config=config\n  self.parser=parser\n  self.indexer=indexer\n  self.rules=rules\n  self.outline_cache=outline_cache\n  self._lint=_lint\n return __init__': _f409,
-    'def __create_fn__(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__trace, _return_type):\n def __init__(self,text:_type_text,path:_type_path,load_model:_type_load_model,_trace:_type__trace=_dflt__trace)->_return_type:\n  self.text=text\n  self.path=path\n  self.load_model=load_model\n  self._trace=_trace\n return __init__': _f410,
-    'def __create_fn__(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,text:_type_text,x:_type_x,y:_type_y)->_return_type:\n  self.text=text\n  self.x=x\n  self.y=y\n return __init__': _f411,
-    "def __create_fn__(_type_title, _type_edits, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,title:_type_title,edits:_type_edits)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'title',title)\n  __dataclass_builtins_object__.__setattr__(self,'edits',edits)\n return __init__": _f412,
-    'def __create_fn__(_type_trace, _type_engine, _type_steps, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _return_type):\n def __init__(self,trace:_type_trace,engine:_type_engine,steps:_type_steps=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.trace=trace\n  self.engine=engine\n  self.steps=_dflt_steps() if steps is _HAS_DEFAULT_FACTORY else steps\n return __init__': _f413,
-    "def __create_fn__(_type_value, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,value:_type_value,reason:_type_reason)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'reason',reason)\n return __init__": _f414,
-    "def __create_fn__(_type_value, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,value:_type_value,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f415,
-    "def __create_fn__(_type_var, _type_collection, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,var:_type_var,collection:_type_collection,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'var',var)\n  __dataclass_builtins_object__.__setattr__(self,'collection',collection)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f416,
-    'def __create_fn__(_type_where, _type_goals, _type_m, _type_pmfs, _type_role, _type_roles, _type_locals, _type_sum_vars, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_locals, _dflt_sum_vars, _return_type):\n def __init__(self,where:_type_where,goals:_type_goals,m:_type_m,pmfs:_type_pmfs,role:_type_role,roles:_type_roles,locals:_type_locals=_HAS_DEFAULT_FACTORY,sum_vars:_type_sum_vars=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.where=where\n  self.goals=goals\n  self.m=m\n  self.pmfs=pmfs\n  self.role=role\n  self.roles=roles\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.sum_vars=_dflt_sum_vars() if sum_vars is _HAS_DEFAULT_FACTORY else sum_vars\n return __init__': _f417,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',\'goodness\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f418,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f419,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'before\',\'after\',\'span\',\'after_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f420,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'bindings\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f421,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'changed\',\'value\',\'has\',\'carry\',\'origin_changed\',\'origin_value\',\'grand_has\',\'grand_value\',\'first\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f422,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'code\',\'severity\',\'message\',\'span\',\'hint\',\'file\',\'fixes\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f423,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'code\',\'severity\',\'summary\',\'fix\',\'default\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f424,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'collection\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f425,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'cond\',\'then\',\'orelse\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f426,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'constraint\',\'instance\',\'key\',\'message\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f427,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'disable\',\'enable\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f428,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'event\',\'keys\',\'source\',\'target\',\'positive\',\'span\',\'source_span\',\'target_span\',\'meta\',\'event_span\',\'key_spans\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f429,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'expr\',\'default\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f430,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'field\',\'check\',\'reads\',\'pools\',\'dependents\',\'budget\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f431,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'fields\',\'run\',\'views\',\'pools\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f432,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'fn\',\'args\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f433,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'has\',\'value\',\'mod_has\',\'mod\',\'init\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f434,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'kind\',\'vars\',\'domain\',\'body\',\'span\',\'domain_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f435,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'start\',\'old\',\'new\',\'piece\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f436,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',\'role\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f437,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f438,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'kind\',\'key\',\'value\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f439,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',\'seed\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f440,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f441,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f442,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f443,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'kind\',\'subject\',\'key\',\'cmp\',\'value\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f444,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'type\',\'possesses\',\'has\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f445,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'values\',\'by\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f446,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f447,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'op\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f448,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'path\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f449,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'spec\',\'values\',\'under\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f450,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f451,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f452,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'lo\',\'hi\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f453,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f454,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'achieves\',\'requires\',\'needs\',\'uses\',\'contains\',\'goodness\',\'gains\',\'span\',\'meta\',\'name_spans\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f455,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'description\',\'propagation\',\'value_from\',\'respect_trigger_keys\',\'require_parent_key\',\'record_mod\',\'modify_adds_keys\',\'fresh_on_create\',\'init_follows_modify\',\'mod_on_propagation\',\'c51\',\'keep_subtree_live\',\'modify_final\',\'whole_set_removal\',\'partial_event_keys\',\'null_missing\',\'precedes_on_settle\',\'preceded_start_triggered\',\'and_waits_all\',\'global_removal\',\'descendant_raises\',\'crash_notes\',\'negative_as_positive\',\'visible\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f456,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'domain\',\'sources\',\'type\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f457,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'domain\',\'span\',\'meta\',\'type\',\'range\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f458,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'entries\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f459,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'better\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f460,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'body\',\'lose_agents\',\'lose_capability\',\'span\',\'name_span\',\'detail_span\',\'meta\',\'assuming\',\'fairness\',\'lemma\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f461,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'span\',\'detail\',\'children\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f462,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'label\',\'kind\',\'parent\',\'keys\',\'triggers_in\',\'triggers_out\',\'preceded_by\',\'precedes\',\'achieved_by\',\'leaf\',\'properties\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f463,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'moderates\',\'utilizes\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f464,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'params\',\'decomposition\',\'parent\',\'children\',\'span\',\'meta\',\'keys\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f465,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'possesses\',\'has\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f466,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'run\',\'why\',\'source\',\'experiments\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f467,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f468,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'title\',\'goals\',\'triggers\',\'precedes\',\'capabilities\',\'attributes\',\'characteristics\',\'tables\',\'pmfs\',\'roles\',\'agent_types\',\'agents\',\'properties\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f469,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'type\',\'possesses\',\'has\',\'span\',\'type_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f470,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'value\',\'when\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f471,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'op\',\'left\',\'right\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f472,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'operand\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f473,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'path\',\'ops\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f474,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'path\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f475,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'relays\',\'queueing\',\'ties\',\'semantics\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f476,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f477,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'slow_done_at_half\',\'slow_left_when_idle\',\'slow_kept\',\'final\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f478,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'span\',\'text\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f479,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'spec\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f480,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'subject\',\'state\',\'span\',\'state_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f481,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'table\',\'key\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f482,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'title\',\'edits\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f483,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'value\',\'reason\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f484,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'value\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f485,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'var\',\'collection\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f486,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',\'goodness\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f487,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f488,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'before\',\'after\',\'span\',\'after_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f489,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'bindings\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f490,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'changed\',\'value\',\'has\',\'carry\',\'origin_changed\',\'origin_value\',\'grand_has\',\'grand_value\',\'first\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f491,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'code\',\'severity\',\'message\',\'span\',\'hint\',\'file\',\'fixes\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f492,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'code\',\'severity\',\'summary\',\'fix\',\'default\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f493,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'collection\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f494,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'cond\',\'then\',\'orelse\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f495,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'constraint\',\'instance\',\'key\',\'message\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f496,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'disable\',\'enable\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f497,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'event\',\'keys\',\'source\',\'target\',\'positive\',\'span\',\'source_span\',\'target_span\',\'meta\',\'event_span\',\'key_spans\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f498,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'expr\',\'default\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f499,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'field\',\'check\',\'reads\',\'pools\',\'dependents\',\'budget\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f500,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'fields\',\'run\',\'views\',\'pools\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f501,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'fn\',\'args\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f502,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'has\',\'value\',\'mod_has\',\'mod\',\'init\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f503,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'kind\',\'vars\',\'domain\',\'body\',\'span\',\'domain_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f504,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'start\',\'old\',\'new\',\'piece\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f505,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',\'role\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f506,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f507,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'kind\',\'key\',\'value\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f508,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',\'seed\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f509,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f510,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f511,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f512,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'kind\',\'subject\',\'key\',\'cmp\',\'value\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f513,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'type\',\'possesses\',\'has\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f514,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'values\',\'by\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f515,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f516,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'op\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f517,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'path\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f518,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'spec\',\'values\',\'under\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f519,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f520,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f521,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'lo\',\'hi\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f522,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f523,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'achieves\',\'requires\',\'needs\',\'uses\',\'contains\',\'goodness\',\'gains\',\'span\',\'meta\',\'name_spans\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f524,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'description\',\'propagation\',\'value_from\',\'respect_trigger_keys\',\'require_parent_key\',\'record_mod\',\'modify_adds_keys\',\'fresh_on_create\',\'init_follows_modify\',\'mod_on_propagation\',\'c51\',\'keep_subtree_live\',\'modify_final\',\'whole_set_removal\',\'partial_event_keys\',\'null_missing\',\'precedes_on_settle\',\'preceded_start_triggered\',\'and_waits_all\',\'global_removal\',\'descendant_raises\',\'crash_notes\',\'negative_as_positive\',\'visible\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f525,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'domain\',\'sources\',\'type\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f526,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'domain\',\'span\',\'meta\',\'type\',\'range\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f527,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'entries\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f528,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'better\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f529,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'body\',\'lose_agents\',\'lose_capability\',\'span\',\'name_span\',\'detail_span\',\'meta\',\'assuming\',\'fairness\',\'lemma\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f530,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'span\',\'detail\',\'children\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f531,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'label\',\'kind\',\'parent\',\'keys\',\'triggers_in\',\'triggers_out\',\'preceded_by\',\'precedes\',\'achieved_by\',\'leaf\',\'properties\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f532,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'moderates\',\'utilizes\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f533,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'params\',\'decomposition\',\'parent\',\'children\',\'span\',\'meta\',\'keys\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f534,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'possesses\',\'has\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f535,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'run\',\'why\',\'source\',\'experiments\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f536,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f537,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'title\',\'goals\',\'triggers\',\'precedes\',\'capabilities\',\'attributes\',\'characteristics\',\'tables\',\'pmfs\',\'roles\',\'agent_types\',\'agents\',\'properties\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f538,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'type\',\'possesses\',\'has\',\'span\',\'type_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f539,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'value\',\'when\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f540,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'op\',\'left\',\'right\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f541,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'operand\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f542,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'path\',\'ops\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f543,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'path\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f544,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'relays\',\'queueing\',\'ties\',\'semantics\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f545,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f546,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'slow_done_at_half\',\'slow_left_when_idle\',\'slow_kept\',\'final\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f547,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'span\',\'text\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f548,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'spec\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f549,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'subject\',\'state\',\'span\',\'state_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f550,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'table\',\'key\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f551,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'title\',\'edits\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f552,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'value\',\'reason\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f553,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'value\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f554,
-    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'var\',\'collection\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f555,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.source,self.data,self.enable,self.disable,)==(other.source,other.data,other.enable,other.disable,)\n  return NotImplemented\n return __eq__': _f90,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.source,self.target,self.label,self.colour,self.dash,self.bar,)==(other.source,other.target,other.label,other.colour,other.dash,other.bar,)\n  return NotImplemented\n return __eq__': _f91,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.span,self.text,)==(other.span,other.text,)\n  return NotImplemented\n return __eq__': _f92,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.spec,self.values,)==(other.spec,other.values,)\n  return NotImplemented\n return __eq__': _f93,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.spec,self.values,self.under,)==(other.spec,other.values,other.under,)\n  return NotImplemented\n return __eq__': _f94,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.step,self.line,self.op,self.kind,self.ok,self.error,self.result,self.violations,self.assigned,self.unassigned,)==(other.step,other.line,other.op,other.kind,other.ok,other.error,other.result,other.violations,other.assigned,other.unassigned,)\n  return NotImplemented\n return __eq__': _f95,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.step,self.line,self.op,self.ok,self.kind,self.log,self.error,self.svg,self.state,)==(other.step,other.line,other.op,other.ok,other.kind,other.log,other.error,other.svg,other.state,)\n  return NotImplemented\n return __eq__': _f96,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.steps,self.fatigue,self.time_units,)==(other.steps,other.fatigue,other.time_units,)\n  return NotImplemented\n return __eq__': _f97,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.steps,self.gained,)==(other.steps,other.gained,)\n  return NotImplemented\n return __eq__': _f98,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.subject,self.state,)==(other.subject,other.state,)\n  return NotImplemented\n return __eq__': _f99,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.sums,self.count,self.last_kind,self.g_old,)==(other.sums,other.count,other.last_kind,other.g_old,)\n  return NotImplemented\n return __eq__': _f100,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.table,self.key,)==(other.table,other.key,)\n  return NotImplemented\n return __eq__': _f101,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tag,self.attrs,self.line,self.col,self.children,self.text,)==(other.tag,other.attrs,other.line,other.col,other.children,other.text,)\n  return NotImplemented\n return __eq__': _f102,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.tasks,self.omacs,self.czm,self.perfect,)==(other.tasks,other.omacs,other.czm,other.perfect,)\n  return NotImplemented\n return __eq__': _f103,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.ok,self.changed,)==(other.text,other.ok,other.changed,)\n  return NotImplemented\n return __eq__': _f104,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.config,self.parser,self.indexer,self.rules,self.outline_cache,self._lint,)==(other.text,other.path,other.config,other.parser,other.indexer,other.rules,other.outline_cache,other._lint,)\n  return NotImplemented\n return __eq__': _f105,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.path,self.load_model,self._trace,)==(other.text,other.path,other.load_model,other._trace,)\n  return NotImplemented\n return __eq__': _f106,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.text,self.x,self.y,)==(other.text,other.x,other.y,)\n  return NotImplemented\n return __eq__': _f107,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.title,self.edits,)==(other.title,other.edits,)\n  return NotImplemented\n return __eq__': _f108,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.trace,self.engine,self.steps,)==(other.trace,other.engine,other.steps,)\n  return NotImplemented\n return __eq__': _f109,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.value,)==(other.value,)\n  return NotImplemented\n return __eq__': _f110,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.value,self.reason,)==(other.value,other.reason,)\n  return NotImplemented\n return __eq__': _f111,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.values,)==(other.values,)\n  return NotImplemented\n return __eq__': _f112,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.var,self.collection,self.body,)==(other.var,other.collection,other.body,)\n  return NotImplemented\n return __eq__': _f113,
+    'def __create_fn__():\n def __eq__(self,other):\n  if other.__class__ is self.__class__:\n   return (self.where,self.goals,self.m,self.pmfs,self.role,self.roles,self.locals,self.sum_vars,)==(other.where,other.goals,other.m,other.pmfs,other.role,other.roles,other.locals,other.sum_vars,)\n  return NotImplemented\n return __eq__': _f114,
+    'def __create_fn__():\n def __hash__(self):\n  return hash(())\n return __hash__': _f115,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.goal,))\n return __hash__': _f116,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.goal,self.role,))\n return __hash__': _f117,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.kind,self.key,self.value,))\n return __hash__': _f118,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.role,self.goal,))\n return __hash__': _f119,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.agent,self.role,self.goal,self.goodness,))\n return __hash__': _f120,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.algorithm,))\n return __hash__': _f121,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.algorithm,self.seed,))\n return __hash__': _f122,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.before,self.after,))\n return __hash__': _f123,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.bindings,self.body,))\n return __hash__': _f124,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.changed,self.value,self.has,self.carry,self.origin_changed,self.origin_value,self.grand_has,self.grand_value,self.first,))\n return __hash__': _f125,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.code,self.severity,self.message,self.span,self.hint,self.file,))\n return __hash__': _f126,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.code,self.severity,self.summary,self.fix,self.default,))\n return __hash__': _f127,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.collection,))\n return __hash__': _f128,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.cond,self.then,self.orelse,))\n return __hash__': _f129,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.constraint,self.instance,self.key,self.message,))\n return __hash__': _f130,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.disable,self.enable,))\n return __hash__': _f131,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.event,self.keys,self.source,self.target,self.positive,self.meta,))\n return __hash__': _f132,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.expr,self.default,))\n return __hash__': _f133,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.field,self.check,self.reads,self.pools,self.dependents,self.budget,))\n return __hash__': _f134,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.fields,self.run,self.views,self.pools,))\n return __hash__': _f135,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.fn,self.args,))\n return __hash__': _f136,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.goal,))\n return __hash__': _f137,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.goal,self.values,))\n return __hash__': _f138,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.has,self.value,self.mod_has,self.mod,self.init,))\n return __hash__': _f139,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.kind,self.subject,self.key,self.cmp,self.value,))\n return __hash__': _f140,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.kind,self.vars,self.domain,self.body,))\n return __hash__': _f141,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.line,self.start,self.old,self.new,self.piece,))\n return __hash__': _f142,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.lo,self.hi,))\n return __hash__': _f143,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.meta,))\n return __hash__': _f144,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,))\n return __hash__': _f145,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.achieves,self.requires,self.needs,self.uses,self.contains,self.goodness,self.gains,self.meta,))\n return __hash__': _f146,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.description,self.propagation,self.value_from,self.respect_trigger_keys,self.require_parent_key,self.record_mod,self.modify_adds_keys,self.fresh_on_create,self.init_follows_modify,self.mod_on_propagation,self.c51,self.keep_subtree_live,self.modify_final,self.whole_set_removal,self.partial_event_keys,self.null_missing,self.precedes_on_settle,self.preceded_start_triggered,self.and_waits_all,self.global_removal,self.descendant_raises,self.crash_notes,self.negative_as_positive,self.visible,))\n return __hash__': _f147,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.domain,self.meta,self.type,self.range,))\n return __hash__': _f148,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.domain,self.sources,self.type,))\n return __hash__': _f149,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.entries,))\n return __hash__': _f150,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.better,))\n return __hash__': _f151,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.body,self.lose_agents,self.lose_capability,self.meta,self.assuming,self.fairness,self.lemma,))\n return __hash__': _f152,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.kind,self.span,self.detail,self.children,))\n return __hash__': _f153,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.label,self.kind,self.parent,self.keys,self.triggers_in,self.triggers_out,self.preceded_by,self.precedes,self.achieved_by,self.leaf,self.properties,))\n return __hash__': _f154,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.meta,))\n return __hash__': _f155,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.moderates,self.utilizes,self.body,))\n return __hash__': _f156,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.params,self.decomposition,self.parent,self.children,self.meta,))\n return __hash__': _f157,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.possesses,self.has,))\n return __hash__': _f158,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.run,self.why,self.source,self.experiments,))\n return __hash__': _f159,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.title,self.goals,self.triggers,self.precedes,self.capabilities,self.attributes,self.characteristics,self.tables,self.pmfs,self.roles,self.agent_types,self.agents,self.properties,self.meta,))\n return __hash__': _f160,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.type,self.possesses,self.has,))\n return __hash__': _f161,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.value,self.when,))\n return __hash__': _f162,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.name,self.values,self.by,))\n return __hash__': _f163,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.op,))\n return __hash__': _f164,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.op,self.left,self.right,))\n return __hash__': _f165,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.operand,))\n return __hash__': _f166,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.path,))\n return __hash__': _f167,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.path,self.ops,))\n return __hash__': _f168,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.relays,self.queueing,self.ties,self.semantics,))\n return __hash__': _f169,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.role,self.goal,))\n return __hash__': _f170,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.slow_done_at_half,self.slow_left_when_idle,self.slow_kept,self.final,))\n return __hash__': _f171,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.source,self.data,self.enable,self.disable,))\n return __hash__': _f172,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.span,self.text,))\n return __hash__': _f173,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.spec,self.values,))\n return __hash__': _f174,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.spec,self.values,self.under,))\n return __hash__': _f175,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.subject,self.state,))\n return __hash__': _f176,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.table,self.key,))\n return __hash__': _f177,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.title,self.edits,))\n return __hash__': _f178,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.value,))\n return __hash__': _f179,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.value,self.reason,))\n return __hash__': _f180,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.values,))\n return __hash__': _f181,
+    'def __create_fn__():\n def __hash__(self):\n  return hash((self.var,self.collection,self.body,))\n return __hash__': _f182,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, keys={self.keys!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, locals={self.locals!r}, divisors={self.divisors!r})"\n return __repr__': _f183,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r})"\n return __repr__': _f184,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goal={self.goal!r}, goodness={self.goodness!r})"\n return __repr__': _f185,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agent={self.agent!r}, role={self.role!r}, goodness={self.goodness!r}, reason={self.reason!r})"\n return __repr__': _f186,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agents={self.agents!r}, _all={self._all!r}, by_goal={self.by_goal!r}, by_agent={self.by_agent!r})"\n return __repr__': _f187,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(agents={self.agents!r}, sets={self.sets!r}, gain={self.gain!r}, usage={self.usage!r})"\n return __repr__': _f188,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(algorithm={self.algorithm!r}, proposals={self.proposals!r}, candidates={self.candidates!r}, notes={self.notes!r}, objective={self.objective!r}, left={self.left!r}, reasoning={self.reasoning!r}, search={self.search!r}, plan={self.plan!r})"\n return __repr__': _f189,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(before={self.before!r}, after={self.after!r})"\n return __repr__': _f190,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(bindings={self.bindings!r}, body={self.body!r})"\n return __repr__': _f191,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(changed={self.changed!r}, value={self.value!r}, has={self.has!r}, carry={self.carry!r}, origin_changed={self.origin_changed!r}, origin_value={self.origin_value!r}, grand_has={self.grand_has!r}, grand_value={self.grand_value!r}, first={self.first!r})"\n return __repr__': _f192,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, message={self.message!r}, span={self.span!r}, hint={self.hint!r}, file={self.file!r}, fixes={self.fixes!r})"\n return __repr__': _f193,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(code={self.code!r}, severity={self.severity!r}, summary={self.summary!r}, fix={self.fix!r}, default={self.default!r})"\n return __repr__': _f194,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(collection={self.collection!r})"\n return __repr__': _f195,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(command={self.command!r}, seed={self.seed!r}, version={self.version!r}, model_hash={self.model_hash!r}, config={self.config!r})"\n return __repr__': _f196,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(cond={self.cond!r}, then={self.then!r}, orelse={self.orelse!r})"\n return __repr__': _f197,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(constraint={self.constraint!r}, instance={self.instance!r}, key={self.key!r}, message={self.message!r})"\n return __repr__': _f198,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(created={self.created!r}, states={self.states!r}, changed={self.changed!r}, explicit={self.explicit!r}, affected={self.affected!r}, notified={self.notified!r}, messages={self.messages!r})"\n return __repr__': _f199,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(disable={self.disable!r}, enable={self.enable!r})"\n return __repr__': _f200,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(el={self.el!r}, id={self.id!r}, text={self.text!r}, name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, children={self.children!r}, triggers={self.triggers!r}, precedes={self.precedes!r})"\n return __repr__': _f201,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(event={self.event!r}, keys={self.keys!r}, source={self.source!r}, target={self.target!r}, positive={self.positive!r}, meta={self.meta!r})"\n return __repr__': _f202,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(expr={self.expr!r}, default={self.default!r})"\n return __repr__': _f203,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(field={self.field!r}, check={self.check!r}, reads={self.reads!r}, pools={self.pools!r}, dependents={self.dependents!r}, budget={self.budget!r})"\n return __repr__': _f204,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(fields={self.fields!r}, run={self.run!r}, views={self.views!r}, pools={self.pools!r})"\n return __repr__': _f205,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(finish={self.finish!r}, searched={self.searched!r}, reassigned={self.reassigned!r})"\n return __repr__': _f206,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(fn={self.fn!r}, args={self.args!r})"\n return __repr__': _f207,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(goal_xml={self.goal_xml!r}, role_xml={self.role_xml!r}, dropped={self.dropped!r})"\n return __repr__': _f208,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(goals={self.goals!r}, views={self.views!r}, agents={self.agents!r}, roles_for={self.roles_for!r}, scorer={self.scorer!r}, policy={self.policy!r}, secondary_spec={self.secondary_spec!r}, notes={self.notes!r}, plan={self.plan!r})"\n return __repr__': _f209,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(has={self.has!r}, value={self.value!r}, mod_has={self.mod_has!r}, mod={self.mod!r}, init={self.init!r})"\n return __repr__': _f210,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(id={self.id!r}, spec={self.spec!r}, parent={self.parent!r}, state={self.state!r}, values={self.values!r}, init={self.init!r}, trig={self.trig!r}, trigger={self.trigger!r}, mod={self.mod!r}, children={self.children!r}, seq={self.seq!r}, live_kids={self.live_kids!r}, failed_kids={self.failed_kids!r}, achieved_kids={self.achieved_kids!r})"\n return __repr__': _f211,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(implications={self.implications!r}, fired={self.fired!r})"\n return __repr__': _f212,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(key={self.key!r}, lines={self.lines!r}, fill={self.fill!r}, children={self.children!r}, cls={self.cls!r}, data={self.data!r}, x={self.x!r}, y={self.y!r})"\n return __repr__': _f213,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, appear={self.appear!r}, distance={self.distance!r})"\n return __repr__': _f214,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, items={self.items!r}, span={self.span!r}, name_spans={self.name_spans!r})"\n return __repr__': _f215,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kind={self.kind!r}, vars={self.vars!r}, domain={self.domain!r}, body={self.body!r})"\n return __repr__': _f216,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(kinds={self.kinds!r}, counts={self.counts!r}, agents={self.agents!r}, role_of={self.role_of!r}, X={self.X!r}, weights={self.weights!r}, cache={self.cache!r})"\n return __repr__': _f217,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, start={self.start!r}, old={self.old!r}, new={self.new!r}, piece={self.piece!r})"\n return __repr__': _f218,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r})"\n return __repr__': _f219,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r})"\n return __repr__': _f220,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, goal={self.goal!r}, role={self.role!r})"\n return __repr__': _f221,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, agent={self.agent!r}, kind={self.kind!r}, key={self.key!r}, value={self.value!r})"\n return __repr__': _f222,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r})"\n return __repr__': _f223,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, algorithm={self.algorithm!r}, seed={self.seed!r})"\n return __repr__': _f224,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r})"\n return __repr__': _f225,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, goal={self.goal!r}, values={self.values!r})"\n return __repr__': _f226,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, kind={self.kind!r}, subject={self.subject!r}, key={self.key!r}, cmp={self.cmp!r}, value={self.value!r})"\n return __repr__': _f227,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r})"\n return __repr__': _f228,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f229,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, name={self.name!r}, values={self.values!r}, by={self.by!r})"\n return __repr__': _f230,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, op={self.op!r})"\n return __repr__': _f231,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, path={self.path!r})"\n return __repr__': _f232,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, spec={self.spec!r}, values={self.values!r}, under={self.under!r})"\n return __repr__': _f233,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(line={self.line!r}, text={self.text!r}, values={self.values!r})"\n return __repr__': _f234,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(lines={self.lines!r}, problem={self.problem!r})"\n return __repr__': _f235,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(lo={self.lo!r}, hi={self.hi!r})"\n return __repr__': _f236,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(meta={self.meta!r})"\n return __repr__': _f237,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, _producers={self._producers!r})"\n return __repr__': _f238,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, agent={self.agent!r}, goal={self.goal!r}, role_contains={self.role_contains!r}, assignments={self.assignments!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r}, bound={self.bound!r}, sums={self.sums!r})"\n return __repr__': _f239,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, model_path={self.model_path!r}, semantics={self.semantics!r}, journal={self.journal!r}, ops={self.ops!r}, redo_stack={self.redo_stack!r}, saved_len={self.saved_len!r}, last={self.last!r})"\n return __repr__': _f240,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, n={self.n!r}, agent={self.agent!r}, goal={self.goal!r}, spec={self.spec!r}, role_contains={self.role_contains!r}, sums={self.sums!r}, count={self.count!r}, pmfs={self.pmfs!r}, pmf_names={self.pmf_names!r}, locals={self.locals!r})"\n return __repr__': _f241,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(model={self.model!r}, names={self.names!r}, review={self.review!r}, stress={self.stress!r}, incentive={self.incentive!r}, rcf={self.rcf!r})"\n return __repr__': _f242,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(move={self.move!r}, search={self.search!r}, slow={self.slow!r}, slow_agent={self.slow_agent!r}, deal={self.deal!r})"\n return __repr__': _f243,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, achieves={self.achieves!r}, requires={self.requires!r}, needs={self.needs!r}, uses={self.uses!r}, contains={self.contains!r}, goodness={self.goodness!r}, gains={self.gains!r}, meta={self.meta!r})"\n return __repr__': _f244,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, description={self.description!r}, propagation={self.propagation!r}, value_from={self.value_from!r}, respect_trigger_keys={self.respect_trigger_keys!r}, require_parent_key={self.require_parent_key!r}, record_mod={self.record_mod!r}, modify_adds_keys={self.modify_adds_keys!r}, fresh_on_create={self.fresh_on_create!r}, init_follows_modify={self.init_follows_modify!r}, mod_on_propagation={self.mod_on_propagation!r}, c51={self.c51!r}, keep_subtree_live={self.keep_subtree_live!r}, modify_final={self.modify_final!r}, whole_set_removal={self.whole_set_removal!r}, partial_event_keys={self.partial_event_keys!r}, null_missing={self.null_missing!r}, precedes_on_settle={self.precedes_on_settle!r}, preceded_start_triggered={self.preceded_start_triggered!r}, and_waits_all={self.and_waits_all!r}, global_removal={self.global_removal!r}, descendant_raises={self.descendant_raises!r}, crash_notes={self.crash_notes!r}, negative_as_positive={self.negative_as_positive!r}, visible={self.visible!r})"\n return __repr__': _f245,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, meta={self.meta!r}, type={self.type!r}, range={self.range!r})"\n return __repr__': _f246,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, domain={self.domain!r}, sources={self.sources!r}, type={self.type!r})"\n return __repr__': _f247,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, entries={self.entries!r})"\n return __repr__': _f248,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, better={self.better!r})"\n return __repr__': _f249,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, body={self.body!r}, lose_agents={self.lose_agents!r}, lose_capability={self.lose_capability!r}, meta={self.meta!r}, assuming={self.assuming!r}, fairness={self.fairness!r}, lemma={self.lemma!r})"\n return __repr__': _f250,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, kind={self.kind!r}, span={self.span!r}, detail={self.detail!r}, children={self.children!r})"\n return __repr__': _f251,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, label={self.label!r}, kind={self.kind!r}, parent={self.parent!r}, keys={self.keys!r}, triggers_in={self.triggers_in!r}, triggers_out={self.triggers_out!r}, preceded_by={self.preceded_by!r}, precedes={self.precedes!r}, achieved_by={self.achieved_by!r}, leaf={self.leaf!r}, properties={self.properties!r})"\n return __repr__': _f252,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, meta={self.meta!r})"\n return __repr__': _f253,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, moderates={self.moderates!r}, utilizes={self.utilizes!r}, body={self.body!r})"\n return __repr__': _f254,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, body={self.body!r}, span={self.span!r}, body_span={self.body_span!r}, meta={self.meta!r})"\n return __repr__': _f255,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, params={self.params!r}, decomposition={self.decomposition!r}, parent={self.parent!r}, children={self.children!r}, meta={self.meta!r})"\n return __repr__': _f256,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f257,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, run={self.run!r}, why={self.why!r}, source={self.source!r}, experiments={self.experiments!r})"\n return __repr__': _f258,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, semantics={self.semantics!r}, steps={self.steps!r}, note={self.note!r})"\n return __repr__': _f259,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, title={self.title!r}, goals={self.goals!r}, triggers={self.triggers!r}, precedes={self.precedes!r}, capabilities={self.capabilities!r}, attributes={self.attributes!r}, characteristics={self.characteristics!r}, tables={self.tables!r}, pmfs={self.pmfs!r}, roles={self.roles!r}, agent_types={self.agent_types!r}, agents={self.agents!r}, properties={self.properties!r}, meta={self.meta!r})"\n return __repr__': _f260,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, type={self.type!r}, possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f261,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(name={self.name!r}, value={self.value!r}, when={self.when!r})"\n return __repr__': _f262,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(node={self.node!r}, divisor={self.divisor!r})"\n return __repr__': _f263,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(nodes={self.nodes!r}, best={self.best!r}, bound={self.bound!r}, finished={self.finished!r}, monotone={self.monotone!r}, pool={self.pool!r}, columns={self.columns!r}, batched={self.batched!r}, batch_mismatches={self.batch_mismatches!r})"\n return __repr__': _f264,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(op={self.op!r}, left={self.left!r}, right={self.right!r})"\n return __repr__': _f265,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(operand={self.operand!r})"\n return __repr__': _f266,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(out={self.out!r}, parents={self.parents!r}, pending={self.pending!r}, defs={self.defs!r}, sorted_={self.sorted_!r}, ctx={self.ctx!r}, lines={self.lines!r}, by_name={self.by_name!r}, line_ordered={self.line_ordered!r})"\n return __repr__': _f267,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r})"\n return __repr__': _f268,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, diagnostics={self.diagnostics!r}, model={self.model!r}, text={self.text!r}, suppressed={self.suppressed!r})"\n return __repr__': _f269,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, ops={self.ops!r})"\n return __repr__': _f270,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(path={self.path!r}, problems={self.problems!r})"\n return __repr__': _f271,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r})"\n return __repr__': _f272,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(possesses={self.possesses!r}, has={self.has!r}, assignments={self.assignments!r}, sums={self.sums!r})"\n return __repr__': _f273,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(relays={self.relays!r}, queueing={self.queueing!r}, ties={self.ties!r}, semantics={self.semantics!r})"\n return __repr__': _f274,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(role={self.role!r}, goal={self.goal!r})"\n return __repr__': _f275,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(role={self.role!r}, goals={self.goals!r}, pmfs={self.pmfs!r})"\n return __repr__': _f276,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(rows={self.rows!r}, interest={self.interest!r}, files={self.files!r})"\n return __repr__': _f277,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(slow_done_at_half={self.slow_done_at_half!r}, slow_left_when_idle={self.slow_left_when_idle!r}, slow_kept={self.slow_kept!r}, final={self.final!r})"\n return __repr__': _f278,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(source={self.source!r}, data={self.data!r}, enable={self.enable!r}, disable={self.disable!r})"\n return __repr__': _f279,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(source={self.source!r}, target={self.target!r}, label={self.label!r}, colour={self.colour!r}, dash={self.dash!r}, bar={self.bar!r})"\n return __repr__': _f280,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(span={self.span!r}, text={self.text!r})"\n return __repr__': _f281,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(spec={self.spec!r}, values={self.values!r})"\n return __repr__': _f282,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, kind={self.kind!r}, ok={self.ok!r}, error={self.error!r}, result={self.result!r}, violations={self.violations!r}, assigned={self.assigned!r}, unassigned={self.unassigned!r})"\n return __repr__': _f283,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(step={self.step!r}, line={self.line!r}, op={self.op!r}, ok={self.ok!r}, kind={self.kind!r}, log={self.log!r}, error={self.error!r}, svg={self.svg!r}, state={self.state!r})"\n return __repr__': _f284,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(steps={self.steps!r}, fatigue={self.fatigue!r}, time_units={self.time_units!r})"\n return __repr__': _f285,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(steps={self.steps!r}, gained={self.gained!r})"\n return __repr__': _f286,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(subject={self.subject!r}, state={self.state!r})"\n return __repr__': _f287,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(sums={self.sums!r}, count={self.count!r}, last_kind={self.last_kind!r}, g_old={self.g_old!r})"\n return __repr__': _f288,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(table={self.table!r}, key={self.key!r})"\n return __repr__': _f289,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(tag={self.tag!r}, attrs={self.attrs!r}, line={self.line!r}, col={self.col!r}, children={self.children!r}, text={self.text!r})"\n return __repr__': _f290,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(tasks={self.tasks!r}, omacs={self.omacs!r}, czm={self.czm!r}, perfect={self.perfect!r})"\n return __repr__': _f291,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, ok={self.ok!r}, changed={self.changed!r})"\n return __repr__': _f292,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, config={self.config!r})"\n return __repr__': _f293,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, path={self.path!r}, load_model={self.load_model!r})"\n return __repr__': _f294,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(text={self.text!r}, x={self.x!r}, y={self.y!r})"\n return __repr__': _f295,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(title={self.title!r}, edits={self.edits!r})"\n return __repr__': _f296,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(trace={self.trace!r}, engine={self.engine!r}, steps={self.steps!r})"\n return __repr__': _f297,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(value={self.value!r})"\n return __repr__': _f298,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(value={self.value!r}, reason={self.reason!r})"\n return __repr__': _f299,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(var={self.var!r}, collection={self.collection!r}, body={self.body!r})"\n return __repr__': _f300,
+    'def __create_fn__():\n def __repr__(self):\n  return self.__class__.__qualname__ + f"(where={self.where!r}, goals={self.goals!r}, m={self.m!r}, pmfs={self.pmfs!r}, role={self.role!r}, roles={self.roles!r}, locals={self.locals!r}, sum_vars={self.sum_vars!r})"\n return __repr__': _f301,
+    'def __create_fn__(_type_agent, _type_keys, _type_tables, _type_pmfs, _type_locals, _type_divisors, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_keys, _dflt_tables, _dflt_pmfs, _dflt_locals, _dflt_divisors, _return_type):\n def __init__(self,agent:_type_agent,keys:_type_keys=_HAS_DEFAULT_FACTORY,tables:_type_tables=_HAS_DEFAULT_FACTORY,pmfs:_type_pmfs=_HAS_DEFAULT_FACTORY,locals:_type_locals=_HAS_DEFAULT_FACTORY,divisors:_type_divisors=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.agent=agent\n  self.keys=_dflt_keys() if keys is _HAS_DEFAULT_FACTORY else keys\n  self.tables=_dflt_tables() if tables is _HAS_DEFAULT_FACTORY else tables\n  self.pmfs=_dflt_pmfs() if pmfs is _HAS_DEFAULT_FACTORY else pmfs\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.divisors=_dflt_divisors() if divisors is _HAS_DEFAULT_FACTORY else divisors\n return __init__': _f302,
+    "def __create_fn__(_type_agent, _type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f303,
+    "def __create_fn__(_type_agent, _type_role, _type_goal, _type_goodness, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goal:_type_goal,goodness:_type_goodness)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'goodness',goodness)\n return __init__": _f304,
+    'def __create_fn__(_type_agent, _type_role, _type_goodness, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agent:_type_agent,role:_type_role,goodness:_type_goodness,reason:_type_reason)->_return_type:\n  self.agent=agent\n  self.role=role\n  self.goodness=goodness\n  self.reason=reason\n return __init__': _f305,
+    'def __create_fn__(_type_agents, _type__all, _type_by_goal, _type_by_agent, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_agents, _dflt__all, _dflt_by_goal, _dflt_by_agent, _return_type):\n def __init__(self,agents:_type_agents=_HAS_DEFAULT_FACTORY,_all:_type__all=_HAS_DEFAULT_FACTORY,by_goal:_type_by_goal=_HAS_DEFAULT_FACTORY,by_agent:_type_by_agent=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.agents=_dflt_agents() if agents is _HAS_DEFAULT_FACTORY else agents\n  self._all=_dflt__all() if _all is _HAS_DEFAULT_FACTORY else _all\n  self.by_goal=_dflt_by_goal() if by_goal is _HAS_DEFAULT_FACTORY else by_goal\n  self.by_agent=_dflt_by_agent() if by_agent is _HAS_DEFAULT_FACTORY else by_agent\n return __init__': _f306,
+    'def __create_fn__(_type_agents, _type_sets, _type_gain, _type_usage, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,agents:_type_agents,sets:_type_sets,gain:_type_gain,usage:_type_usage)->_return_type:\n  self.agents=agents\n  self.sets=sets\n  self.gain=gain\n  self.usage=usage\n return __init__': _f307,
+    'def __create_fn__(_type_algorithm, _type_proposals, _type_candidates, _type_notes, _type_objective, _type_left, _type_reasoning, _type_search, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reasoning, _dflt_search, _dflt_plan, _return_type):\n def __init__(self,algorithm:_type_algorithm,proposals:_type_proposals,candidates:_type_candidates,notes:_type_notes,objective:_type_objective,left:_type_left,reasoning:_type_reasoning=_HAS_DEFAULT_FACTORY,search:_type_search=_dflt_search,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.algorithm=algorithm\n  self.proposals=proposals\n  self.candidates=candidates\n  self.notes=notes\n  self.objective=objective\n  self.left=left\n  self.reasoning=_dflt_reasoning() if reasoning is _HAS_DEFAULT_FACTORY else reasoning\n  self.search=search\n  self.plan=_dflt_plan() if plan is _HAS_DEFAULT_FACTORY else plan\n return __init__': _f308,
+    "def __create_fn__(_type_before, _type_after, _type_span, _type_after_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_after_span, _return_type):\n def __init__(self,before:_type_before,after:_type_after,span:_type_span=_dflt_span,after_span:_type_after_span=_dflt_after_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'before',before)\n  __dataclass_builtins_object__.__setattr__(self,'after',after)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'after_span',after_span)\n return __init__": _f309,
+    "def __create_fn__(_type_bindings, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,bindings:_type_bindings,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'bindings',bindings)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f310,
+    "def __create_fn__(_type_changed, _type_value, _type_has, _type_carry, _type_origin_changed, _type_origin_value, _type_grand_has, _type_grand_value, _type_first, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,changed:_type_changed,value:_type_value,has:_type_has,carry:_type_carry,origin_changed:_type_origin_changed,origin_value:_type_origin_value,grand_has:_type_grand_has,grand_value:_type_grand_value,first:_type_first)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'changed',changed)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'carry',carry)\n  __dataclass_builtins_object__.__setattr__(self,'origin_changed',origin_changed)\n  __dataclass_builtins_object__.__setattr__(self,'origin_value',origin_value)\n  __dataclass_builtins_object__.__setattr__(self,'grand_has',grand_has)\n  __dataclass_builtins_object__.__setattr__(self,'grand_value',grand_value)\n  __dataclass_builtins_object__.__setattr__(self,'first',first)\n return __init__": _f311,
+    "def __create_fn__(_type_code, _type_severity, _type_message, _type_span, _type_hint, _type_file, _type_fixes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_hint, _dflt_file, _dflt_fixes, _return_type):\n def __init__(self,code:_type_code,severity:_type_severity,message:_type_message,span:_type_span=_dflt_span,hint:_type_hint=_dflt_hint,file:_type_file=_dflt_file,fixes:_type_fixes=_dflt_fixes)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'code',code)\n  __dataclass_builtins_object__.__setattr__(self,'severity',severity)\n  __dataclass_builtins_object__.__setattr__(self,'message',message)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'hint',hint)\n  __dataclass_builtins_object__.__setattr__(self,'file',file)\n  __dataclass_builtins_object__.__setattr__(self,'fixes',fixes)\n return __init__": _f312,
+    "def __create_fn__(_type_code, _type_severity, _type_summary, _type_fix, _type_default, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_default, _return_type):\n def __init__(self,code:_type_code,severity:_type_severity,summary:_type_summary,fix:_type_fix,default:_type_default=_dflt_default)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'code',code)\n  __dataclass_builtins_object__.__setattr__(self,'severity',severity)\n  __dataclass_builtins_object__.__setattr__(self,'summary',summary)\n  __dataclass_builtins_object__.__setattr__(self,'fix',fix)\n  __dataclass_builtins_object__.__setattr__(self,'default',default)\n return __init__": _f313,
+    "def __create_fn__(_type_collection, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,collection:_type_collection,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'collection',collection)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f314,
+    'def __create_fn__(_type_command, _type_seed, _type_version, _type_model_hash, _type_config, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,command:_type_command,seed:_type_seed,version:_type_version,model_hash:_type_model_hash,config:_type_config)->_return_type:\n  self.command=command\n  self.seed=seed\n  self.version=version\n  self.model_hash=model_hash\n  self.config=config\n return __init__': _f315,
+    "def __create_fn__(_type_cond, _type_then, _type_orelse, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,cond:_type_cond,then:_type_then,orelse:_type_orelse,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'cond',cond)\n  __dataclass_builtins_object__.__setattr__(self,'then',then)\n  __dataclass_builtins_object__.__setattr__(self,'orelse',orelse)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f316,
+    "def __create_fn__(_type_constraint, _type_instance, _type_key, _type_message, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,constraint:_type_constraint,instance:_type_instance,key:_type_key,message:_type_message)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'constraint',constraint)\n  __dataclass_builtins_object__.__setattr__(self,'instance',instance)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'message',message)\n return __init__": _f317,
+    'def __create_fn__(_type_created, _type_states, _type_changed, _type_explicit, _type_affected, _type_notified, _type_messages, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_created, _dflt_states, _dflt_changed, _dflt_explicit, _dflt_affected, _dflt_notified, _dflt_messages, _return_type):\n def __init__(self,created:_type_created=_HAS_DEFAULT_FACTORY,states:_type_states=_HAS_DEFAULT_FACTORY,changed:_type_changed=_HAS_DEFAULT_FACTORY,explicit:_type_explicit=_HAS_DEFAULT_FACTORY,affected:_type_affected=_HAS_DEFAULT_FACTORY,notified:_type_notified=_HAS_DEFAULT_FACTORY,messages:_type_messages=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.created=_dflt_created() if created is _HAS_DEFAULT_FACTORY else created\n  self.states=_dflt_states() if states is _HAS_DEFAULT_FACTORY else states\n  self.changed=_dflt_changed() if changed is _HAS_DEFAULT_FACTORY else changed\n  self.explicit=_dflt_explicit() if explicit is _HAS_DEFAULT_FACTORY else explicit\n  self.affected=_dflt_affected() if affected is _HAS_DEFAULT_FACTORY else affected\n  self.notified=_dflt_notified() if notified is _HAS_DEFAULT_FACTORY else notified\n  self.messages=_dflt_messages() if messages is _HAS_DEFAULT_FACTORY else messages\n return __init__': _f318,
+    "def __create_fn__(_type_disable, _type_enable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_disable, _dflt_enable, _return_type):\n def __init__(self,disable:_type_disable=_HAS_DEFAULT_FACTORY,enable:_type_enable=_HAS_DEFAULT_FACTORY)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'disable',_dflt_disable() if disable is _HAS_DEFAULT_FACTORY else disable)\n  __dataclass_builtins_object__.__setattr__(self,'enable',_dflt_enable() if enable is _HAS_DEFAULT_FACTORY else enable)\n return __init__": _f319,
+    'def __create_fn__(_type_el, _type_id, _type_text, _type_name, _type_params, _type_decomposition, _type_children, _type_triggers, _type_precedes, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_children, _dflt_triggers, _dflt_precedes, _return_type):\n def __init__(self,el:_type_el,id:_type_id,text:_type_text,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,children:_type_children=_HAS_DEFAULT_FACTORY,triggers:_type_triggers=_HAS_DEFAULT_FACTORY,precedes:_type_precedes=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.el=el\n  self.id=id\n  self.text=text\n  self.name=name\n  self.params=params\n  self.decomposition=decomposition\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.triggers=_dflt_triggers() if triggers is _HAS_DEFAULT_FACTORY else triggers\n  self.precedes=_dflt_precedes() if precedes is _HAS_DEFAULT_FACTORY else precedes\n return __init__': _f320,
+    "def __create_fn__(_type_event, _type_keys, _type_source, _type_target, _type_positive, _type_span, _type_source_span, _type_target_span, _type_meta, _type_event_span, _type_key_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_positive, _dflt_span, _dflt_source_span, _dflt_target_span, _dflt_meta, _dflt_event_span, _dflt_key_spans, _return_type):\n def __init__(self,event:_type_event,keys:_type_keys,source:_type_source,target:_type_target,positive:_type_positive=_dflt_positive,span:_type_span=_dflt_span,source_span:_type_source_span=_dflt_source_span,target_span:_type_target_span=_dflt_target_span,meta:_type_meta=_dflt_meta,event_span:_type_event_span=_dflt_event_span,key_spans:_type_key_spans=_dflt_key_spans)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'event',event)\n  __dataclass_builtins_object__.__setattr__(self,'keys',keys)\n  __dataclass_builtins_object__.__setattr__(self,'source',source)\n  __dataclass_builtins_object__.__setattr__(self,'target',target)\n  __dataclass_builtins_object__.__setattr__(self,'positive',positive)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'source_span',source_span)\n  __dataclass_builtins_object__.__setattr__(self,'target_span',target_span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'event_span',event_span)\n  __dataclass_builtins_object__.__setattr__(self,'key_spans',key_spans)\n return __init__": _f321,
+    "def __create_fn__(_type_expr, _type_default, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,expr:_type_expr,default:_type_default,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'expr',expr)\n  __dataclass_builtins_object__.__setattr__(self,'default',default)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f322,
+    "def __create_fn__(_type_field, _type_check, _type_reads, _type_pools, _type_dependents, _type_budget, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pools, _dflt_dependents, _dflt_budget, _return_type):\n def __init__(self,field:_type_field,check:_type_check,reads:_type_reads,pools:_type_pools=_dflt_pools,dependents:_type_dependents=_dflt_dependents,budget:_type_budget=_dflt_budget)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'field',field)\n  __dataclass_builtins_object__.__setattr__(self,'check',check)\n  __dataclass_builtins_object__.__setattr__(self,'reads',reads)\n  __dataclass_builtins_object__.__setattr__(self,'pools',pools)\n  __dataclass_builtins_object__.__setattr__(self,'dependents',dependents)\n  __dataclass_builtins_object__.__setattr__(self,'budget',budget)\n return __init__": _f323,
+    "def __create_fn__(_type_fields, _type_run, _type_views, _type_pools, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_views, _dflt_pools, _return_type):\n def __init__(self,fields:_type_fields,run:_type_run,views:_type_views=_HAS_DEFAULT_FACTORY,pools:_type_pools=_dflt_pools)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'fields',fields)\n  __dataclass_builtins_object__.__setattr__(self,'run',run)\n  __dataclass_builtins_object__.__setattr__(self,'views',_dflt_views() if views is _HAS_DEFAULT_FACTORY else views)\n  __dataclass_builtins_object__.__setattr__(self,'pools',pools)\n return __init__": _f324,
+    'def __create_fn__(_type_finish, _type_searched, _type_reassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_reassigned, _return_type):\n def __init__(self,finish:_type_finish,searched:_type_searched,reassigned:_type_reassigned=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.finish=finish\n  self.searched=searched\n  self.reassigned=_dflt_reassigned() if reassigned is _HAS_DEFAULT_FACTORY else reassigned\n return __init__': _f325,
+    "def __create_fn__(_type_fn, _type_args, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,fn:_type_fn,args:_type_args,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'fn',fn)\n  __dataclass_builtins_object__.__setattr__(self,'args',args)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f326,
+    'def __create_fn__(_type_goal_xml, _type_role_xml, _type_dropped, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_dropped, _return_type):\n def __init__(self,goal_xml:_type_goal_xml,role_xml:_type_role_xml,dropped:_type_dropped=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.goal_xml=goal_xml\n  self.role_xml=role_xml\n  self.dropped=_dflt_dropped() if dropped is _HAS_DEFAULT_FACTORY else dropped\n return __init__': _f327,
+    'def __create_fn__(_type_goals, _type_views, _type_agents, _type_roles_for, _type_scorer, _type_policy, _type_secondary_spec, _type_notes, _type_plan, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_policy, _dflt_secondary_spec, _dflt_notes, _dflt_plan, _return_type):\n def __init__(self,goals:_type_goals,views:_type_views,agents:_type_agents,roles_for:_type_roles_for,scorer:_type_scorer,policy:_type_policy=_dflt_policy,secondary_spec:_type_secondary_spec=_dflt_secondary_spec,notes:_type_notes=_HAS_DEFAULT_FACTORY,plan:_type_plan=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.goals=goals\n  self.views=views\n  self.agents=agents\n  self.roles_for=roles_for\n  self.scorer=scorer\n  self.policy=policy\n  self.secondary_spec=secondary_spec\n  self.notes=_dflt_notes() if notes is _HAS_DEFAULT_FACTORY else notes\n  self.plan=_dflt_plan() if plan is _HAS_DEFAULT_FACTORY else plan\n return __init__': _f328,
+    "def __create_fn__(_type_has, _type_value, _type_mod_has, _type_mod, _type_init, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,has:_type_has,value:_type_value,mod_has:_type_mod_has,mod:_type_mod,init:_type_init)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'mod_has',mod_has)\n  __dataclass_builtins_object__.__setattr__(self,'mod',mod)\n  __dataclass_builtins_object__.__setattr__(self,'init',init)\n return __init__": _f329,
+    'def __create_fn__(_type_id, _type_spec, _type_parent, _type_state, _type_values, _type_init, _type_trig, _type_trigger, _type_mod, _type_children, _type_seq, _type_live_kids, _type_failed_kids, _type_achieved_kids, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_mod, _dflt_children, _dflt_seq, _dflt_live_kids, _dflt_failed_kids, _dflt_achieved_kids, _return_type):\n def __init__(self,id:_type_id,spec:_type_spec,parent:_type_parent,state:_type_state,values:_type_values,init:_type_init,trig:_type_trig,trigger:_type_trigger,mod:_type_mod=_HAS_DEFAULT_FACTORY,children:_type_children=_HAS_DEFAULT_FACTORY,seq:_type_seq=_dflt_seq,live_kids:_type_live_kids=_dflt_live_kids,failed_kids:_type_failed_kids=_dflt_failed_kids,achieved_kids:_type_achieved_kids=_dflt_achieved_kids)->_return_type:\n  self.id=id\n  self.spec=spec\n  self.parent=parent\n  self.state=state\n  self.values=values\n  self.init=init\n  self.trig=trig\n  self.trigger=trigger\n  self.mod=_dflt_mod() if mod is _HAS_DEFAULT_FACTORY else mod\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.seq=seq\n  self.live_kids=live_kids\n  self.failed_kids=failed_kids\n  self.achieved_kids=achieved_kids\n return __init__': _f330,
+    'def __create_fn__(_type_implications, _type_fired, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_implications, _dflt_fired, _return_type):\n def __init__(self,implications:_type_implications=_HAS_DEFAULT_FACTORY,fired:_type_fired=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.implications=_dflt_implications() if implications is _HAS_DEFAULT_FACTORY else implications\n  self.fired=_dflt_fired() if fired is _HAS_DEFAULT_FACTORY else fired\n return __init__': _f331,
+    'def __create_fn__(_type_key, _type_lines, _type_fill, _type_children, _type_cls, _type_data, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_fill, _dflt_children, _dflt_cls, _dflt_data, _dflt_x, _dflt_y, _return_type):\n def __init__(self,key:_type_key,lines:_type_lines,fill:_type_fill=_dflt_fill,children:_type_children=_HAS_DEFAULT_FACTORY,cls:_type_cls=_dflt_cls,data:_type_data=_dflt_data,x:_type_x=_dflt_x,y:_type_y=_dflt_y)->_return_type:\n  self.key=key\n  self.lines=lines\n  self.fill=fill\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.cls=cls\n  self.data=data\n  self.x=x\n  self.y=y\n return __init__': _f332,
+    'def __create_fn__(_type_kind, _type_appear, _type_distance, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,kind:_type_kind,appear:_type_appear,distance:_type_distance)->_return_type:\n  self.kind=kind\n  self.appear=appear\n  self.distance=distance\n return __init__': _f333,
+    'def __create_fn__(_type_kind, _type_items, _type_span, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_items, _dflt_span, _dflt_name_spans, _return_type):\n def __init__(self,kind:_type_kind,items:_type_items=_HAS_DEFAULT_FACTORY,span:_type_span=_dflt_span,name_spans:_type_name_spans=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.kind=kind\n  self.items=_dflt_items() if items is _HAS_DEFAULT_FACTORY else items\n  self.span=span\n  self.name_spans=_dflt_name_spans() if name_spans is _HAS_DEFAULT_FACTORY else name_spans\n return __init__': _f334,
+    "def __create_fn__(_type_kind, _type_vars, _type_domain, _type_body, _type_span, _type_domain_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_domain_span, _return_type):\n def __init__(self,kind:_type_kind,vars:_type_vars,domain:_type_domain,body:_type_body,span:_type_span=_dflt_span,domain_span:_type_domain_span=_dflt_domain_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'vars',vars)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'domain_span',domain_span)\n return __init__": _f335,
+    'def __create_fn__(_type_kinds, _type_counts, _type_agents, _type_role_of, _type_X, _type_weights, _type_cache, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,kinds:_type_kinds,counts:_type_counts,agents:_type_agents,role_of:_type_role_of,X:_type_X,weights:_type_weights,cache:_type_cache)->_return_type:\n  self.kinds=kinds\n  self.counts=counts\n  self.agents=agents\n  self.role_of=role_of\n  self.X=X\n  self.weights=weights\n  self.cache=cache\n return __init__': _f336,
+    "def __create_fn__(_type_line, _type_start, _type_old, _type_new, _type_piece, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,line:_type_line,start:_type_start,old:_type_old,new:_type_new,piece:_type_piece)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'start',start)\n  __dataclass_builtins_object__.__setattr__(self,'old',old)\n  __dataclass_builtins_object__.__setattr__(self,'new',new)\n  __dataclass_builtins_object__.__setattr__(self,'piece',piece)\n return __init__": _f337,
+    "def __create_fn__(_type_line, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n return __init__": _f338,
+    "def __create_fn__(_type_line, _type_text, _type_agent, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,agent:_type_agent,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f339,
+    "def __create_fn__(_type_line, _type_text, _type_agent, _type_goal, _type_role, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_role, _return_type):\n def __init__(self,agent:_type_agent,goal:_type_goal,role:_type_role=_dflt_role,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n return __init__": _f340,
+    "def __create_fn__(_type_line, _type_text, _type_agent, _type_kind, _type_key, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,agent:_type_agent,kind:_type_kind,key:_type_key,value:_type_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'agent',agent)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n return __init__": _f341,
+    "def __create_fn__(_type_line, _type_text, _type_algorithm, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,algorithm:_type_algorithm,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'algorithm',algorithm)\n return __init__": _f342,
+    "def __create_fn__(_type_line, _type_text, _type_algorithm, _type_seed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_algorithm, _dflt_seed, _return_type):\n def __init__(self,algorithm:_type_algorithm=_dflt_algorithm,seed:_type_seed=_dflt_seed,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'algorithm',algorithm)\n  __dataclass_builtins_object__.__setattr__(self,'seed',seed)\n return __init__": _f343,
+    "def __create_fn__(_type_line, _type_text, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,goal:_type_goal,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f344,
+    "def __create_fn__(_type_line, _type_text, _type_goal, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,goal:_type_goal,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f345,
+    "def __create_fn__(_type_line, _type_text, _type_kind, _type_subject, _type_key, _type_cmp, _type_value, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_subject, _dflt_key, _dflt_cmp, _dflt_value, _return_type):\n def __init__(self,kind:_type_kind,subject:_type_subject=_dflt_subject,key:_type_key=_dflt_key,cmp:_type_cmp=_dflt_cmp,value:_type_value=_dflt_value,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'subject',subject)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'cmp',cmp)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n return __init__": _f346,
+    "def __create_fn__(_type_line, _type_text, _type_name, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,name:_type_name,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n return __init__": _f347,
+    "def __create_fn__(_type_line, _type_text, _type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _dflt_possesses, _dflt_has, _return_type):\n def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n return __init__": _f348,
+    "def __create_fn__(_type_line, _type_text, _type_name, _type_values, _type_by, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,name:_type_name,values:_type_values,by:_type_by,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n  __dataclass_builtins_object__.__setattr__(self,'by',by)\n return __init__": _f349,
+    "def __create_fn__(_type_line, _type_text, _type_op, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,op:_type_op,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'op',op)\n return __init__": _f350,
+    "def __create_fn__(_type_line, _type_text, _type_path, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,path:_type_path,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n return __init__": _f351,
+    "def __create_fn__(_type_line, _type_text, _type_spec, _type_values, _type_under, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,spec:_type_spec,values:_type_values,under:_type_under,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'spec',spec)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n  __dataclass_builtins_object__.__setattr__(self,'under',under)\n return __init__": _f352,
+    "def __create_fn__(_type_line, _type_text, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_line, _dflt_text, _return_type):\n def __init__(self,values:_type_values,*,line:_type_line=_dflt_line,text:_type_text=_dflt_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'line',line)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f353,
+    'def __create_fn__(_type_lines, _type_problem, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problem, _return_type):\n def __init__(self,lines:_type_lines,problem:_type_problem=_dflt_problem)->_return_type:\n  self.lines=lines\n  self.problem=problem\n return __init__': _f354,
+    "def __create_fn__(_type_lo, _type_hi, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,lo:_type_lo,hi:_type_hi)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'lo',lo)\n  __dataclass_builtins_object__.__setattr__(self,'hi',hi)\n return __init__": _f355,
+    "def __create_fn__(_type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,meta:_type_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f356,
+    'def __create_fn__(_type_model, _type__producers, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__producers, _return_type):\n def __init__(self,model:_type_model,_producers:_type__producers=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.model=model\n  self._producers=_dflt__producers() if _producers is _HAS_DEFAULT_FACTORY else _producers\n return __init__': _f357,
+    'def __create_fn__(_type_model, _type_agent, _type_goal, _type_role_contains, _type_assignments, _type_pmfs, _type_pmf_names, _type_locals, _type_bound, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _dflt_bound, _dflt_sums, _return_type):\n def __init__(self,model:_type_model,agent:_type_agent,goal:_type_goal,role_contains:_type_role_contains,assignments:_type_assignments,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY,bound:_type_bound=_HAS_DEFAULT_FACTORY,sums:_type_sums=_dflt_sums)->_return_type:\n  self.model=model\n  self.agent=agent\n  self.goal=goal\n  self.role_contains=role_contains\n  self.assignments=assignments\n  self.pmfs=pmfs\n  self.pmf_names=pmf_names\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.bound=_dflt_bound() if bound is _HAS_DEFAULT_FACTORY else bound\n  self.sums=sums\n return __init__': _f358,
+    'def __create_fn__(_type_model, _type_model_path, _type_semantics, _type_journal, _type_ops, _type_redo_stack, _type_saved_len, _type_last, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_semantics, _dflt_journal, _dflt_ops, _dflt_redo_stack, _dflt_saved_len, _dflt_last, _return_type):\n def __init__(self,model:_type_model,model_path:_type_model_path,semantics:_type_semantics=_dflt_semantics,journal:_type_journal=_dflt_journal,ops:_type_ops=_HAS_DEFAULT_FACTORY,redo_stack:_type_redo_stack=_HAS_DEFAULT_FACTORY,saved_len:_type_saved_len=_dflt_saved_len,last:_type_last=_dflt_last)->_return_type:\n  self.model=model\n  self.model_path=model_path\n  self.semantics=semantics\n  self.journal=journal\n  self.ops=_dflt_ops() if ops is _HAS_DEFAULT_FACTORY else ops\n  self.redo_stack=_dflt_redo_stack() if redo_stack is _HAS_DEFAULT_FACTORY else redo_stack\n  self.saved_len=saved_len\n  self.last=last\n  self.__post_init__()\n return __init__': _f359,
+    'def __create_fn__(_type_model, _type_n, _type_agent, _type_goal, _type_spec, _type_role_contains, _type_sums, _type_count, _type_pmfs, _type_pmf_names, _type_locals, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_role_contains, _dflt_sums, _dflt_count, _dflt_pmfs, _dflt_pmf_names, _dflt_locals, _return_type):\n def __init__(self,model:_type_model,n:_type_n,agent:_type_agent,goal:_type_goal,spec:_type_spec,role_contains:_type_role_contains=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY,count:_type_count=_dflt_count,pmfs:_type_pmfs=_dflt_pmfs,pmf_names:_type_pmf_names=_dflt_pmf_names,locals:_type_locals=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.model=model\n  self.n=n\n  self.agent=agent\n  self.goal=goal\n  self.spec=spec\n  self.role_contains=_dflt_role_contains() if role_contains is _HAS_DEFAULT_FACTORY else role_contains\n  self.sums=_dflt_sums() if sums is _HAS_DEFAULT_FACTORY else sums\n  self.count=count\n  self.pmfs=pmfs\n  self.pmf_names=pmf_names\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n return __init__': _f360,
+    'def __create_fn__(_type_model, _type_names, _type_review, _type_stress, _type_incentive, _type_rcf, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,model:_type_model,names:_type_names,review:_type_review,stress:_type_stress,incentive:_type_incentive,rcf:_type_rcf)->_return_type:\n  self.model=model\n  self.names=names\n  self.review=review\n  self.stress=stress\n  self.incentive=incentive\n  self.rcf=rcf\n return __init__': _f361,
+    'def __create_fn__(_type_move, _type_search, _type_slow, _type_slow_agent, _type_deal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_move, _dflt_search, _dflt_slow, _dflt_slow_agent, _dflt_deal, _return_type):\n def __init__(self,move:_type_move=_dflt_move,search:_type_search=_dflt_search,slow:_type_slow=_dflt_slow,slow_agent:_type_slow_agent=_dflt_slow_agent,deal:_type_deal=_dflt_deal)->_return_type:\n  self.move=move\n  self.search=search\n  self.slow=slow\n  self.slow_agent=slow_agent\n  self.deal=deal\n return __init__': _f362,
+    "def __create_fn__(_type_name, _type_achieves, _type_requires, _type_needs, _type_uses, _type_contains, _type_goodness, _type_gains, _type_span, _type_meta, _type_name_spans, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_achieves, _dflt_requires, _dflt_needs, _dflt_uses, _dflt_contains, _dflt_goodness, _dflt_gains, _dflt_span, _dflt_meta, _dflt_name_spans, _return_type):\n def __init__(self,name:_type_name,achieves:_type_achieves=_dflt_achieves,requires:_type_requires=_dflt_requires,needs:_type_needs=_dflt_needs,uses:_type_uses=_dflt_uses,contains:_type_contains=_dflt_contains,goodness:_type_goodness=_dflt_goodness,gains:_type_gains=_dflt_gains,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,name_spans:_type_name_spans=_dflt_name_spans)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'achieves',achieves)\n  __dataclass_builtins_object__.__setattr__(self,'requires',requires)\n  __dataclass_builtins_object__.__setattr__(self,'needs',needs)\n  __dataclass_builtins_object__.__setattr__(self,'uses',uses)\n  __dataclass_builtins_object__.__setattr__(self,'contains',contains)\n  __dataclass_builtins_object__.__setattr__(self,'goodness',goodness)\n  __dataclass_builtins_object__.__setattr__(self,'gains',gains)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'name_spans',name_spans)\n return __init__": _f363,
+    "def __create_fn__(_type_name, _type_description, _type_propagation, _type_value_from, _type_respect_trigger_keys, _type_require_parent_key, _type_record_mod, _type_modify_adds_keys, _type_fresh_on_create, _type_init_follows_modify, _type_mod_on_propagation, _type_c51, _type_keep_subtree_live, _type_modify_final, _type_whole_set_removal, _type_partial_event_keys, _type_null_missing, _type_precedes_on_settle, _type_preceded_start_triggered, _type_and_waits_all, _type_global_removal, _type_descendant_raises, _type_crash_notes, _type_negative_as_positive, _type_visible, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_propagation, _dflt_value_from, _dflt_respect_trigger_keys, _dflt_require_parent_key, _dflt_record_mod, _dflt_modify_adds_keys, _dflt_fresh_on_create, _dflt_init_follows_modify, _dflt_mod_on_propagation, _dflt_c51, _dflt_keep_subtree_live, _dflt_modify_final, _dflt_whole_set_removal, _dflt_partial_event_keys, _dflt_null_missing, _dflt_precedes_on_settle, _dflt_preceded_start_triggered, _dflt_and_waits_all, _dflt_global_removal, _dflt_descendant_raises, _dflt_crash_notes, _dflt_negative_as_positive, _dflt_visible, _return_type):\n def __init__(self,name:_type_name,description:_type_description,propagation:_type_propagation=_dflt_propagation,value_from:_type_value_from=_dflt_value_from,respect_trigger_keys:_type_respect_trigger_keys=_dflt_respect_trigger_keys,require_parent_key:_type_require_parent_key=_dflt_require_parent_key,record_mod:_type_record_mod=_dflt_record_mod,modify_adds_keys:_type_modify_adds_keys=_dflt_modify_adds_keys,fresh_on_create:_type_fresh_on_create=_dflt_fresh_on_create,init_follows_modify:_type_init_follows_modify=_dflt_init_follows_modify,mod_on_propagation:_type_mod_on_propagation=_dflt_mod_on_propagation,c51:_type_c51=_dflt_c51,keep_subtree_live:_type_keep_subtree_live=_dflt_keep_subtree_live,modify_final:_type_modify_final=_dflt_modify_final,whole_set_removal:_type_whole_set_removal=_dflt_whole_set_removal,partial_event_keys:_type_partial_event_keys=_dflt_partial_event_keys,null_missing:_type_null_missing=_dflt_null_missing,precedes_on_settle:_type_precedes_on_settle=_dflt_precedes_on_settle,preceded_start_triggered:_type_preceded_start_triggered=_dflt_preceded_start_triggered,and_waits_all:_type_and_waits_all=_dflt_and_waits_all,global_removal:_type_global_removal=_dflt_global_removal,descendant_raises:_type_descendant_raises=_dflt_descendant_raises,crash_notes:_type_crash_notes=_dflt_crash_notes,negative_as_positive:_type_negative_as_positive=_dflt_negative_as_positive,visible:_type_visible=_dflt_visible)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'description',description)\n  __dataclass_builtins_object__.__setattr__(self,'propagation',propagation)\n  __dataclass_builtins_object__.__setattr__(self,'value_from',value_from)\n  __dataclass_builtins_object__.__setattr__(self,'respect_trigger_keys',respect_trigger_keys)\n  __dataclass_builtins_object__.__setattr__(self,'require_parent_key',require_parent_key)\n  __dataclass_builtins_object__.__setattr__(self,'record_mod',record_mod)\n  __dataclass_builtins_object__.__setattr__(self,'modify_adds_keys',modify_adds_keys)\n  __dataclass_builtins_object__.__setattr__(self,'fresh_on_create',fresh_on_create)\n  __dataclass_builtins_object__.__setattr__(self,'init_follows_modify',init_follows_modify)\n  __dataclass_builtins_object__.__setattr__(self,'mod_on_propagation',mod_on_propagation)\n  __dataclass_builtins_object__.__setattr__(self,'c51',c51)\n  __dataclass_builtins_object__.__setattr__(self,'keep_subtree_live',keep_subtree_live)\n  __dataclass_builtins_object__.__setattr__(self,'modify_final',modify_final)\n  __dataclass_builtins_object__.__setattr__(self,'whole_set_removal',whole_set_removal)\n  __dataclass_builtins_object__.__setattr__(self,'partial_event_keys',partial_event_keys)\n  __dataclass_builtins_object__.__setattr__(self,'null_missing',null_missing)\n  __dataclass_builtins_object__.__setattr__(self,'precedes_on_settle',precedes_on_settle)\n  __dataclass_builtins_object__.__setattr__(self,'preceded_start_triggered',preceded_start_triggered)\n  __dataclass_builtins_object__.__setattr__(self,'and_waits_all',and_waits_all)\n  __dataclass_builtins_object__.__setattr__(self,'global_removal',global_removal)\n  __dataclass_builtins_object__.__setattr__(self,'descendant_raises',descendant_raises)\n  __dataclass_builtins_object__.__setattr__(self,'crash_notes',crash_notes)\n  __dataclass_builtins_object__.__setattr__(self,'negative_as_positive',negative_as_positive)\n  __dataclass_builtins_object__.__setattr__(self,'visible',visible)\n return __init__": _f364,
+    "def __create_fn__(_type_name, _type_domain, _type_sources, _type_type, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _return_type):\n def __init__(self,name:_type_name,domain:_type_domain,sources:_type_sources,type:_type_type=_dflt_type)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'sources',sources)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n return __init__": _f365,
+    "def __create_fn__(_type_name, _type_domain, _type_span, _type_meta, _type_type, _type_range, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_domain, _dflt_span, _dflt_meta, _dflt_type, _dflt_range, _return_type):\n def __init__(self,name:_type_name,domain:_type_domain=_dflt_domain,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta,type:_type_type=_dflt_type,range:_type_range=_dflt_range)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'domain',domain)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'range',range)\n return __init__": _f366,
+    "def __create_fn__(_type_name, _type_entries, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,name:_type_name,entries:_type_entries,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'entries',entries)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f367,
+    "def __create_fn__(_type_name, _type_kind, _type_better, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_kind, _dflt_better, _dflt_span, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind=_dflt_kind,better:_type_better=_dflt_better,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'better',better)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f368,
+    "def __create_fn__(_type_name, _type_kind, _type_body, _type_lose_agents, _type_lose_capability, _type_span, _type_name_span, _type_detail_span, _type_meta, _type_assuming, _type_fairness, _type_lemma, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body, _dflt_lose_agents, _dflt_lose_capability, _dflt_span, _dflt_name_span, _dflt_detail_span, _dflt_meta, _dflt_assuming, _dflt_fairness, _dflt_lemma, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind,body:_type_body=_dflt_body,lose_agents:_type_lose_agents=_dflt_lose_agents,lose_capability:_type_lose_capability=_dflt_lose_capability,span:_type_span=_dflt_span,name_span:_type_name_span=_dflt_name_span,detail_span:_type_detail_span=_dflt_detail_span,meta:_type_meta=_dflt_meta,assuming:_type_assuming=_dflt_assuming,fairness:_type_fairness=_dflt_fairness,lemma:_type_lemma=_dflt_lemma)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'lose_agents',lose_agents)\n  __dataclass_builtins_object__.__setattr__(self,'lose_capability',lose_capability)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'name_span',name_span)\n  __dataclass_builtins_object__.__setattr__(self,'detail_span',detail_span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'assuming',assuming)\n  __dataclass_builtins_object__.__setattr__(self,'fairness',fairness)\n  __dataclass_builtins_object__.__setattr__(self,'lemma',lemma)\n return __init__": _f369,
+    "def __create_fn__(_type_name, _type_kind, _type_span, _type_detail, _type_children, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_detail, _dflt_children, _return_type):\n def __init__(self,name:_type_name,kind:_type_kind,span:_type_span,detail:_type_detail=_dflt_detail,children:_type_children=_dflt_children)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'detail',detail)\n  __dataclass_builtins_object__.__setattr__(self,'children',children)\n return __init__": _f370,
+    "def __create_fn__(_type_name, _type_label, _type_kind, _type_parent, _type_keys, _type_triggers_in, _type_triggers_out, _type_preceded_by, _type_precedes, _type_achieved_by, _type_leaf, _type_properties, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,name:_type_name,label:_type_label,kind:_type_kind,parent:_type_parent,keys:_type_keys,triggers_in:_type_triggers_in,triggers_out:_type_triggers_out,preceded_by:_type_preceded_by,precedes:_type_precedes,achieved_by:_type_achieved_by,leaf:_type_leaf,properties:_type_properties)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'label',label)\n  __dataclass_builtins_object__.__setattr__(self,'kind',kind)\n  __dataclass_builtins_object__.__setattr__(self,'parent',parent)\n  __dataclass_builtins_object__.__setattr__(self,'keys',keys)\n  __dataclass_builtins_object__.__setattr__(self,'triggers_in',triggers_in)\n  __dataclass_builtins_object__.__setattr__(self,'triggers_out',triggers_out)\n  __dataclass_builtins_object__.__setattr__(self,'preceded_by',preceded_by)\n  __dataclass_builtins_object__.__setattr__(self,'precedes',precedes)\n  __dataclass_builtins_object__.__setattr__(self,'achieved_by',achieved_by)\n  __dataclass_builtins_object__.__setattr__(self,'leaf',leaf)\n  __dataclass_builtins_object__.__setattr__(self,'properties',properties)\n return __init__": _f371,
+    "def __create_fn__(_type_name, _type_moderates, _type_utilizes, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,name:_type_name,moderates:_type_moderates,utilizes:_type_utilizes,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'moderates',moderates)\n  __dataclass_builtins_object__.__setattr__(self,'utilizes',utilizes)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f372,
+    'def __create_fn__(_type_name, _type_params, _type_decomposition, _type_body, _type_span, _type_body_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_body_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,params:_type_params,decomposition:_type_decomposition,body:_type_body,span:_type_span,body_span:_type_body_span=_dflt_body_span,meta:_type_meta=_dflt_meta)->_return_type:\n  self.name=name\n  self.params=params\n  self.decomposition=decomposition\n  self.body=body\n  self.span=span\n  self.body_span=body_span\n  self.meta=meta\n return __init__': _f373,
+    "def __create_fn__(_type_name, _type_params, _type_decomposition, _type_parent, _type_children, _type_span, _type_meta, _type_keys, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_params, _dflt_decomposition, _dflt_parent, _dflt_children, _dflt_span, _dflt_meta, _dflt_keys, _return_type):\n def __init__(self,name:_type_name,params:_type_params=_dflt_params,decomposition:_type_decomposition=_dflt_decomposition,parent:_type_parent=_dflt_parent,children:_type_children=_dflt_children,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'params',params)\n  __dataclass_builtins_object__.__setattr__(self,'decomposition',decomposition)\n  __dataclass_builtins_object__.__setattr__(self,'parent',parent)\n  __dataclass_builtins_object__.__setattr__(self,'children',children)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n  __dataclass_builtins_object__.__setattr__(self,'keys',_dflt_keys)\n  self.__post_init__()\n return __init__": _f374,
+    "def __create_fn__(_type_name, _type_possesses, _type_has, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_possesses, _dflt_has, _dflt_span, _return_type):\n def __init__(self,name:_type_name,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f375,
+    "def __create_fn__(_type_name, _type_run, _type_why, _type_source, _type_experiments, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_experiments, _return_type):\n def __init__(self,name:_type_name,run:_type_run,why:_type_why,source:_type_source,experiments:_type_experiments=_dflt_experiments)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'run',run)\n  __dataclass_builtins_object__.__setattr__(self,'why',why)\n  __dataclass_builtins_object__.__setattr__(self,'source',source)\n  __dataclass_builtins_object__.__setattr__(self,'experiments',experiments)\n return __init__": _f376,
+    'def __create_fn__(_type_name, _type_semantics, _type_steps, _type_note, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _dflt_note, _return_type):\n def __init__(self,name:_type_name,semantics:_type_semantics,steps:_type_steps=_HAS_DEFAULT_FACTORY,note:_type_note=_dflt_note)->_return_type:\n  self.name=name\n  self.semantics=semantics\n  self.steps=_dflt_steps() if steps is _HAS_DEFAULT_FACTORY else steps\n  self.note=note\n return __init__': _f377,
+    "def __create_fn__(_type_name, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f378,
+    "def __create_fn__(_type_name, _type_title, _type_goals, _type_triggers, _type_precedes, _type_capabilities, _type_attributes, _type_characteristics, _type_tables, _type_pmfs, _type_roles, _type_agent_types, _type_agents, _type_properties, _type_span, _type_meta, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_title, _dflt_goals, _dflt_triggers, _dflt_precedes, _dflt_capabilities, _dflt_attributes, _dflt_characteristics, _dflt_tables, _dflt_pmfs, _dflt_roles, _dflt_agent_types, _dflt_agents, _dflt_properties, _dflt_span, _dflt_meta, _return_type):\n def __init__(self,name:_type_name,title:_type_title=_dflt_title,goals:_type_goals=_dflt_goals,triggers:_type_triggers=_dflt_triggers,precedes:_type_precedes=_dflt_precedes,capabilities:_type_capabilities=_dflt_capabilities,attributes:_type_attributes=_dflt_attributes,characteristics:_type_characteristics=_dflt_characteristics,tables:_type_tables=_dflt_tables,pmfs:_type_pmfs=_dflt_pmfs,roles:_type_roles=_dflt_roles,agent_types:_type_agent_types=_dflt_agent_types,agents:_type_agents=_dflt_agents,properties:_type_properties=_dflt_properties,span:_type_span=_dflt_span,meta:_type_meta=_dflt_meta)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'title',title)\n  __dataclass_builtins_object__.__setattr__(self,'goals',goals)\n  __dataclass_builtins_object__.__setattr__(self,'triggers',triggers)\n  __dataclass_builtins_object__.__setattr__(self,'precedes',precedes)\n  __dataclass_builtins_object__.__setattr__(self,'capabilities',capabilities)\n  __dataclass_builtins_object__.__setattr__(self,'attributes',attributes)\n  __dataclass_builtins_object__.__setattr__(self,'characteristics',characteristics)\n  __dataclass_builtins_object__.__setattr__(self,'tables',tables)\n  __dataclass_builtins_object__.__setattr__(self,'pmfs',pmfs)\n  __dataclass_builtins_object__.__setattr__(self,'roles',roles)\n  __dataclass_builtins_object__.__setattr__(self,'agent_types',agent_types)\n  __dataclass_builtins_object__.__setattr__(self,'agents',agents)\n  __dataclass_builtins_object__.__setattr__(self,'properties',properties)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'meta',meta)\n return __init__": _f379,
+    'def __create_fn__(_type_name, _type_type, _type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,name:_type_name,type:_type_type,possesses:_type_possesses,has:_type_has)->_return_type:\n  self.name=name\n  self.type=type\n  self.possesses=possesses\n  self.has=has\n return __init__': _f380,
+    "def __create_fn__(_type_name, _type_type, _type_possesses, _type_has, _type_span, _type_type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_type, _dflt_possesses, _dflt_has, _dflt_span, _dflt_type_span, _return_type):\n def __init__(self,name:_type_name,type:_type_type=_dflt_type,possesses:_type_possesses=_dflt_possesses,has:_type_has=_dflt_has,span:_type_span=_dflt_span,type_span:_type_type_span=_dflt_type_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'type',type)\n  __dataclass_builtins_object__.__setattr__(self,'possesses',possesses)\n  __dataclass_builtins_object__.__setattr__(self,'has',has)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'type_span',type_span)\n return __init__": _f381,
+    "def __create_fn__(_type_name, _type_value, _type_when, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_when, _dflt_span, _return_type):\n def __init__(self,name:_type_name,value:_type_value,when:_type_when=_dflt_when,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'name',name)\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'when',when)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f382,
+    'def __create_fn__(_type_node, _type_divisor, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,node:_type_node,divisor:_type_divisor)->_return_type:\n  self.node=node\n  self.divisor=divisor\n return __init__': _f383,
+    'def __create_fn__(_type_nodes, _type_best, _type_bound, _type_finished, _type_monotone, _type_pool, _type_columns, _type_batched, _type_batch_mismatches, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_nodes, _dflt_best, _dflt_bound, _dflt_finished, _dflt_monotone, _dflt_pool, _dflt_columns, _dflt_batched, _dflt_batch_mismatches, _return_type):\n def __init__(self,nodes:_type_nodes=_dflt_nodes,best:_type_best=_dflt_best,bound:_type_bound=_dflt_bound,finished:_type_finished=_dflt_finished,monotone:_type_monotone=_dflt_monotone,pool:_type_pool=_dflt_pool,columns:_type_columns=_dflt_columns,batched:_type_batched=_dflt_batched,batch_mismatches:_type_batch_mismatches=_dflt_batch_mismatches)->_return_type:\n  self.nodes=nodes\n  self.best=best\n  self.bound=bound\n  self.finished=finished\n  self.monotone=monotone\n  self.pool=pool\n  self.columns=columns\n  self.batched=batched\n  self.batch_mismatches=batch_mismatches\n return __init__': _f384,
+    "def __create_fn__(_type_op, _type_left, _type_right, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,op:_type_op,left:_type_left,right:_type_right,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'op',op)\n  __dataclass_builtins_object__.__setattr__(self,'left',left)\n  __dataclass_builtins_object__.__setattr__(self,'right',right)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f385,
+    "def __create_fn__(_type_operand, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,operand:_type_operand,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'operand',operand)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f386,
+    'def __create_fn__(_type_out, _type_parents, _type_pending, _type_defs, _type_sorted_, _type_ctx, _type_lines, _type_by_name, _type_line_ordered, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_defs, _dflt_sorted_, _dflt_ctx, _dflt_lines, _dflt_by_name, _dflt_line_ordered, _return_type):\n def __init__(self,out:_type_out,parents:_type_parents,pending:_type_pending,defs:_type_defs=_dflt_defs,sorted_:_type_sorted_=_dflt_sorted_,ctx:_type_ctx=_dflt_ctx,lines:_type_lines=_HAS_DEFAULT_FACTORY,by_name:_type_by_name=_dflt_by_name,line_ordered:_type_line_ordered=_dflt_line_ordered)->_return_type:\n  self.out=out\n  self.parents=parents\n  self.pending=pending\n  self.defs=defs\n  self.sorted_=sorted_\n  self.ctx=ctx\n  self.lines=_dflt_lines() if lines is _HAS_DEFAULT_FACTORY else lines\n  self.by_name=by_name\n  self.line_ordered=line_ordered\n return __init__': _f387,
+    'def __create_fn__(_type_path, _type_diagnostics, _type_model, _type_text, _type_suppressed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_model, _dflt_text, _dflt_suppressed, _return_type):\n def __init__(self,path:_type_path,diagnostics:_type_diagnostics,model:_type_model=_dflt_model,text:_type_text=_dflt_text,suppressed:_type_suppressed=_dflt_suppressed)->_return_type:\n  self.path=path\n  self.diagnostics=diagnostics\n  self.model=model\n  self.text=text\n  self.suppressed=suppressed\n return __init__': _f388,
+    "def __create_fn__(_type_path, _type_ops, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,path:_type_path,ops:_type_ops)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n  __dataclass_builtins_object__.__setattr__(self,'ops',ops)\n return __init__": _f389,
+    'def __create_fn__(_type_path, _type_problems, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_problems, _return_type):\n def __init__(self,path:_type_path,problems:_type_problems=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.path=path\n  self.problems=_dflt_problems() if problems is _HAS_DEFAULT_FACTORY else problems\n return __init__': _f390,
+    "def __create_fn__(_type_path, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,path:_type_path,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'path',path)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f391,
+    'def __create_fn__(_type_possesses, _type_has, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,possesses:_type_possesses,has:_type_has)->_return_type:\n  self.possesses=possesses\n  self.has=has\n return __init__': _f392,
+    'def __create_fn__(_type_possesses, _type_has, _type_assignments, _type_sums, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_assignments, _dflt_sums, _return_type):\n def __init__(self,possesses:_type_possesses,has:_type_has,assignments:_type_assignments=_HAS_DEFAULT_FACTORY,sums:_type_sums=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.possesses=possesses\n  self.has=has\n  self.assignments=_dflt_assignments() if assignments is _HAS_DEFAULT_FACTORY else assignments\n  self.sums=_dflt_sums() if sums is _HAS_DEFAULT_FACTORY else sums\n return __init__': _f393,
+    "def __create_fn__(_type_relays, _type_queueing, _type_ties, _type_semantics, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_relays, _dflt_queueing, _dflt_ties, _dflt_semantics, _return_type):\n def __init__(self,relays:_type_relays=_dflt_relays,queueing:_type_queueing=_dflt_queueing,ties:_type_ties=_dflt_ties,semantics:_type_semantics=_dflt_semantics)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'relays',relays)\n  __dataclass_builtins_object__.__setattr__(self,'queueing',queueing)\n  __dataclass_builtins_object__.__setattr__(self,'ties',ties)\n  __dataclass_builtins_object__.__setattr__(self,'semantics',semantics)\n  self.__post_init__()\n return __init__": _f394,
+    "def __create_fn__(_type_role, _type_goal, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,role:_type_role,goal:_type_goal)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'role',role)\n  __dataclass_builtins_object__.__setattr__(self,'goal',goal)\n return __init__": _f395,
+    'def __create_fn__(_type_role, _type_goals, _type_pmfs, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,role:_type_role,goals:_type_goals,pmfs:_type_pmfs)->_return_type:\n  self.role=role\n  self.goals=goals\n  self.pmfs=pmfs\n return __init__': _f396,
+    'def __create_fn__(_type_rows, _type_interest, _type_files, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_rows, _dflt_interest, _dflt_files, _return_type):\n def __init__(self,rows:_type_rows=_HAS_DEFAULT_FACTORY,interest:_type_interest=_HAS_DEFAULT_FACTORY,files:_type_files=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.rows=_dflt_rows() if rows is _HAS_DEFAULT_FACTORY else rows\n  self.interest=_dflt_interest() if interest is _HAS_DEFAULT_FACTORY else interest\n  self.files=_dflt_files() if files is _HAS_DEFAULT_FACTORY else files\n return __init__': _f397,
+    "def __create_fn__(_type_slow_done_at_half, _type_slow_left_when_idle, _type_slow_kept, _type_final, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,slow_done_at_half:_type_slow_done_at_half,slow_left_when_idle:_type_slow_left_when_idle,slow_kept:_type_slow_kept,final:_type_final)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'slow_done_at_half',slow_done_at_half)\n  __dataclass_builtins_object__.__setattr__(self,'slow_left_when_idle',slow_left_when_idle)\n  __dataclass_builtins_object__.__setattr__(self,'slow_kept',slow_kept)\n  __dataclass_builtins_object__.__setattr__(self,'final',final)\n return __init__": _f398,
+    "def __create_fn__(_type_source, _type_data, _type_enable, _type_disable, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_source, _dflt_data, _dflt_enable, _dflt_disable, _return_type):\n def __init__(self,source:_type_source=_dflt_source,data:_type_data=_dflt_data,enable:_type_enable=_HAS_DEFAULT_FACTORY,disable:_type_disable=_HAS_DEFAULT_FACTORY)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'source',source)\n  __dataclass_builtins_object__.__setattr__(self,'data',data)\n  __dataclass_builtins_object__.__setattr__(self,'enable',_dflt_enable() if enable is _HAS_DEFAULT_FACTORY else enable)\n  __dataclass_builtins_object__.__setattr__(self,'disable',_dflt_disable() if disable is _HAS_DEFAULT_FACTORY else disable)\n return __init__": _f399,
+    'def __create_fn__(_type_source, _type_target, _type_label, _type_colour, _type_dash, _type_bar, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_bar, _return_type):\n def __init__(self,source:_type_source,target:_type_target,label:_type_label,colour:_type_colour,dash:_type_dash,bar:_type_bar=_dflt_bar)->_return_type:\n  self.source=source\n  self.target=target\n  self.label=label\n  self.colour=colour\n  self.dash=dash\n  self.bar=bar\n return __init__': _f400,
+    "def __create_fn__(_type_span, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,span:_type_span,text:_type_text)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'text',text)\n return __init__": _f401,
+    "def __create_fn__(_type_spec, _type_values, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,spec:_type_spec,values:_type_values)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'spec',spec)\n  __dataclass_builtins_object__.__setattr__(self,'values',values)\n return __init__": _f402,
+    'def __create_fn__(_type_step, _type_line, _type_op, _type_kind, _type_ok, _type_error, _type_result, _type_violations, _type_assigned, _type_unassigned, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_error, _dflt_result, _dflt_violations, _dflt_assigned, _dflt_unassigned, _return_type):\n def __init__(self,step:_type_step,line:_type_line,op:_type_op,kind:_type_kind,ok:_type_ok=_dflt_ok,error:_type_error=_dflt_error,result:_type_result=_dflt_result,violations:_type_violations=_HAS_DEFAULT_FACTORY,assigned:_type_assigned=_HAS_DEFAULT_FACTORY,unassigned:_type_unassigned=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.step=step\n  self.line=line\n  self.op=op\n  self.kind=kind\n  self.ok=ok\n  self.error=error\n  self.result=result\n  self.violations=_dflt_violations() if violations is _HAS_DEFAULT_FACTORY else violations\n  self.assigned=_dflt_assigned() if assigned is _HAS_DEFAULT_FACTORY else assigned\n  self.unassigned=_dflt_unassigned() if unassigned is _HAS_DEFAULT_FACTORY else unassigned\n return __init__': _f403,
+    'def __create_fn__(_type_step, _type_line, _type_op, _type_ok, _type_kind, _type_log, _type_error, _type_svg, _type_state, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,step:_type_step,line:_type_line,op:_type_op,ok:_type_ok,kind:_type_kind,log:_type_log,error:_type_error,svg:_type_svg,state:_type_state)->_return_type:\n  self.step=step\n  self.line=line\n  self.op=op\n  self.ok=ok\n  self.kind=kind\n  self.log=log\n  self.error=error\n  self.svg=svg\n  self.state=state\n return __init__': _f404,
+    'def __create_fn__(_type_steps, _type_fatigue, _type_time_units, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,steps:_type_steps,fatigue:_type_fatigue,time_units:_type_time_units)->_return_type:\n  self.steps=steps\n  self.fatigue=fatigue\n  self.time_units=time_units\n return __init__': _f405,
+    'def __create_fn__(_type_steps, _type_gained, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_gained, _return_type):\n def __init__(self,steps:_type_steps,gained:_type_gained=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.steps=steps\n  self.gained=_dflt_gained() if gained is _HAS_DEFAULT_FACTORY else gained\n return __init__': _f406,
+    "def __create_fn__(_type_subject, _type_state, _type_span, _type_state_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _dflt_state_span, _return_type):\n def __init__(self,subject:_type_subject,state:_type_state,span:_type_span=_dflt_span,state_span:_type_state_span=_dflt_state_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'subject',subject)\n  __dataclass_builtins_object__.__setattr__(self,'state',state)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n  __dataclass_builtins_object__.__setattr__(self,'state_span',state_span)\n return __init__": _f407,
+    'def __create_fn__(_type_sums, _type_count, _type_last_kind, _type_g_old, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,sums:_type_sums,count:_type_count,last_kind:_type_last_kind,g_old:_type_g_old)->_return_type:\n  self.sums=sums\n  self.count=count\n  self.last_kind=last_kind\n  self.g_old=g_old\n return __init__': _f408,
+    "def __create_fn__(_type_table, _type_key, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,table:_type_table,key:_type_key,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'table',table)\n  __dataclass_builtins_object__.__setattr__(self,'key',key)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f409,
+    'def __create_fn__(_type_tag, _type_attrs, _type_line, _type_col, _type_children, _type_text, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_children, _dflt_text, _return_type):\n def __init__(self,tag:_type_tag,attrs:_type_attrs,line:_type_line,col:_type_col,children:_type_children=_HAS_DEFAULT_FACTORY,text:_type_text=_dflt_text)->_return_type:\n  self.tag=tag\n  self.attrs=attrs\n  self.line=line\n  self.col=col\n  self.children=_dflt_children() if children is _HAS_DEFAULT_FACTORY else children\n  self.text=text\n return __init__': _f410,
+    'def __create_fn__(_type_tasks, _type_omacs, _type_czm, _type_perfect, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,tasks:_type_tasks,omacs:_type_omacs,czm:_type_czm,perfect:_type_perfect)->_return_type:\n  self.tasks=tasks\n  self.omacs=omacs\n  self.czm=czm\n  self.perfect=perfect\n return __init__': _f411,
+    'def __create_fn__(_type_text, _type_ok, _type_changed, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_ok, _dflt_changed, _return_type):\n def __init__(self,text:_type_text,ok:_type_ok=_dflt_ok,changed:_type_changed=_dflt_changed)->_return_type:\n  self.text=text\n  self.ok=ok\n  self.changed=changed\n return __init__': _f412,
+    'def __create_fn__(_type_text, _type_path, _type_config, _type_parser, _type_indexer, _type_rules, _type_outline_cache, _type__lint, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_path, _dflt_config, _dflt_parser, _dflt_indexer, _dflt_rules, _dflt_outline_cache, _dflt__lint, _return_type):\n def __init__(self,text:_type_text,path:_type_path=_dflt_path,config:_type_config=_dflt_config,parser:_type_parser=_dflt_parser,indexer:_type_indexer=_dflt_indexer,rules:_type_rules=_dflt_rules,outline_cache:_type_outline_cache=_dflt_outline_cache,_lint:_type__lint=_dflt__lint)->_return_type:\n  self.text=text\n  self.path=path\n  self.config=config\n  self.parser=parser\n  self.indexer=indexer\n  self.rules=rules\n  self.outline_cache=outline_cache\n  self._lint=_lint\n return __init__': _f413,
+    'def __create_fn__(_type_text, _type_path, _type_load_model, _type__trace, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt__trace, _return_type):\n def __init__(self,text:_type_text,path:_type_path,load_model:_type_load_model,_trace:_type__trace=_dflt__trace)->_return_type:\n  self.text=text\n  self.path=path\n  self.load_model=load_model\n  self._trace=_trace\n return __init__': _f414,
+    'def __create_fn__(_type_text, _type_x, _type_y, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,text:_type_text,x:_type_x,y:_type_y)->_return_type:\n  self.text=text\n  self.x=x\n  self.y=y\n return __init__': _f415,
+    "def __create_fn__(_type_title, _type_edits, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,title:_type_title,edits:_type_edits)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'title',title)\n  __dataclass_builtins_object__.__setattr__(self,'edits',edits)\n return __init__": _f416,
+    'def __create_fn__(_type_trace, _type_engine, _type_steps, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_steps, _return_type):\n def __init__(self,trace:_type_trace,engine:_type_engine,steps:_type_steps=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.trace=trace\n  self.engine=engine\n  self.steps=_dflt_steps() if steps is _HAS_DEFAULT_FACTORY else steps\n return __init__': _f417,
+    "def __create_fn__(_type_value, _type_reason, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _return_type):\n def __init__(self,value:_type_value,reason:_type_reason)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'reason',reason)\n return __init__": _f418,
+    "def __create_fn__(_type_value, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,value:_type_value,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'value',value)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f419,
+    "def __create_fn__(_type_var, _type_collection, _type_body, _type_span, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_span, _return_type):\n def __init__(self,var:_type_var,collection:_type_collection,body:_type_body,span:_type_span=_dflt_span)->_return_type:\n  __dataclass_builtins_object__.__setattr__(self,'var',var)\n  __dataclass_builtins_object__.__setattr__(self,'collection',collection)\n  __dataclass_builtins_object__.__setattr__(self,'body',body)\n  __dataclass_builtins_object__.__setattr__(self,'span',span)\n return __init__": _f420,
+    'def __create_fn__(_type_where, _type_goals, _type_m, _type_pmfs, _type_role, _type_roles, _type_locals, _type_sum_vars, MISSING, _HAS_DEFAULT_FACTORY, __dataclass_builtins_object__, _dflt_locals, _dflt_sum_vars, _return_type):\n def __init__(self,where:_type_where,goals:_type_goals,m:_type_m,pmfs:_type_pmfs,role:_type_role,roles:_type_roles,locals:_type_locals=_HAS_DEFAULT_FACTORY,sum_vars:_type_sum_vars=_HAS_DEFAULT_FACTORY)->_return_type:\n  self.where=where\n  self.goals=goals\n  self.m=m\n  self.pmfs=pmfs\n  self.role=role\n  self.roles=roles\n  self.locals=_dflt_locals() if locals is _HAS_DEFAULT_FACTORY else locals\n  self.sum_vars=_dflt_sum_vars() if sum_vars is _HAS_DEFAULT_FACTORY else sum_vars\n return __init__': _f421,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',\'goodness\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f422,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f423,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'before\',\'after\',\'span\',\'after_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f424,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'bindings\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f425,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'changed\',\'value\',\'has\',\'carry\',\'origin_changed\',\'origin_value\',\'grand_has\',\'grand_value\',\'first\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f426,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'code\',\'severity\',\'message\',\'span\',\'hint\',\'file\',\'fixes\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f427,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'code\',\'severity\',\'summary\',\'fix\',\'default\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f428,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'collection\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f429,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'cond\',\'then\',\'orelse\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f430,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'constraint\',\'instance\',\'key\',\'message\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f431,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'disable\',\'enable\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f432,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'event\',\'keys\',\'source\',\'target\',\'positive\',\'span\',\'source_span\',\'target_span\',\'meta\',\'event_span\',\'key_spans\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f433,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'expr\',\'default\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f434,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'field\',\'check\',\'reads\',\'pools\',\'dependents\',\'budget\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f435,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'fields\',\'run\',\'views\',\'pools\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f436,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'fn\',\'args\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f437,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'has\',\'value\',\'mod_has\',\'mod\',\'init\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f438,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'kind\',\'vars\',\'domain\',\'body\',\'span\',\'domain_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f439,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'start\',\'old\',\'new\',\'piece\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f440,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',\'role\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f441,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f442,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'kind\',\'key\',\'value\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f443,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',\'seed\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f444,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f445,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f446,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f447,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'kind\',\'subject\',\'key\',\'cmp\',\'value\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f448,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'type\',\'possesses\',\'has\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f449,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'values\',\'by\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f450,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f451,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'op\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f452,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'path\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f453,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'spec\',\'values\',\'under\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f454,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f455,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'line\',\'text\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f456,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'lo\',\'hi\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f457,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f458,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'achieves\',\'requires\',\'needs\',\'uses\',\'contains\',\'goodness\',\'gains\',\'span\',\'meta\',\'name_spans\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f459,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'description\',\'propagation\',\'value_from\',\'respect_trigger_keys\',\'require_parent_key\',\'record_mod\',\'modify_adds_keys\',\'fresh_on_create\',\'init_follows_modify\',\'mod_on_propagation\',\'c51\',\'keep_subtree_live\',\'modify_final\',\'whole_set_removal\',\'partial_event_keys\',\'null_missing\',\'precedes_on_settle\',\'preceded_start_triggered\',\'and_waits_all\',\'global_removal\',\'descendant_raises\',\'crash_notes\',\'negative_as_positive\',\'visible\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f460,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'domain\',\'sources\',\'type\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f461,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'domain\',\'span\',\'meta\',\'type\',\'range\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f462,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'entries\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f463,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'better\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f464,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'body\',\'lose_agents\',\'lose_capability\',\'span\',\'name_span\',\'detail_span\',\'meta\',\'assuming\',\'fairness\',\'lemma\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f465,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'kind\',\'span\',\'detail\',\'children\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f466,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'label\',\'kind\',\'parent\',\'keys\',\'triggers_in\',\'triggers_out\',\'preceded_by\',\'precedes\',\'achieved_by\',\'leaf\',\'properties\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f467,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'moderates\',\'utilizes\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f468,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'params\',\'decomposition\',\'parent\',\'children\',\'span\',\'meta\',\'keys\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f469,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'possesses\',\'has\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f470,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'run\',\'why\',\'source\',\'experiments\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f471,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f472,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'title\',\'goals\',\'triggers\',\'precedes\',\'capabilities\',\'attributes\',\'characteristics\',\'tables\',\'pmfs\',\'roles\',\'agent_types\',\'agents\',\'properties\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f473,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'type\',\'possesses\',\'has\',\'span\',\'type_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f474,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'name\',\'value\',\'when\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f475,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'op\',\'left\',\'right\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f476,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'operand\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f477,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'path\',\'ops\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f478,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'path\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f479,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'relays\',\'queueing\',\'ties\',\'semantics\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f480,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f481,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'slow_done_at_half\',\'slow_left_when_idle\',\'slow_kept\',\'final\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f482,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'source\',\'data\',\'enable\',\'disable\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f483,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'span\',\'text\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f484,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'spec\',\'values\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f485,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'subject\',\'state\',\'span\',\'state_span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f486,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'table\',\'key\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f487,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'title\',\'edits\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f488,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'value\',\'reason\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f489,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'value\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f490,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __delattr__(self,name):\n  if type(self) is cls or name in (\'var\',\'collection\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot delete field {name!r}")\n  super(cls, self).__delattr__(name)\n return __delattr__': _f491,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',\'goodness\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f492,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'agent\',\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f493,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'before\',\'after\',\'span\',\'after_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f494,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'bindings\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f495,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'changed\',\'value\',\'has\',\'carry\',\'origin_changed\',\'origin_value\',\'grand_has\',\'grand_value\',\'first\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f496,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'code\',\'severity\',\'message\',\'span\',\'hint\',\'file\',\'fixes\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f497,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'code\',\'severity\',\'summary\',\'fix\',\'default\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f498,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'collection\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f499,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'cond\',\'then\',\'orelse\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f500,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'constraint\',\'instance\',\'key\',\'message\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f501,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'disable\',\'enable\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f502,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'event\',\'keys\',\'source\',\'target\',\'positive\',\'span\',\'source_span\',\'target_span\',\'meta\',\'event_span\',\'key_spans\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f503,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'expr\',\'default\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f504,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'field\',\'check\',\'reads\',\'pools\',\'dependents\',\'budget\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f505,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'fields\',\'run\',\'views\',\'pools\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f506,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'fn\',\'args\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f507,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'has\',\'value\',\'mod_has\',\'mod\',\'init\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f508,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'kind\',\'vars\',\'domain\',\'body\',\'span\',\'domain_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f509,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'start\',\'old\',\'new\',\'piece\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f510,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',\'role\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f511,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f512,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'agent\',\'kind\',\'key\',\'value\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f513,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',\'seed\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f514,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'algorithm\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f515,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f516,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f517,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'kind\',\'subject\',\'key\',\'cmp\',\'value\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f518,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'type\',\'possesses\',\'has\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f519,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',\'values\',\'by\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f520,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'name\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f521,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'op\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f522,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'path\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f523,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'spec\',\'values\',\'under\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f524,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f525,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'line\',\'text\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f526,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'lo\',\'hi\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f527,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f528,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'achieves\',\'requires\',\'needs\',\'uses\',\'contains\',\'goodness\',\'gains\',\'span\',\'meta\',\'name_spans\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f529,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'description\',\'propagation\',\'value_from\',\'respect_trigger_keys\',\'require_parent_key\',\'record_mod\',\'modify_adds_keys\',\'fresh_on_create\',\'init_follows_modify\',\'mod_on_propagation\',\'c51\',\'keep_subtree_live\',\'modify_final\',\'whole_set_removal\',\'partial_event_keys\',\'null_missing\',\'precedes_on_settle\',\'preceded_start_triggered\',\'and_waits_all\',\'global_removal\',\'descendant_raises\',\'crash_notes\',\'negative_as_positive\',\'visible\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f530,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'domain\',\'sources\',\'type\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f531,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'domain\',\'span\',\'meta\',\'type\',\'range\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f532,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'entries\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f533,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'better\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f534,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'body\',\'lose_agents\',\'lose_capability\',\'span\',\'name_span\',\'detail_span\',\'meta\',\'assuming\',\'fairness\',\'lemma\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f535,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'kind\',\'span\',\'detail\',\'children\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f536,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'label\',\'kind\',\'parent\',\'keys\',\'triggers_in\',\'triggers_out\',\'preceded_by\',\'precedes\',\'achieved_by\',\'leaf\',\'properties\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f537,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'moderates\',\'utilizes\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f538,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'params\',\'decomposition\',\'parent\',\'children\',\'span\',\'meta\',\'keys\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f539,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'possesses\',\'has\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f540,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'run\',\'why\',\'source\',\'experiments\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f541,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f542,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'title\',\'goals\',\'triggers\',\'precedes\',\'capabilities\',\'attributes\',\'characteristics\',\'tables\',\'pmfs\',\'roles\',\'agent_types\',\'agents\',\'properties\',\'span\',\'meta\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f543,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'type\',\'possesses\',\'has\',\'span\',\'type_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f544,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'name\',\'value\',\'when\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f545,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'op\',\'left\',\'right\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f546,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'operand\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f547,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'path\',\'ops\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f548,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'path\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f549,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'relays\',\'queueing\',\'ties\',\'semantics\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f550,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'role\',\'goal\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f551,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'slow_done_at_half\',\'slow_left_when_idle\',\'slow_kept\',\'final\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f552,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'source\',\'data\',\'enable\',\'disable\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f553,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'span\',\'text\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f554,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'spec\',\'values\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f555,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'subject\',\'state\',\'span\',\'state_span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f556,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'table\',\'key\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f557,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'title\',\'edits\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f558,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'value\',\'reason\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f559,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'value\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f560,
+    'def __create_fn__(cls, FrozenInstanceError):\n def __setattr__(self,name,value):\n  if type(self) is cls or name in (\'var\',\'collection\',\'body\',\'span\',):\n   raise FrozenInstanceError(f"cannot assign to field {name!r}")\n  super(cls, self).__setattr__(name, value)\n return __setattr__': _f561,
 }

@@ -2,8 +2,9 @@
 installation are unchanged gets its diagnostics back without parsing (what pre-commit,
 CI re-runs and editors on save do all day). Like ruff's and mypy's caches.
 
-Key: sha256 of the file's bytes, the path's kind, the selection (enable/disable), and a
-digest of the installed gmodsctl (version, and the size and mtime of every ``.py`` and
+Key: sha256 of the file's bytes, the path's kind, where the rule selection comes from (the
+command line's codes and the nearest pyproject.toml's path and bytes: a hit parses no
+TOML), and a digest of the installed gmodsctl (version, and the size and mtime of every ``.py`` and
 ``.lark`` file of the package, so an edited checkout never reads stale results). Entries
 live in ``$XDG_CACHE_HOME/gmodsctl/check`` (or ``~/.cache``), sealed with this user's key
 (:mod:`gmodsctl.parse.store`: an entry planted or restored from elsewhere is a miss, and a
@@ -16,19 +17,19 @@ files are cached (an agentTool III model also depends on its role files).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from functools import cache
 from pathlib import Path
 
 from gmodsctl import __version__
-from gmodsctl.check.results import Config, LintResult
+from gmodsctl._digest import sha256
+from gmodsctl.check.results import LintResult, Selection
 from gmodsctl.model.span import Span
 from gmodsctl.parse import store as sealed
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
-_FORMAT = 1
+_FORMAT = 2
 MAX_ENTRIES = 2000
 """When the folder holds more entries than this, the oldest half is removed."""
 
@@ -43,14 +44,36 @@ def digest_files() -> list[Path]:
     """Every file whose change can change a check's output: the package's sources and
     the grammars (``gmodsctl/grammar`` in a wheel, ``grammar/`` beside an editable
     checkout), in a fixed order."""
-    pkg = Path(__file__).resolve().parent.parent
-    out: list[Path] = []
-    for root in (pkg, pkg.parent / "grammar"):
-        if not root.is_dir():
-            continue
-        for dirpath, dirnames, files in os.walk(root):
-            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
-            out.extend(Path(dirpath, n) for n in sorted(files) if n.endswith((".py", ".lark")))
+    return [Path(p) for p, _ in _digest_entries()]
+
+
+def _digest_entries() -> list[tuple[str, os.stat_result]]:
+    """:func:`digest_files` with their stat, by ``os.scandir`` (one listing per folder,
+    no path objects: the walk is 1 ms of every start, not 4; issue 24, target 2). The
+    order is ``os.walk``'s, top-down with sorted names: a folder's files, then its
+    sub-folders."""
+    pkg = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
+    out: list[tuple[str, os.stat_result]] = []
+
+    def walk(folder: str) -> None:
+        try:
+            with os.scandir(folder) as it:
+                entries = sorted(it, key=lambda e: e.name)
+        except OSError:
+            return
+        subs = []
+        for e in entries:
+            if e.is_dir():
+                if e.name != "__pycache__":
+                    subs.append(e.path)
+            elif e.name.endswith((".py", ".lark")):
+                out.append((e.path, e.stat()))
+        for sub in subs:
+            walk(sub)
+
+    for root in (pkg, os.path.join(os.path.dirname(pkg), "grammar")):
+        if os.path.isdir(root):
+            walk(root)
     return out
 
 
@@ -58,26 +81,29 @@ def digest_files() -> list[Path]:
 def tool_digest() -> str:
     """The installed gmodsctl: its version and the stat of each file of
     :func:`digest_files`."""
-    h = hashlib.sha256(f"{_FORMAT}\0{__version__}".encode())
-    for path in digest_files():
-        st = os.stat(path)
-        h.update(f"{path}\0{st.st_mtime_ns}\0{st.st_size}\0".encode())
+    h = sha256(f"{_FORMAT}\0{__version__}".encode())
+    h.update("".join(f"{path}\0{st.st_mtime_ns}\0{st.st_size}\0"
+                     for path, st in _digest_entries()).encode())
     return h.hexdigest()
 
 
-def key(data: bytes, path: Path, config: Config) -> str:
-    sel = f"{sorted(config.disable)}\0{sorted(config.enable)}\0{path.suffix}"
-    h = hashlib.sha256(f"{tool_digest()}\0{sel}\0".encode())
+def key(data: bytes, path: Path, selection: Selection) -> str:
+    """The entry's name: the file's bytes and kind, the installed gmodsctl, and where the
+    rule selection comes from (the pyproject.toml's path and bytes, the command line's
+    codes), so a hit needs no TOML parsed."""
+    sel = (f"{selection.source}\0{sha256(selection.data).hexdigest()}\0"
+           f"{sorted(selection.disable)}\0{sorted(selection.enable)}\0{path.suffix}")
+    h = sha256(f"{tool_digest()}\0{sel}\0".encode())
     h.update(data)
     return h.hexdigest()
 
 
-def lookup(data: bytes, path: Path, config: Config) -> LintResult | None:
+def lookup(data: bytes, path: Path, selection: Selection) -> LintResult | None:
     """The cached result of linting ``data`` as ``path``, or None (a miss)."""
     where = folder()
     if where is None or path.suffix != ".gmods":
         return None
-    k = key(data, path, config)
+    k = key(data, path, selection)
     payload = sealed.read_sealed(where / f"{k}.json", f"check {k}")
     if payload is None:
         return None
@@ -126,7 +152,7 @@ def _entry(raw: object) -> tuple[list[Row], bool, int] | None:
     return rows, text, suppressed
 
 
-def store(data: bytes, path: Path, config: Config, result: LintResult) -> None:
+def store(data: bytes, path: Path, selection: Selection, result: LintResult) -> None:
     where = folder()
     if where is None or path.suffix != ".gmods":
         return
@@ -135,7 +161,7 @@ def store(data: bytes, path: Path, config: Config, result: LintResult) -> None:
                               "span": [d.span.line, d.span.col, d.span.end_line,
                                        d.span.end_col]} for d in result.diagnostics],
              "suppressed": result.suppressed, "text": bool(result.text)}
-    k = key(data, path, config)
+    k = key(data, path, selection)
     if sealed.write_sealed(where / f"{k}.json", f"check {k}", json.dumps(entry).encode()):
         try:
             _prune(where)

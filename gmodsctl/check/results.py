@@ -13,7 +13,7 @@ from gmodsctl.check.config_error import ConfigError
 from gmodsctl.check.rules import RULES
 from gmodsctl.report.diagnostics import Diagnostic, Severity
 
-__all__ = ["Config", "ConfigError", "LintResult", "config_for"]
+__all__ = ["Config", "ConfigError", "LintResult", "Selection", "config_for", "selection_for"]
 
 if TYPE_CHECKING:
     from gmodsctl.model.spec import Model
@@ -59,30 +59,70 @@ class Config:
 CONFIG_KEYS = ("disable", "enable")
 
 
+@dataclass(frozen=True)
+class Selection:
+    """Where a file's rule selection comes from: the nearest pyproject.toml (its path and
+    bytes, or none) and the command line's ``--enable``/``--disable``. The result cache
+    keys on this rather than on the parsed :class:`Config`, so a hit reads no TOML
+    (``tomllib`` is 3-6 ms of a ``check`` or ``run`` start; issue 24, target 2). The key is
+    finer than the configuration it gives, so a hit is never wrong: an entry is stored only
+    after :meth:`config` parsed these very bytes."""
+
+    source: Path | None = None
+    data: bytes = b""
+    enable: frozenset[str] = field(default_factory=frozenset)
+    disable: frozenset[str] = field(default_factory=frozenset)
+
+    def config(self) -> Config:
+        """The selection in effect: the file's, with the command line's over it; a
+        pyproject.toml that does not parse, or a table of the wrong shape, is a
+        :class:`ConfigError` (as a bad ``--disable`` is on the command line)."""
+        base = _parsed(self.source, self.data)
+        if not self.enable and not self.disable:
+            return base
+        return base.merged(self.enable, self.disable)
+
+    def merged(self, enable: frozenset[str], disable: frozenset[str]) -> Selection:
+        return Selection(self.source, self.data, self.enable | enable, self.disable | disable)
+
+
 @cache
-def config_for(folder: Path) -> Config:
-    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``; a
-    pyproject.toml that does not parse, or a table of the wrong shape, is a
-    :class:`ConfigError` (as a bad ``--disable`` is on the command line)."""
+def selection_for(folder: Path) -> Selection:
+    """The nearest pyproject.toml at or above ``folder``, read (not parsed)."""
     for d in (folder, *folder.parents):
         py = d / "pyproject.toml"
         if py.is_file():
-            import tomllib  # here: only a folder with a pyproject.toml pays for it
-
             try:
-                text = py.read_text(encoding="utf-8")
-                data = tomllib.loads(text)
+                return Selection(py, py.read_bytes())
             except OSError as err:
                 raise ConfigError(f"{py}: cannot read it: {err.strerror or err}") from None
-            except UnicodeDecodeError:
-                raise ConfigError(f"{py}: not UTF-8 text") from None
-            except tomllib.TOMLDecodeError as err:
-                raise ConfigError(f"{py}: not valid TOML: {err}") from None
-            tool = data.get("tool", {})
-            if not isinstance(tool, dict) or "gmodsctl" not in tool:
-                return Config()
-            return _config(py, text, tool["gmodsctl"])
-    return Config()
+    return Selection()
+
+
+def config_for(folder: Path) -> Config:
+    """``[tool.gmodsctl]`` from the nearest pyproject.toml at or above ``folder``
+    (:meth:`Selection.config`)."""
+    return selection_for(folder).config()
+
+
+@cache
+def _parsed(py: Path | None, data: bytes) -> Config:
+    if py is None:
+        return Config()
+    import tomllib  # here: only a folder with a pyproject.toml pays for it, on a miss
+
+    try:
+        # as read_text would give it: universal newlines
+        text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
+        table = tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise ConfigError(f"{py}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{py}: not valid TOML: {err}") from None
+    tool = table.get("tool", {})
+    if not isinstance(tool, dict) or "gmodsctl" not in tool:
+        return Config()
+    return _config(py, text, tool["gmodsctl"])
 
 
 def _config(py: Path, text: str, table: object) -> Config:

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from gmodsctl.check import cache
-from gmodsctl.check.results import LintResult, config_for
+from gmodsctl.check.results import LintResult, selection_for
 from gmodsctl.check.rules import RULES
 from gmodsctl.cli.common import UsageFailure, collect_models, role_paths, roles_option, use_colour
 from gmodsctl.model.suggest import did_you_mean
@@ -54,21 +54,21 @@ def check(paths: tuple[str, ...], fmt: str, strict: bool, colour: bool | None,
     results: list[LintResult] = []
     for f in files:
         try:
-            config = config_for(f.resolve().parent).merged(frozenset(enable),
-                                                            frozenset(disable))
+            selection = selection_for(f.resolve().parent).merged(frozenset(enable),
+                                                                  frozenset(disable))
             if f.suffix == ".goal":
                 from gmodsctl.check.lint import lint_at3
 
-                results.append(lint_at3(f, role_paths(roles), config))
+                results.append(lint_at3(f, role_paths(roles), selection.config()))
                 continue
             data = f.read_bytes()
-            found = None if no_cache else cache.lookup(data, f, config)
+            found = None if no_cache else cache.lookup(data, f, selection)
             if found is None:
                 from gmodsctl.check.lint import lint_bytes  # the parser, on a cache miss
 
-                found = lint_bytes(data, str(f), config)
+                found = lint_bytes(data, str(f), selection.config())
                 if not no_cache:
-                    cache.store(data, f, config, found)
+                    cache.store(data, f, selection, found)
             results.append(found)
         except OSError as err:
             raise UsageFailure(f"cannot open {f}: {err.strerror or err}") from None

@@ -96,20 +96,20 @@ def require_clean(model: Model, path: Path) -> None:
     stderr and the command exits 1 (the interpreter and the verifier assume a model that
     passes ``check``; docs/cli.md)."""
     from gmodsctl.check import cache
-    from gmodsctl.check.lint import config_for
+    from gmodsctl.check.results import selection_for
 
-    config = config_for(path.resolve().parent)
+    selection = selection_for(path.resolve().parent)
     loaded = _LOADED.get(str(path))
     if loaded is not None and loaded[2] is model and path.suffix == ".gmods":
         # the model as `check` sees this file: its result cache (the same key, sealed
         # entries), else the very lint `check` runs, on the model already parsed, kept
         data, text, _ = loaded
-        result = cache.lookup(data, path, config)
+        result = cache.lookup(data, path, selection)
         if result is None:
             from gmodsctl.check.lint import lint_text
 
-            result = lint_text(text, str(path), config, parse=lambda _: model)
-            cache.store(data, path, config, result)
+            result = lint_text(text, str(path), selection.config(), parse=lambda _: model)
+            cache.store(data, path, selection, result)
         kept = result.diagnostics
     else:
         from gmodsctl.check.checkers import check_model
@@ -120,7 +120,8 @@ def require_clean(model: Model, path: Path) -> None:
         except OSError:
             text = ""
         found = [d if d.file else d.at(str(path)) for d in check_model(model)]
-        kept = apply_config(LintResult(str(path), found, model, text), config).diagnostics
+        kept = apply_config(LintResult(str(path), found, model, text),
+                            selection.config()).diagnostics
     errors = [d for d in kept if d.severity is Severity.ERROR]
     if not errors:
         return

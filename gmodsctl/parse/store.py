@@ -13,12 +13,12 @@ nor make a failing check pass). docs/cli.md, "Caches and their threat model".
 
 from __future__ import annotations
 
-import hashlib
-import hmac
 import os
 import stat
 from functools import cache
 from pathlib import Path
+
+from gmodsctl._digest import equal, hmac_sha256
 
 MAGIC = b"gmodsctl-sealed-1\n"
 _TAG = 32
@@ -98,7 +98,7 @@ def secret() -> bytes | None:
 
 
 def _tag(key: bytes, purpose: str, payload: bytes) -> bytes:
-    return hmac.new(key, purpose.encode() + b"\0" + payload, hashlib.sha256).digest()
+    return hmac_sha256(key, purpose.encode() + b"\0" + payload)
 
 
 def seal(purpose: str, payload: bytes) -> bytes | None:
@@ -114,7 +114,7 @@ def unseal(purpose: str, blob: bytes) -> bytes | None:
     if key is None or not blob.startswith(MAGIC) or len(blob) < len(MAGIC) + _TAG:
         return None
     tag, payload = blob[len(MAGIC):len(MAGIC) + _TAG], blob[len(MAGIC) + _TAG:]
-    return payload if hmac.compare_digest(tag, _tag(key, purpose, payload)) else None
+    return payload if equal(tag, _tag(key, purpose, payload)) else None
 
 
 def read_sealed(path: Path, purpose: str, limit: int = 64 << 20) -> bytes | None:

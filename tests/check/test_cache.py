@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from gmodsctl.check import cache
-from gmodsctl.check.results import Config
+from gmodsctl.check.results import Selection
 from gmodsctl.cli import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -70,9 +70,58 @@ def test_an_unwritable_cache_still_checks(tmp_path: Path) -> None:
 
 def test_the_key_covers_bytes_selection_and_kind() -> None:
     p = Path("a.gmods")
-    k = cache.key(b"model m\n", p, Config())
-    assert k != cache.key(b"model n\n", p, Config())
-    assert k != cache.key(b"model m\n", p, Config(disable=frozenset({"no-role"})))
-    assert k != cache.key(b"model m\n", p, Config(enable=frozenset({"C5.1-literal"})))
-    assert k == cache.key(b"model m\n", Path("elsewhere/b.gmods"), Config())
-    assert cache.lookup(b"model m\n", Path("m.goal"), Config()) is None  # never cached
+    k = cache.key(b"model m\n", p, Selection())
+    assert k != cache.key(b"model n\n", p, Selection())
+    assert k != cache.key(b"model m\n", p, Selection(disable=frozenset({"no-role"})))
+    assert k != cache.key(b"model m\n", p, Selection(enable=frozenset({"C5.1-literal"})))
+    assert k == cache.key(b"model m\n", Path("elsewhere/b.gmods"), Selection())
+    assert cache.lookup(b"model m\n", Path("m.goal"), Selection()) is None  # never cached
+
+
+def test_the_key_covers_the_pyproject_bytes() -> None:
+    p = Path("a.gmods")
+    base = Selection(Path("x/pyproject.toml"), b"[tool.gmodsctl]\ndisable = []\n")
+    k = cache.key(b"model m\n", p, base)
+    assert k != cache.key(b"model m\n", p, Selection())
+    assert k != cache.key(b"model m\n", p, Selection(base.source, base.data + b"\n"))
+    assert k != cache.key(b"model m\n", p, Selection(Path("y/pyproject.toml"), base.data))
+    assert k == cache.key(b"model m\n", p, Selection(base.source, base.data))
+
+
+def test_a_hit_reads_no_toml_and_a_changed_pyproject_is_read(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The cache keys on the pyproject.toml's bytes: a hit parses no TOML (start-up), and
+    a pyproject.toml edited since (made invalid, or selecting otherwise) is never a hit."""
+    from gmodsctl.check import results
+
+    results.selection_for.cache_clear()
+    results._parsed.cache_clear()
+    project = tmp_path / "project"
+    project.mkdir()
+    py = project / "pyproject.toml"
+    py.write_text('[tool.gmodsctl]\ndisable = ["no-role"]\n')
+    model = project / "m.gmods"
+    model.write_text("model m\ngoal A\nrole R { achieves B }\n")
+    code, out = _check(tmp_path, str(model))
+    assert code == 1 and "unknown goal 'B'" in out
+    results.selection_for.cache_clear()
+    results._parsed.cache_clear()
+    parsed: list[Path | None] = []
+    real = results._parsed
+
+    def counting(source: Path | None, data: bytes) -> results.Config:
+        parsed.append(source)
+        return real(source, data)
+
+    monkeypatch.setattr(results, "_parsed", counting)
+    assert _check(tmp_path, str(model)) == (code, out)
+    assert parsed == []                       # the hit read no TOML
+    py.write_text('[tool.gmodsctl]\ndisable = ["unknown-name", "no-role"]\n')
+    results.selection_for.cache_clear()
+    assert _check(tmp_path, str(model))[0] == 0
+    assert parsed == [py]
+    py.write_text("[tool.gmodsctl\n")        # invalid TOML: an error, not an old entry
+    results.selection_for.cache_clear()
+    code, out = _check(tmp_path, str(model))
+    assert code == 2 and "not valid TOML" in out
+    results.selection_for.cache_clear()

@@ -125,13 +125,13 @@ def test_a_sealed_entry_of_the_wrong_shape_is_a_miss(tmp_path: Path, body: objec
     monkeypatch.delenv("GMODSCTL_NO_CACHE", raising=False)
     monkeypatch.delenv("GMODSCTL_NO_RESULT_CACHE", raising=False)
     store._key.cache_clear()
-    from gmodsctl.check.results import Config
+    from gmodsctl.check.results import Selection
     data = b"model m\ngoal A\n"
     where = cache.folder()
     assert where is not None
-    k = cache.key(data, Path("m.gmods"), Config())
+    k = cache.key(data, Path("m.gmods"), Selection())
     assert store.write_sealed(where / f"{k}.json", f"check {k}", json.dumps(body).encode())
-    assert cache.lookup(data, Path("m.gmods"), Config()) is None
+    assert cache.lookup(data, Path("m.gmods"), Selection()) is None
     store._key.cache_clear()
 
 
@@ -187,15 +187,15 @@ def test_seeded_key_that_ignores_the_grammars_is_caught() -> None:
 
 
 def test_touching_a_grammar_changes_the_key() -> None:
-    from gmodsctl.check.results import Config
+    from gmodsctl.check.results import Selection
     grammar = next(p for p in cache.digest_files() if p.suffix == ".lark")
     st = grammar.stat()
     cache.tool_digest.cache_clear()
-    before = cache.key(b"model m\n", Path("m.gmods"), Config())
+    before = cache.key(b"model m\n", Path("m.gmods"), Selection())
     try:
         os.utime(grammar, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))
         cache.tool_digest.cache_clear()
-        assert cache.key(b"model m\n", Path("m.gmods"), Config()) != before
+        assert cache.key(b"model m\n", Path("m.gmods"), Selection()) != before
     finally:
         os.utime(grammar, ns=(st.st_atime_ns, st.st_mtime_ns))
         cache.tool_digest.cache_clear()

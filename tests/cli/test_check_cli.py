@@ -97,9 +97,9 @@ def test_suppression_comment_and_config(tmp_path: Path) -> None:
     g.parent.mkdir()
     g.write_text(BROKEN)
     (tmp_path / "pyproject.toml").write_text('[tool.gmodsctl]\ndisable = ["unknown-name"]\n')
-    from gmodsctl.check.lint import config_for
+    from gmodsctl.check.results import selection_for
 
-    config_for.cache_clear()
+    selection_for.cache_clear()
     assert invoke("check", str(g))[0] == 0
 
 

@@ -47,8 +47,8 @@ def test_a_lone_surrogate_escape_is_a_located_error(tmp_path: Path) -> None:
     ('[tool.gmodsctl\ndisable = ["no-role"]\n', "not valid TOML"),
 ])
 def test_silent_configuration_is_an_error(tmp_path: Path, table: str, expect: str) -> None:
-    from gmodsctl.check.results import config_for
-    config_for.cache_clear()
+    from gmodsctl.check.results import selection_for
+    selection_for.cache_clear()
     (tmp_path / "pyproject.toml").write_text(table)
     m = tmp_path / "m.gmods"
     m.write_text("model m\ngoal A\n")
@@ -59,7 +59,7 @@ def test_silent_configuration_is_an_error(tmp_path: Path, table: str, expect: st
             target.write_text('model "m.gmods"\nstart\n')
         code, out = invoke(command, str(target))
         assert code == 2 and expect in out and "pyproject.toml" in out, (command, out)
-    config_for.cache_clear()
+    selection_for.cache_clear()
 
 
 def test_run_until_must_be_positive() -> None:

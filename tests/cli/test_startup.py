@@ -25,6 +25,30 @@ def test_version_and_check_import_nothing_heavy() -> None:
         assert not loaded, (args, loaded)
 
 
+def test_a_warm_start_loads_no_openssl_toml_or_allocation(tmp_path: Path) -> None:
+    """Issue 24, target 2: `check` and a start-only `run` whose result is cached load
+    neither OpenSSL (`_hashlib`: the digests are the built-in SHA-256), nor a TOML parser
+    (the cache keys on pyproject.toml's bytes), nor numpy, networkx or allocation."""
+    trace = tmp_path / "start.trace"
+    trace.write_text(f'model "{ROOT / "specs/ied.gmods"}"\nstart\n')
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache"),
+           "XDG_STATE_HOME": str(tmp_path / "state")}
+    env.pop("GMODSCTL_NO_CACHE", None)
+    env.pop("GMODSCTL_NO_RESULT_CACHE", None)
+    # run shares check's entry (the same file, selection and installation)
+    for n, args in enumerate((["check", "specs/ied.gmods"], ["check", "specs/ied.gmods"],
+                              ["run", str(trace)], ["run", str(trace)])):
+        code = (f"import sys\nfrom gmodsctl.cli import cli\ntry:\n    cli.main({args!r})\n"
+                "except SystemExit:\n    pass\nprint('MODULES', *sorted(sys.modules))")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                             text=True, check=True, cwd=ROOT, env=env).stdout
+        mods = set(out.split("MODULES")[-1].split())
+        assert not {m.split(".")[0] for m in mods} & set(HEAVY), args
+        assert "gmodsctl.allocation" not in mods and "_hashlib" not in mods, args
+        # the first check parses the repository's pyproject.toml; then it is a hit
+        assert ("tomllib" in mods) == (n == 0), (args, n)
+
+
 def test_help_lines_are_the_commands_own() -> None:
     for name, (_, _, line) in COMMANDS.items():
         cmd = cli.get_command(None, name)  # type: ignore[arg-type]
