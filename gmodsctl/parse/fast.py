@@ -25,6 +25,10 @@ from gmodsctl.model.types import PARAM_TYPES
 from gmodsctl.parse import fast_org
 from gmodsctl.parse.nodes import GoalNode
 
+_new = tuple.__new__
+"""``_new(Span, (a, b, c, d))``: a span without the named tuple's ``__new__`` (half the
+cost; 90,000 spans at 10,000 goals)."""
+
 _TOKEN = _regex.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
 """Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
 _ODD_SPACE = _regex.compile(r"[^\S \t\r\f\n]")
@@ -69,11 +73,11 @@ def _tokens(text: str, line: int) -> list[Tok] | None:
 
 
 def _span(t: Tok) -> Span:
-    return Span(t[2], t[3], t[2], t[3] + len(t[1]))
+    return _new(Span, (t[2], t[3], t[2], t[3] + len(t[1])))
 
 
 def _between(a: Tok, b: Tok) -> Span:
-    return Span(a[2], a[3], b[2], b[3] + len(b[1]))
+    return _new(Span, (a[2], a[3], b[2], b[3] + len(b[1])))
 
 
 class _Reader:
@@ -316,13 +320,14 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 if got is None:
                     return _failed(n, stack)
                 params = got
-            head = Span(n, m.start(1) + 1, n, m.end(2) + 1)
-            lb = Span(n, m.start(6) + 1, n, m.end(6) + 1) if m.group(6) is not None else None
+            head = _new(Span, (n, m.start(1) + 1, n, m.end(2) + 1))
+            lb = _new(Span, (n, m.start(6) + 1, n, m.end(6) + 1)) if m.group(6) is not None \
+                else None
             leaf = node(name, params, m.group(5), [], head, NO_SPAN, ()) if lb is None \
                 else None
             if sym is not None:
                 parent = stack[-1][1] if stack else None
-                nspan = Span(n, m.start(2) + 1, n, m.end(2) + 1)
+                nspan = _new(Span, (n, m.start(2) + 1, n, m.end(2) + 1))
                 keys = tuple(("key", p.name, sp, True, name)
                              for p, sp in zip(params, names, strict=True))
                 sym.out.append(("goal", name, nspan, True, parent))
@@ -341,7 +346,7 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
             if not stack:
                 return _failed(n, stack)
             head, name, params, decomp, lb, kids = stack.pop()
-            body = Span(lb.line, lb.col, n, m.end(1) + 1)
+            body = _new(Span, (lb.line, lb.col, n, m.end(1) + 1))
             built = node(name, params, decomp, kids, head, body, ())
             (stack[-1][5] if stack else out).append(built)
             continue
@@ -366,12 +371,12 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
             after = [(a.group(1), a.start() + m.start(2)) for a in _NAMES.finditer(m.group(2))]
             if before in reserved or reserved.intersection(a for a, _ in after):
                 return _failed(n, stack)
-            out.append([Precedes(before, a, Span(n, m.start(1) + 1, n, c + len(a) + 1),
-                                 Span(n, c + 1, n, c + len(a) + 1)) for a, c in after])
+            out.append([Precedes(before, a, _new(Span, (n, m.start(1) + 1, n, c + len(a) + 1)),
+                                 _new(Span, (n, c + 1, n, c + len(a) + 1))) for a, c in after])
             if sym is not None:
-                sym.out.append(("goal", before, Span(n, m.start(1) + 1, n, m.end(1) + 1),
+                sym.out.append(("goal", before, _new(Span, (n, m.start(1) + 1, n, m.end(1) + 1)),
                                 False, None))
-                sym.out.extend(("goal", a, Span(n, c + 1, n, c + len(a) + 1), False, None)
+                sym.out.extend(("goal", a, _new(Span, (n, c + 1, n, c + len(a) + 1)), False, None)
                                for a, c in after)
             continue
         return _failed(n, stack)
@@ -400,14 +405,14 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
         keys = tuple(k for k, _, _ in found)
         if any(k in reserved for k in keys):
             return None
-        key_spans = tuple(Span(n, base + a, n, base + b) for _, a, b in found)
+        key_spans = tuple(_new(Span, (n, base + a, n, base + b)) for _, a, b in found)
     s1 = m.start(1)
     s2, e2 = m.span(2)
     s5, e5 = m.span(5)
     s7, e7 = m.span(7)
-    return Trigger(event, keys, source, target, arrow == "->", Span(n, s1 + 1, n, e7 + 1),
-                   Span(n, s5 + 1, n, e5 + 1), Span(n, s7 + 1, n, e7 + 1), (),
-                   Span(n, s2 + 1, n, e2 + 1), key_spans)
+    return Trigger(event, keys, source, target, arrow == "->", _new(Span, (n, s1 + 1, n, e7 + 1)),
+                   _new(Span, (n, s5 + 1, n, e5 + 1)), _new(Span, (n, s7 + 1, n, e7 + 1)), (),
+                   _new(Span, (n, s2 + 1, n, e2 + 1)), key_spans)
 
 
 def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[Span]
@@ -423,12 +428,12 @@ def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[
         start = base + pos + m.start(1) + 1
         if name in reserved or (ty is not None and (ty in reserved or ty not in PARAM_TYPES)):
             return None
-        names.append(Span(n, start, n, start + len(name)))
+        names.append(_new(Span, (n, start, n, start + len(name))))
         if ty is None:
             out.append(Param(name, None, names[-1], (), "string", None))
         else:
             end = base + pos + m.end(2) + 1
-            out.append(Param(name, None, Span(n, start, n, end), (), ty, None))
+            out.append(Param(name, None, _new(Span, (n, start, n, end)), (), ty, None))
         pos += len(piece) + 1
     return tuple(out)
 

@@ -25,6 +25,8 @@ from gmodsctl.model.prop import Property
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.parse.nodes import MAX_AGENT_RANGE, Clause
 
+_new = tuple.__new__   # a Span without the named tuple's __new__ (half the cost)
+
 _TOKEN = _regex.compile(r'(//[^\n]*)|(@?[A-Za-z_][A-Za-z0-9_]*)|(\d+(?:\.\d+)?(?:[eE][+-]?\d+)?)'
                     r'|("[^"\\\n]*")|(\.\.|==|!=|<=|>=|=>|->|[-+*/?.\[\](){},:=<>])|(\S)')
 """Per line: a comment, a name, a number, a string without escapes, an operator or
@@ -88,7 +90,7 @@ def tokens(text: str, line: int) -> list[Tok] | None:
 
 
 def _span(t: Tok) -> Span:
-    return Span(t[2], t[3], t[2], t[3] + len(t[1]))
+    return _new(Span, (t[2], t[3], t[2], t[3] + len(t[1])))
 
 
 def _of(a: Any, b: Any) -> Span:
