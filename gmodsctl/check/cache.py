@@ -63,8 +63,8 @@ def _digest_entries() -> list[tuple[str, os.stat_result]]:
             return
         subs = []
         for e in entries:
-            if e.is_dir():
-                if e.name != "__pycache__":
+            if e.is_dir():          # (a link to a folder is listed, not entered: os.walk's
+                if e.name != "__pycache__" and not e.is_symlink():   # followlinks=False)
                     subs.append(e.path)
             elif e.name.endswith((".py", ".lark")):
                 out.append((e.path, e.stat()))

@@ -125,3 +125,29 @@ def test_a_hit_reads_no_toml_and_a_changed_pyproject_is_read(
     code, out = _check(tmp_path, str(model))
     assert code == 2 and "not valid TOML" in out
     results.selection_for.cache_clear()
+
+
+def test_the_installation_walk_is_os_walks(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                           ) -> None:
+    """The digest's file list is os.walk's (sorted, top-down, links to folders listed but
+    not entered: a link to a parent must not loop), over a planted tree."""
+    import os
+
+    pkg = tmp_path / "gmodsctl"
+    (pkg / "check").mkdir(parents=True)
+    (pkg / "sub" / "__pycache__").mkdir(parents=True)
+    for rel in ("a.py", "b.txt", "check/cache.py", "sub/z.py", "sub/__pycache__/z.py",
+                "sub/y.lark"):
+        (pkg / rel).write_text("x")
+    (pkg / "sub" / "loop").symlink_to(pkg, target_is_directory=True)
+    (tmp_path / "grammar").mkdir()
+    (tmp_path / "grammar" / "g.lark").write_text("x")
+    monkeypatch.setattr(cache, "__file__", str(pkg / "check" / "cache.py"))
+    expected = []
+    for root in (pkg, tmp_path / "grammar"):
+        for dirpath, dirnames, files in os.walk(root):
+            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+            expected.extend(Path(dirpath, n) for n in sorted(files)
+                            if n.endswith((".py", ".lark")))
+    assert cache.digest_files() == expected
+    assert [p.name for p in expected] == ["a.py", "cache.py", "y.lark", "z.py", "g.lark"]
