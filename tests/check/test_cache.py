@@ -143,7 +143,7 @@ def test_the_installation_walk_is_os_walks(tmp_path: Path, monkeypatch: pytest.M
     (tmp_path / "grammar").mkdir()
     (tmp_path / "grammar" / "g.lark").write_text("x")
     monkeypatch.setattr(cache, "__file__", str(pkg / "check" / "cache.py"))
-    expected = []
+    expected: list[Path] = []
     for root in (pkg, tmp_path / "grammar"):
         for dirpath, dirnames, files in os.walk(root):
             dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
