@@ -46,10 +46,11 @@ def test_no_cycle_between_packages() -> None:
             visit(n, [])
 
 
-BASE = {"_dataclass", "_regex"}
+BASE = {"_dataclass", "_regex", "_digest"}
 """Below the model: `gmodsctl._dataclass` and `gmodsctl._regex` (dataclass methods and
 regular expressions compiled ahead), which import nothing of the package but their
-generated code."""
+generated code, and `gmodsctl._digest` (SHA-256 without OpenSSL), which imports nothing
+of it."""
 
 
 def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -> None:
@@ -59,6 +60,7 @@ def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -
     assert edges.get("_dataclass", set()) <= {"_dataclass_code"}
     assert edges.get("_regex", set()) <= {"_regex_code"}
     assert edges.get("_dataclass_code", set()) == edges.get("_regex_code", set()) == set()
+    assert edges.get("_digest", set()) == set()
     assert not [p for p, targets in edges.items() if "cli" in targets]
     assert not {"verifier", "cli", "sim", "experiments"} & edges.get("runtime", set())
 
