@@ -11,7 +11,7 @@ import asyncio
 import heapq
 import inspect
 import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlparse
@@ -304,9 +304,12 @@ class GmodsServer(LanguageServer):
 
     def warm(self, uri: str) -> None:
         """A model's first version, once its diagnostics are out: build its symbol index
-        and name tables now, so that the first request does not pay for the whole model
-        (later versions update them for what an edit changed, in the first request).
-        Run inside :meth:`publish`, so what it builds is frozen with the model."""
+        now, so that the first request does not pay for the whole model (later versions
+        update it for what an edit changed, in the first request). Run inside
+        :meth:`publish`, so what it builds is frozen with the model. The name tables
+        (what definition and references read) are built after, a step at a time
+        between messages (:meth:`SymbolIndex.warm_steps`): an edit that arrives
+        meanwhile goes first (docs/editors.md)."""
         indexer = self.indexers.get(uri)
         doc = self.models.get(uri)
         if indexer is None or indexer.ready or doc is None:
@@ -315,9 +318,24 @@ class GmodsServer(LanguageServer):
             index = doc.index
             if index is None:
                 return
-            index.warm()
+            try:
+                loop = asyncio.get_running_loop()
+            except RuntimeError:      # no event loop (a direct call): all of it now
+                index.warm()
+                return
+            loop.call_soon(self._warm_step, index.warm_steps())
         except Exception:  # noqa: BLE001 - a request computes it again and reports
             return
+
+    def _warm_step(self, steps: Iterator[None]) -> None:
+        """One step of a name-table warm; the next is queued behind what arrived."""
+        try:
+            next(steps)
+        except StopIteration:
+            return
+        except Exception:  # noqa: BLE001 - a request computes it again and reports
+            return
+        asyncio.get_running_loop().call_soon(self._warm_step, steps)
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
@@ -756,4 +774,8 @@ def code_actions(ls: GmodsServer, params: L.CodeActionParams) -> list[L.CodeActi
 
 
 def serve() -> None:
-    server.start_io()
+    import sys
+
+    from gmodsctl.lsp.stdio import ReadAhead
+
+    server.start_io(ReadAhead(sys.stdin.buffer), sys.stdout.buffer)  # type: ignore[arg-type]

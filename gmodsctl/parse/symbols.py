@@ -194,23 +194,42 @@ class SymbolIndex:
         return (o for o in self.occurrences if o.kind == kind and o.definition)
 
     def warm(self) -> None:
-        """Build the line and name tables now (the language server, after didOpen); the
-        collector is paused meanwhile (the tables are acyclic, the heap is large)."""
+        """Build the line and name tables now (the language server, after didOpen)."""
+        for _ in self.warm_steps():
+            pass
+
+    def warm_steps(self, pieces_per_step: int = 1000) -> Iterator[None]:
+        """:meth:`warm` in steps of ``pieces_per_step`` pieces (2-4 ms each at 10,000
+        goals): the language server runs one step at a time between the messages it
+        handles, so an edit sent right after didOpen is not kept waiting for the name
+        tables (the first definition or references request builds what is left). The
+        collector is paused during each step (the tables are acyclic, the heap is
+        large). Each piece's table depends on that piece only, so steps may run while
+        later versions are made: a piece an edit replaced is simply not used again."""
         import gc
 
-        was_enabled = gc.isenabled()
-        gc.disable()
-        try:
-            if self._pieces:
-                for p in self._pieces:
-                    p.names()
-            else:
+        if not self._pieces:
+            was_enabled = gc.isenabled()
+            gc.disable()
+            try:
                 if not self._lines and self.occurrences:
                     self._lines.extend(o.span.line for o in self.occurrences)
                 self._names()
-        finally:
-            if was_enabled:
-                gc.enable()
+            finally:
+                if was_enabled:
+                    gc.enable()
+            return
+        pieces = self._pieces
+        for start in range(0, len(pieces), pieces_per_step):
+            was_enabled = gc.isenabled()
+            gc.disable()
+            try:
+                for p in pieces[start:start + pieces_per_step]:
+                    p.names()
+            finally:
+                if was_enabled:
+                    gc.enable()
+            yield
 
 
 def _at(o: Occurrence, d: int) -> Occurrence:
