@@ -30,6 +30,7 @@ from gmodsctl.format import format_text
 from gmodsctl.lsp import model_doc as MD
 from gmodsctl.lsp import trace_doc as TD
 from gmodsctl.lsp.files import LIVE_LIMIT, Unreadable, read_text
+from gmodsctl.lsp.stdio import ReadAhead
 from gmodsctl.model import Model
 from gmodsctl.model.span import Span
 from gmodsctl.parse.gmods import IncrementalParser
@@ -328,14 +329,19 @@ class GmodsServer(LanguageServer):
             return
 
     def _warm_step(self, steps: Iterator[None]) -> None:
-        """One step of a name-table warm; the next is queued behind what arrived."""
+        """One step of a name-table warm, unless a message is waiting on stdin: then the
+        step waits (``WARM_WAIT``) and the message is read and handled first."""
+        loop = asyncio.get_running_loop()
+        if STDIN[0] is not None and STDIN[0].pending():
+            loop.call_later(WARM_WAIT, self._warm_step, steps)
+            return
         try:
             next(steps)
         except StopIteration:
             return
         except Exception:  # noqa: BLE001 - a request computes it again and reports
             return
-        asyncio.get_running_loop().call_soon(self._warm_step, steps)
+        loop.call_soon(self._warm_step, steps)
 
     def settle_later(self) -> None:
         """:func:`settle_heap` once no analysis came for ``SETTLE_AFTER`` seconds."""
@@ -363,6 +369,12 @@ class GmodsServer(LanguageServer):
         self.text_document_publish_diagnostics(L.PublishDiagnosticsParams(
             uri, [to_diagnostic(d) for d in self.trace_doc(uri).diagnostics]))
 
+
+STDIN: list[ReadAhead | None] = [None]
+"""The server's stdin when it runs over stdio (:func:`serve`): background steps ask it
+whether a message is waiting."""
+WARM_WAIT = 0.002
+"""Seconds a background step waits while a message is being read."""
 
 _SETTLED = [0]
 SETTLE_AFTER = 0.3
@@ -776,6 +788,5 @@ def code_actions(ls: GmodsServer, params: L.CodeActionParams) -> list[L.CodeActi
 def serve() -> None:
     import sys
 
-    from gmodsctl.lsp.stdio import ReadAhead
-
-    server.start_io(ReadAhead(sys.stdin.buffer), sys.stdout.buffer)  # type: ignore[arg-type]
+    STDIN[0] = ReadAhead(sys.stdin.buffer)
+    server.start_io(STDIN[0], sys.stdout.buffer)  # type: ignore[arg-type]

@@ -78,6 +78,10 @@ class ReadAhead:
             if not data:
                 return
 
+    def pending(self) -> bool:
+        """Bytes have arrived that nobody has read yet (a message is waiting)."""
+        return len(self._buf) > self._pos
+
     def readline(self) -> bytes:
         """Up to and including the next newline (all that is left at end of file)."""
         with self._cond:

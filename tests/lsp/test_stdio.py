@@ -50,9 +50,11 @@ def test_a_pipe_is_drained_while_nobody_reads() -> None:
     threading.Thread(target=client, daemon=True).start()
     # the server is "busy": it reads nothing, yet the client's write completes
     assert done.wait(10), "the client's write waited for the server"
+    assert reader.pending()                  # a message is waiting
     assert reader.readline() == b"Content-Length: %d\r\n" % len(body)
     assert reader.readline() == b"\r\n"
     assert reader.read(len(body)) == body
+    assert not reader.pending()
     assert reader.readline() == b""          # end of file
 
 

@@ -80,3 +80,40 @@ def test_the_steps_build_what_warm_builds() -> None:
         assert _warmed(index) == len(index._pieces)
         tables.append([p.by_name for p in index._pieces])
     assert tables[0] == tables[1] == tables[2]
+
+
+def test_a_step_waits_while_a_message_is_being_read(monkeypatch: Any) -> None:
+    """No name-table step runs while stdin holds unread bytes (the message is read and
+    handled first); the steps go on once it has been read."""
+    from gmodsctl.lsp import server as S
+
+    class Stdin:
+        def __init__(self) -> None:
+            self.waiting = 3
+
+        def pending(self) -> bool:
+            self.waiting -= 1
+            return self.waiting >= 0
+
+    ls, uri, _ = _server(_wide(2500))
+    stdin = Stdin()
+    monkeypatch.setattr(S, "STDIN", [stdin])
+    monkeypatch.setattr(S, "WARM_WAIT", 0.001)
+    seen: list[int] = []
+
+    async def session() -> None:
+        ls.publish(uri)
+        index = ls.models[uri].index
+        assert index is not None
+        loop = asyncio.get_running_loop()
+        await asyncio.sleep(0)
+        seen.append(_warmed(index))        # the message is still being read: no step
+        for _ in range(100):
+            await asyncio.sleep(0.002)
+            if _warmed(index) == len(index._pieces):
+                break
+        seen.append(_warmed(index) - len(index._pieces))
+        assert loop.is_running()
+
+    asyncio.run(session())
+    assert seen == [0, 0] and stdin.waiting < 0
