@@ -16,6 +16,11 @@ characters are counted for that name alone, which costs a quarter of an index.""
 _ASKED: dict[frozenset[str], None] = {}
 """The last few large pools asked once."""
 _KEEP = 4
+_LAST: list[tuple[str, frozenset[str], str | None]] = []
+"""The last large pool's last answer: a diagnostic asks for its name twice (the message's
+"did you mean" and the quick fix), and the same name again is no sign of a pool asked
+for many names - it is answered, not indexed (the language server's first typo in a
+10,000-goal model built the index inside the edit: 25-30 ms)."""
 
 
 class _Pool:
@@ -121,31 +126,47 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     pool is asked, through an index of the pool kept across calls after that). A pool
     of 10,000 goal names then costs what its near names cost (the language server
     suggests on every keystroke)."""
-    import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
-
     frozen = frozenset(candidates)
     if len(frozen) >= INDEX_FROM:
-        index = _POOLS.get(frozen)
-        if index is None and frozen in _ASKED:
-            index = _indexed(frozen)
-        if index is None:               # asked once: counted, not indexed
-            if len(_ASKED) >= _KEEP:
-                _ASKED.pop(next(iter(_ASKED)))
-            _ASKED[frozen] = None
-            names = sorted(frozen)
-            hit = _best(name, _counted(name, names))
-            if hit is not None:
-                return hit
-            low = name.lower()
-            return max((c for c in names if c != name and c.lower() == low), default=None)
-        hit = _best(name, index.plausible(name))
+        last = _LAST[0] if _LAST else None
+        if last is not None and last[0] == name and (last[1] is frozen or last[1] == frozen):
+            return last[2]
+        answer = _closest_in_large(name, frozen)
+        _LAST[:] = [(name, frozen, answer)]
+        return answer
+    return _closest_in_small(name, frozen)
+
+
+def _closest_in_large(name: str, frozen: frozenset[str]) -> str | None:
+    """:func:`closest` in a pool of ``INDEX_FROM`` names or more."""
+    index = _POOLS.get(frozen)
+    if index is None and frozen in _ASKED:
+        index = _indexed(frozen)
+    if index is None:               # asked once: counted, not indexed
+        if len(_ASKED) >= _KEEP:
+            _ASKED.pop(next(iter(_ASKED)))
+        _ASKED[frozen] = None
+        names = sorted(frozen)
+        hit = _best(name, _counted(name, names))
         if hit is not None:
             return hit
-        best = index.lower.get(name.lower())
-        if best == name:         # the name itself: the greatest other of its class
-            best = max((c for c in index.names if c != name and c.lower() == best.lower()),
-                       default=None)
-        return best
+        low = name.lower()
+        return max((c for c in names if c != name and c.lower() == low), default=None)
+    hit = _best(name, index.plausible(name))
+    if hit is not None:
+        return hit
+    best = index.lower.get(name.lower())
+    if best == name:         # the name itself: the greatest other of its class
+        best = max((c for c in index.names if c != name and c.lower() == best.lower()),
+                   default=None)
+    return best
+
+
+def _closest_in_small(name: str, frozen: frozenset[str]) -> str | None:
+    """:func:`closest` in a pool of fewer than ``INDEX_FROM`` names: difflib's, after
+    dropping the lengths that cannot reach ``CUTOFF``."""
+    import difflib  # here: only a misspelt name pays for it (start-up, issue 24)
+
     pool = set(frozen)
     pool.discard(name)
     la = len(name)

@@ -45,11 +45,14 @@ def test_the_indexed_pool_is_difflib_over_the_whole_pool(name: str, pool: list[s
     suggest.INDEX_FROM = 0
     suggest._POOLS.clear()
     suggest._ASKED.clear()
+    suggest._LAST.clear()
+    other = name + "q"
     try:
         want = _difflib_over_all(name, pool)
         assert closest(name, pool) == want          # asked once: counted
-        assert closest(name, pool) == want          # again: through the index
+        assert closest(other, pool) == _difflib_over_all(other, pool)   # indexed
         assert frozenset(pool) in suggest._POOLS
+        assert closest(name, pool) == want          # again: through the index
     finally:
         suggest.INDEX_FROM = was
 
@@ -58,8 +61,13 @@ def test_a_large_pool_is_indexed_once() -> None:
     pool = [f"Goal{i}x{i % 7}" for i in range(3000)]
     suggest._POOLS.clear()
     suggest._ASKED.clear()
+    suggest._LAST.clear()
     assert closest("Gaol12x5", pool) == _difflib_over_all("Gaol12x5", pool)
     assert not suggest._POOLS                 # asked once: not indexed
+    # the same name again (a diagnostic's message, then its quick fix): answered, and
+    # still not indexed
+    assert closest("Gaol12x5", frozenset(pool)) == _difflib_over_all("Gaol12x5", pool)
+    assert not suggest._POOLS
     assert closest("Goal12x55", list(reversed(pool))) == \
         _difflib_over_all("Goal12x55", pool)
     assert closest("Goal1x2", pool) == _difflib_over_all("Goal1x2", pool)
@@ -73,9 +81,11 @@ def test_the_early_stop_keeps_a_tie_of_a_greater_name() -> None:
     was = suggest.INDEX_FROM
     suggest.INDEX_FROM = 0
     suggest._ASKED.clear()
+    suggest._LAST.clear()
     try:
         assert _difflib_over_all("aaab", ["aaba", "aabb"]) == "aabb"
         assert closest("aaab", ["aaba", "aabb"]) == "aabb"      # counted
+        assert closest("zzz", ["aaba", "aabb"]) is None          # (a second name)
         assert closest("aaab", ["aaba", "aabb"]) == "aabb"      # indexed
     finally:
         suggest.INDEX_FROM = was
