@@ -401,11 +401,16 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
         if _KEYS.fullmatch(inner) is None:
             return None
         base = m.start(4) + 1
-        found = [(_intern(k.group(1)), k.start(), k.end()) for k in _NAMES.finditer(inner)]
-        keys = tuple(k for k, _, _ in found)
-        if any(k in reserved for k in keys):
-            return None
-        key_spans = tuple(_new(Span, (n, base + a, n, base + b)) for _, a, b in found)
+        names: list[str] = []
+        spans: list[Span] = []
+        for k in _NAMES.finditer(inner):     # (a loop: generators cost more than a key)
+            key = _intern(k.group(1))
+            if key in reserved:
+                return None
+            names.append(key)
+            a, b = k.span()
+            spans.append(_new(Span, (n, base + a, n, base + b)))
+        keys, key_spans = tuple(names), tuple(spans)
     s1 = m.start(1)
     s2, e2 = m.span(2)
     s5, e5 = m.span(5)
@@ -506,11 +511,17 @@ def _trigger_chunk(chunk: str, line: int) -> tuple[list[Any], Symbols] | None:
         return None
     sym = Symbols()
     sym.one_line = True     # event, keys, source, target: in column order on one line
-    sym.out.append(("event", trig.event, trig.event_span, True, trig.source))
-    sym.out.extend(("key", k, sp, False, trig.target)
-                   for k, sp in zip(trig.keys, trig.key_spans, strict=True))
-    sym.out.append(("goal", trig.source, trig.source_span, False, None))
-    sym.out.append(("goal", trig.target, trig.target_span, False, None))
+    source, target = trig.source, trig.target
+    if trig.keys:
+        sym.out = [("event", trig.event, trig.event_span, True, source),
+                   *[("key", k, sp, False, target)
+                     for k, sp in zip(trig.keys, trig.key_spans, strict=True)],
+                   ("goal", source, trig.source_span, False, None),
+                   ("goal", target, trig.target_span, False, None)]
+    else:
+        sym.out = [("event", trig.event, trig.event_span, True, source),
+                   ("goal", source, trig.source_span, False, None),
+                   ("goal", target, trig.target_span, False, None)]
     return [trig], sym
 
 

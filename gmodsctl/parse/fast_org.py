@@ -14,7 +14,6 @@ chunk. ``tests/parse/test_fast.py`` compares both on every model, spans included
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from sys import intern as _intern
 from typing import Any
 
@@ -42,6 +41,8 @@ CONTEXT_NAMES = frozenset({"agent", "goal", "assignments", "spec", "goals", "lea
 """Names an expression reads that are not symbols of the model (the index skips them)."""
 IDENT = _regex.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _CMP = {"==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">="}
+_LEVEL = {**{k: 4 for k in _CMP}, "+": 5, "-": 5, "*": 6, "/": 6}
+"""The binary operators' precedence levels (:meth:`Reader.climb`); ``or`` 1, ``and`` 2."""
 
 
 class Tk(str):
@@ -187,13 +188,23 @@ class Reader:
 
     def names(self, kind: str | None = None, definition: bool = False) -> list[Tok]:
         """``NAME ("," NAME)*``; with ``kind``, each an occurrence of that kind."""
-        out = [self.name()]
-        while self.at(","):
-            self.take(",")
-            out.append(self.name())
-        if kind is not None:
-            for n in out:
-                self.occ(kind, n, definition)
+        toks, reserved = self.toks, self.reserved
+        end = len(toks)
+        out: list[Tok] = []
+        while True:
+            if self.i >= end:
+                raise GiveUp
+            t = toks[self.i]
+            if t[0] != "name" or t[1] in reserved:
+                raise GiveUp
+            out.append(t)
+            self.i += 1
+            if self.i < end and toks[self.i][0] == ",":
+                self.i += 1
+                continue
+            break
+        if kind is not None and self.symbols:
+            self.out.extend([(kind, t[1], _span(t), definition, None) for t in out])
         return out
 
     # ---- declarations -------------------------------------------------------------------
@@ -327,9 +338,14 @@ class Reader:
         while not self.at("}"):
             clause = self.take("name")[1]
             if clause in ("achieves", "requires", "needs", "uses"):
-                ns = self.names(_ROLE_CLAUSE[clause])
+                ns = self.names()
+                spans = [_span(n) for n in ns]
+                if self.symbols:
+                    kind = _ROLE_CLAUSE[clause]
+                    self.out.extend([(kind, n[1], sp, False, None)
+                                     for n, sp in zip(ns, spans, strict=True)])
                 fields[clause] = fields[clause] + tuple(n[1] for n in ns)
-                name_spans += [(clause, n[1], _span(n)) for n in ns]
+                name_spans += [(clause, n[1], sp) for n, sp in zip(ns, spans, strict=True)]
             elif clause == "contains":
                 fields["contains"] = fields["contains"] + tuple(self.assignments("valued"))
             elif clause == "goodness":
@@ -561,75 +577,79 @@ class Reader:
         for v in names:
             self.bind(v, domain[1])
 
-    def left_assoc(self, ops: tuple[str, ...], operand: Callable[[], E.Expr],
-                   word: bool = False) -> E.Expr:
-        """``operand (op operand)*`` to the left (the grammar's ``or_expr``, ``and_expr``,
-        ``arith``, ``term``)."""
-        left = operand()
+    def or_expr(self) -> E.Expr:
+        """The grammar's ``or_expr`` down to ``unary`` (``or``, ``and``, ``not``, the
+        comparisons and ``is``, ``+ -``, ``* /``) by precedence climbing: one call per
+        operand instead of one per level (what the levels' callbacks give, tested)."""
+        return self.climb(1)
+
+    def climb(self, least: int) -> E.Expr:
+        """The expression of the levels from ``least`` down (1 ``or``, 2 ``and``, 3
+        ``not``, 4 a comparison or ``is``, 5 ``+ -``, 6 ``* /``). As the grammar has it:
+        ``not_expr`` is ``"not" not_expr | cmp``; ``cmp`` is an ``arith`` with one
+        comparison or ``is`` at most; the rest are left-associative. ``closed``: the
+        left side is no longer an ``arith`` (a ``not``, a comparison, ``and`` or ``or``
+        was read at this level), so only ``and`` and ``or`` may follow it."""
         toks = self.toks
-        while self.i < len(toks):
+        n = len(toks)
+        closed = False
+        if least <= 3 and self.i < n and toks[self.i][0] == "name" and \
+                toks[self.i][1] == "not":
+            self.i += 1
+            self.depth += 1
+            if self.depth > MAX_DEPTH:
+                raise GiveUp
+            x = self.climb(3)
+            self.depth -= 1
+            left: E.Expr = E.Not(x, x.span)
+            closed = True
+        else:
+            left = self.unary()
+        while self.i < n:
             t = toks[self.i]
-            if not ((t[0] == "name" and t[1] in ops) if word else t[0] in ops):
+            kind = t[0]
+            if kind == "name":
+                word = t[1]
+                level = 1 if word == "or" else 2 if word == "and" else \
+                    4 if word == "is" else 0
+            else:
+                level = _LEVEL.get(kind, 0)
+            if level < least or level == 0 or (closed and level > 2):
                 break
             self.i += 1
-            right = operand()
+            closed = True
+            if level == 4:
+                if kind == "name":         # x is [not] STATE
+                    negated = self.at("name", "not")
+                    if negated:
+                        self.i += 1
+                    state = self.name()
+                    inner = E.Is(left, state[1], _of(left, state), _span(state))
+                    left = E.Not(inner, inner.span) if negated else inner
+                else:
+                    right = self.climb(5)
+                    left = E.Binary(_CMP[kind], left, right, _of(left, right))
+                continue
+            if level > 4:
+                closed = False             # still an arith
+            right = self.climb(level + 1)
             left = E.Binary(t[1], left, right, _of(left, right))
         return left
 
-    def prefix(self, op: str, operand: Callable[[], E.Expr]) -> E.Expr | None:
-        """``op operand`` (``not``, unary ``-``): the operand, or None when ``op`` is not
-        next; the span is the operand's, as the callbacks give it."""
-        if not (self.at("name", op) if op == "not" else self.at(op)):
-            return None
-        self.i += 1
-        self.depth += 1
-        if self.depth > MAX_DEPTH:
-            raise GiveUp
-        x = operand()
-        self.depth -= 1
-        return x
-
-    def or_expr(self) -> E.Expr:
-        return self.left_assoc(("or",), self.and_expr, word=True)
-
-    def and_expr(self) -> E.Expr:
-        return self.left_assoc(("and",), self.not_expr, word=True)
-
-    def not_expr(self) -> E.Expr:
-        x = self.prefix("not", self.not_expr)
-        return E.Not(x, x.span) if x is not None else self.cmp()
-
-    def cmp(self) -> E.Expr:
-        left = self.arith()
-        t = self.peek()
-        if t is not None and t[0] in _CMP:
-            self.i += 1
-            right = self.arith()
-            return E.Binary(_CMP[t[0]], left, right, _of(left, right))
-        if self.at("name", "is"):
-            self.take("name")
-            negated = self.at("name", "not")
-            if negated:
-                self.take("name")
-            state = self.name()
-            inner = E.Is(left, state[1], _of(left, state), _span(state))
-            return E.Not(inner, inner.span) if negated else inner
-        return left
-
-    def arith(self) -> E.Expr:
-        return self.left_assoc(("+", "-"), self.term)
-
-    def term(self) -> E.Expr:
-        return self.left_assoc(("*", "/"), self.unary)
-
     def unary(self) -> E.Expr:
-        x = self.prefix("-", self.unary)
-        return E.Neg(x, x.span) if x is not None else self.dflt()
-
-    def dflt(self) -> E.Expr:
+        """``"-" unary | dflt``; ``dflt`` is ``atom ("?" atom)*``."""
+        toks = self.toks
+        if self.i < len(toks) and toks[self.i][0] == "-":
+            self.i += 1
+            self.depth += 1
+            if self.depth > MAX_DEPTH:
+                raise GiveUp
+            x = self.unary()
+            self.depth -= 1
+            return E.Neg(x, x.span)
         left = self.atom()
-        while self.at("?"):
-            self.take("?")
+        while self.i < len(toks) and toks[self.i][0] == "?":
+            self.i += 1
             right = self.atom()
             left = E.Default(left, right, _of(left, right))
         return left
@@ -641,9 +661,10 @@ class Reader:
         return t
 
     def atom(self) -> E.Expr:
-        t = self.peek()
-        if t is None:
+        toks, i = self.toks, self.i
+        if i >= len(toks):
             raise GiveUp
+        t = toks[i]
         if t[0] == "number":
             self.i += 1
             return E.Num(_number(t), _span(t))
@@ -680,13 +701,15 @@ class Reader:
                 return E.Count(x.path[0], x.span)
             return E.CountOf(x, x.span)
         head = self.expr_name()
-        if self.at("["):
+        n = len(toks)
+        after = toks[self.i][0] if self.i < n else None
+        if after == "[":
             self.pend("table", head)
             self.take("[")
             key = self.expr()
             self.take("]")
             return E.Index(head[1], key, _of(head, key))
-        if self.at("("):
+        if after == "(":
             self.take("(")
             args: list[E.Expr] = []
             if not self.at(")"):
@@ -697,12 +720,15 @@ class Reader:
             self.take(")")
             return E.Call(head[1], tuple(args), _of(head, args[-1]) if args else _span(head))
         path = [head]
-        while self.at("."):
-            self.take(".")
+        while after == ".":
+            self.i += 1
             path.append(self.expr_name())
+            after = toks[self.i][0] if self.i < n else None
         if self.symbols:
             self.ref(path)
-        return E.Ref(tuple(p[1] for p in path), _of(path[0], path[-1]))
+        last = path[-1]          # the span of _of(head, last)
+        return E.Ref(tuple(p[1] for p in path),
+                     _new(Span, (head[2], head[3], last[2], last[3] + len(last[1]))))
 
     def ref(self, names: list[Tok]) -> None:
         """The index's reading of a dotted name (symbols._Walk.ref)."""

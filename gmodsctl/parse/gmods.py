@@ -444,8 +444,9 @@ def _blanked(chunk: str, gave_up: tuple[int, list[int]] | None, rows: Sequence[i
         return chunk
     lines = chunk.split("\n")
     before = at - 1         # the line before, when a goal without a body: the parser
-    while before >= 0 and not lines[before].strip():    # has not closed it yet (a '{'
-        before -= 1                                      # may follow), so it is kept
+    while before >= 0 and (not lines[before].strip()    # has not closed it yet (a '{'
+                           or lines[before].lstrip().startswith("//")):  # may follow),
+        before -= 1         # so it is kept; blank lines and comments between are skipped
     if before >= 0 and not lines[before].lstrip().startswith("}"):
         heads.add(before)
     return "\n".join(ln if i >= at or i in heads else "" for i, ln in enumerate(lines))

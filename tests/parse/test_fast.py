@@ -213,6 +213,28 @@ def test_random_organizations_read_as_lark_reads_them(decls: list[str]) -> None:
     same("model m\ngoal G(type)\n" + "".join(decls))
 
 
+EDGES = [
+    "a and b < c < d", "a is S + 1", "a < b is S", "a + b < c * d - e", "not a < b and c",
+    "not not a or b", "a and not b < c or d", "a < b and c is not S", "- - a ? b * c",
+    "a - b - c / d / e", "a or b and c or d", "(a or b) and c", "a => b => c", "a < b => c",
+    "not a + b", "a + not b", "a and b is S", "a * - b ? c", "a ? b ? c + d", "a is not S < b",
+    "not a is S", "a == b == c", "a or b < c + d * e and not f >= g", "a + b is S",
+]
+"""Expressions at the edges of the precedence levels (the reader climbs them; lark does not)."""
+
+
+def test_expressions_at_the_precedence_edges_read_as_lark_reads_them() -> None:
+    for e in EDGES:
+        names = "capability c\nattribute a, b, d, e, f, g : quantity\n"
+        same(f"model m\ngoal G(type)\n{names}role R {{ goodness = {e} }}\n")
+        pmf = f"model m\ngoal G(type)\n{names}pmf p moderates a = {e}\n"
+        same(pmf)
+        if not isinstance(outcome(_parse_whole, pmf), tuple):   # lark reads it: so do we
+            chunks = split_chunks(pmf)
+            assert chunks is not None
+            assert fast.read(chunks[-1][1], chunks[-1][0], False) is not None, e
+
+
 def test_the_organization_reader_is_used() -> None:
     text = ("model m\ngoal G(type)\ncapability c, d\nattribute x : quality lower\n"
             'table T = { "a": 1, "b": -2 }\n'

@@ -326,3 +326,17 @@ def test_a_goal_typed_with_no_request_between_then_undone(which: int) -> None:
     got = index.build(text, parser._lines)
     _same_index(got, build_index(text))
     assert got is not None and all(o.span.line < 2 ** 31 for o in got.occurrences)
+
+
+def test_an_error_after_a_comment_below_a_leaf_is_the_whole_parses() -> None:
+    """Found by the property above: the line reader gives up on ``26)``; the goal line
+    before it, above a comment, may still take a body (``(``, ``and``, ``or``, ``{``), so
+    the lines lark is given to find the error must keep it (the comment is skipped)."""
+    base = ("model m\ngoal Root and {\n    goal A\n    goal B\n    // a note, issue\n"
+            "    goal C\n}\n")
+    parser = IncrementalParser()
+    parser.parse(base)
+    bad = base.replace("issue\n", "issue\n 26)\n")
+    got, whole = _outcome(parser.parse, bad), _outcome(parse_model, bad)
+    assert isinstance(whole, tuple) and "'('" in whole[1]
+    assert got == whole
