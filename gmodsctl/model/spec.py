@@ -58,7 +58,8 @@ class SpecGoal:
     every instantiation)."""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "keys", tuple(p.name for p in self.params))
+        if self.params:     # (a list, not a generator: 10,000 goals are made per parse)
+            object.__setattr__(self, "keys", tuple([p.name for p in self.params]))
 
     @property
     def checked_params(self) -> bool:

@@ -282,9 +282,9 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
     expect_model = first
     for n, row in (enumerate(chunk.split("\n"), line) if rows is None else
                    zip(rows, chunk.split("\n"), strict=False)):  # each at its read line
-        if _BLANK_LINE.fullmatch(row):
-            continue
         if expect_model:
+            if _BLANK_LINE.fullmatch(row):
+                continue
             m = _MODEL_LINE.fullmatch(row)
             if m is None or m.group(2) in reserved:
                 return _failed(n, stack)
@@ -294,8 +294,8 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                                 True, None))
             expect_model = False
             continue
-        if sym is not None and not expect_model:
-            hit = GOAL_LINES[0].get((n, row))
+        if sym is not None:
+            hit = GOAL_LINES[0].get((n, row))     # (only goal lines are recorded)
             if hit is not None:    # the line as the previous version read it, at this line
                 if recorded is not None:
                     recorded[(n, row)] = hit
@@ -340,6 +340,8 @@ def _lines(chunk: str, line: int, first: bool, node: Any, sym: Symbols | None = 
                 stack.append([head, name, params, m.group(5), lb, []])
             else:
                 (stack[-1][5] if stack else out).append(leaf)
+            continue
+        if _BLANK_LINE.fullmatch(row):   # (after the goal line: no goal line is blank)
             continue
         m = _CLOSE_LINE.fullmatch(row)
         if m is not None:
@@ -398,19 +400,25 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
     key_spans: tuple[Span, ...] = ()
     if m.group(3) is not None:
         inner = m.group(4)
-        if _KEYS.fullmatch(inner) is None:
-            return None
         base = m.start(4) + 1
-        names: list[str] = []
-        spans: list[Span] = []
-        for k in _NAMES.finditer(inner):     # (a loop: generators cost more than a key)
-            key = _intern(k.group(1))
+        if inner.isidentifier() and inner.isascii():   # one key, no spaces: _KEYS's
+            key = _intern(inner)                       # match without the regex
             if key in reserved:
                 return None
-            names.append(key)
-            a, b = k.span()
-            spans.append(_new(Span, (n, base + a, n, base + b)))
-        keys, key_spans = tuple(names), tuple(spans)
+            keys, key_spans = (key,), (_new(Span, (n, base, n, base + len(key))),)
+        elif _KEYS.fullmatch(inner) is None:
+            return None
+        else:
+            names: list[str] = []
+            spans: list[Span] = []
+            for k in _NAMES.finditer(inner):   # (a loop: generators cost more than a key)
+                key = _intern(k.group(1))
+                if key in reserved:
+                    return None
+                names.append(key)
+                a, b = k.span()
+                spans.append(_new(Span, (n, base + a, n, base + b)))
+            keys, key_spans = tuple(names), tuple(spans)
     s1 = m.start(1)
     s2, e2 = m.span(2)
     s5, e5 = m.span(5)
@@ -426,18 +434,23 @@ def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[
     out: list[Param] = []
     pos = 0
     for piece in text.split(","):
-        m = _PIECE.fullmatch(piece)
-        if m is None:
-            return None
-        name, ty = _intern(m.group(1)), m.group(2)
-        start = base + pos + m.start(1) + 1
+        bare = piece.strip(" ")
+        if bare.isidentifier() and bare.isascii():   # a name between spaces: _PIECE's
+            name, ty, end = _intern(bare), None, 0   # match without the regex
+            start = base + pos + len(piece) - len(piece.lstrip(" ")) + 1
+        else:
+            m = _PIECE.fullmatch(piece)
+            if m is None:
+                return None
+            name, ty = _intern(m.group(1)), m.group(2)
+            start = base + pos + m.start(1) + 1
+            end = base + pos + m.end(2) + 1 if ty is not None else 0
         if name in reserved or (ty is not None and (ty in reserved or ty not in PARAM_TYPES)):
             return None
         names.append(_new(Span, (n, start, n, start + len(name))))
         if ty is None:
             out.append(Param(name, None, names[-1], (), "string", None))
         else:
-            end = base + pos + m.end(2) + 1
             out.append(Param(name, None, _new(Span, (n, start, n, end)), (), ty, None))
         pos += len(piece) + 1
     return tuple(out)

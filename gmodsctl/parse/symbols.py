@@ -922,7 +922,7 @@ class IncrementalIndex:
         return p.defs
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class _Piece:
     """One top-level declaration's walk, kept across versions: its occurrences, goal
     parents, and the names resolved once every declaration is known; then, per version
