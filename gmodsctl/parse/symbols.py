@@ -628,44 +628,46 @@ class IncrementalIndex:
             reads = lm.reads if lm is not None else []
             n_rows = len(reads)
             was_at: dict[int, _Piece] | None = None
+            last_read, same_as, symbols = self._read, fast.SAME_AS, fast.READ_SYMBOLS
+            ctx = self._ctx
             for i, (line, chunk) in enumerate(chunks):
                 if lm is not None:      # a piece the parser read, at its read lines
                     at = reads[line - 1]
-                    end = reads[(chunks[i + 1][0] if i < last else n_rows + 1) - 2]
                     stop = (chunks[i + 1][0] if i < last else n_rows + 1) - 1
-                    hit = self._read.get((at, chunk))
+                    end = reads[stop - 1]
+                    key = (at, chunk)
+                    hit = last_read.get(key) if last_read else None
                     if hit is not None and not _rows_kept(hit[2], reads, line - 1, stop):
                         hit = None
-                    if hit is None and patched is not None and patched[0] == (at, chunk):
+                    if hit is None and patched is not None and patched[0] == key:
                         hit = (patched[1], end, patched[3])   # (the same rows)
-                    if hit is None and (at, chunk) in fast.SAME_AS:   # blank lines
-                        origin = fast.SAME_AS[(at, chunk)]        # added or removed in
-                        was = self._read.get(origin)              # it: the piece as read
+                    if hit is None and same_as and key in same_as:   # blank lines
+                        origin = same_as[key]                     # added or removed in
+                        was = last_read.get(origin)               # it: the piece as read
                         if was is not None and _rows_kept(was[2], reads, line - 1, stop):
                             hit = (was[0], end, was[2])
                             read[origin] = was      # (what later versions are made from)
                     if hit is not None and hit[1] == end:
-                        read[(at, chunk)] = hit
+                        read[key] = hit
                         pieces.append(hit[0])
                         placing.append(None)
                         continue
-                    taken = fast.take_symbols(at, chunk)
+                    taken = symbols.pop(key, None)   # (fast.take_symbols)
                     if taken is not None:
                         if was_at is None:
-                            was_at = {k[0]: p for k, (p, _, _) in self._read.items()}
-                        fresh = was_at.get(at)   # read again as it was (lines added
+                            was_at = {k[0]: p for k, (p, _, _) in last_read.items()}
+                        fresh = was_at.get(at) if was_at else None   # read again as it
                         if fresh is None or taken.pending or fresh.pending or \
                                 fresh.parents != taken.parents or fresh.out != taken.out:
-                            out = [_new(Occurrence, o) for o in taken.out]
-                            fresh = _Piece(out, taken.parents, taken.pending)   # in a tree)
-                            if taken.one_line and not taken.pending:   # sorted already
-                                fresh.line_ordered = True
-                                fresh.sorted_, fresh.ctx = out, self._ctx
-                                fresh.lines = [at] * len(out)
+                            out = [_new(Occurrence, o) for o in taken.out]  # was (lines
+                            if taken.one_line and not taken.pending:   # added in a tree)
+                                fresh = _Piece(out, taken.parents, taken.pending, None, out,
+                                               ctx, [at] * len(out), None, True)  # sorted
                             else:
+                                fresh = _Piece(out, taken.parents, taken.pending)
                                 fresh.line_ordered = _ordered(out)
-                        read[(at, chunk)] = (fresh, end, _occurrence_rows(fresh, at)
-                                             if end != at else None)
+                        read[key] = (fresh, end, _occurrence_rows(fresh, at)
+                                     if end != at else None)
                         pieces.append(fresh)
                         placing.append(None)
                         continue
@@ -966,9 +968,10 @@ class _Piece:
 def _occurrence_rows(p: _Piece, first: int) -> frozenset[int] | None:
     """The read lines a piece's occurrences and pending names are on (None: every one
     on its first)."""
-    rows = frozenset(o[2][0] for o in p.out) | frozenset(o[2][2] for o in p.out) | \
-        frozenset(tok_line(t) for _, t, _ in p.pending)
-    return None if rows <= {first} else rows
+    rows = {o[2][0] for o in p.out}
+    rows.update([o[2][2] for o in p.out if o[2][2] != o[2][0]])
+    rows.update([tok_line(t) for _, t, _ in p.pending])
+    return None if rows <= {first} else frozenset(rows)
 
 
 def _rows_kept(rows: frozenset[int] | None, reads: list[int], a: int, b: int) -> bool:
