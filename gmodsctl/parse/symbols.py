@@ -619,6 +619,10 @@ class IncrementalIndex:
         patched = self._patched(text, chunks)
         if patched is not None and self._index is not None and patched[2] is not None:
             return self._splice(text, chunks, patched)
+        if patched is None and self._index is not None:
+            replaced = self._replaced(text, chunks)
+            if replaced is not None:
+                return self._splice(text, chunks, replaced)
         was_enabled = gc.isenabled()
         gc.disable()     # trees and occurrences are acyclic: collections are wasted work
         by_text: dict[str, tuple[int, _Piece]] | None = None
@@ -823,6 +827,61 @@ class IncrementalIndex:
                 piece.by_name = table
             derived = True
         return key, piece, edit.piece if derived else None, rows
+
+    def _replaced(self, text: str, chunks: list[tuple[int, str]]
+                  ) -> tuple[tuple[int, str], _Piece, int | None, frozenset[int] | None
+                             ] | None:
+        """A one-line piece at read lines (a role, a trigger, a capability line) whose
+        line was edited in place and which defines what it did: its new piece, resolved
+        alone - the names it resolves against are unchanged, so every other piece's
+        resolution is too - to be spliced in. None for any other edit (then the
+        ordinary way: every piece looked up)."""
+        from gmodsctl.parse import fast
+        from gmodsctl.parse.cut import _common_prefix, _common_suffix
+        from gmodsctl.parse.fast import read_symbols
+
+        old_text, lm = self._text, self._lm
+        if old_text is None or lm is None or len(chunks) != len(self._chunks) or \
+                old_text == text:
+            return None
+        p = _common_prefix(old_text, text)
+        sfx = _common_suffix(old_text, text, min(len(old_text), len(text)) - p)
+        if "\n" in old_text[p:len(old_text) - sfx] or "\n" in text[p:len(text) - sfx]:
+            return None                   # more than one line changed
+        k = bisect.bisect_right(self._offsets, p) - 1
+        if k <= 0 or k >= len(self._placing) or self._placing[k] is not None:
+            return None
+        (line, old_chunk), (new_line, new_chunk) = self._chunks[k], chunks[k]
+        if new_line != line or old_chunk.count("\n") > 1 or new_chunk.count("\n") > 1 or \
+                [ln for ln, _ in chunks] != [ln for ln, _ in self._chunks]:
+            return None                   # (the cut moved: every piece is looked up)
+        at = lm.read_line(line)
+        hit = self._read.get((at, old_chunk))
+        if hit is None or hit[1] != at or hit[2] is not None:
+            return None
+        old = hit[0]
+        sym = fast.READ_SYMBOLS.pop((at, new_chunk), None)
+        if sym is None:
+            sym = read_symbols(new_chunk, at, False)
+        if sym is None or sym.parents:
+            return None                   # (goal lines are _patched's)
+        out = [_new(Occurrence, o) for o in sym.out]
+        piece = _Piece(out, sym.parents, sym.pending)
+        if self._defs(piece) != self._defs(old):
+            return None                   # it defines something else: names change
+        if sym.pending:
+            walk = _Walk()
+            walk.out = list(out)
+            walk.pending = sym.pending
+            walk.resolve(self._declared)
+            walk.out.sort(key=_span_key)
+            done = walk.out
+        else:
+            done = sorted(out, key=_span_key)
+        piece.sorted_, piece.ctx = done, self._ctx
+        piece.lines = [o.span.line for o in done]
+        piece.line_ordered = _ordered(out)
+        return (at, new_chunk), piece, k, None
 
     def _splice(self, text: str, chunks: list[tuple[int, str]],
                 patched: tuple[tuple[int, str], _Piece, int | None, frozenset[int] | None]

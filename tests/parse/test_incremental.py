@@ -340,3 +340,49 @@ def test_an_error_after_a_comment_below_a_leaf_is_the_whole_parses() -> None:
     got, whole = _outcome(parser.parse, bad), _outcome(parse_model, bad)
     assert isinstance(whole, tuple) and "'('" in whole[1]
     assert got == whole
+
+
+ONE_LINE = ("model m\ncapability work, move\ngoal Root(mission) and {\n    goal A(mission)\n"
+            "    goal B(mission, spot)\n}\ntrigger go(spot) : A -> B\n"
+            "role R { achieves A requires work goodness = agent.work }\n"
+            "role S { achieves B, A requires move }\n")
+
+
+@pytest.mark.parametrize(("old", "new", "spliced"), [
+    ("achieves A requires work", "achieves B requires work", True),     # a role's goal
+    ("achieves A requires work", "achieves Aa requires work", True),    # a typo: unknown
+    ("goodness = agent.work", "goodness = agent.move * 2", True),
+    ("trigger go(spot) : A -> B", "trigger go(spot) : B -> A", True),
+    ("capability work, move", "capability work, move2", False),   # defines another name
+    ("role R {", "role Q {", True),    # (no reference resolves against a role)
+    ("trigger go(spot)", "trigger went(spot)", True),    # (nor against an event)
+    ("achieves B, A requires move", "achieves B, A\n    requires move", False),   # two lines
+])
+def test_a_one_line_piece_edited_in_place_is_spliced(
+        old: str, new: str, spliced: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The symbol index of an edit inside one one-line declaration that defines what it
+    did: that piece alone is read and resolved, every other piece kept (no join over
+    all of them, which is what made the first request after a role edit cost 20-40 ms at
+    10,000 goals), and the index equals the whole text's."""
+    from gmodsctl.parse.symbols import IncrementalIndex, build_index
+
+    parser, index = IncrementalParser(), IncrementalIndex()
+    parser.parse(ONE_LINE)
+    first = index.build(ONE_LINE, parser._lines)
+    assert first is not None
+    text = ONE_LINE.replace(old, new)
+    assert text != ONE_LINE
+    parser.parse(text)
+    joined: list[int] = []
+    real_join = IncrementalIndex._join
+
+    def join(self: IncrementalIndex, *a: object, **k: object) -> object:
+        joined.append(1)
+        return real_join(self, *a, **k)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(IncrementalIndex, "_join", join)
+    got = index.build(text, parser._lines)
+    assert (not joined) == spliced
+    _same_index(got, build_index(text))
+    back = index.build(ONE_LINE, parser._lines) if parser.parse(ONE_LINE) else None
+    _same_index(back, build_index(ONE_LINE))       # and the edit undone
