@@ -19,8 +19,10 @@ generated against. GMODSCTL_DATACLASS_EXEC=1 turns the shortcut off.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import os
+import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, cast
 
@@ -65,6 +67,8 @@ def _create_fn(name: str, args: Any, body: Any, *, globals: dict[str, Any] | Non
     txt = f"def __create_fn__({local_vars}):\n{txt}\n return {name}"
     if _RECORD is not None:
         _RECORD.append(txt)
+    if _MADE is not None:
+        _MADE.append((name, txt, tuple(locals)))
     maker = _CODE.get(txt) if _CODE is not None else None
     if maker is None:
         ns: dict[str, Any] = {}
@@ -76,15 +80,184 @@ def _create_fn(name: str, args: Any, body: Any, *, globals: dict[str, Any] | Non
     return fn
 
 
+# ---- the whole class, replayed (session 18) ---------------------------------------------
+# With the methods compiled ahead, a class still cost about 0.13 ms: the standard library
+# builds every method's text (to look its maker up), and that was 10 ms of a `run` start.
+# The generator records, per class, what `_process_class` did: the makers it used, in
+# order, and the inputs those texts follow from (the fingerprint below). A class whose
+# fingerprint is the recorded one is processed here by the same steps without the texts:
+# the fields come from the standard library's own `_get_field` (so ClassVar, InitVar and
+# the mutable-default check are its), the methods from the recorded makers with their
+# locals, and the slots, `__match_args__`, `__hash__` and abstract methods as
+# `_process_class` sets them. Any other class - a changed one, one with dataclass bases
+# or options this does not replay, another interpreter (the mirrored functions'
+# bytecode is checked) - goes the standard way. tests/test_dataclass.py compares every
+# class both ways.
+
+MIRRORED = ("_process_class", "_init_fn", "_field_init", "_field_assign", "_init_param",
+            "_repr_fn", "_frozen_get_del_attr", "_cmp_fn", "_hash_fn", "_hash_add",
+            "_hash_set_none", "_tuple_str", "_create_fn", "_set_new_attribute",
+            "_set_qualname", "_fields_in_init_order", "_get_field", "_add_slots",
+            "_is_kw_only", "_is_type", "_recursive_repr")
+"""The standard library's functions whose steps the replay repeats or relies on."""
+
+_OPTIONS = ("init", "repr", "eq", "order", "unsafe_hash", "frozen", "match_args", "kw_only",
+            "slots", "weakref_slot")
+_DEFAULTS = (True, True, True, False, False, False, True, False, False, False)
+_PRESENT = ("__init__", "__repr__", "__eq__", "__lt__", "__le__", "__gt__", "__ge__",
+            "__setattr__", "__delattr__", "__match_args__", "__post_init__", "__slots__",
+            "__getstate__", "__setstate__", "__weakref__")
+_RECORDED: dict[tuple[str, str], Any] | None = None    # the generator's plans
+REPLAYED: list[str] = []
+"""The classes replayed so far (tests/test_dataclass.py)."""
+_MADE: list[tuple[str, str, tuple[str, ...]]] | None = None   # one class's makers, as made
+
+
+def _plans() -> dict[tuple[str, str], Any] | None:
+    """The shipped plans, where the standard library is the one they were recorded on."""
+    if _CODE is None:
+        return None
+    from gmodsctl import _dataclass_code
+
+    mirrored = getattr(_dataclass_code, "MIRRORED", None)
+    if mirrored is None:
+        return None
+    for name in MIRRORED:
+        code = getattr(getattr(dataclasses, name, None), "__code__", None)
+        if code is None or code.co_code != mirrored.get(name):
+            return None
+    return cast("dict[tuple[str, str], Any]", _dataclass_code.PLANS)
+
+
+def _fingerprint(cls: type, opts: tuple[Any, ...]
+                 ) -> tuple[list[Any], dict[str, Any], tuple[Any, ...]] | None:
+    """The class's own fields (as `_get_field` makes them, not yet applied), all its
+    fields (its dataclass bases' first, as `_process_class` collects them) and everything
+    the texts of its methods follow from; None for what the replay does not take."""
+    if opts[3] or opts[4] or opts[7] or opts[9] or not cls.__doc__:
+        return None   # (order, unsafe_hash, kw_only, weakref_slot, a __doc__ to be made)
+    D: Any = dataclasses
+    fields: dict[str, Any] = {}
+    bases = frozen_base = False
+    for b in cls.__mro__[-1:0:-1]:
+        base_fields = getattr(b, D._FIELDS, None)
+        if base_fields is not None:
+            bases = True
+            for f in base_fields.values():
+                fields[f.name] = f
+            if getattr(b, D._PARAMS).frozen:
+                frozen_base = True
+    if bases and frozen_base != bool(opts[5]):
+        return None          # (the standard library raises its error)
+    d = cls.__dict__
+    own: list[Any] = []
+    for name, kind in d.get("__annotations__", {}).items():
+        if D._is_kw_only(kind, D) or (isinstance(kind, str) and D._is_type(
+                kind, cls, D, D.KW_ONLY, D._is_kw_only)):
+            return None
+        own.append(D._get_field(cls, name, kind, False))
+    for f in own:
+        fields[f.name] = f
+    shape = tuple((f.name, f._field_type.name, f.init, f.repr, f.hash, f.compare,
+                   "MISSING" if f.kw_only is D.MISSING else f.kw_only,
+                   f.default is D.MISSING, f.default_factory is D.MISSING)
+                  for f in fields.values())
+    class_hash = d.get("__hash__", D.MISSING)
+    explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in d))
+    return own, fields, (opts, shape, tuple(n in d for n in _PRESENT), explicit,
+                         hasattr(cls, "__post_init__"), bases)
+
+
+def _local(name: str, fields: dict[str, Any], cls: type) -> Any:
+    """A maker's local, by its name (the standard library's names for them)."""
+    if name.startswith("_type_") and name[6:] in fields:
+        return fields[name[6:]].type
+    if name.startswith("_dflt_") and name[6:] in fields:
+        f = fields[name[6:]]
+        return f.default if f.default_factory is dataclasses.MISSING else f.default_factory
+    if name == "cls":
+        return cls
+    return _CONSTANTS[name]
+
+
+_CONSTANTS: dict[str, Any] = {
+    "MISSING": dataclasses.MISSING,
+    "_HAS_DEFAULT_FACTORY": dataclasses._HAS_DEFAULT_FACTORY,  # type: ignore[attr-defined]
+    "__dataclass_builtins_object__": object, "_return_type": None,
+    "FrozenInstanceError": dataclasses.FrozenInstanceError}
+
+
+def _replay(cls: type, opts: tuple[Any, ...], own: list[Any], fields: dict[str, Any],
+            makers: tuple[tuple[str, Any, tuple[str, ...]], ...]) -> Any:
+    """`_process_class`'s steps for a class of the recorded shape (CPython 3.11)."""
+    D: Any = dataclasses
+    init, repr_, eq, order, unsafe_hash, frozen, match_args, _, slots, weakref_slot = opts
+    module = sys.modules.get(cls.__module__)
+    setattr(cls, D._PARAMS, D._DataclassParams(init, repr_, eq, order, unsafe_hash, frozen))
+    annotations = cls.__dict__.get("__annotations__", {})
+    for f in own:
+        if isinstance(getattr(cls, f.name, None), D.Field):
+            if f.default is D.MISSING:
+                delattr(cls, f.name)
+            else:
+                setattr(cls, f.name, f.default)
+    for name, value in cls.__dict__.items():
+        if isinstance(value, D.Field) and name not in annotations:
+            raise TypeError(f"{name!r} is a field but has no type annotation")
+    setattr(cls, D._FIELDS, fields)
+    class_hash = cls.__dict__.get("__hash__", D.MISSING)
+    explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in cls.__dict__))
+    std_init = [f for f in fields.values() if f._field_type in (D._FIELD, D._FIELD_INITVAR)
+                and f.init and not f.kw_only]      # (_fields_in_init_order)
+    name_of = module.__name__ if module is not None else None
+    for attr, maker, names in makers:
+        fn = maker(**{n: _local(n, fields, cls) for n in names})
+        if name_of is not None:
+            fn.__module__ = name_of
+        if attr == "__repr__":
+            D._set_new_attribute(cls, attr, D._recursive_repr(fn))
+        elif attr in ("__setattr__", "__delattr__"):
+            if D._set_new_attribute(cls, attr, fn):
+                raise TypeError(f"Cannot overwrite attribute {attr} in class {cls.__name__}")
+        elif attr == "__hash__":
+            cls.__hash__ = D._set_qualname(cls, fn)  # type: ignore[method-assign]
+        else:
+            D._set_new_attribute(cls, attr, fn)
+    if D._hash_action[bool(unsafe_hash), bool(eq), bool(frozen), explicit] is D._hash_set_none:
+        cls.__hash__ = None  # type: ignore[assignment]
+    if match_args:
+        D._set_new_attribute(cls, "__match_args__", tuple(f.name for f in std_init))
+    if slots:
+        cls = D._add_slots(cls, frozen, weakref_slot)
+    abc.update_abstractmethods(cls)
+    return cls
+
+
 def _process(cls: type, options: dict[str, Any]) -> Any:
     if (_CODE is None and _RECORD is None) or _STDLIB is None:
         return dataclasses.dataclass(cls, **options)
+    opts = tuple(options.get(k, v) for k, v in zip(_OPTIONS, _DEFAULTS, strict=True))
+    plan = _PLANS.get((cls.__module__, cls.__qualname__)) if _PLANS is not None else None
+    if plan is not None and _RECORDED is None:
+        got = _fingerprint(cls, opts)
+        if got is not None and got[2] == plan[0]:
+            REPLAYED.append(cls.__qualname__)
+            return _replay(cls, opts, got[0], got[1], plan[1])
+    global _MADE
+    before = _fingerprint(cls, opts) if _RECORDED is not None else None
     vars(dataclasses)["_create_fn"] = _create_fn
+    _MADE = [] if before is not None else None
     try:
-        return dataclasses.dataclass(cls, **options)
+        out: Any = dataclasses.dataclass(cls, **options)
     finally:
         vars(dataclasses)["_create_fn"] = _STDLIB
+    if before is not None and _RECORDED is not None and _MADE is not None:
+        _RECORDED[(cls.__module__, cls.__qualname__)] = (before[2], tuple(_MADE))
+    _MADE = None
+    return out
 
+
+_PLANS = _plans()
 
 if TYPE_CHECKING:
     from dataclasses import dataclass as dataclass

@@ -15,6 +15,7 @@ import importlib
 import pkgutil
 import sys
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "gmodsctl" / "_dataclass_code.py"
@@ -34,10 +35,12 @@ texts were recorded with; on any other interpreter the module is not used.
 
 
 def texts() -> list[str]:
-    """Every method text the package's dataclasses produce, sorted."""
+    """Every method text the package's dataclasses produce, sorted (and in PLANS, what
+    each class's processing did: `gmodsctl._dataclass`, "the whole class, replayed")."""
     import gmodsctl
     from gmodsctl import _dataclass
     _dataclass._RECORD = []
+    _dataclass._RECORDED = PLANS
     for info in sorted(pkgutil.walk_packages(gmodsctl.__path__, "gmodsctl."),
                        key=lambda i: i.name):
         if info.name in ("gmodsctl._dataclass_code",) or info.name.endswith("__main__"):
@@ -46,7 +49,12 @@ def texts() -> list[str]:
     return sorted(set(_dataclass._RECORD))
 
 
+PLANS: dict[tuple[str, str], Any] = {}
+
+
 def source(found: list[str]) -> str:
+    from gmodsctl._dataclass import MIRRORED
+
     create_fn = vars(dataclasses)["_create_fn"]
     out = [HEADER, f"STDLIB = {create_fn.__code__.co_code!r}\n\n"]
     for i, txt in enumerate(found):
@@ -54,6 +62,18 @@ def source(found: list[str]) -> str:
         out.append(txt.replace("def __create_fn__(", f"def _f{i}(", 1) + "\n\n\n")
     out.append("CODE = {\n")
     out.extend(f"    {txt!r}: _f{i},\n" for i, txt in enumerate(found))
+    out.append("}\n\n")
+    out.append("MIRRORED = {\n")
+    out.extend(f"    {name!r}: {getattr(dataclasses, name).__code__.co_code!r},\n"
+               for name in MIRRORED)
+    out.append("}\n\n")
+    number = {txt: i for i, txt in enumerate(found)}
+    out.append("PLANS = {\n")
+    for key in sorted(PLANS):
+        fingerprint, made = PLANS[key]
+        makers = ", ".join(f"({attr!r}, _f{number[txt]}, {names!r})" for attr, txt, names in made)
+        out.append(f"    {key!r}: ({fingerprint!r}, ({makers},)),\n" if made else
+                   f"    {key!r}: ({fingerprint!r}, ()),\n")
     out.append("}\n")
     return "".join(out)
 

@@ -42,6 +42,37 @@ def method_signature(fn: Any) -> list[Any]:
             inner.__module__, fn.__module__, fn.__qualname__]
 
 
+def _r(value: Any) -> str:
+    """A repr without addresses (two interpreters are compared)."""
+    import re
+
+    return re.sub(r" at 0x[0-9a-f]+", "", repr(value))
+
+
+def class_state(cls: Any) -> dict[str, Any]:
+    """What processing a class left on it, besides the methods' code: its fields, options,
+    attributes, slots, match args, hash, bases and abstract methods."""
+    fields = [[f.name, _r(f.type), _r(f.default), _r(f.default_factory), f.init,
+               f.repr, f.hash, f.compare, _r(dict(f.metadata)), _r(f.kw_only),
+               f._field_type.name]
+              for f in cls.__dataclass_fields__.values()]
+    attrs: dict[str, Any] = {}
+    for k, v in cls.__dict__.items():
+        if isinstance(v, FunctionType) or isinstance(getattr(v, "__wrapped__", None),
+                                                     FunctionType):
+            attrs[k] = ["function", getattr(v, "__qualname__", None),
+                        getattr(v, "__module__", None), getattr(v, "__name__", None)]
+        elif k in ("__match_args__", "__slots__", "__doc__", "__hash__", "__module__",
+                   "__qualname__", "__annotations__"):
+            attrs[k] = _r(v)
+        else:
+            attrs[k] = type(v).__name__
+    return {"fields": fields, "params": _r(cls.__dataclass_params__),
+            "attrs": attrs, "mro": [c.__qualname__ for c in cls.__mro__],
+            "abstract": sorted(getattr(cls, "__abstractmethods__", ())),
+            "hash": cls.__hash__ is None, "eq_is_object": cls.__eq__ is object.__eq__}
+
+
 def package_signatures() -> dict[str, Any]:
     """Every package dataclass's methods, with where each method's code came from."""
     import importlib
@@ -58,6 +89,7 @@ def package_signatures() -> dict[str, Any]:
             if not (isinstance(value, type) and dataclasses.is_dataclass(value)
                     and value.__module__ == info.name):
                 continue
+            out[f"{info.name}.{name}"] = {"signature": class_state(value), "shipped": None}
             for meth in METHODS:
                 fn = value.__dict__.get(meth)
                 inner = getattr(fn, "__wrapped__", fn)
@@ -88,8 +120,9 @@ def test_every_method_is_the_standard_librarys() -> None:
     for key in shipped:
         assert shipped[key]["signature"] == executed[key]["signature"], key
     # and the shortcut was taken: every method came from the shipped module, none from exec
-    assert all(s["shipped"] for s in shipped.values())
+    assert all(s["shipped"] for s in shipped.values() if s["shipped"] is not None)
     assert not any(s["shipped"] for s in executed.values())
+    assert sum(s["shipped"] is None for s in shipped.values()) > 90   # the classes compared
 
 
 @pytest.mark.skipif(_dataclass._CODE is None,
@@ -152,3 +185,48 @@ def test_another_interpreters_create_fn_turns_the_shortcut_off(
     assert _dataclass._code() is None
     monkeypatch.setattr(_dataclass, "_STDLIB", None)
     assert _dataclass._code() is None
+
+
+@pytest.mark.skipif(_dataclass._PLANS is None, reason="recorded on CPython 3.11's dataclasses")
+def test_the_package_classes_are_replayed() -> None:
+    """Most classes are made by the replay (the rest - a made __doc__, order - the usual
+    way); which ones, and that they equal the standard library's, is the test above."""
+    code = ("import json; import gmodsctl.cli.run, gmodsctl.check.checkers; "
+            "from gmodsctl import _dataclass as D; print(json.dumps(D.REPLAYED))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True,
+                         capture_output=True, text=True).stdout
+    replayed = json.loads(out)
+    assert len(replayed) > 70 and "Diagnostic" in replayed and "SpecGoal" in replayed
+
+
+@pytest.mark.skipif(_dataclass._PLANS is None, reason="recorded on CPython 3.11's dataclasses")
+def test_a_class_changed_since_its_plan_is_made_the_usual_way() -> None:
+    """Seeded: a class under a recorded name with other fields (a class edited without
+    running the generator) must not be replayed with the recorded makers."""
+    assert ("gmodsctl.report.diagnostics", "Diagnostic") in (_dataclass._PLANS or {})
+    before = len(_dataclass.REPLAYED)
+
+    class Diagnostic:
+        """Not the package's."""
+
+        only: int
+        other: str = "x"
+
+    Diagnostic.__module__ = "gmodsctl.report.diagnostics"
+    Diagnostic.__qualname__ = "Diagnostic"
+    made: Any = _dataclass.dataclass(frozen=True, slots=True)(Diagnostic)
+    assert len(_dataclass.REPLAYED) == before
+    assert [f.name for f in dataclasses.fields(made)] == ["only", "other"]
+    assert made(1) == made(1, "x") and repr(made(2)) == "Diagnostic(only=2, other='x')"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        made(1).only = 3
+
+
+@pytest.mark.skipif(_dataclass._PLANS is None, reason="recorded on CPython 3.11's dataclasses")
+def test_a_changed_standard_library_turns_the_replay_off(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    def _add_slots(cls: Any, is_frozen: Any, weakref_slot: Any) -> Any:
+        return cls
+
+    monkeypatch.setattr(dataclasses, "_add_slots", _add_slots)
+    assert _dataclass._plans() is None
