@@ -23,6 +23,7 @@ import abc
 import dataclasses
 import os
 import sys
+import types
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, cast
 
@@ -98,7 +99,7 @@ MIRRORED = ("_process_class", "_init_fn", "_field_init", "_field_assign", "_init
             "_repr_fn", "_frozen_get_del_attr", "_cmp_fn", "_hash_fn", "_hash_add",
             "_hash_set_none", "_tuple_str", "_create_fn", "_set_new_attribute",
             "_set_qualname", "_fields_in_init_order", "_get_field", "_add_slots",
-            "_is_kw_only", "_is_type", "_recursive_repr")
+            "_is_kw_only", "_is_type", "_recursive_repr", "_is_classvar", "_is_initvar")
 """The standard library's functions whose steps the replay repeats or relies on."""
 
 _OPTIONS = ("init", "repr", "eq", "order", "unsafe_hash", "frozen", "match_args", "kw_only",
@@ -120,8 +121,9 @@ def _plans() -> dict[tuple[str, str], Any] | None:
     from gmodsctl import _dataclass_code
 
     mirrored = getattr(_dataclass_code, "MIRRORED", None)
-    if mirrored is None:
-        return None
+    pattern = getattr(getattr(dataclasses, "_MODULE_IDENTIFIER_RE", None), "pattern", None)
+    if mirrored is None or pattern != r"^(?:\s*(\w+)\s*\.)?\s*(\w+)":
+        return None           # (the names _is_type looks up, read as it reads them)
     for name in MIRRORED:
         code = getattr(getattr(dataclasses, name, None), "__code__", None)
         if code is None or code.co_code != mirrored.get(name):
@@ -151,7 +153,14 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
         return None          # (the standard library raises its error)
     d = cls.__dict__
     own: list[Any] = []
+    special = _special_names(cls)
     for name, kind in d.get("__annotations__", {}).items():
+        if isinstance(kind, str) and special is not None:
+            head = D._MODULE_IDENTIFIER_RE.match(kind)    # (a dotted name is looked up
+            if head is None or (head.group(1) is None and    # in its module: _get_field)
+                                head.group(2) not in special):
+                own.append(_plain_field(cls, name, kind))    # what _get_field makes
+                continue
         if D._is_kw_only(kind, D) or (isinstance(kind, str) and D._is_type(
                 kind, cls, D, D.KW_ONLY, D._is_kw_only)):
             return None
@@ -166,6 +175,49 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
     explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in d))
     return own, fields, (opts, shape, tuple(n in d for n in _PRESENT), explicit,
                          hasattr(cls, "__post_init__"), bases)
+
+
+def _special_names(cls: type) -> frozenset[str] | None:
+    """The names in the class's module bound to what `_is_type` looks for (ClassVar, a
+    ClassVar[...] alias, InitVar, KW_ONLY): a string annotation that starts with a name
+    not among them (no ``module.`` before it) is a plain field, since `_is_type` looks
+    such a name up in the class's module only. None: no module to look in (then
+    `_get_field` decides every field)."""
+    module = sys.modules.get(cls.__module__)
+    if module is None:
+        return None
+    D: Any = dataclasses
+    typing: Any = sys.modules.get("typing")
+    class_var = getattr(typing, "ClassVar", None)
+    alias = getattr(typing, "_GenericAlias", None)
+    found = []
+    for key, v in vars(module).items():
+        if v is D.KW_ONLY or v is D.InitVar or type(v) is D.InitVar or \
+                (class_var is not None and (v is class_var or (
+                    type(v) is alias and getattr(v, "__origin__", None) is class_var))):
+            found.append(key)
+    return frozenset(found)
+
+
+def _plain_field(cls: type, name: str, kind: str) -> Any:
+    """`_get_field` for an annotation that names no ClassVar, InitVar or KW_ONLY, with
+    kw_only off (its mutable-default error is its own)."""
+    D: Any = dataclasses
+    default = getattr(cls, name, D.MISSING)
+    if isinstance(default, D.Field):
+        f = default
+    else:
+        if isinstance(default, types.MemberDescriptorType):
+            default = D.MISSING
+        f = D.field(default=default)
+    f.name = name
+    f.type = kind
+    f._field_type = D._FIELD
+    if f.kw_only is D.MISSING:
+        f.kw_only = False
+    if f.default.__class__.__hash__ is None:
+        return D._get_field(cls, name, kind, False)     # (it raises)
+    return f
 
 
 def _local(name: str, fields: dict[str, Any], cls: type) -> Any:

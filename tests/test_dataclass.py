@@ -14,7 +14,7 @@ import os
 import subprocess
 import sys
 from types import CodeType, FunctionType
-from typing import Any
+from typing import Any, ClassVar
 
 import pytest
 
@@ -230,3 +230,35 @@ def test_a_changed_standard_library_turns_the_replay_off(
 
     monkeypatch.setattr(dataclasses, "_add_slots", _add_slots)
     assert _dataclass._plans() is None
+
+
+_CV = ClassVar
+_IV = dataclasses.InitVar
+
+
+@pytest.mark.skipif(_dataclass._PLANS is None, reason="recorded on CPython 3.11's dataclasses")
+def test_plain_fields_are_what_get_field_makes() -> None:
+    """The replay reads a string annotation as a plain field without `_is_type` only when
+    its first name is bound to nothing `_is_type` looks for: aliases of ClassVar and
+    InitVar in the module (here `_CV`, `_IV`) go to `_get_field`, and every field is the
+    one `_get_field` makes."""
+    class Probe:
+        """A probe."""
+
+        a: int
+        b: _CV[int] = 1  # type: ignore[valid-type]
+        c: _IV[int] = 2  # type: ignore[assignment]
+        d: "typing.ClassVar[int]" = 3        # type: ignore[name-defined]  # noqa: UP037, F821
+        e: "tuple[int, ...]" = ()            # noqa: UP037
+        f: dataclasses.InitVar[int] = 4      # type: ignore[assignment]
+
+    opts = (True, True, True, False, False, True, True, False, True, False)
+    got = _dataclass._fingerprint(Probe, opts)
+    assert got is not None
+    mine = [(f.name, f._field_type.name, f.kw_only, f.default) for f in got[0]]
+    theirs = [(f.name, f._field_type.name, f.kw_only, f.default)
+              for f in (dataclasses._get_field(Probe, n, t, False)  # type: ignore[attr-defined]
+                        for n, t in Probe.__annotations__.items())]
+    assert mine == theirs
+    assert [k for _, k, _, _ in mine] == ["_FIELD", "_FIELD_CLASSVAR", "_FIELD_INITVAR",
+                                           "_FIELD", "_FIELD", "_FIELD_INITVAR"]
