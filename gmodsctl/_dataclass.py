@@ -31,21 +31,37 @@ _STDLIB = getattr(dataclasses, "_create_fn", None)
 _RECORD: list[str] | None = None     # the generator's list of texts (scripts/gen_dataclass_code.py)
 
 
-def _code() -> dict[str, Callable[..., Any]] | None:
-    """The shipped makers by text, or None where they do not apply to this interpreter."""
+def _applies() -> bool:
+    """Whether the shipped makers apply to this interpreter."""
     if _STDLIB is None or os.environ.get("GMODSCTL_DATACLASS_EXEC"):
-        return None
+        return False
     try:
         from gmodsctl import _dataclass_code
     except ImportError:        # before the generator first ran
-        return None
-    if getattr(_STDLIB, "__code__", None) is None \
-            or _STDLIB.__code__.co_code != _dataclass_code.STDLIB:
-        return None
-    return cast("dict[str, Callable[..., Any]]", _dataclass_code.CODE)
+        return False
+    return getattr(_STDLIB, "__code__", None) is not None \
+        and _STDLIB.__code__.co_code == _dataclass_code.STDLIB
 
 
-_CODE = _code()
+def _code() -> dict[str, Callable[..., Any]] | None:
+    """The shipped makers by text, or None where they do not apply to this interpreter.
+    The texts are a module of their own (`_dataclass_texts`, 370 KB of string constants),
+    loaded by the first class that is not replayed: a replayed class needs no text."""
+    global _TEXTS
+    if not _applies():
+        return None
+    if _TEXTS is None:
+        try:
+            from gmodsctl import _dataclass_texts
+        except ImportError:    # before the generator first ran: every text is exec'd
+            _TEXTS = {}
+        else:
+            _TEXTS = cast("dict[str, Callable[..., Any]]", _dataclass_texts.CODE)
+    return _TEXTS
+
+
+_TEXTS: dict[str, Callable[..., Any]] | None = None
+_CODE = _applies()
 
 
 def _create_fn(name: str, args: Any, body: Any, *, globals: dict[str, Any] | None = None,
@@ -70,7 +86,8 @@ def _create_fn(name: str, args: Any, body: Any, *, globals: dict[str, Any] | Non
         _RECORD.append(txt)
     if _MADE is not None:
         _MADE.append((name, txt, tuple(locals)))
-    maker = _CODE.get(txt) if _CODE is not None else None
+    code = _code() if _CODE else None
+    maker = code.get(txt) if code is not None else None
     if maker is None:
         ns: dict[str, Any] = {}
         exec(txt, globals, ns)
@@ -116,7 +133,7 @@ _MADE: list[tuple[str, str, tuple[str, ...]]] | None = None   # one class's make
 
 def _plans() -> dict[tuple[str, str], Any] | None:
     """The shipped plans, where the standard library is the one they were recorded on."""
-    if _CODE is None:
+    if not _CODE:
         return None
     from gmodsctl import _dataclass_code
 
@@ -286,7 +303,7 @@ def _replay(cls: type, opts: tuple[Any, ...], own: list[Any], fields: dict[str, 
 
 
 def _process(cls: type, options: dict[str, Any]) -> Any:
-    if (_CODE is None and _RECORD is None) or _STDLIB is None:
+    if (not _CODE and _RECORD is None) or _STDLIB is None:
         return dataclasses.dataclass(cls, **options)
     opts = tuple(options.get(k, v) for k, v in zip(_OPTIONS, _DEFAULTS, strict=True))
     plan = _PLANS.get((cls.__module__, cls.__qualname__)) if _PLANS is not None else None

@@ -82,7 +82,8 @@ def package_signatures() -> dict[str, Any]:
     out: dict[str, Any] = {}
     for info in sorted(pkgutil.walk_packages(gmodsctl.__path__, "gmodsctl."),
                        key=lambda i: i.name):
-        if info.name.endswith("__main__") or info.name == "gmodsctl._dataclass_code":
+        if info.name.endswith("__main__") or info.name in ("gmodsctl._dataclass_code",
+                                                           "gmodsctl._dataclass_texts"):
             continue
         module = importlib.import_module(info.name)
         for name, value in sorted(vars(module).items()):
@@ -113,7 +114,7 @@ def _signatures(exec_only: bool) -> dict[str, Any]:
     return result
 
 
-@pytest.mark.skipif(_dataclass._CODE is None, reason="the shipped code is for CPython 3.11")
+@pytest.mark.skipif(not _dataclass._CODE, reason="the shipped code is for CPython 3.11")
 def test_every_method_is_the_standard_librarys() -> None:
     shipped, executed = _signatures(exec_only=False), _signatures(exec_only=True)
     assert len(shipped) > 300 and shipped.keys() == executed.keys()
@@ -125,7 +126,7 @@ def test_every_method_is_the_standard_librarys() -> None:
     assert sum(s["shipped"] is None for s in shipped.values()) > 90   # the classes compared
 
 
-@pytest.mark.skipif(_dataclass._CODE is None,
+@pytest.mark.skipif(not _dataclass._CODE,
                     reason="generated against CPython 3.11's dataclasses")
 def test_shipped_module_is_what_the_generator_writes() -> None:
     done = subprocess.run([sys.executable, "scripts/gen_dataclass_code.py", "--check"],
@@ -133,11 +134,11 @@ def test_shipped_module_is_what_the_generator_writes() -> None:
     assert done.returncode == 0, done.stderr
 
 
-@pytest.mark.skipif(_dataclass._CODE is None, reason="the shipped code is for CPython 3.11")
+@pytest.mark.skipif(not _dataclass._CODE, reason="the shipped code is for CPython 3.11")
 def test_a_method_made_from_the_wrong_text_is_caught() -> None:
     """Seeded bug: the maker of one `__eq__` text answering for another's."""
-    code = _dataclass._CODE
-    assert code is not None
+    code = _dataclass._code()
+    assert code
     eqs = [t for t in code if " def __eq__(self,other)" in t and "self.name" in t]
     good, other = eqs[0], eqs[1]
     ns: dict[str, Any] = {}

@@ -57,7 +57,8 @@ def test_the_model_and_the_parser_are_the_bottom_and_nothing_imports_the_cli() -
     edges = graph()
     assert edges.get("model", set()) <= BASE
     assert edges.get("parse", set()) <= {"model"} | BASE
-    assert edges.get("_dataclass", set()) <= {"_dataclass_code"}
+    assert edges.get("_dataclass", set()) <= {"_dataclass_code", "_dataclass_texts"}
+    assert edges.get("_dataclass_texts", set()) <= {"_dataclass_code"}
     assert edges.get("_regex", set()) <= {"_regex_code"}
     assert edges.get("_dataclass_code", set()) == edges.get("_regex_code", set()) == set()
     assert edges.get("_digest", set()) == set()
