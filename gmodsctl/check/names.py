@@ -29,6 +29,9 @@ def _goal_dups(m: Model) -> Iterator[Diagnostic]:
 
 
 def _param_dups(m: Model, g: SpecGoal) -> Iterator[Diagnostic]:
+    keys = g.keys
+    if len(keys) < 2 or len(set(keys)) == len(keys):
+        return          # (no duplicate: 10,000 goals are asked on every whole run)
     yield from _dups(f"parameter of goal '{g.name}'", ((p.name, p.span) for p in g.params))
 
 

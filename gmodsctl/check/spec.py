@@ -70,8 +70,8 @@ def _goal_keys(m: Model, g: SpecGoal) -> Iterator[Diagnostic]:
     if g.parent is None or g.parent not in goals or goals.get(g.name) is not g:
         return
     parent = goals[g.parent]
-    parent_keys = set(parent.keys)
-    if not m.is_triggered(g.name):
+    parent_keys = parent.keys        # (a few names: a tuple's `in` is a set's)
+    if g.name not in m.triggers_to:  # (Model.is_triggered)
         for p in g.params:
             if p.name not in parent_keys:
                 yield diag("C5.1", f"key '{p.name}' of goal '{g.name}' has no source: "
@@ -93,8 +93,8 @@ def _goal_keys(m: Model, g: SpecGoal) -> Iterator[Diagnostic]:
                        "5.11, Eq. 5.7) would be refused", p.span,
                        f"give '{p.name}' compatible types in '{g.parent}' and "
                        f"'{g.name}'")
-    have = set(g.keys)
-    for k in parent.keys:
+    have = g.keys
+    for k in parent_keys:
         if k not in have:
             yield diag("C5.1-literal", f"key '{k}' of parent '{g.parent}' is missing from "
                        f"goal '{g.name}' (Eq. 5.1 as printed: params(g) = "
