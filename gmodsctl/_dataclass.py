@@ -25,8 +25,9 @@ import os
 import sys
 import types
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
+_T = TypeVar("_T")
 _STDLIB = getattr(dataclasses, "_create_fn", None)
 _RECORD: list[str] | None = None     # the generator's list of texts (scripts/gen_dataclass_code.py)
 
@@ -327,6 +328,36 @@ def _process(cls: type, options: dict[str, Any]) -> Any:
 
 
 _PLANS = _plans()
+
+
+def maker(cls: type[_T]) -> Callable[..., _T]:
+    """A constructor of ``cls`` that takes every ``init`` field positionally and sets the
+    slots directly: what the dataclass's ``__init__`` does for a frozen slotted class
+    (each field through ``object.__setattr__``, an ``init=False`` field to its default,
+    then ``__post_init__``), at about half the cost - the fast readers make 40,000
+    parameters, triggers and spec goals per 10,000 goals. Where the shipped code does
+    not apply, the class itself. tests/test_dataclass.py compares the objects."""
+    D: Any = dataclasses
+    fields = list(getattr(cls, D._FIELDS, {}).values())
+    params = getattr(cls, D._PARAMS, None)
+    if params is None or not params.frozen or "__slots__" not in cls.__dict__ or \
+            any(f._field_type is not D._FIELD or (not f.init and (
+                f.default is D.MISSING or f.default_factory is not D.MISSING))
+                for f in fields):
+        raise TypeError(f"no direct constructor for {cls.__qualname__}")
+    if not _CODE:
+        return cls
+    from gmodsctl import _dataclass_code
+
+    setters = [vars(cls)[f.name].__set__ for f in fields if f.init]
+    extra = tuple((vars(cls)[f.name].__set__, f.default) for f in fields if not f.init)
+    made: Any = _dataclass_code.NEW.get(len(setters))
+    if made is None:
+        return cls
+    return cast("Callable[..., _T]", made(object.__new__, cls,
+                                         getattr(cls, "__post_init__", None), extra,
+                                         *setters))
+
 
 if TYPE_CHECKING:
     from dataclasses import dataclass as dataclass

@@ -51,6 +51,7 @@ def texts() -> list[str]:
 
 
 PLANS: dict[tuple[str, str], Any] = {}
+MAX_ARITY = 16
 
 
 def source(found: list[str]) -> str:
@@ -61,6 +62,14 @@ def source(found: list[str]) -> str:
     for i, txt in enumerate(found):
         assert txt.startswith("def __create_fn__(")
         out.append(txt.replace("def __create_fn__(", f"def _f{i}(", 1) + "\n\n\n")
+    for n in range(1, MAX_ARITY + 1):       # the constructors of gmodsctl._dataclass.maker
+        sets = "".join(f"  s{i}(o, a{i})\n" for i in range(n))
+        out.append(f"def _new{n}(new, cls, post, extra, {', '.join(f's{i}' for i in range(n))}):\n"
+                   f" def make({', '.join(f'a{i}' for i in range(n))}):\n  o = new(cls)\n"
+                   f"{sets}  if extra:\n   for s, v in extra:\n    s(o, v)\n"
+                   f"  if post is not None:\n   post(o)\n  return o\n return make\n\n\n")
+    out.append("NEW = {" + ", ".join(f"{n}: _new{n}" for n in range(1, MAX_ARITY + 1)) +
+               "}\n\n")
     out.append("MIRRORED = {\n")
     out.extend(f"    {name!r}: {getattr(dataclasses, name).__code__.co_code!r},\n"
                for name in MIRRORED)

@@ -263,3 +263,44 @@ def test_plain_fields_are_what_get_field_makes() -> None:
     assert mine == theirs
     assert [k for _, k, _, _ in mine] == ["_FIELD", "_FIELD_CLASSVAR", "_FIELD_INITVAR",
                                            "_FIELD", "_FIELD", "_FIELD_INITVAR"]
+
+
+def _same_object(a: Any, b: Any) -> None:
+    assert type(a) is type(b) and a == b and repr(a) == repr(b) and hash(a) == hash(b)
+    for f in dataclasses.fields(a):
+        assert getattr(a, f.name) == getattr(b, f.name), f.name
+        assert type(getattr(a, f.name)) is type(getattr(b, f.name)), f.name
+    assert [getattr(a, s) for s in a.__slots__] == [getattr(b, s) for s in b.__slots__]
+
+
+def test_a_direct_constructor_makes_what_the_constructor_makes() -> None:
+    """`maker` (the fast readers' constructors): every field, the init=False `keys` of a
+    spec goal (its __post_init__), hash and repr equal the class's own constructor's."""
+    from gmodsctl.model.span import NO_SPAN, Span
+    from gmodsctl.model.spec import Param, SpecGoal, Trigger
+
+    sp = Span(3, 4, 3, 9)
+    cases: list[tuple[Any, tuple[Any, ...]]] = [
+        (Param, ("a", None, sp, (), "string", None)),
+        (Param, ("n", ("1", "2"), sp, (("label", "N"),), "int", (0.0, 5.0))),
+        (Trigger, ("e", ("k",), "S", "T", True, sp, sp, sp, (), sp, (sp,))),
+        (Trigger, ("e", (), "S", "T", False, sp, NO_SPAN, sp, (("m", "x"),), sp, ())),
+        (SpecGoal, ("G", (Param("x"), Param("y")), "and", "P", ("A", "B"), sp, ())),
+        (SpecGoal, ("L", (), None, None, (), sp, ())),
+    ]
+    for cls, args in cases:
+        made = _dataclass.maker(cls)
+        if _dataclass._CODE:
+            assert made is not cls
+        _same_object(made(*args), cls(*args))
+    assert _dataclass.maker(SpecGoal)("G", (Param("x"),), None, None, (), sp, ()).keys == ("x",)
+    with pytest.raises(TypeError):
+        _dataclass.maker(dataclasses.make_dataclass("Open", [("x", int)]))  # not frozen
+
+
+def test_without_the_shipped_code_the_direct_constructor_is_the_class(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from gmodsctl.model.spec import Param
+
+    monkeypatch.setattr(_dataclass, "_CODE", False)
+    assert _dataclass.maker(Param) is Param

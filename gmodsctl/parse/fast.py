@@ -19,6 +19,7 @@ from sys import intern as _intern
 from typing import Any
 
 from gmodsctl import _regex
+from gmodsctl._dataclass import maker
 from gmodsctl.model.span import NO_SPAN, Span
 from gmodsctl.model.spec import Param, Precedes, Trigger
 from gmodsctl.model.types import PARAM_TYPES
@@ -28,6 +29,10 @@ from gmodsctl.parse.nodes import GoalNode
 _new = tuple.__new__
 """``_new(Span, (a, b, c, d))``: a span without the named tuple's ``__new__`` (half the
 cost; 90,000 spans at 10,000 goals)."""
+_param = maker(Param)
+_new_trigger = maker(Trigger)
+"""Every field positionally, the slots set directly (gmodsctl/_dataclass.py: 18,000
+parameters and 8,000 triggers per 10,000 goals)."""
 
 _TOKEN = _regex.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])|(\S)")
 """Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
@@ -423,9 +428,10 @@ def _trigger(m: re.Match[str], n: int, reserved: frozenset[str]) -> Trigger | No
     s2, e2 = m.span(2)
     s5, e5 = m.span(5)
     s7, e7 = m.span(7)
-    return Trigger(event, keys, source, target, arrow == "->", _new(Span, (n, s1 + 1, n, e7 + 1)),
-                   _new(Span, (n, s5 + 1, n, e5 + 1)), _new(Span, (n, s7 + 1, n, e7 + 1)), (),
-                   _new(Span, (n, s2 + 1, n, e2 + 1)), key_spans)
+    return _new_trigger(event, keys, source, target, arrow == "->",
+                        _new(Span, (n, s1 + 1, n, e7 + 1)), _new(Span, (n, s5 + 1, n, e5 + 1)),
+                        _new(Span, (n, s7 + 1, n, e7 + 1)), (),
+                        _new(Span, (n, s2 + 1, n, e2 + 1)), key_spans)
 
 
 def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[Span]
@@ -449,9 +455,9 @@ def _params(text: str, n: int, base: int, reserved: frozenset[str], names: list[
             return None
         names.append(_new(Span, (n, start, n, start + len(name))))
         if ty is None:
-            out.append(Param(name, None, names[-1], (), "string", None))
+            out.append(_param(name, None, names[-1], (), "string", None))
         else:
-            out.append(Param(name, None, _new(Span, (n, start, n, end)), (), ty, None))
+            out.append(_param(name, None, _new(Span, (n, start, n, end)), (), ty, None))
         pos += len(piece) + 1
     return tuple(out)
 

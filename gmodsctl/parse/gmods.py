@@ -13,6 +13,7 @@ from itertools import accumulate
 from pathlib import Path
 from typing import Any
 
+from gmodsctl._dataclass import maker
 from gmodsctl.model import expr as E
 from gmodsctl.model.lines import GAP, VIRTUAL, LineMap, line_map
 from gmodsctl.model.org import Agent, AgentType, Attribute, Named, Pmf, Role, Table
@@ -585,6 +586,10 @@ def _assemble(statements: list[Any],
                  **{k: tuple(v) for k, v in buckets.items()})
 
 
+_spec_goal = maker(SpecGoal)
+"""SpecGoal's constructor with the slots set directly (gmodsctl/_dataclass.py)."""
+
+
 def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
     out: list[SpecGoal] = []
     stack: list[tuple[_GoalNode, str | None, int]] = [(root, None, 1)]
@@ -596,14 +601,13 @@ def _flatten(root: _GoalNode, leaves: Kept | None = None) -> list[SpecGoal]:
         if leaves is not None and not node.body:
             kept = leaves[0].get(id(node))
             goal = kept[2] if kept is not None and kept[0] is node and kept[1] == parent \
-                else SpecGoal(node.name, node.params,
-                              node.decomposition,  # type: ignore[arg-type]
-                              parent, (), node.span, node.meta)
+                else _spec_goal(node.name, node.params, node.decomposition, parent, (),
+                                node.span, node.meta)
             leaves[1][id(node)] = (node, parent, goal)
             out.append(goal)
             continue
-        goal = SpecGoal(node.name, node.params, node.decomposition,  # type: ignore[arg-type]
-                        parent, tuple(ch.name for ch in node.body), node.span, node.meta)
+        goal = _spec_goal(node.name, node.params, node.decomposition, parent,
+                          tuple([ch.name for ch in node.body]), node.span, node.meta)
         if leaves is not None:       # an inner goal as it was: the previous object
             inner = leaves[2]
             was = inner[0].get((node.name, parent))
