@@ -80,10 +80,11 @@ def obtainable(m: Model, pos: dict[str, float], has: dict[str, float]
     """What an agent has, plus what it can gain by playing roles it can play (Table 2.2
     *Gains*), to a fixpoint."""
     pos, has = dict(pos), dict(has)
-    changed = True
-    while changed:
+    gainers = [r for r in m.roles if r.gains]    # (only they change anything: 909 roles
+    changed = bool(gainers)                      # without gains were each tried for
+    while changed:                               # every agent, 14 ms at 10,000 goals)
         changed = False
-        for r in m.roles:
+        for r in gainers:
             if not can_play(r, pos, has):
                 continue
             for g in r.gains:
