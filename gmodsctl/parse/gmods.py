@@ -7,8 +7,8 @@ needs it."""
 from __future__ import annotations
 
 import gc
-from bisect import bisect_left
-from collections.abc import Callable, Sequence
+from bisect import bisect_left, bisect_right
+from collections.abc import Callable, Iterable, Sequence
 from itertools import accumulate
 from pathlib import Path
 from typing import Any
@@ -166,6 +166,8 @@ class IncrementalParser:
         """The model of ``text``, its pieces read at read lines (gmodsctl/model/lines.py:
         its spans are mapped to text lines by the LineMap in ``line_map(model)``)."""
         patched = self._patch(text)
+        if patched is None:
+            patched = self._patch_piece(text)
         if patched is not None:
             return patched
         try:
@@ -406,6 +408,119 @@ class IncrementalParser:
         new.__dict__["_lines"] = self._lines
         self._model = new
         return new
+
+
+    def _patch_piece(self, text: str) -> Model | None:
+        """The last version with one one-line declaration outside the goal tree edited in
+        place (a role, a trigger, a capability line: the cut and every other piece
+        unchanged): that piece read alone by the fast reader into statements of the same
+        kinds, and the model's items replaced by them. The ordinary way looks every
+        piece of the text up and assembles the model again (15 ms at 10,000 goals for a
+        role edit). None for any other edit."""
+        from dataclasses import replace
+
+        from gmodsctl.parse import fast
+        from gmodsctl.parse.cut import _common_prefix, _common_suffix
+
+        sp, model, lm = self._split, self._model, self._lines
+        if sp is None or model is None or lm is None or sp.text == text:
+            return None
+        old = sp.text
+        p = _common_prefix(old, text)
+        sfx = _common_suffix(old, text, min(len(old), len(text)) - p)
+        if "\n" in old[p:len(old) - sfx] or "\n" in text[p:len(text) - sfx]:
+            return None                     # more than one line changed
+        k = bisect_right(sp.offsets, p) - 1
+        if k <= 0 or k >= len(sp.chunks):
+            return None
+        line, chunk = sp.chunks[k]
+        if chunk.count("\n") > 1 or "/*" in chunk or "*/" in chunk:
+            return None
+        cut = sp.recut(text)
+        if cut is None or len(cut.chunks) != len(sp.chunks) or cut.chunks[k][0] != line or \
+                cut.chunks[:k] != sp.chunks[:k] or cut.chunks[k + 1:] != sp.chunks[k + 1:]:
+            return None                     # the cut moved
+        new_chunk = cut.chunks[k][1]
+        if new_chunk.count("\n") != chunk.count("\n") or "/*" in new_chunk:
+            return None
+        at = lm.read_line(line)
+        key = (at, chunk)
+        stmts = self._memo.get(key)
+        if stmts is None or self._ends.get(key) != at:
+            return None
+        fast.next_version()
+        got = fast.read_with_symbols(new_chunk, at, False)
+        if got is None or len(got) != len(stmts):
+            fast.READ_SYMBOLS.pop((at, new_chunk), None)
+            return None
+        pairs: list[tuple[Any, Any]] = []
+        for a, b in zip(stmts, got, strict=True):
+            xs, ys = (a, b) if isinstance(a, list) and isinstance(b, list) else ([a], [b])
+            if len(xs) != len(ys) or any(type(x) is not type(y) or type(x) not in _FIELD_OF
+                                         for x, y in zip(xs, ys, strict=True)):
+                fast.READ_SYMBOLS.pop((at, new_chunk), None)
+                return None
+            pairs.extend(zip(xs, ys, strict=True))
+        if not _shallow(y for _, y in pairs):
+            fast.READ_SYMBOLS.pop((at, new_chunk), None)
+            return None                     # (the ordinary way reports the depth)
+        changes: dict[str, list[Any]] = {}
+        for x, y in pairs:
+            name = _FIELD_OF[type(x)]
+            items = changes.get(name)
+            if items is None:
+                items = changes[name] = list(getattr(model, name))
+            i = bisect_left(items, x.span.line, key=lambda v: v.span.line)
+            while i < len(items) and items[i] is not x and items[i].span.line == x.span.line:
+                i += 1
+            if i >= len(items) or items[i] is not x:
+                fast.READ_SYMBOLS.pop((at, new_chunk), None)
+                return None
+            items[i] = y
+        fields: dict[str, Any] = {name: tuple(items) for name, items in changes.items()}
+        new = replace(model, **fields)
+        new.adopt(model)
+        new.__dict__["_lines"] = lm
+        self._split = cut
+        _LAST_SPLIT[:] = [(text, cut.chunks)]
+        del self._memo[key]
+        self._memo[(at, new_chunk)] = got
+        self._ends[(at, new_chunk)] = self._ends.pop(key)
+        fast.READ_SYMBOLS.pop(key, None)
+        fast.SAME_AS.pop(key, None)
+        self._failed = self._found = None
+        self._model = new
+        return new
+
+
+_FIELD_OF: dict[type, str] = {
+    Trigger: "triggers", Precedes: "precedes", Named: "capabilities",
+    Attribute: "attributes", Table: "tables", Pmf: "pmfs", Role: "roles",
+    AgentType: "agent_types", Agent: "agents", Property: "properties"}
+"""The model's field each kind of statement item goes to (``_assemble``'s buckets)."""
+
+
+def _shallow(items: Iterable[Any]) -> bool:
+    """Every expression of the items within ``MAX_EXPR_DEPTH`` (what
+    ``_check_expression_depth`` asks of a model)."""
+    exprs: list[E.Expr] = []
+    for x in items:
+        if isinstance(x, Pmf):
+            exprs.append(x.body)
+        elif isinstance(x, Role):
+            if x.goodness is not None:
+                exprs.append(x.goodness)
+            exprs.extend(g.when for g in x.gains if g.when is not None)
+        elif isinstance(x, Property) and x.body is not None:
+            exprs.append(x.body)
+    for e in exprs:
+        stack = [(e, 1)]
+        while stack:
+            node, d = stack.pop()
+            if d > MAX_EXPR_DEPTH:
+                return False
+            stack.extend((ch, d + 1) for ch in E.children(node))
+    return True
 
 
 def text_lines(m: Model) -> Model:

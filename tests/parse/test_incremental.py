@@ -386,3 +386,37 @@ def test_a_one_line_piece_edited_in_place_is_spliced(
     _same_index(got, build_index(text))
     back = index.build(ONE_LINE, parser._lines) if parser.parse(ONE_LINE) else None
     _same_index(back, build_index(ONE_LINE))       # and the edit undone
+
+
+@pytest.mark.parametrize(("old", "new", "patched"), [
+    ("achieves A requires work", "achieves B requires work", True),
+    ("goodness = agent.work", "goodness = agent.move * 2", True),
+    ("trigger go(spot) : A -> B", "trigger go(spot) : B -> A", True),
+    ("capability work, move", "capability work, moved", True),
+    ("capability work, move", "capability work", False),    # another number of items
+    ("role R {", "rolex R {", False),                        # no longer a declaration
+    ("achieves B, A requires move", "achieves B, A\n    requires move", False),
+])
+def test_a_one_line_declaration_edited_in_place_is_patched(
+        old: str, new: str, patched: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The parser's version of an edit inside one one-line declaration outside the tree:
+    that piece read alone and its items replaced in the last model (no piece of the
+    rest looked up, no model assembled), equal to a whole parse, spans and the checks'
+    diagnostics included."""
+    parser = IncrementalParser()
+    parser.parse(ONE_LINE)
+    text = ONE_LINE.replace(old, new)
+    assert text != ONE_LINE
+    read: list[int] = []
+    real = IncrementalParser._parse
+
+    def whole(self: IncrementalParser, t: str) -> object:
+        read.append(1)
+        return real(self, t)
+
+    monkeypatch.setattr(IncrementalParser, "_parse", whole)
+    assert _outcome(parser.parse, text) == _outcome(parse_model, text)
+    assert (not read) == patched
+    moved = text.replace("model m\n", "model m\n\n")    # every piece kept, read lines too
+    assert _outcome(parser.parse, moved) == _outcome(parse_model, moved)
+    assert _outcome(parser.parse, ONE_LINE) == _outcome(parse_model, ONE_LINE)
