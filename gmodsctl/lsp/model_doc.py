@@ -468,29 +468,37 @@ def completion(doc: ModelDoc, line: int, col: int, last_good: ModelDoc | None = 
     return _pool(m, ("keyword", *names))
 
 
-_POOLS: list[tuple[Model, dict[tuple[str, ...], list[Completion]]]] = []
-"""The last model's completion lists by the kinds they hold: the same list object for the
-same model and place, so that the server ranks it once per typed prefix (issue 24: at
-10,000 goals a list is 10,000 items). Shared: do not change a returned list."""
+_POOLS: dict[tuple[str, ...], tuple[tuple[object, ...], list[Completion]]] = {}
+"""The completion lists by the kinds they hold, with the model's fields each was made
+from: the same list object while those fields are the very same objects (a later
+version keeps the fields an edit did not touch: an edit of a role keeps the goals), so
+that the server ranks it once per typed prefix (issue 24: at 10,000 goals a list is
+10,000 items, 20 ms to make and rank after every edit). Shared: do not change a returned
+list."""
+
+_SOURCES = {"goal": "goals", "capability": "capabilities", "attribute": "attributes",
+            "characteristic": "characteristics", "pmf": "pmfs", "table": "tables",
+            "role": "roles", "agenttype": "agent_types", "agent": "agents"}
+"""The model's field each kind of name comes from (``_names``)."""
 
 
 def _pool(m: Model, kinds: tuple[str, ...]) -> list[Completion]:
     """Names of ``kinds`` as completions (an attribute clause also offers the
     characteristics under the attribute kind, as before); ``keyword`` the keywords."""
-    if not _POOLS or _POOLS[0][0] is not m:
-        _POOLS[:] = [(m, {})]
-    table = _POOLS[0][1]
-    got = table.get(kinds)
-    if got is None:
-        names = _names(m)
-        got = []
-        for k in kinds:
-            if k == "keyword":
-                got += [Completion(w, "keyword") for w in KEYWORDS]
-            else:
-                label = kinds[0] if kinds[0] == "attribute" else k
-                got += [Completion(n, label) for n in names[k]]
-        table[kinds] = got
+    sources = tuple(getattr(m, _SOURCES[k]) for k in kinds if k in _SOURCES)
+    kept = _POOLS.get(kinds)
+    if kept is not None and len(kept[0]) == len(sources) and \
+            all(a is b for a, b in zip(kept[0], sources, strict=True)):
+        return kept[1]
+    names = _names(m)
+    got: list[Completion] = []
+    for k in kinds:
+        if k == "keyword":
+            got += [Completion(w, "keyword") for w in KEYWORDS]
+        else:
+            label = kinds[0] if kinds[0] == "attribute" else k
+            got += [Completion(n, label) for n in names[k]]
+    _POOLS[kinds] = (sources, got)
     return got
 
 

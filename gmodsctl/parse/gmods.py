@@ -446,8 +446,8 @@ class IncrementalParser:
         at = lm.read_line(line)
         key = (at, chunk)
         stmts = self._memo.get(key)
-        if stmts is None or self._ends.get(key) != at:
-            return None
+        if stmts is None or key not in self._ends:    # (one line: at the end of the text
+            return None                               # its piece also holds the last, empty one)
         fast.next_version()
         got = fast.read_with_symbols(new_chunk, at, False)
         if got is None or len(got) != len(stmts):

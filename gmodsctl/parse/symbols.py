@@ -857,7 +857,7 @@ class IncrementalIndex:
             return None                   # (the cut moved: every piece is looked up)
         at = lm.read_line(line)
         hit = self._read.get((at, old_chunk))
-        if hit is None or hit[1] != at or hit[2] is not None:
+        if hit is None or hit[2] is not None:     # (its occurrences all on its line)
             return None
         old = hit[0]
         sym = fast.READ_SYMBOLS.pop((at, new_chunk), None)

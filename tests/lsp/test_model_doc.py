@@ -225,3 +225,23 @@ def test_completion_lists_are_shared_per_model_and_ranked_once() -> None:
     assert _ranked(again, "") == want
     assert _ranked(again, "") is _ranked(again, "")
     assert _ranked(again, "B") == best_completions([("B", "goal")], "B", 100) != want
+
+
+def test_a_completion_list_outlives_an_edit_that_keeps_its_names() -> None:
+    """(issue 24) The list of goals is the same object after an edit of a role (the
+    version keeps the goals' very tuple), so the server does not make and rank 10,000
+    names again; an edit of the goals gives a new list with the new names."""
+    from gmodsctl.lsp.model_doc import ModelDoc, completion
+    from gmodsctl.parse.gmods import IncrementalParser
+
+    text = ("model m\ngoal Root and {\n    goal A\n    goal B\n}\ncapability c\n"
+            "role R { achieves A }\nrole S { achieves B requires c }\n")
+    parser = IncrementalParser()
+    line, col = 7, len("role R { achieves ") + 1
+    first = completion(ModelDoc(text, parser=parser), line, col)
+    edited = text.replace("achieves B requires c", "achieves A requires c")
+    doc = ModelDoc(edited, parser=parser)
+    assert doc.model is not None and completion(doc, line, col) is first
+    renamed = edited.replace("goal B", "goal Bee")
+    got = completion(ModelDoc(renamed, parser=parser), line, col)
+    assert got is not first and [c.label for c in got] == ["Root", "A", "Bee"]
