@@ -468,13 +468,15 @@ def completion(doc: ModelDoc, line: int, col: int, last_good: ModelDoc | None = 
     return _pool(m, ("keyword", *names))
 
 
-_POOLS: dict[tuple[str, ...], tuple[tuple[object, ...], list[Completion]]] = {}
+_POOLS: dict[tuple[str, ...], tuple[tuple[object, ...], tuple[tuple[str, ...], ...],
+                                    list[Completion]]] = {}
 """The completion lists by the kinds they hold, with the model's fields each was made
 from: the same list object while those fields are the very same objects (a later
-version keeps the fields an edit did not touch: an edit of a role keeps the goals), so
-that the server ranks it once per typed prefix (issue 24: at 10,000 goals a list is
-10,000 items, 20 ms to make and rank after every edit). Shared: do not change a returned
-list."""
+version keeps the fields an edit did not touch: an edit of a role keeps the goals), or
+while their names are the same (a leaf goal line edited in place keeps its goal's
+name), so that the server ranks it once per typed prefix (issue 24: at 10,000 goals a
+list is 10,000 items, 20 ms to make and rank after every edit). Shared: do not change a
+returned list."""
 
 _SOURCES = {"goal": "goals", "capability": "capabilities", "attribute": "attributes",
             "characteristic": "characteristics", "pmf": "pmfs", "table": "tables",
@@ -489,8 +491,12 @@ def _pool(m: Model, kinds: tuple[str, ...]) -> list[Completion]:
     kept = _POOLS.get(kinds)
     if kept is not None and len(kept[0]) == len(sources) and \
             all(a is b for a, b in zip(kept[0], sources, strict=True)):
-        return kept[1]
+        return kept[2]
     names = _names(m)
+    listed = tuple(tuple(names[k]) for k in kinds if k in _SOURCES)
+    if kept is not None and kept[1] == listed:   # other objects, the same names (a leaf
+        _POOLS[kinds] = (sources, listed, kept[2])   # goal line edited keeps its name)
+        return kept[2]
     got: list[Completion] = []
     for k in kinds:
         if k == "keyword":
@@ -498,7 +504,7 @@ def _pool(m: Model, kinds: tuple[str, ...]) -> list[Completion]:
         else:
             label = kinds[0] if kinds[0] == "attribute" else k
             got += [Completion(n, label) for n in names[k]]
-    _POOLS[kinds] = (sources, got)
+    _POOLS[kinds] = (sources, listed, got)
     return got
 
 

@@ -208,7 +208,8 @@ def test_a_key_of_many_goals_hovers_as_a_short_list() -> None:
 
 def test_completion_lists_are_shared_per_model_and_ranked_once() -> None:
     """(issue 24) The same model and place give the very same list (the server ranks it
-    once per prefix); another version gets its own, equal when the names are."""
+    once per prefix); so does another version with the same names (session 18), and one
+    with other names gets its own."""
     from gmodsctl.lsp.model_doc import ModelDoc, completion
     from gmodsctl.lsp.server import _ranked, best_completions
 
@@ -220,7 +221,9 @@ def test_completion_lists_are_shared_per_model_and_ranked_once() -> None:
     assert [c.label for c in first] == ["Root", "A", "B"]
     other = ModelDoc(text + "\n")
     again = completion(other, line, col)
-    assert again is not first and again == first
+    assert again is first
+    assert [c.label for c in completion(ModelDoc(text.replace("goal B", "goal C")), line,
+                                        col)] == ["Root", "A", "C"]
     want = best_completions(dict.fromkeys((c.label, c.kind) for c in again), "", 100)
     assert _ranked(again, "") == want
     assert _ranked(again, "") is _ranked(again, "")
@@ -242,6 +245,8 @@ def test_a_completion_list_outlives_an_edit_that_keeps_its_names() -> None:
     edited = text.replace("achieves B requires c", "achieves A requires c")
     doc = ModelDoc(edited, parser=parser)
     assert doc.model is not None and completion(doc, line, col) is first
-    renamed = edited.replace("goal B", "goal Bee")
+    keyed = edited.replace("goal B\n", "goal B(k)\n")     # other goal objects, same names
+    assert completion(ModelDoc(keyed, parser=parser), line, col) is first
+    renamed = keyed.replace("goal B(k)", "goal Bee(k)")
     got = completion(ModelDoc(renamed, parser=parser), line, col)
     assert got is not first and [c.label for c in got] == ["Root", "A", "Bee"]
