@@ -14,6 +14,11 @@ The module is source shipped in the package, not a cache. A pattern that is not 
 compiled by `re.compile`, and so is every pattern on an interpreter other than the one it
 was generated with (the engine's MAGIC number and Python's version both recorded), or
 with GMODSCTL_REGEX_COMPILE=1.
+
+:func:`seed` does the same for the patterns the standard library and click compile while
+the command line starts (gettext, platform, json, tokenize, dataclasses: about 25, 3 ms of
+every start): it puts their programs in `re`'s own cache, where their `re.compile` looks
+first (`gmodsctl/_regex_seeds.py`, written by ``gen_regex_code.py --seeds``).
 """
 
 from __future__ import annotations
@@ -58,6 +63,42 @@ def compile(pattern: AnyStr, flags: int = 0) -> re.Pattern[AnyStr]:  # noqa: A00
                 pattern, final_flags, list(program), groups, dict(groupindex), indexgroup)
             return compiled
     return re.compile(pattern, flags)
+
+
+def seed() -> int:
+    """Put the shipped programs of the patterns a start of the command line compiles
+    outside the package into `re`'s cache (`re._cache`, keyed as `re._compile` keys it),
+    so those `re.compile` calls find their pattern instead of compiling it: the same
+    pattern object (`tests/test_regex.py`), made from its program. Only where the engine,
+    Python's version and `re._compile`'s bytecode are the ones recorded; a key already in
+    the cache is left alone and the cache is never filled past `re._MAXCACHE`. Called by
+    `gmodsctl.cli` before it imports click; returns how many patterns were put in."""
+    if _CODE is None:
+        return 0
+    try:
+        from gmodsctl import _regex_seeds
+    except ImportError:
+        return 0
+    R: Any = re
+    cache = getattr(R, "_cache", None)
+    compile_fn = getattr(getattr(R, "_compile", None), "__code__", None)
+    if _regex_seeds.ENGINE != (getattr(_CODE[0], "MAGIC", None), tuple(sys.version_info[:2])) \
+            or type(cache) is not dict or compile_fn is None \
+            or compile_fn.co_code != _regex_seeds.RE_COMPILE:
+        return 0
+    room = getattr(R, "_MAXCACHE", 0) - len(cache)
+    done = 0
+    engine = _CODE[0]
+    for (pattern, flags), (final_flags, program, groups, groupindex, indexgroup) in \
+            _regex_seeds.SEEDS.items():
+        key = (type(pattern), pattern, flags)
+        if done >= room:
+            break
+        if key not in cache:
+            cache[key] = engine.compile(pattern, final_flags, list(program), groups,
+                                        dict(groupindex), indexgroup)
+            done += 1
+    return done
 
 
 def program(pattern: Any, flags: int) -> tuple[Any, ...]:

@@ -85,3 +85,91 @@ def test_another_engine_turns_the_shortcut_off(monkeypatch: pytest.MonkeyPatch) 
     monkeypatch.undo()
     monkeypatch.setenv("GMODSCTL_REGEX_COMPILE", "1")
     assert _regex._code() is None
+
+
+# the patterns a start compiles outside the package, put in re's cache (_regex.seed)
+
+def _seeds() -> dict[tuple[Any, int], tuple[Any, ...]]:
+    from gmodsctl import _regex_seeds
+
+    return dict(_regex_seeds.SEEDS)
+
+
+@needs_shipped
+def test_every_seed_is_re_compiles(monkeypatch: pytest.MonkeyPatch) -> None:
+    seeds = _seeds()
+    assert len(seeds) > 15
+    monkeypatch.setattr(re, "_cache", {})
+    assert _regex.seed() == len(seeds)
+    cache = re._cache  # type: ignore[attr-defined]
+    for pattern, flags in seeds:
+        got = cache[type(pattern), pattern, flags]
+        want = re._compiler.compile(pattern, flags)  # type: ignore[attr-defined]
+        assert got == want, pattern
+        assert (got.groups, got.groupindex, got.flags) == \
+            (want.groups, want.groupindex, want.flags)
+        assert re.compile(pattern, flags) is got      # what re.compile now returns
+
+
+@needs_shipped
+def test_seeding_keeps_what_is_cached_and_the_cache_bound(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    (pattern, flags), *_ = _seeds()
+    mine = re._compiler.compile(pattern, flags)  # type: ignore[attr-defined]
+    monkeypatch.setattr(re, "_cache", {(type(pattern), pattern, flags): mine})
+    monkeypatch.setattr(re, "_MAXCACHE", 5)
+    assert _regex.seed() == 4                    # room for 4 more, the cached one kept
+    assert re._cache[type(pattern), pattern, flags] is mine  # type: ignore[attr-defined]
+    assert len(re._cache) == 5  # type: ignore[attr-defined]
+
+
+@needs_shipped
+def test_another_re_turns_seeding_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    from gmodsctl import _regex_seeds
+
+    monkeypatch.setattr(re, "_cache", {})
+    monkeypatch.setattr(_regex_seeds, "RE_COMPILE", b"\x00")    # re._compile changed
+    assert _regex.seed() == 0
+    monkeypatch.undo()
+    monkeypatch.setattr(re, "_cache", {})
+    monkeypatch.setattr(_regex_seeds, "ENGINE", (0, (3, 11)))
+    assert _regex.seed() == 0 and re._cache == {}  # type: ignore[attr-defined]
+
+
+_START = r"""
+import os, re, sys
+from re import _compiler
+seen = []
+original = _compiler.compile
+def record(pattern, flags=0):
+    seen.append((pattern, flags))
+    return original(pattern, flags)
+_compiler.compile = record
+import gmodsctl.cli as cli
+try:
+    cli.cli.main(args=["run", sys.argv[1]], prog_name="gmodsctl")
+except SystemExit:
+    pass
+from gmodsctl import _regex_seeds
+print(len(seen), len([k for k in seen if k in _regex_seeds.SEEDS]), file=sys.stderr)
+"""
+
+
+@needs_shipped
+def test_a_start_compiles_no_seeded_pattern(tmp_path: Any) -> None:
+    """A start-only `run` in a fresh interpreter: with the seeds, none of the seeded
+    patterns is compiled; without them (GMODSCTL_REGEX_COMPILE=1), many are."""
+    import os
+
+    trace = tmp_path / "start.trace"
+    trace.write_text(f'model "{ROOT / "specs" / "ied.gmods"}"\nstart\n')
+    counts = []
+    for extra in ({}, {"GMODSCTL_REGEX_COMPILE": "1"}):
+        done = subprocess.run([sys.executable, "-c", _START, str(trace)], cwd=tmp_path,
+                              capture_output=True, text=True,
+                              env={**os.environ, "PYTHONPATH": str(ROOT), **extra})
+        assert "1 steps: 1 passed" in done.stdout, done.stderr
+        counts.append(tuple(int(x) for x in done.stderr.split()[-2:]))
+    (_, seeded_compiled), (_, seeded_without) = counts
+    assert seeded_compiled == 0
+    assert seeded_without > 15

@@ -24,6 +24,7 @@ if TYPE_CHECKING:   # the rules are imported when a model is checked, not to dec
     from gmodsctl.check.checkers import RuleCache
 
 _IGNORE = _regex.compile(r"//\s*gmods:\s*ignore\[([^\]]*)\]")
+_COMMENTS = _regex.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 
 
 def decode(data: bytes) -> tuple[str | None, Diagnostic | None]:
@@ -67,7 +68,7 @@ def parse_text(text: str, parse: Callable[[str], Model] | None = None
 
 
 def _has_content(text: str) -> bool:
-    stripped = re.sub(r"//[^\n]*|/\*.*?\*/", "", text, flags=re.S) if "/" in text else text
+    stripped = _COMMENTS.sub("", text) if "/" in text else text
     return bool(stripped.strip())
 
 

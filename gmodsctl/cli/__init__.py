@@ -6,11 +6,15 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-import click
+from gmodsctl import _regex
 
-from gmodsctl import __version__
-from gmodsctl.check.config_error import ConfigError
-from gmodsctl.cli.common import UsageFailure
+_regex.seed()   # before click and the standard library modules it imports compile theirs
+
+import click  # noqa: E402
+
+from gmodsctl import __version__  # noqa: E402
+from gmodsctl.check.config_error import ConfigError  # noqa: E402
+from gmodsctl.cli.common import UsageFailure  # noqa: E402
 
 COMMANDS: dict[str, tuple[str, str, str]] = {
     "check": ("gmodsctl.cli.check", "check",

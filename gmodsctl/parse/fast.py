@@ -38,6 +38,8 @@ _TOKEN = _regex.compile(r"(//[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(->|-x)|([(){},:])
 """Per line: a comment, a name, an arrow, punctuation, or anything else (give up)."""
 _ODD_SPACE = _regex.compile(r"[^\S \t\r\f\n]")
 """Whitespace the grammar does not skip (a vertical tab, Unicode spaces)."""
+_QUOTED_WORD = _regex.compile(r'"([A-Za-z_][A-Za-z0-9_]*)"')
+"""A word the grammar spells (its quoted literals)."""
 
 
 @cache
@@ -45,8 +47,7 @@ def _reserved() -> frozenset[str]:
     """Every word the grammar spells (a name equal to one is left to lark)."""
     from gmodsctl.parse.grammars import grammar_text
 
-    return frozenset(re.findall(r'"([A-Za-z_][A-Za-z0-9_]*)"',
-                                grammar_text("gmods.lark")))
+    return frozenset(_QUOTED_WORD.findall(grammar_text("gmods.lark")))
 
 
 class _GiveUp(Exception):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import gc
-import re
 import sys
 from collections.abc import Iterator
 from dataclasses import replace
@@ -16,7 +15,7 @@ from gmodsctl.trace import ops as T
 from gmodsctl.trace.lines import strip_comment
 
 _ODD_SPACE = _regex.compile(r"[^\S \t\n]")
-_KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', grammar_text("trace.lark")))
+_KEYWORDS = frozenset(_regex.compile(r'"([a-z]+)"').findall(grammar_text("trace.lark")))
 _ID = r"[A-Za-z_][A-Za-z0-9_]*"
 _INST = rf"{_ID}\[[0-9]+\]"
 _VAL = r'"(?:[^"\\\n]|\\.)*"|-?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?|' + _ID
