@@ -117,7 +117,8 @@ MIRRORED = ("_process_class", "_init_fn", "_field_init", "_field_assign", "_init
             "_repr_fn", "_frozen_get_del_attr", "_cmp_fn", "_hash_fn", "_hash_add",
             "_hash_set_none", "_tuple_str", "_create_fn", "_set_new_attribute",
             "_set_qualname", "_fields_in_init_order", "_get_field", "_add_slots",
-            "_is_kw_only", "_is_type", "_recursive_repr", "_is_classvar", "_is_initvar")
+            "_is_kw_only", "_is_type", "_recursive_repr", "_is_classvar", "_is_initvar",
+            "fields")
 """The standard library's functions whose steps the replay repeats or relies on."""
 
 _OPTIONS = ("init", "repr", "eq", "order", "unsafe_hash", "frozen", "match_args", "kw_only",
@@ -171,12 +172,14 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
         return None          # (the standard library raises its error)
     d = cls.__dict__
     own: list[Any] = []
-    special = _special_names(cls)
+    module = sys.modules.get(cls.__module__)
+    names = vars(module) if module is not None else None
+    special = _special_test()
     for name, kind in d.get("__annotations__", {}).items():
-        if isinstance(kind, str) and special is not None:
+        if isinstance(kind, str) and names is not None:
             head = D._MODULE_IDENTIFIER_RE.match(kind)    # (a dotted name is looked up
             if head is None or (head.group(1) is None and    # in its module: _get_field)
-                                head.group(2) not in special):
+                                not special(names.get(head.group(2)))):
                 own.append(_plain_field(cls, name, kind))    # what _get_field makes
                 continue
         if D._is_kw_only(kind, D) or (isinstance(kind, str) and D._is_type(
@@ -195,26 +198,24 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
                          hasattr(cls, "__post_init__"), bases)
 
 
-def _special_names(cls: type) -> frozenset[str] | None:
-    """The names in the class's module bound to what `_is_type` looks for (ClassVar, a
-    ClassVar[...] alias, InitVar, KW_ONLY): a string annotation that starts with a name
-    not among them (no ``module.`` before it) is a plain field, since `_is_type` looks
-    such a name up in the class's module only. None: no module to look in (then
-    `_get_field` decides every field)."""
-    module = sys.modules.get(cls.__module__)
-    if module is None:
-        return None
+def _special_test() -> Callable[[Any], bool]:
+    """Whether a value is what `_is_type` looks for when it finds a string annotation's
+    first name in the class's module: ClassVar, a ClassVar[...] alias, InitVar (or an
+    InitVar[...]) or KW_ONLY. A string annotation whose first name (no ``module.``
+    before it) is bound to none of them is a plain field, since `_is_type` looks such a
+    name up in the class's module only; with no module to look in, `_get_field` decides
+    every field."""
     D: Any = dataclasses
     typing: Any = sys.modules.get("typing")
     class_var = getattr(typing, "ClassVar", None)
     alias = getattr(typing, "_GenericAlias", None)
-    found = []
-    for key, v in vars(module).items():
-        if v is D.KW_ONLY or v is D.InitVar or type(v) is D.InitVar or \
-                (class_var is not None and (v is class_var or (
-                    type(v) is alias and getattr(v, "__origin__", None) is class_var))):
-            found.append(key)
-    return frozenset(found)
+    kw_only, init_var = D.KW_ONLY, D.InitVar
+
+    def special(v: Any) -> bool:
+        return v is kw_only or v is init_var or type(v) is init_var or (
+            class_var is not None and (v is class_var or (
+                type(v) is alias and getattr(v, "__origin__", None) is class_var)))
+    return special
 
 
 def _plain_field(cls: type, name: str, kind: str) -> Any:
@@ -238,16 +239,16 @@ def _plain_field(cls: type, name: str, kind: str) -> Any:
     return f
 
 
-def _local(name: str, fields: dict[str, Any], cls: type) -> Any:
-    """A maker's local, by its name (the standard library's names for them)."""
-    if name.startswith("_type_") and name[6:] in fields:
-        return fields[name[6:]].type
-    if name.startswith("_dflt_") and name[6:] in fields:
-        f = fields[name[6:]]
-        return f.default if f.default_factory is dataclasses.MISSING else f.default_factory
-    if name == "cls":
-        return cls
-    return _CONSTANTS[name]
+def _locals(fields: dict[str, Any], cls: type) -> dict[str, Any]:
+    """The makers' locals, by the standard library's names for them: each field's type
+    (``_type_<name>``) and default or default factory (``_dflt_<name>``), the class, and
+    the constants."""
+    M = dataclasses.MISSING
+    env = {"cls": cls, **_CONSTANTS}
+    for name, f in fields.items():
+        env["_type_" + name] = f.type
+        env["_dflt_" + name] = f.default if f.default_factory is M else f.default_factory
+    return env
 
 
 _CONSTANTS: dict[str, Any] = {
@@ -259,48 +260,102 @@ _CONSTANTS: dict[str, Any] = {
 
 def _replay(cls: type, opts: tuple[Any, ...], own: list[Any], fields: dict[str, Any],
             makers: tuple[tuple[str, Any, tuple[str, ...]], ...]) -> Any:
-    """`_process_class`'s steps for a class of the recorded shape (CPython 3.11)."""
+    """`_process_class`'s steps for a class of the recorded shape (CPython 3.11).
+
+    A class with slots is made again by `_add_slots` from a copy of its namespace, so its
+    steps are taken on that copy (``ns``), and the class is made once from it: the class
+    written in the module is only read, as `_add_slots` leaves it unused. The new class's
+    namespace has the same entries in the same order as the two steps give it; what the
+    class statement made is not set and then copied (each dunder set on a class updates
+    its slots: a third of a class's cost here)."""
     D: Any = dataclasses
     init, repr_, eq, order, unsafe_hash, frozen, match_args, _, slots, weakref_slot = opts
     module = sys.modules.get(cls.__module__)
-    setattr(cls, D._PARAMS, D._DataclassParams(init, repr_, eq, order, unsafe_hash, frozen))
+    ns: dict[str, Any] = dict(cls.__dict__) if slots else {}
+
+    def put(attr: str, value: Any) -> None:
+        if slots:
+            ns[attr] = value
+        else:
+            setattr(cls, attr, value)
+
+    def new(attr: str, value: Any) -> bool:     # `_set_new_attribute`
+        if attr in (ns if slots else cls.__dict__):
+            return True
+        D._set_qualname(cls, value)
+        put(attr, value)
+        return False
+
+    put(D._PARAMS, D._DataclassParams(init, repr_, eq, order, unsafe_hash, frozen))
     annotations = cls.__dict__.get("__annotations__", {})
     for f in own:
         if isinstance(getattr(cls, f.name, None), D.Field):
-            if f.default is D.MISSING:
-                delattr(cls, f.name)
+            if f.default is not D.MISSING:
+                put(f.name, f.default)
+            elif slots and f.name in ns:
+                del ns[f.name]
             else:
-                setattr(cls, f.name, f.default)
-    for name, value in cls.__dict__.items():
+                delattr(cls, f.name)    # (or, for an inherited Field, its error)
+    for name, value in (ns if slots else cls.__dict__).items():
         if isinstance(value, D.Field) and name not in annotations:
             raise TypeError(f"{name!r} is a field but has no type annotation")
-    setattr(cls, D._FIELDS, fields)
-    class_hash = cls.__dict__.get("__hash__", D.MISSING)
-    explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in cls.__dict__))
+    put(D._FIELDS, fields)
+    d = ns if slots else cls.__dict__
+    class_hash = d.get("__hash__", D.MISSING)
+    explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in d))
     std_init = [f for f in fields.values() if f._field_type in (D._FIELD, D._FIELD_INITVAR)
                 and f.init and not f.kw_only]      # (_fields_in_init_order)
     name_of = module.__name__ if module is not None else None
+    env = _locals(fields, cls)
     for attr, maker, names in makers:
-        fn = maker(**{n: _local(n, fields, cls) for n in names})
+        fn = maker(**{n: env[n] for n in names})
         if name_of is not None:
             fn.__module__ = name_of
         if attr == "__repr__":
-            D._set_new_attribute(cls, attr, D._recursive_repr(fn))
+            new(attr, D._recursive_repr(fn))
         elif attr in ("__setattr__", "__delattr__"):
-            if D._set_new_attribute(cls, attr, fn):
+            if new(attr, fn):
                 raise TypeError(f"Cannot overwrite attribute {attr} in class {cls.__name__}")
         elif attr == "__hash__":
-            cls.__hash__ = D._set_qualname(cls, fn)  # type: ignore[method-assign]
+            put("__hash__", D._set_qualname(cls, fn))
         else:
-            D._set_new_attribute(cls, attr, fn)
+            new(attr, fn)
     if D._hash_action[bool(unsafe_hash), bool(eq), bool(frozen), explicit] is D._hash_set_none:
-        cls.__hash__ = None  # type: ignore[assignment]
+        put("__hash__", None)
     if match_args:
-        D._set_new_attribute(cls, "__match_args__", tuple(f.name for f in std_init))
+        new("__match_args__", tuple(f.name for f in std_init))
     if slots:
-        cls = D._add_slots(cls, frozen, weakref_slot)
+        cls = _made_with_slots(cls, ns, fields, frozen, weakref_slot)
     abc.update_abstractmethods(cls)
     return cls
+
+
+def _made_with_slots(cls: type, ns: dict[str, Any], fields: dict[str, Any], frozen: bool,
+                     weakref_slot: bool) -> type:
+    """`_add_slots` (CPython 3.11) on the namespace the steps were taken on."""
+    D: Any = dataclasses
+    if "__slots__" in cls.__dict__:
+        raise TypeError(f"{cls.__name__} already specifies __slots__")
+    names = tuple(f.name for f in fields.values() if f._field_type is D._FIELD)  # (fields)
+    inherited: set[str] = set()
+    for base in cls.__mro__[1:-1]:
+        inherited.update(D._get_slots(base))
+    ns["__slots__"] = tuple(n for n in (*names, *(("__weakref__",) if weakref_slot else ()))
+                            if n not in inherited)
+    for name in names:
+        ns.pop(name, None)
+    ns.pop("__dict__", None)
+    ns.pop("__weakref__", None)
+    qualname = getattr(cls, "__qualname__", None)
+    made: type = type(cls)(cls.__name__, cls.__bases__, ns)
+    if qualname is not None:
+        made.__qualname__ = qualname
+    if frozen:
+        if "__getstate__" not in ns:
+            setattr(made, "__getstate__", D._dataclass_getstate)  # noqa: B010
+        if "__setstate__" not in ns:
+            setattr(made, "__setstate__", D._dataclass_setstate)  # noqa: B010
+    return made
 
 
 def _process(cls: type, options: dict[str, Any]) -> Any:

@@ -51,7 +51,8 @@ def _r(value: Any) -> str:
 
 def class_state(cls: Any) -> dict[str, Any]:
     """What processing a class left on it, besides the methods' code: its fields, options,
-    attributes, slots, match args, hash, bases and abstract methods."""
+    attributes (and their order in the class's namespace), slots, match args, hash, bases
+    and abstract methods."""
     fields = [[f.name, _r(f.type), _r(f.default), _r(f.default_factory), f.init,
                f.repr, f.hash, f.compare, _r(dict(f.metadata)), _r(f.kw_only),
                f._field_type.name]
@@ -68,7 +69,8 @@ def class_state(cls: Any) -> dict[str, Any]:
         else:
             attrs[k] = type(v).__name__
     return {"fields": fields, "params": _r(cls.__dataclass_params__),
-            "attrs": attrs, "mro": [c.__qualname__ for c in cls.__mro__],
+            "attrs": attrs, "order": list(cls.__dict__),
+            "mro": [c.__qualname__ for c in cls.__mro__],
             "abstract": sorted(getattr(cls, "__abstractmethods__", ())),
             "hash": cls.__hash__ is None, "eq_is_object": cls.__eq__ is object.__eq__}
 
