@@ -70,6 +70,7 @@ class _Group(click.Group):
 
         cmd: click.Command = getattr(importlib.import_module(module), attr)
         self.commands[name] = cmd
+        resume_collection()
         return cmd
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
@@ -120,6 +121,24 @@ def cli(ctx: click.Context, debug: bool) -> None:
     """Goal models of adaptive multiagent organizations: check, verify, run, allocate."""
     ctx.ensure_object(dict)
     ctx.obj["debug"] = debug
+
+
+COLLECTION_PAUSED = False
+"""Set by the console entry point (:mod:`gmodsctl._start`), which starts with the garbage
+collector off: it is turned on again once the command to run is imported."""
+
+
+def resume_collection() -> None:
+    """After a start with the collector off: freeze what the start made (modules, classes,
+    the commands: kept out of later collections, as none of it would be freed) and turn
+    collection on for the command's own work."""
+    global COLLECTION_PAUSED
+    if COLLECTION_PAUSED:
+        COLLECTION_PAUSED = False
+        import gc
+
+        gc.freeze()
+        gc.enable()
 
 
 HARD_EXIT = frozenset({"check", "run"})

@@ -114,3 +114,53 @@ def test_every_command_lists_its_exit_codes() -> None:
     for name in COMMANDS:
         cmd = cli.get_command(None, name)  # type: ignore[arg-type]
         assert cmd is not None and "Exit" in (cmd.help or ""), name
+
+
+_PAUSED_START = r"""
+import gc, sys
+from gmodsctl import _start, cli
+seen = []
+original = cli._Group.get_command
+def spy(self, ctx, name):
+    seen.append(("importing", gc.isenabled()))
+    out = original(self, ctx, name)
+    seen.append(("imported", gc.isenabled(), gc.get_freeze_count() > 0))
+    print(seen, file=sys.stderr, flush=True)
+    return out
+cli._Group.get_command = spy
+sys.argv = ["gmodsctl", *sys.argv[1:]]
+_start.main()
+"""
+
+
+def test_the_entry_point_starts_with_the_collector_off(tmp_path: Path) -> None:
+    """Issue 24, target 2: the console entry point keeps the garbage collector off until
+    the command is imported, then freezes what the start made and turns it on again for
+    the command's work."""
+    trace = tmp_path / "start.trace"
+    trace.write_text(f'model "{ROOT / "specs/ied.gmods"}"\nstart\n')
+    done = subprocess.run([sys.executable, "-c", _PAUSED_START, "run", str(trace)],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0 and "1 steps: 1 passed" in done.stdout, done.stderr
+    assert "[('importing', False), ('imported', True, True)]" in done.stderr
+
+
+def test_in_process_callers_keep_their_collector() -> None:
+    import gc
+
+    from gmodsctl.cli import main
+
+    frozen = gc.get_freeze_count()
+    assert gc.isenabled()
+    try:
+        main(["show", "--help"])
+    except SystemExit:
+        pass
+    assert gc.isenabled() and gc.get_freeze_count() == frozen
+
+
+def test_the_console_script_is_the_paused_entry_point() -> None:
+    import tomllib
+
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"gmodsctl": "gmodsctl._start:main"}
