@@ -171,6 +171,8 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
     if bases and frozen_base != bool(opts[5]):
         return None          # (the standard library raises its error)
     d = cls.__dict__
+    if opts[8] and any(_uses_class_cell(v) for v in d.values()):
+        return None    # (see _replay: the class written in the module is left unprocessed)
     own: list[Any] = []
     module = sys.modules.get(cls.__module__)
     names = vars(module) if module is not None else None
@@ -196,6 +198,18 @@ def _fingerprint(cls: type, opts: tuple[Any, ...]
     explicit = not (class_hash is D.MISSING or (class_hash is None and "__eq__" in d))
     return own, fields, (opts, shape, tuple(n in d for n in _PRESENT), explicit,
                          hasattr(cls, "__post_init__"), bases)
+
+
+def _uses_class_cell(value: Any) -> bool:
+    """Whether a class attribute is a function (a method, a classmethod, a staticmethod,
+    a property's accessor) that refers to its class through ``__class__`` (zero-argument
+    ``super()`` does)."""
+    if isinstance(value, property):
+        return any(_uses_class_cell(f) for f in (value.fget, value.fset, value.fdel))
+    fn = getattr(value, "__func__", value)
+    code = getattr(fn, "__code__", None)
+    return isinstance(fn, types.FunctionType) and code is not None \
+        and "__class__" in code.co_freevars
 
 
 def _special_test() -> Callable[[Any], bool]:
@@ -263,11 +277,13 @@ def _replay(cls: type, opts: tuple[Any, ...], own: list[Any], fields: dict[str, 
     """`_process_class`'s steps for a class of the recorded shape (CPython 3.11).
 
     A class with slots is made again by `_add_slots` from a copy of its namespace, so its
-    steps are taken on that copy (``ns``), and the class is made once from it: the class
-    written in the module is only read, as `_add_slots` leaves it unused. The new class's
-    namespace has the same entries in the same order as the two steps give it; what the
-    class statement made is not set and then copied (each dunder set on a class updates
-    its slots: a third of a class's cost here)."""
+    steps are taken on that copy (``ns``), and the class is made once from it. The new
+    class's namespace has the same entries in the same order as the two steps give it;
+    what the class statement made is not set and then copied (each dunder set on a class
+    updates its slots: a third of a class's cost here). The class written in the module
+    is only read: the standard library processes it too and then leaves it unused, and
+    only a method that refers to it (``__class__``, zero-argument ``super()``) could tell
+    the difference - such a class is not replayed (`_fingerprint`)."""
     D: Any = dataclasses
     init, repr_, eq, order, unsafe_hash, frozen, match_args, _, slots, weakref_slot = opts
     module = sys.modules.get(cls.__module__)

@@ -306,3 +306,53 @@ def test_without_the_shipped_code_the_direct_constructor_is_the_class(
 
     monkeypatch.setattr(_dataclass, "_CODE", False)
     assert _dataclass.maker(Param) is Param
+
+
+@pytest.mark.skipif(_dataclass._PLANS is None, reason="recorded on CPython 3.11's dataclasses")
+def test_a_slotted_class_whose_methods_refer_to_it_is_not_replayed() -> None:
+    """The one-step replay of a class with slots leaves the class written in the module
+    unprocessed (the standard library processes it, then leaves it unused): a method that
+    refers to that class (`__class__`, zero-argument `super()`) could tell, so such a
+    class goes the standard way."""
+    opts = tuple(dict(zip(_dataclass._OPTIONS, _dataclass._DEFAULTS, strict=True),
+                      frozen=True, slots=True).values())
+
+    class Plain:
+        """Plain."""
+
+        a: int
+
+        def twice(self) -> int:
+            return 2 * self.a
+
+    class Refers:
+        """Refers."""
+
+        a: int
+
+        def name(self) -> Any:
+            return __class__.__name__  # type: ignore[name-defined]
+
+    class ViaProperty:
+        """ViaProperty."""
+
+        a: int
+
+        @property
+        def parent(self) -> Any:
+            return super().__repr__
+
+    class ViaClassmethod:
+        """ViaClassmethod."""
+
+        a: int
+
+        @classmethod
+        def make(cls) -> Any:
+            return super().__new__
+
+    assert _dataclass._fingerprint(Plain, opts) is not None
+    for cls in (Refers, ViaProperty, ViaClassmethod):
+        assert _dataclass._fingerprint(cls, opts) is None, cls.__name__
+    no_slots = (*opts[:8], False, opts[9])
+    assert _dataclass._fingerprint(Refers, no_slots) is not None   # made in place: no issue
