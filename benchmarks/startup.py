@@ -1,5 +1,7 @@
 """Startup cost (issue 15, item 4): `gmodsctl --version` and `gmodsctl check
-specs/ied.gmods` beside `python -c pass`, best of 7 runs each, with the grammar cache warm.
+specs/ied.gmods` beside `python -c pass`, the best of 15 runs each, with the grammar cache
+warm. The commands are run in turn, round after round (`python -c pass` among them), so
+that a slow minute of the machine slows every command alike instead of one.
 `check` twice: with the result cache (the file unchanged since the last check: pre-commit,
 CI re-runs, an editor's save) and without it (GMODSCTL_NO_RESULT_CACHE=1: a parse and every rule).
 Targets: --version <= 5x, check <= 8x the bare interpreter (issue 15; issue 24 asks the
@@ -26,13 +28,20 @@ EXE = str(Path(sys.executable).with_name("gmodsctl"))
 
 
 def best(cmd: list[str], runs: int = 7, env: dict[str, str] | None = None) -> float:
-    out = []
+    return bests([(cmd, env or {})], runs)[0]
+
+
+def bests(cmds: list[tuple[list[str], dict[str, str]]], runs: int = 15) -> list[float]:
+    """The best time of each command, the commands run in turn ``runs`` times."""
+    out: list[list[float]] = [[] for _ in cmds]
     for _ in range(runs):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       check=False, env={**os.environ, **(env or {})})
-        out.append(time.perf_counter() - t0)
-    return min(out)
+        for times, (cmd, env) in zip(out, cmds, strict=True):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, check=False,
+                           env={**os.environ, **env})
+            times.append(time.perf_counter() - t0)
+    return [min(times) for times in out]
 
 
 def main() -> None:
@@ -41,25 +50,26 @@ def main() -> None:
     # on this machine): without it every run compiles the package again
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "gmodsctl")],
                    check=True, stdout=subprocess.DEVNULL)
-    bare = best([sys.executable, "-c", "pass"])
-    print(f"python -c pass               {bare * 1000:7.1f} ms")
     check = [EXE, "check", "specs/ied.gmods"]
-    for label, cmd, env in (("gmodsctl --version", [EXE, "--version"], {}),
-                            ("check ied (result cached)", check, {}),
-                            ("check ied (no result cache)", check,
-                             {"GMODSCTL_NO_RESULT_CACHE": "1"}),
-                            ("  dataclasses exec'd", check,
-                             {"GMODSCTL_NO_RESULT_CACHE": "1",
-                              "GMODSCTL_DATACLASS_EXEC": "1"})):
-        t = best(cmd, env=env)
-        print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
+    no_cache = {"GMODSCTL_NO_RESULT_CACHE": "1"}
+    exec_ = {"GMODSCTL_DATACLASS_EXEC": "1"}
     with tempfile.TemporaryDirectory() as tmp:   # issue 24: a start-only run <= 6x
         trace = Path(tmp) / "start.trace"
         trace.write_text(f'model "{ROOT / "specs/ied.gmods"}"\nstart\n')
-        for label, env in (("run of a start-only trace", {}),
-                           ("  dataclasses exec'd", {"GMODSCTL_DATACLASS_EXEC": "1"})):
-            t = best([EXE, "run", str(trace)], env=env)
-            print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x)")
+        run = [EXE, "run", str(trace)]
+        rows = [("python -c pass", [sys.executable, "-c", "pass"], {}, ""),
+                ("gmodsctl --version", [EXE, "--version"], {}, "target 5x"),
+                ("check ied (result cached)", check, {}, "target 8x"),
+                ("check ied (no result cache)", check, no_cache, "target 8x"),
+                ("  dataclasses exec'd", check, {**no_cache, **exec_}, ""),
+                ("run of a start-only trace", run, {}, "target 6x"),
+                ("  dataclasses exec'd", run, exec_, "")]
+        times = bests([(cmd, env) for _, cmd, env, _ in rows])
+    bare = times[0]
+    print(f"{rows[0][0]:<28} {bare * 1000:7.1f} ms")
+    for (label, _, _, target), t in zip(rows[1:], times[1:], strict=True):
+        print(f"{label:<28} {t * 1000:7.1f} ms  ({t / bare:4.1f} x{'; ' if target else ''}"
+              f"{target})")
 
 
 def large() -> None:
