@@ -9,15 +9,16 @@ from dataclasses import field
 from typing import TYPE_CHECKING
 
 from gmodsctl._dataclass import dataclass
-from gmodsctl.czm.goodness import Score, goodness
-from gmodsctl.czm.scalar import AssignmentView, Env, EvalError, GoalView, NonFinite, evaluate
 from gmodsctl.model import Model, Role
 from gmodsctl.model.span import meta_get
 from gmodsctl.runtime.instance import Instance, State
 from gmodsctl.runtime.results import Refused, StepResult
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:   # (the CzM evaluators are imported where goodness is computed:
+    # a run that assigns nothing - a start-only trace - does not load them)
     from gmodsctl.allocate import Problem
+    from gmodsctl.czm.goodness import Score
+    from gmodsctl.czm.scalar import GoalView
 
 
 @dataclass
@@ -95,11 +96,16 @@ class OrgMixin:
         return list(self.org.by_goal.get(goal, ()))
 
     def view(self, inst: Instance) -> GoalView:
+        from gmodsctl.czm.scalar import GoalView
+
         return GoalView(inst.spec, inst.values)
 
     def score(self, agent: str, role: str, goal: str,
               extra: Sequence[tuple[str, str]] = ()) -> Score:
         """goodness of (agent, role, goal) given the agent's other current assignments."""
+        from gmodsctl.czm.goodness import goodness
+        from gmodsctl.czm.scalar import AssignmentView, NonFinite
+
         a = self.org.agents[agent]
         inst = self.instances[goal]
         others = [AssignmentView(x.role, self.view(self.instances[x.goal]))
@@ -163,6 +169,8 @@ class OrgMixin:
             roles = [role]
         if not roles:
             raise Refused(f"no role achieves {inst.spec}")
+        from gmodsctl.czm.scalar import EvalError
+
         best: tuple[str, Score] | None = None
         reasons = []
         for r in roles:
@@ -230,6 +238,8 @@ class OrgMixin:
         res = self._begin()
         target[key] = value
         res.messages.append(f"{agent} {kind} {key} = {value:g}")
+        from gmodsctl.czm.scalar import EvalError
+
         invalid = []
         for x in self.assignments_of(agent):
             try:
@@ -339,6 +349,8 @@ class OrgMixin:
                 continue
             for gain in role.gains:
                 if gain.when is not None:
+                    from gmodsctl.czm.scalar import Env, EvalError, evaluate
+
                     env = Env(self.model, {**agent.possesses, **agent.has}, self.view(inst),
                               dict(role.contains), [])
                     try:
