@@ -26,7 +26,7 @@ from __future__ import annotations
 import os
 import re
 import sys
-from typing import Any, AnyStr
+from typing import Any, AnyStr, cast
 
 _RECORD: set[tuple[Any, int]] | None = None   # the generator's (scripts/gen_regex_code.py)
 
@@ -73,24 +73,16 @@ def seed() -> int:
     Python's version and `re._compile`'s bytecode are the ones recorded; a key already in
     the cache is left alone and the cache is never filled past `re._MAXCACHE`. Called by
     `gmodsctl.cli` before it imports click; returns how many patterns were put in."""
-    if _CODE is None:
-        return 0
-    try:
-        from gmodsctl import _regex_seeds
-    except ImportError:
+    seeds = shipped_seeds()
+    if seeds is None or _CODE is None:
         return 0
     R: Any = re
-    cache = getattr(R, "_cache", None)
-    compile_fn = getattr(getattr(R, "_compile", None), "__code__", None)
-    if _regex_seeds.ENGINE != (getattr(_CODE[0], "MAGIC", None), tuple(sys.version_info[:2])) \
-            or type(cache) is not dict or compile_fn is None \
-            or compile_fn.co_code != _regex_seeds.RE_COMPILE:
-        return 0
+    cache = R._cache
     room = getattr(R, "_MAXCACHE", 0) - len(cache)
     done = 0
     engine = _CODE[0]
     for (pattern, flags), (final_flags, program, groups, groupindex, indexgroup) in \
-            _regex_seeds.SEEDS.items():
+            seeds.items():
         key = (type(pattern), pattern, flags)
         if done >= room:
             break
@@ -99,6 +91,25 @@ def seed() -> int:
                                         dict(groupindex), indexgroup)
             done += 1
     return done
+
+
+def shipped_seeds() -> dict[tuple[Any, int], tuple[Any, ...]] | None:
+    """The shipped seeds, or None where they do not apply: another engine or Python
+    version, a `re` whose `_compile` is not the recorded one (how it keys its cache), or
+    GMODSCTL_REGEX_COMPILE=1."""
+    if _CODE is None:
+        return None
+    try:
+        from gmodsctl import _regex_seeds
+    except ImportError:
+        return None
+    R: Any = re
+    compile_fn = getattr(getattr(R, "_compile", None), "__code__", None)
+    if _regex_seeds.ENGINE != (getattr(_CODE[0], "MAGIC", None), tuple(sys.version_info[:2])) \
+            or type(getattr(R, "_cache", None)) is not dict or compile_fn is None \
+            or compile_fn.co_code != _regex_seeds.RE_COMPILE:
+        return None
+    return cast("dict[tuple[Any, int], tuple[Any, ...]]", _regex_seeds.SEEDS)
 
 
 def program(pattern: Any, flags: int) -> tuple[Any, ...]:

@@ -90,12 +90,14 @@ def test_another_engine_turns_the_shortcut_off(monkeypatch: pytest.MonkeyPatch) 
 # the patterns a start compiles outside the package, put in re's cache (_regex.seed)
 
 def _seeds() -> dict[tuple[Any, int], tuple[Any, ...]]:
-    from gmodsctl import _regex_seeds
-
-    return dict(_regex_seeds.SEEDS)
+    return dict(_regex.shipped_seeds() or {})
 
 
-@needs_shipped
+needs_seeds = pytest.mark.skipif(_regex.shipped_seeds() is None,
+                                 reason="recorded against CPython 3.11's re (re._compile)")
+
+
+@needs_seeds
 def test_every_seed_is_re_compiles(monkeypatch: pytest.MonkeyPatch) -> None:
     seeds = _seeds()
     assert len(seeds) > 15
@@ -111,7 +113,7 @@ def test_every_seed_is_re_compiles(monkeypatch: pytest.MonkeyPatch) -> None:
         assert re.compile(pattern, flags) is got      # what re.compile now returns
 
 
-@needs_shipped
+@needs_seeds
 def test_seeding_keeps_what_is_cached_and_the_cache_bound(
         monkeypatch: pytest.MonkeyPatch) -> None:
     (pattern, flags), *_ = _seeds()
@@ -123,7 +125,7 @@ def test_seeding_keeps_what_is_cached_and_the_cache_bound(
     assert len(re._cache) == 5  # type: ignore[attr-defined]
 
 
-@needs_shipped
+@needs_seeds
 def test_another_re_turns_seeding_off(monkeypatch: pytest.MonkeyPatch) -> None:
     from gmodsctl import _regex_seeds
 
@@ -155,7 +157,7 @@ print(len(seen), len([k for k in seen if k in _regex_seeds.SEEDS]), file=sys.std
 """
 
 
-@needs_shipped
+@needs_seeds
 def test_a_start_compiles_no_seeded_pattern(tmp_path: Any) -> None:
     """A start-only `run` in a fresh interpreter: with the seeds, none of the seeded
     patterns is compiled; without them (GMODSCTL_REGEX_COMPILE=1), many are."""
