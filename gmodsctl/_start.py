@@ -3,7 +3,7 @@ collector off while it starts (issue 24, target 2).
 
 A start allocates what lives as long as the process: modules, classes, functions, the
 click commands. CPython's collector still runs over them as they are made - about 40
-collections, 6-7 ms of a 70 ms start-only `run` (benchmarks/startup.py) - and frees
+collections, 5-7 ms of a 65-70 ms start-only `run` (benchmarks/startup.py) - and frees
 nothing. So collection is off from here until the command to run has been imported
 (`gmodsctl.cli.resume_collection`); then what the start made is frozen (`gc.freeze`:
 kept out of every later collection, as it would never be freed) and the collector is on
